@@ -1,0 +1,188 @@
+//! Smooth and rough dielectrics. Twin: `shaders/brdf/dielectric.wgsl`.
+//!
+//! Rough: Walter, Marschner, Li & Torrance 2007, "Microfacet Models for Refraction through Rough
+//! Surfaces": reflection eq. 20 and transmission eq. 21, in radiance mode,
+//!
+//! ```text
+//! f_r = F D G / (4 |cos θo| |cos θi|),                       m = ±normalize(wo + wi)
+//! f_t = |wi·m| |wo·m| (1 − F) D G / (|cos θi| |cos θo| (wi·m + wo·m/η')²) / η'²,
+//!       m = ±normalize(η' wi + wo),  η' = η(wi side)/η(wo side)
+//! ```
+//!
+//! (the 1/η'² is the radiance-transport factor of Veach 1997 §5.2, as in pbrt-v4 and Mitsuba 3),
+//! half vectors flipped into the upper hemisphere and back-facing microfacets rejected
+//! (wo·m and wi·m must lie on the sides of wo and wi). The lobe is chosen with probability F
+//! (reflection) or 1 − F (transmission) at the sampled facet; the pdfs carry the Jacobians
+//! 1/(4|wo·m|) and |wi·m|/(wi·m + wo·m/η')² (Walter eqs. 14, 17). This is pbrt-v4's
+//! `DielectricBxDF`, which the conventions follow exactly.
+//!
+//! Smooth (max α < `SMOOTH_ALPHA`) and index-matched (η = 1) interfaces are delta lobes; at η = 1
+//! the interface is absent in every Fresnel mode: light passes straight through with weight 1.
+
+use crate::bsdf::{Bxdf, FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION, Sample};
+use crate::frame::refract;
+use crate::fresnel::{FresnelMode, fresnel_dielectric_mode};
+use crate::masking::{Masking, g2};
+use crate::microfacet::Microfacet;
+use glam::{Vec2, Vec3};
+
+/// A dielectric interface with relative IOR `eta = η_inside / η_outside` (inside = −z).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dielectric {
+    pub mf: Microfacet,
+    pub masking: Masking,
+    pub fresnel: FresnelMode,
+    pub eta: f32,
+}
+
+impl Dielectric {
+    /// Delta behaviour: smooth or index-matched.
+    #[inline]
+    pub fn is_specular(&self) -> bool {
+        self.eta == 1.0 || self.mf.effectively_smooth()
+    }
+
+    #[inline]
+    fn fresnel(&self, cos_i: f32) -> f32 {
+        if self.eta == 1.0 {
+            return 0.0;
+        }
+        fresnel_dielectric_mode(self.fresnel, cos_i, self.eta)
+    }
+
+    /// The generalized half vector of (wo, wi), upper hemisphere, and η'; `None` when
+    /// degenerate or the facet is back-facing for either direction.
+    fn half_vector(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, f32, bool)> {
+        let (co, ci) = (wo.z, wi.z);
+        if co == 0.0 || ci == 0.0 {
+            return None;
+        }
+        let reflect = co * ci > 0.0;
+        let etap = if reflect {
+            1.0
+        } else if co > 0.0 {
+            self.eta
+        } else {
+            1.0 / self.eta
+        };
+        let h = wi * etap + wo;
+        let len2 = h.length_squared();
+        if len2 == 0.0 {
+            return None;
+        }
+        let mut m = h / len2.sqrt();
+        if m.z < 0.0 {
+            m = -m;
+        }
+        if m.dot(wi) * ci < 0.0 || m.dot(wo) * co < 0.0 {
+            return None;
+        }
+        Some((m, etap, reflect))
+    }
+
+    fn eval_rough(&self, wo: Vec3, wi: Vec3) -> (f32, f32) {
+        let Some((m, etap, reflect)) = self.half_vector(wo, wi) else {
+            return (0.0, 0.0);
+        };
+        let (co, ci) = (wo.z, wi.z);
+        let f = self.fresnel(wo.dot(m));
+        let d = self.mf.d(m);
+        let g = g2(&self.mf, self.masking, wo, wi, m);
+        let pdf_m = self.mf.pdf_wm(wo, m);
+        let (r, t) = (f, 1.0 - f);
+        if r + t <= 0.0 {
+            return (0.0, 0.0);
+        }
+        if reflect {
+            let v = d * g * f / (4.0 * co * ci).abs();
+            let pdf = pdf_m / (4.0 * wo.dot(m).abs()) * r / (r + t);
+            (v, pdf)
+        } else {
+            let im = wi.dot(m);
+            let om = wo.dot(m);
+            let denom = (im + om / etap) * (im + om / etap);
+            if denom == 0.0 {
+                return (0.0, 0.0);
+            }
+            let v = d * t * g * (im * om / (ci * co * denom)).abs() / (etap * etap);
+            let pdf = pdf_m * im.abs() / denom * t / (r + t);
+            (v, pdf)
+        }
+    }
+}
+
+impl Bxdf for Dielectric {
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        if self.is_specular() {
+            return Vec3::ZERO;
+        }
+        Vec3::splat(self.eval_rough(wo, wi).0)
+    }
+
+    fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<Sample> {
+        if wo.z == 0.0 {
+            return None;
+        }
+        if self.is_specular() {
+            let r = self.fresnel(wo.z);
+            let t = 1.0 - r;
+            if r + t <= 0.0 {
+                return None;
+            }
+            let pr = r / (r + t);
+            if uc < pr {
+                let wi = Vec3::new(-wo.x, -wo.y, wo.z);
+                return Some(Sample {
+                    wi,
+                    f: Vec3::splat(r / wi.z.abs()),
+                    pdf: pr,
+                    weight: Vec3::splat(r + t),
+                    flags: FLAG_REFLECTION | FLAG_DELTA,
+                });
+            }
+            let (wi, etap) = refract(wo, Vec3::Z, self.eta)?;
+            if wi.z == 0.0 {
+                return None;
+            }
+            let ft = t / wi.z.abs() / (etap * etap);
+            return Some(Sample {
+                wi,
+                f: Vec3::splat(ft),
+                pdf: 1.0 - pr,
+                weight: Vec3::splat((r + t) / (etap * etap)),
+                flags: FLAG_TRANSMISSION | FLAG_DELTA,
+            });
+        }
+        let m = self.mf.sample_wm(wo, u);
+        let om = wo.dot(m);
+        if om == 0.0 {
+            return None;
+        }
+        let r = self.fresnel(om);
+        let t = 1.0 - r;
+        let wi = if uc < r / (r + t) {
+            let wi = crate::frame::reflect(wo, m);
+            if wi.z * wo.z <= 0.0 {
+                return None;
+            }
+            wi
+        } else {
+            let (wi, _) = refract(wo, m, self.eta)?;
+            if wi.z * wo.z >= 0.0 {
+                return None;
+            }
+            wi
+        };
+        let wi = wi.normalize();
+        let (f, pdf) = self.eval_rough(wo, wi);
+        let flags = if wi.z * wo.z > 0.0 { FLAG_REFLECTION } else { FLAG_TRANSMISSION };
+        Sample::new(wi, Vec3::splat(f), pdf, flags)
+    }
+
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        if self.is_specular() {
+            return 0.0;
+        }
+        self.eval_rough(wo, wi).1
+    }
+}

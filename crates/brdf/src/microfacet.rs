@@ -1,0 +1,431 @@
+//! Microfacet normal distributions: D, Smith Λ and G1, sampling of the full NDF and of the
+//! distribution of visible normals, with their pdfs. Twin: `shaders/brdf/microfacet.wgsl`.
+//!
+//! Sources (m is the microfacet normal, all in the local frame, z = macro normal):
+//! - GGX / Trowbridge–Reitz: Walter et al. 2007, eq. 33 (D) and 34 (G1); anisotropic form from
+//!   Heitz 2014, eq. 85: D(m) = 1 / (π αx αy ((mx/αx)² + (my/αy)² + mz²)²) — the product form
+//!   with the components written out, so there is no 1 − cos² cancellation near the pole.
+//!   Λ(ω) = (√(1 + α²tan²θ) − 1)/2 (Heitz 2014, eq. 86), evaluated as
+//!   x / (2(1 + √(1 + x))) with x = (αx²ωx² + αy²ωy²)/ωz² so it stays exact for small x.
+//! - Beckmann: Walter et al. 2007, eq. 25: D(m) = exp(−((mx/αx)² + (my/αy)²)/mz²)/(π αx αy mz⁴);
+//!   Λ = (erf(a) − 1)/2 + exp(−a²)/(2a√π), a = 1/(α tanθ) (Heitz 2014, eq. 80), evaluated as
+//!   (exp(−a²)/(a√π) − erfc(a))/2 with a relative-precision erfc. Walter's rational fit (eq. 27)
+//!   is available as the named option [`LambdaMode::Walter`].
+//! - Blinn–Phong: Blinn 1977 with the normalisation of Walter et al. 2007, eq. 30:
+//!   D(m) = (n + 2)/(2π) cosⁿθm, n = 2/α² − 2 (clamped at 0 for α > 1), isotropic only.
+//!   Its exact Smith Λ has no closed form: from the projected-area identity (Heitz 2014, eq. 17)
+//!   1 + Λ(ω) = ∫ max(0, ω·m) D(m) dm / cos θ. The azimuthal integral is done in closed form;
+//!   on the part where all facets are front-facing (cos θm ≥ sin θ) the result is
+//!   cos θ (1 − sin^{n+2} θ); the rest is a 16-point Gauss–Legendre rule in u = cos^{n+1} θm,
+//!   which absorbs the cosⁿ peak.
+//! - Visible-normal sampling: GGX, Heitz 2018, "Sampling the GGX Distribution of Visible
+//!   Normals", JCGT 7(4) (listing 1); Beckmann, Jakob 2014, "An Improved Visible Normal Sampling
+//!   Routine for the Beckmann Distribution", with the numerically robust inversion of pbrt-v3
+//!   (`BeckmannSample11`, special case when cos θ rounds to 1). pdf: D_ω(m) =
+//!   G1(ω) |ω·m| D(m) / |cos θ| (Heitz & d'Eon 2014, eq. 2).
+//! - Full-NDF sampling (pdf D(m) cos θm): Walter et al. 2007, eqs. 28, 35 and 29 (Blinn via
+//!   cos θm = u^{1/(n+2)}).
+
+use crate::frame::{cos_theta, sin2_theta};
+use crate::special::{GL16_W, GL16_X, erf, erf_inv, erfc, expm1};
+use glam::{Vec2, Vec3};
+use std::f32::consts::{FRAC_1_PI, PI};
+
+/// Below this α (max of αx, αy) a lobe is treated as perfectly smooth: a delta lobe
+/// (the threshold of pbrt-v4's `EffectivelySmooth`).
+pub const SMOOTH_ALPHA: f32 = 1e-3;
+
+/// Lower clamp for each α of a rough lobe, so that D, its peak 1/(π αx αy) and the sampling
+/// transforms stay within f32 range when only one of αx, αy is tiny.
+pub const MIN_ALPHA: f32 = 1e-4;
+
+/// The microfacet normal distribution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum DistributionKind {
+    Beckmann,
+    Ggx,
+    Blinn,
+}
+
+/// How Smith's Λ is evaluated for Beckmann and Blinn–Phong.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LambdaMode {
+    /// The exact Smith Λ (erf form for Beckmann, quadrature for Blinn–Phong).
+    Exact,
+    /// Walter et al. 2007 eq. 27 rational approximation (Blinn–Phong via its Beckmann α).
+    Walter,
+}
+
+/// Which normals a lobe samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SamplingMode {
+    /// Distribution of visible normals (default; Blinn–Phong falls back to `Full`).
+    Visible,
+    /// The full NDF, pdf D(m) cos θm.
+    Full,
+}
+
+/// A microfacet distribution with its widths.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Microfacet {
+    pub kind: DistributionKind,
+    pub alpha_x: f32,
+    pub alpha_y: f32,
+    pub lambda_mode: LambdaMode,
+    pub sampling: SamplingMode,
+}
+
+/// Blinn–Phong exponent n = 2/α² − 2, clamped at 0 (α > 1 would give n < 0, a D that diverges
+/// at the horizon).
+#[inline]
+pub fn blinn_exponent(alpha: f32) -> f32 {
+    (2.0 / (alpha * alpha) - 2.0).max(0.0)
+}
+
+impl Microfacet {
+    /// A distribution; each α is clamped to ≥ [`MIN_ALPHA`] unless the lobe is smooth.
+    pub fn new(kind: DistributionKind, alpha_x: f32, alpha_y: f32) -> Self {
+        let smooth = alpha_x.max(alpha_y) < SMOOTH_ALPHA;
+        let (ax, ay) = if smooth {
+            (alpha_x, alpha_y)
+        } else {
+            (alpha_x.max(MIN_ALPHA), alpha_y.max(MIN_ALPHA))
+        };
+        let sampling = if kind == DistributionKind::Blinn {
+            SamplingMode::Full
+        } else {
+            SamplingMode::Visible
+        };
+        Self {
+            kind,
+            alpha_x: ax,
+            alpha_y: ay,
+            lambda_mode: LambdaMode::Exact,
+            sampling,
+        }
+    }
+
+    /// Same distribution with another Λ mode.
+    pub fn with_lambda(mut self, mode: LambdaMode) -> Self {
+        self.lambda_mode = mode;
+        self
+    }
+
+    /// Same distribution with another sampling mode (Blinn–Phong always samples the full NDF).
+    pub fn with_sampling(mut self, mode: SamplingMode) -> Self {
+        if self.kind != DistributionKind::Blinn {
+            self.sampling = mode;
+        }
+        self
+    }
+
+    /// True when the lobe is a delta (max α below [`SMOOTH_ALPHA`]).
+    #[inline]
+    pub fn effectively_smooth(&self) -> bool {
+        self.alpha_x.max(self.alpha_y) < SMOOTH_ALPHA
+    }
+
+    /// The normal distribution D(m), even in mz (a facet and its flip have the same density).
+    pub fn d(&self, m: Vec3) -> f32 {
+        let z2 = m.z * m.z;
+        if z2 == 0.0 {
+            return 0.0;
+        }
+        let (ax, ay) = (self.alpha_x, self.alpha_y);
+        match self.kind {
+            DistributionKind::Ggx => {
+                let sx = m.x / ax;
+                let sy = m.y / ay;
+                let t = sx * sx + sy * sy + z2;
+                1.0 / (PI * ax * ay * t * t)
+            }
+            DistributionKind::Beckmann => {
+                let sx = m.x / ax;
+                let sy = m.y / ay;
+                let e = (sx * sx + sy * sy) / z2;
+                (-e).exp() / (PI * ax * ay * z2 * z2)
+            }
+            DistributionKind::Blinn => {
+                let n = blinn_exponent(ax);
+                (n + 2.0) * 0.5 * FRAC_1_PI * m.z.abs().powf(n)
+            }
+        }
+    }
+
+    /// Smith's Λ(ω); +∞ on the horizon.
+    pub fn lambda(&self, w: Vec3) -> f32 {
+        let z2 = w.z * w.z;
+        let s2 = self.alpha_x * self.alpha_x * w.x * w.x + self.alpha_y * self.alpha_y * w.y * w.y;
+        if z2 == 0.0 {
+            return if s2 > 0.0 { f32::INFINITY } else { 0.0 };
+        }
+        match (self.kind, self.lambda_mode) {
+            (DistributionKind::Ggx, _) => {
+                let x = s2 / z2;
+                x / (2.0 * (1.0 + (1.0 + x).sqrt()))
+            }
+            (DistributionKind::Beckmann, LambdaMode::Exact) => beckmann_lambda(w.z.abs(), s2),
+            (_, LambdaMode::Walter) => walter_lambda(w.z.abs(), s2),
+            (DistributionKind::Blinn, LambdaMode::Exact) => {
+                blinn_lambda(w.z.abs(), sin2_theta(w), blinn_exponent(self.alpha_x))
+            }
+        }
+    }
+
+    /// Smith's monodirectional masking G1(ω) = 1 / (1 + Λ(ω)).
+    #[inline]
+    pub fn g1(&self, w: Vec3) -> f32 {
+        1.0 / (1.0 + self.lambda(w))
+    }
+
+    /// pdf of [`Self::sample_wm`] for normal `m` given direction `w` (solid-angle measure on m).
+    pub fn pdf_wm(&self, w: Vec3, m: Vec3) -> f32 {
+        match self.sampling {
+            SamplingMode::Visible => self.d_visible(w, m),
+            SamplingMode::Full => self.d(m) * m.z.abs(),
+        }
+    }
+
+    /// The distribution of visible normals D_ω(m) = G1(ω) |ω·m| D(m) / |cos θ|.
+    pub fn d_visible(&self, w: Vec3, m: Vec3) -> f32 {
+        let c = cos_theta(w).abs();
+        if c == 0.0 {
+            return 0.0;
+        }
+        self.g1(w) / c * self.d(m) * w.dot(m).abs()
+    }
+
+    /// Samples a microfacet normal in the upper hemisphere (for `w` in either hemisphere; a
+    /// lower `w` is flipped up first, like pbrt-v4).
+    pub fn sample_wm(&self, w: Vec3, u: Vec2) -> Vec3 {
+        match self.sampling {
+            SamplingMode::Visible => self.sample_visible(w, u),
+            SamplingMode::Full => self.sample_full(u),
+        }
+    }
+
+    /// Samples the full NDF, pdf D(m) cos θm (Walter et al. 2007 eqs. 28, 29, 35).
+    pub fn sample_full(&self, u: Vec2) -> Vec3 {
+        let (ax, ay) = (self.alpha_x, self.alpha_y);
+        // For an anisotropic width the azimuth is drawn in the stretched space: the stretch
+        // (αx cos φ', αy sin φ') keeps D's elliptic symmetry (Heitz 2014, §5.3).
+        let phi_s = 2.0 * PI * u.y;
+        let (sp, cp) = phi_s.sin_cos();
+        let dir = Vec2::new(ax * cp, ay * sp);
+        let len2 = dir.length_squared();
+        let a2 = len2; // α² along the sampled azimuth: 1/(cos²φ/αx² + sin²φ/αy²) = |dir|² here
+        let dir = if len2 > 0.0 { dir / len2.sqrt() } else { Vec2::X };
+        // tan²θm from the radial CDF; Blinn in terms of cos²θm = u^{2/(n+2)}.
+        let (sin_t, cos_t) = match self.kind {
+            DistributionKind::Ggx => {
+                let t2 = a2 * u.x / (1.0 - u.x).max(f32::MIN_POSITIVE);
+                let c = 1.0 / (1.0 + t2).sqrt();
+                ((t2).sqrt() * c, c)
+            }
+            DistributionKind::Beckmann => {
+                let t2 = -a2 * (-u.x).ln_1p();
+                let c = 1.0 / (1.0 + t2).sqrt();
+                (t2.sqrt() * c, c)
+            }
+            DistributionKind::Blinn => {
+                let n = blinn_exponent(ax);
+                let e = 2.0 * u.x.max(f32::MIN_POSITIVE).ln() / (n + 2.0);
+                let s2 = (-expm1(e)).clamp(0.0, 1.0);
+                (s2.sqrt(), e.exp().sqrt())
+            }
+        };
+        Vec3::new(sin_t * dir.x, sin_t * dir.y, cos_t).normalize()
+    }
+
+    /// Samples the distribution of visible normals as seen from `w`.
+    pub fn sample_visible(&self, w: Vec3, u: Vec2) -> Vec3 {
+        match self.kind {
+            DistributionKind::Ggx => sample_ggx_vndf(w, self.alpha_x, self.alpha_y, u),
+            DistributionKind::Beckmann => sample_beckmann_vndf(w, self.alpha_x, self.alpha_y, u),
+            DistributionKind::Blinn => self.sample_full(u),
+        }
+    }
+}
+
+/// Exact Beckmann Λ for |cos θ| = `c` and s2 = αx²ωx² + αy²ωy² (so a = c/√s2).
+fn beckmann_lambda(c: f32, s2: f32) -> f32 {
+    if s2 == 0.0 {
+        return 0.0;
+    }
+    let a = c / s2.sqrt();
+    if a > 9.0 {
+        // exp(−81) underflows the remaining terms: Λ < 1e-37.
+        return 0.0;
+    }
+    let l = 0.5 * ((-a * a).exp() / (a * PI.sqrt()) - erfc(a));
+    l.max(0.0)
+}
+
+/// Walter et al. 2007 eq. 27 as a Λ (pbrt-v3 `BeckmannDistribution::Lambda`).
+fn walter_lambda(c: f32, s2: f32) -> f32 {
+    if s2 == 0.0 {
+        return 0.0;
+    }
+    let a = c / s2.sqrt();
+    if a >= 1.6 {
+        return 0.0;
+    }
+    (1.0 - 1.259 * a + 0.396 * a * a) / (3.535 * a + 2.181 * a * a)
+}
+
+/// Exact Smith Λ of the (isotropic) Blinn–Phong distribution with exponent `n`, for
+/// cos θ = `c` ≥ 0 and sin²θ = `s2` (see the module doc for the derivation).
+fn blinn_lambda(c: f32, s2: f32, n: f32) -> f32 {
+    let s = s2.sqrt().min(1.0);
+    if s == 0.0 {
+        return 0.0;
+    }
+    if c == 0.0 {
+        return f32::INFINITY;
+    }
+    // Partially masked facets: cos θm = t < s. Substituting u = t^{n+1}, du = (n+1) tⁿ dt,
+    // ∫₀ˢ (n+2) tⁿ A(t) dt = (n+2)/(n+1) ∫₀^{s^{n+1}} A(u^{1/(n+1)}) du, where
+    // A(t) = (1/π)(c t acos(−r) + s √(1−t²) √(1−r²)), r = c t / (s √(1−t²)).
+    let upper = s.powf(n + 1.0);
+    if upper == 0.0 {
+        return 0.0;
+    }
+    let mut sum = 0.0;
+    for (x, wgt) in GL16_X.iter().zip(GL16_W.iter()) {
+        let t = (x * upper).powf(1.0 / (n + 1.0));
+        let sm = (1.0 - t * t).max(0.0).sqrt();
+        let r = (c * t / (s * sm)).min(1.0);
+        let a = FRAC_1_PI * (c * t * (-r).acos() + s * sm * (1.0 - r * r).max(0.0).sqrt());
+        sum += wgt * a;
+    }
+    let partial = (n + 2.0) / (n + 1.0) * upper * sum;
+    (partial / c - s.powf(n + 2.0)).max(0.0)
+}
+
+/// Heitz 2018 visible-normal sampling for GGX (pbrt-v4 `TrowbridgeReitzDistribution::Sample_wm`).
+fn sample_ggx_vndf(w: Vec3, ax: f32, ay: f32, u: Vec2) -> Vec3 {
+    let mut wh = Vec3::new(ax * w.x, ay * w.y, w.z).normalize();
+    if wh.z < 0.0 {
+        wh = -wh;
+    }
+    let t1 = if wh.z < 0.99999 {
+        Vec3::Z.cross(wh).normalize()
+    } else {
+        Vec3::X
+    };
+    let t2 = wh.cross(t1);
+    let r = u.x.sqrt();
+    let (sp, cp) = (2.0 * PI * u.y).sin_cos();
+    let px = r * cp;
+    let mut py = r * sp;
+    let h = (1.0 - px * px).max(0.0).sqrt();
+    let s = 0.5 * (1.0 + wh.z);
+    py = (1.0 - s) * h + s * py;
+    let pz = (1.0 - px * px - py * py).max(0.0).sqrt();
+    let nh = px * t1 + py * t2 + pz * wh;
+    Vec3::new(ax * nh.x, ay * nh.y, nh.z.max(1e-6)).normalize()
+}
+
+/// Jakob 2014 visible-slope sampling for the unit-width Beckmann distribution, with the robust
+/// Newton–bisection inversion of pbrt-v3 `BeckmannSample11`.
+fn beckmann_sample11(cos_i: f32, u1: f32, u2: f32) -> Vec2 {
+    if cos_i > 0.9999 {
+        let r = (-(-u1).ln_1p()).sqrt();
+        let (sp, cp) = (2.0 * PI * u2).sin_cos();
+        return Vec2::new(r * cp, r * sp);
+    }
+    let sin_i = (1.0 - cos_i * cos_i).max(0.0).sqrt();
+    let tan_i = sin_i / cos_i;
+    let cot_i = 1.0 / tan_i;
+    let mut a = -1.0_f32;
+    let mut c = erf(cot_i);
+    let sample_x = u1.max(1e-6);
+    let theta_i = cos_i.acos();
+    let fit = 1.0 + theta_i * (-0.876 + theta_i * (0.4265 - 0.0594 * theta_i));
+    let mut b = c - (1.0 + c) * (1.0 - sample_x).powf(fit);
+    let inv_sqrt_pi = 1.0 / PI.sqrt();
+    let normalization = 1.0 / (1.0 + c + inv_sqrt_pi * tan_i * (-cot_i * cot_i).exp());
+    for _ in 0..9 {
+        if !(b >= a && b <= c) {
+            b = 0.5 * (a + c);
+        }
+        let inv_erf = erf_inv(b);
+        let value =
+            normalization * (1.0 + b + inv_sqrt_pi * tan_i * (-inv_erf * inv_erf).exp()) - sample_x;
+        let derivative = normalization * (1.0 - inv_erf * tan_i);
+        if value.abs() < 1e-5 {
+            break;
+        }
+        if value > 0.0 {
+            c = b;
+        } else {
+            a = b;
+        }
+        b -= value / derivative;
+    }
+    Vec2::new(erf_inv(b), erf_inv(2.0 * u2.max(1e-6) - 1.0))
+}
+
+/// Beckmann visible-normal sampling by stretching (Heitz & d'Eon 2014, §4).
+fn sample_beckmann_vndf(w: Vec3, ax: f32, ay: f32, u: Vec2) -> Vec3 {
+    let mut ws = Vec3::new(ax * w.x, ay * w.y, w.z).normalize();
+    if ws.z < 0.0 {
+        ws = -ws;
+    }
+    let s2 = sin2_theta(ws);
+    let (cos_phi, sin_phi) = if s2 > 0.0 {
+        let s = s2.sqrt();
+        (ws.x / s, ws.y / s)
+    } else {
+        (1.0, 0.0)
+    };
+    let slope = beckmann_sample11(ws.z, u.x, u.y);
+    let sx = cos_phi * slope.x - sin_phi * slope.y;
+    let sy = sin_phi * slope.x + cos_phi * slope.y;
+    Vec3::new(-sx * ax, -sy * ay, 1.0).normalize()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ggx_lambda_matches_textbook_form() {
+        let mf = Microfacet::new(DistributionKind::Ggx, 0.3, 0.3);
+        for c in [0.1_f32, 0.5, 0.9] {
+            let w = Vec3::new((1.0 - c * c).sqrt(), 0.0, c);
+            let t2 = (1.0 - c * c) / (c * c);
+            let naive = 0.5 * ((1.0 + 0.09 * t2).sqrt() - 1.0);
+            assert!((mf.lambda(w) - naive).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn blinn_walter_equals_beckmann_walter() {
+        let a = 0.4;
+        let b = Microfacet::new(DistributionKind::Blinn, a, a).with_lambda(LambdaMode::Walter);
+        let k = Microfacet::new(DistributionKind::Beckmann, a, a).with_lambda(LambdaMode::Walter);
+        let w = Vec3::new(0.8, 0.0, 0.6);
+        assert_eq!(b.lambda(w), k.lambda(w));
+    }
+
+    #[test]
+    fn beckmann_exact_close_to_walter_fit() {
+        // Walter et al. report the fit within ~1% of the exact G1.
+        let mf = Microfacet::new(DistributionKind::Beckmann, 0.5, 0.5);
+        let wf = mf.with_lambda(LambdaMode::Walter);
+        for c in [0.05_f32, 0.2, 0.5, 0.8] {
+            let w = Vec3::new((1.0 - c * c).sqrt(), 0.0, c);
+            assert!((mf.g1(w) - wf.g1(w)).abs() < 0.01, "c {c}");
+        }
+    }
+
+    #[test]
+    fn smooth_threshold() {
+        assert!(Microfacet::new(DistributionKind::Ggx, 0.0, 0.0).effectively_smooth());
+        assert!(Microfacet::new(DistributionKind::Ggx, 9e-4, 1e-7).effectively_smooth());
+        let m = Microfacet::new(DistributionKind::Ggx, 0.3, 0.0);
+        assert!(!m.effectively_smooth());
+        assert_eq!(m.alpha_y, MIN_ALPHA);
+    }
+}

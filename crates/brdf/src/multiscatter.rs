@@ -1,0 +1,196 @@
+//! Multiple-scattering energy compensation (Kulla & Conty 2017, "Revisiting Physically Based
+//! Shading at Imageworks", SIGGRAPH course, §"Energy compensation"; Turquin 2019). Twin:
+//! `shaders/brdf/multiscatter.wgsl`.
+//!
+//! The single-scattering directional albedo with F = 1, E(μ) = ∫ f_ss(μ, ωi) cos θi dωi, and
+//! its cosine-weighted average E_avg = 2∫₀¹ E(μ) μ dμ are computed here by integration (no
+//! table is copied from elsewhere): a 32 × 32 table over μ ∈ [0, 1] and α ∈ [0, 2] per
+//! (distribution, masking, Λ mode), each entry a 32 × 32 midpoint-stratified estimate with the
+//! lobe's own sampler (weight f cos/pdf). The compensation lobe is
+//!
+//! ```text
+//! f_ms(wo, wi) = F_ms (1 − E(μo)) (1 − E(μi)) / (π (1 − E_avg)),
+//! F_ms = F_avg² E_avg / (1 − F_avg (1 − E_avg)),  F_avg = 2∫₀¹ F(μ) μ dμ,
+//! ```
+//!
+//! so that with F = 1 the albedo E(μo) + (1 − E(μo)) = 1 exactly for the tabulated E. E between
+//! nodes is piecewise linear in μ and α; E_avg is the exact integral of that interpolant, so the
+//! white furnace closes to f32 rounding. Anisotropic widths use α = √(αx αy).
+
+use crate::bsdf::Bxdf;
+use crate::masking::Masking;
+use crate::microfacet::{DistributionKind, LambdaMode, Microfacet};
+use crate::reflection::{reflection_dg, reflection_pdf, reflection_sample};
+use glam::{Vec2, Vec3};
+use std::sync::OnceLock;
+
+/// Number of μ nodes of an energy curve (node j at μ = j/(N−1)).
+pub const ENERGY_NODES: usize = 32;
+/// Number of α nodes of the global table (node i at α = ALPHA_TABLE_MAX·i/(N−1)).
+pub const ALPHA_NODES: usize = 32;
+/// Largest tabulated α; larger α use the last column.
+pub const ALPHA_TABLE_MAX: f32 = 2.0;
+/// μ at which node 0 is integrated (μ = 0 itself has zero projected area).
+const MU_FLOOR: f32 = 1e-3;
+/// Strata per axis of each albedo estimate.
+const STRATA: usize = 32;
+
+/// E(μ) at the μ nodes for one material, and E_avg.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnergyCurve {
+    pub e: [f32; ENERGY_NODES],
+    pub e_avg: f32,
+}
+
+impl EnergyCurve {
+    /// A lossless curve (E ≡ 1), used for smooth lobes.
+    pub const ONE: Self = Self { e: [1.0; ENERGY_NODES], e_avg: 1.0 };
+
+    /// Builds a curve from node values; E_avg is the exact integral of the interpolant.
+    pub fn from_nodes(e: [f32; ENERGY_NODES]) -> Self {
+        Self { e, e_avg: average_of_linear(&e) }
+    }
+
+    /// E(μ) by linear interpolation between nodes (μ clamped to [0, 1]).
+    #[inline]
+    pub fn eval(&self, mu: f32) -> f32 {
+        let x = mu.clamp(0.0, 1.0) * (ENERGY_NODES - 1) as f32;
+        let i = (x as usize).min(ENERGY_NODES - 2);
+        let t = x - i as f32;
+        self.e[i] * (1.0 - t) + self.e[i + 1] * t
+    }
+}
+
+/// 2∫₀¹ E(μ) μ dμ of the piecewise-linear interpolant through equally spaced nodes, in f64.
+fn average_of_linear(e: &[f32; ENERGY_NODES]) -> f32 {
+    let h = 1.0 / (ENERGY_NODES - 1) as f64;
+    let mut s = 0.0_f64;
+    for j in 0..ENERGY_NODES - 1 {
+        let (m0, m1) = (j as f64 * h, (j + 1) as f64 * h);
+        let (e0, e1) = (e[j] as f64, e[j + 1] as f64);
+        let slope = (e1 - e0) / h;
+        // ∫ (e0 + slope (μ − m0)) 2μ dμ over [m0, m1]
+        s += e0 * (m1 * m1 - m0 * m0) + slope * (2.0 * (m1.powi(3) - m0.powi(3)) / 3.0 - m0 * (m1 * m1 - m0 * m0));
+    }
+    s as f32
+}
+
+/// Directional albedo ∫ f cos θi dωi of `bxdf` at μ = cos θo by midpoint-stratified sampling.
+pub fn directional_albedo<B: Bxdf>(bxdf: &B, mu: f32) -> f32 {
+    let mu = mu.max(MU_FLOOR);
+    let wo = Vec3::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
+    let mut sum = 0.0_f64;
+    for i in 0..STRATA {
+        for j in 0..STRATA {
+            let u = Vec2::new((i as f32 + 0.5) / STRATA as f32, (j as f32 + 0.5) / STRATA as f32);
+            if let Some(s) = bxdf.sample(wo, 0.5, u) {
+                sum += s.weight.x as f64;
+            }
+        }
+    }
+    (sum / (STRATA * STRATA) as f64) as f32
+}
+
+/// An F = 1 single-scattering reflection lobe, the integrand of the energy tables.
+struct WhiteLobe {
+    mf: Microfacet,
+    masking: Masking,
+}
+
+impl Bxdf for WhiteLobe {
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        reflection_dg(&self.mf, self.masking, wo, wi).map_or(Vec3::ZERO, |(v, _)| Vec3::splat(v))
+    }
+    fn sample(&self, wo: Vec3, _uc: f32, u: Vec2) -> Option<crate::bsdf::Sample> {
+        let wi = reflection_sample(&self.mf, wo, u)?;
+        crate::bsdf::Sample::new(wi, self.eval(wo, wi), self.pdf(wo, wi), crate::bsdf::FLAG_REFLECTION)
+    }
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        reflection_pdf(&self.mf, wo, wi)
+    }
+}
+
+/// The global E(μ, α) table of one (distribution, masking, Λ mode), α-major.
+pub struct EnergyTable {
+    columns: Vec<EnergyCurve>,
+}
+
+impl EnergyTable {
+    fn compute(kind: DistributionKind, masking: Masking, lambda: LambdaMode) -> Self {
+        let columns = (0..ALPHA_NODES)
+            .map(|i| {
+                let alpha = ALPHA_TABLE_MAX * i as f32 / (ALPHA_NODES - 1) as f32;
+                let mf = Microfacet::new(kind, alpha, alpha).with_lambda(lambda);
+                if mf.effectively_smooth() {
+                    return EnergyCurve::ONE;
+                }
+                let lobe = WhiteLobe { mf, masking };
+                let mut e = [0.0; ENERGY_NODES];
+                for (j, ej) in e.iter_mut().enumerate() {
+                    *ej = directional_albedo(&lobe, j as f32 / (ENERGY_NODES - 1) as f32).min(1.0);
+                }
+                EnergyCurve::from_nodes(e)
+            })
+            .collect();
+        Self { columns }
+    }
+
+    /// The curve at width α: node columns interpolated linearly in α (so evaluating it in μ is
+    /// bilinear interpolation of the table, and its E_avg is the interpolated E_avg).
+    pub fn curve(&self, alpha: f32) -> EnergyCurve {
+        let x = (alpha / ALPHA_TABLE_MAX).clamp(0.0, 1.0) * (ALPHA_NODES - 1) as f32;
+        let i = (x as usize).min(ALPHA_NODES - 2);
+        let t = x - i as f32;
+        let (a, b) = (&self.columns[i], &self.columns[i + 1]);
+        let mut e = [0.0; ENERGY_NODES];
+        for (j, ej) in e.iter_mut().enumerate() {
+            *ej = a.e[j] * (1.0 - t) + b.e[j] * t;
+        }
+        EnergyCurve { e, e_avg: a.e_avg * (1.0 - t) + b.e_avg * t }
+    }
+}
+
+/// The lazily computed table for a lobe configuration (computed once per process).
+pub fn energy_table(kind: DistributionKind, masking: Masking, lambda: LambdaMode) -> &'static EnergyTable {
+    static TABLES: [OnceLock<EnergyTable>; 18] = [const { OnceLock::new() }; 18];
+    let k = match kind {
+        DistributionKind::Beckmann => 0,
+        DistributionKind::Ggx => 1,
+        DistributionKind::Blinn => 2,
+    };
+    let m = match masking {
+        Masking::SmithCorrelated => 0,
+        Masking::SmithSeparable => 1,
+        Masking::VCavity => 2,
+    };
+    let l = match lambda {
+        LambdaMode::Exact => 0,
+        LambdaMode::Walter => 1,
+    };
+    TABLES[(k * 3 + m) * 2 + l].get_or_init(|| EnergyTable::compute(kind, masking, lambda))
+}
+
+/// Kulla–Conty Fresnel colour of the multiple-scattering lobe from F_avg and E_avg.
+#[inline]
+pub fn f_ms(f_avg: Vec3, e_avg: f32) -> Vec3 {
+    f_avg * f_avg * e_avg / (Vec3::ONE - f_avg * (1.0 - e_avg))
+}
+
+/// The compensation lobe value (cosine excluded) for μo, μi > 0.
+#[inline]
+pub fn multiscatter_eval(curve: &EnergyCurve, fms: Vec3, mu_o: f32, mu_i: f32) -> Vec3 {
+    let denom = std::f32::consts::PI * (1.0 - curve.e_avg);
+    if denom <= 0.0 {
+        return Vec3::ZERO;
+    }
+    fms * ((1.0 - curve.eval(mu_o)) * (1.0 - curve.eval(mu_i)) / denom)
+}
+
+/// Cosine-weighted average 2∫₀¹ F(μ) μ dμ of a Fresnel function, 16-point Gauss–Legendre.
+pub fn fresnel_average(f: impl Fn(f32) -> Vec3) -> Vec3 {
+    let mut s = Vec3::ZERO;
+    for (x, w) in crate::special::GL16_X.iter().zip(crate::special::GL16_W.iter()) {
+        s += f(*x) * (2.0 * x * w);
+    }
+    s
+}

@@ -1,0 +1,113 @@
+//! The full Oren–Nayar model. Twin: `shaders/brdf/oren_nayar.wgsl`.
+//!
+//! Oren & Nayar 1994, "Generalization of Lambert's Reflectance Model", SIGGRAPH, eqs. 27–30:
+//! the functional approximation with all three C terms and the interreflection term, not only
+//! the "qualitative" model. With α = max(θi, θo), β = min(θi, θo), Δφ = φi − φo, σ in radians:
+//!
+//! ```text
+//! L1/(E0 cos θi) = ρ/π [C1 + cos Δφ · C2 · tan β + (1 − |cos Δφ|) C3 tan((α + β)/2)]
+//! C1 = 1 − 0.5 σ²/(σ² + 0.33)
+//! C2 = 0.45 σ²/(σ² + 0.09) · (sin α               if cos Δφ ≥ 0
+//!                            sin α − (2β/π)³      otherwise)
+//! C3 = 0.125 σ²/(σ² + 0.09) · (4αβ/π²)²
+//! L2/(E0 cos θi) = 0.17 ρ²/π · σ²/(σ² + 0.13) · (1 − cos Δφ (2β/π)²)
+//! ```
+//!
+//! f = (L1 + L2)/(E0 cos θi) is symmetric in (θi, θo) and in Δφ, so reciprocal. tan β and
+//! tan((α+β)/2) are written as sin/cos ratios ((sin α + sin β)/(cos α + cos β) for the half
+//! angle) with the cosine floored at 1e-7, so the grazing limit is large but finite (the
+//! physical integrand f·cos θi stays bounded). cos Δφ = (wo·wi)_xy / (sin θo sin θi), taken as 0
+//! when either sine is 0 (every term it multiplies then vanishes).
+
+use crate::bsdf::{Bxdf, FLAG_REFLECTION, Sample, flip_z, to_upper};
+use crate::frame::sin2_theta;
+use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
+use glam::{Vec2, Vec3};
+use std::f32::consts::{FRAC_1_PI, FRAC_2_PI};
+
+/// Oren–Nayar rough diffuse reflector (two-sided).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OrenNayar {
+    pub reflectance: Vec3,
+    /// Standard deviation of facet slope angles, radians.
+    pub sigma: f32,
+}
+
+/// Cosine floor that keeps tan β and tan((α+β)/2) finite at grazing.
+const COS_FLOOR: f32 = 1e-7;
+
+impl OrenNayar {
+    /// f for both directions in the upper hemisphere.
+    fn eval_upper(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        let s2 = self.sigma * self.sigma;
+        let c1 = 1.0 - 0.5 * s2 / (s2 + 0.33);
+        let k2 = 0.45 * s2 / (s2 + 0.09);
+        let k3 = 0.125 * s2 / (s2 + 0.09);
+        let k_l2 = 0.17 * s2 / (s2 + 0.13);
+
+        let sin_o = sin2_theta(wo).sqrt();
+        let sin_i = sin2_theta(wi).sqrt();
+        let (cos_o, cos_i) = (wo.z.max(0.0), wi.z.max(0.0));
+        let theta_o = sin_o.atan2(cos_o);
+        let theta_i = sin_i.atan2(cos_i);
+        let cos_dphi = if sin_o > 0.0 && sin_i > 0.0 {
+            ((wo.x * wi.x + wo.y * wi.y) / (sin_o * sin_i)).clamp(-1.0, 1.0)
+        } else {
+            0.0
+        };
+        // α = larger polar angle, β = smaller.
+        let (alpha, beta, sin_a, sin_b, cos_a, cos_b) = if theta_i > theta_o {
+            (theta_i, theta_o, sin_i, sin_o, cos_i, cos_o)
+        } else {
+            (theta_o, theta_i, sin_o, sin_i, cos_o, cos_i)
+        };
+        let tan_beta = sin_b / cos_b.max(COS_FLOOR);
+        let tan_half = (sin_a + sin_b) / (cos_a + cos_b).max(COS_FLOOR);
+        let two_beta_pi = FRAC_2_PI * beta;
+        let c2 = if cos_dphi >= 0.0 {
+            k2 * sin_a
+        } else {
+            k2 * (sin_a - two_beta_pi * two_beta_pi * two_beta_pi)
+        };
+        let ab = 4.0 * alpha * beta * FRAC_1_PI * FRAC_1_PI;
+        let c3 = k3 * ab * ab;
+        let l1 = c1 + cos_dphi * c2 * tan_beta + (1.0 - cos_dphi.abs()) * c3 * tan_half;
+        let l2 = k_l2 * (1.0 - cos_dphi * two_beta_pi * two_beta_pi);
+        let rho = self.reflectance;
+        (rho * l1.max(0.0) + rho * rho * l2.max(0.0)) * FRAC_1_PI
+    }
+}
+
+impl Bxdf for OrenNayar {
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        match to_upper(wo, wi) {
+            Some((wo, wi)) => self.eval_upper(wo, wi),
+            None => Vec3::ZERO,
+        }
+    }
+
+    fn sample(&self, wo: Vec3, _uc: f32, u: Vec2) -> Option<Sample> {
+        if wo.z == 0.0 {
+            return None;
+        }
+        let mut wi = square_to_cosine_hemisphere(u);
+        if wi.z == 0.0 {
+            return None;
+        }
+        let wo_up = if wo.z < 0.0 { flip_z(wo) } else { wo };
+        let f = self.eval_upper(wo_up, wi);
+        let pdf = cosine_hemisphere_pdf(wi.z);
+        if wo.z < 0.0 {
+            wi = flip_z(wi);
+        }
+        // weight = f |cos| / (|cos|/π) = π f.
+        Some(Sample { wi, f, pdf, weight: f * std::f32::consts::PI, flags: FLAG_REFLECTION })
+    }
+
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        match to_upper(wo, wi) {
+            Some((_, wi)) => cosine_hemisphere_pdf(wi.z),
+            None => 0.0,
+        }
+    }
+}

@@ -1,0 +1,177 @@
+//! Special functions with stated accuracy, shared by the models. Twin: `shaders/brdf/special.wgsl`.
+//!
+//! - `erfc`: Chebyshev fit of Press et al., *Numerical Recipes* (2nd ed., §6.2, `erfcc`),
+//!   fractional error < 1.2·10⁻⁷ everywhere. `erf = 1 − erfc`.
+//! - `erf_inv`: Giles 2010, "Approximating the erfinv function" (GPU Computing Gems Jade,
+//!   ch. 10), single-precision branch, relative error ≈ 4·10⁻⁷ on (−1, 1) except within 10⁻⁶ of ±1.
+//! - `expm1`: eˣ − 1 without cancellation for small |x| (series below 10⁻⁵… 1e-2, exact
+//!   identity above): used where 1 − uᵖ must keep relative precision.
+//! - A 16-point Gauss–Legendre rule on [0, 1] (nodes and weights computed in f64 by Newton
+//!   iteration on P₁₆ and rounded to f32), exact for polynomials of degree ≤ 31.
+
+/// 16-point Gauss–Legendre nodes on [0, 1].
+pub const GL16_X: [f32; 16] = [
+    0.005_299_532_5,
+    0.027_712_488,
+    0.067_184_399,
+    0.122_297_796,
+    0.191_061_878,
+    0.270_991_611,
+    0.359_198_225,
+    0.452_493_745,
+    0.547_506_255,
+    0.640_801_775,
+    0.729_008_389,
+    0.808_938_122,
+    0.877_702_204,
+    0.932_815_601,
+    0.972_287_512,
+    0.994_700_467,
+];
+
+/// 16-point Gauss–Legendre weights on [0, 1] (they sum to 1).
+pub const GL16_W: [f32; 16] = [
+    0.013_576_23,
+    0.031_126_762,
+    0.047_579_256,
+    0.062_314_486,
+    0.074_797_994,
+    0.084_578_26,
+    0.091_301_708,
+    0.094_725_305,
+    0.094_725_305,
+    0.091_301_708,
+    0.084_578_26,
+    0.074_797_994,
+    0.062_314_486,
+    0.047_579_256,
+    0.031_126_762,
+    0.013_576_23,
+];
+
+/// Complementary error function (Numerical Recipes `erfcc`, fractional error < 1.2e-7).
+#[inline]
+pub fn erfc(x: f32) -> f32 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.265_512_2
+        + t * (1.000_023_7
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    let ans = t * poly.exp();
+    if x >= 0.0 { ans } else { 2.0 - ans }
+}
+
+/// Error function, 1 − erfc(x) (absolute error < 1.2e-7).
+#[inline]
+pub fn erf(x: f32) -> f32 {
+    1.0 - erfc(x)
+}
+
+/// Inverse error function (Giles 2010, single-precision branch). `x` is clamped to
+/// (−1, 1) so the result stays finite (|result| ≤ ~3.9 in f32).
+#[inline]
+pub fn erf_inv(x: f32) -> f32 {
+    let x = x.clamp(-0.999_999_9, 0.999_999_9);
+    let mut w = -((1.0 - x) * (1.0 + x)).ln();
+    let p;
+    if w < 5.0 {
+        w -= 2.5;
+        let mut q = 2.810_226_36e-08;
+        q = 3.432_739_39e-07 + q * w;
+        q = -3.523_387_7e-06 + q * w;
+        q = -4.391_506_54e-06 + q * w;
+        q = 0.000_218_580_87 + q * w;
+        q = -0.001_253_725_03 + q * w;
+        q = -0.004_177_681_64 + q * w;
+        q = 0.246_640_727 + q * w;
+        q = 1.501_409_41 + q * w;
+        p = q;
+    } else {
+        w = w.sqrt() - 3.0;
+        let mut q = -0.000_200_214_257;
+        q = 0.000_100_950_558 + q * w;
+        q = 0.001_349_343_22 + q * w;
+        q = -0.003_673_428_44 + q * w;
+        q = 0.005_739_507_73 + q * w;
+        q = -0.007_622_461_3 + q * w;
+        q = 0.009_438_870_47 + q * w;
+        q = 1.001_674_06 + q * w;
+        q = 2.832_976_82 + q * w;
+        p = q;
+    }
+    p * x
+}
+
+/// eˣ − 1 with full relative precision near 0 (Kahan's trick: (eˣ − 1)·x / ln(eˣ)).
+#[inline]
+pub fn expm1(x: f32) -> f32 {
+    let u = x.exp();
+    if u == 1.0 {
+        return x;
+    }
+    let um1 = u - 1.0;
+    if um1 == -1.0 {
+        return -1.0;
+    }
+    um1 * x / u.ln()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn erf64(x: f64) -> f64 {
+        // Abramowitz–Stegun 7.1.26 is too coarse here; integrate e^{-t²} with Simpson instead.
+        let n = 20_000;
+        let h = x / n as f64;
+        let mut s = 0.0;
+        for i in 0..=n {
+            let t = i as f64 * h;
+            let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+            s += w * (-t * t).exp();
+        }
+        s * h / 3.0 * 2.0 / std::f64::consts::PI.sqrt()
+    }
+
+    #[test]
+    fn erfc_relative_error_is_small() {
+        // Up to x = 3.5, 1 − erf64 keeps ~1e-10 relative precision in f64; the bound is the
+        // fit's 1.2e-7 plus f32 rounding of an exponent of magnitude ≤ 13 (13 · 2⁻²⁴ ≈ 8e-7).
+        for i in 0..=35 {
+            let x = i as f64 * 0.1;
+            let exact = 1.0 - erf64(x);
+            let got = erfc(x as f32) as f64;
+            assert!(((got - exact) / exact).abs() < 3e-6, "x {x}: {got} vs {exact}");
+            let neg = erfc(-x as f32) as f64;
+            assert!((neg - (2.0 - exact)).abs() < 3e-6, "x -{x}");
+        }
+    }
+
+    #[test]
+    fn erf_inv_inverts_erf() {
+        for i in -99..100 {
+            let y = i as f32 / 100.0;
+            let x = erf_inv(y);
+            assert!((erf(x) - y).abs() < 2e-6, "y {y}: erf(erfinv) = {}", erf(x));
+        }
+    }
+
+    #[test]
+    fn expm1_small_arguments() {
+        for x in [1e-10_f32, -1e-7, 1e-4, -0.3, 2.0] {
+            let exact = (x as f64).exp_m1();
+            assert!(((expm1(x) as f64 - exact) / exact).abs() < 1e-6, "x {x}");
+        }
+    }
+
+    #[test]
+    fn gauss_legendre_integrates_polynomials() {
+        let s: f32 = GL16_X.iter().zip(GL16_W).map(|(x, w)| w * x.powi(7)).sum();
+        assert!((s - 1.0 / 8.0).abs() < 1e-6);
+    }
+}
