@@ -24,6 +24,7 @@ pub mod conductor;
 pub mod dielectric;
 pub mod fresnel;
 pub mod frame;
+pub mod gpu_layout;
 pub mod lambert;
 pub mod masking;
 pub mod material;

@@ -1,0 +1,149 @@
+// Local shading frame helpers. Twin: crates/brdf/src/frame.rs
+//
+// z is the surface normal; `wo` points toward the viewer, `wi` toward the light, both away from
+// the surface (pbrt-v4 convention). sin²θ = x² + y² (not 1 − cos²θ) keeps full relative
+// precision near the pole; tan²θ = sin²θ / cos²θ is guarded at the horizon.
+//
+// This file is first in the library and also holds the constants and the small helpers that
+// stand in for Rust's std / glam (copysign, is_finite, normalize) so both sides round alike.
+
+const PI: f32 = 3.14159265358979323846;
+const FRAC_1_PI: f32 = 0.318309886183790671538;
+const FRAC_2_PI: f32 = 0.636619772367581343076;
+const FRAC_PI_2: f32 = 1.57079632679489661923;
+const FRAC_PI_4: f32 = 0.785398163397448309616;
+// Smallest positive normal f32 (Rust's f32::MIN_POSITIVE).
+const F32_MIN_POSITIVE: f32 = 1.17549435e-38;
+
+// +∞ (Rust's f32::INFINITY), built at run time from its bit pattern.
+fn f32_infinity() -> f32 {
+    return bitcast<f32>(0x7f800000u);
+}
+
+// Rust's f32::is_finite by the exponent bits, immune to any fast-math assumption.
+fn is_finite_f32(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
+}
+
+fn is_finite_vec3(v: vec3<f32>) -> bool {
+    return is_finite_f32(v.x) && is_finite_f32(v.y) && is_finite_f32(v.z);
+}
+
+// Rust's f32::copysign: magnitude of x, sign bit of s (−0.0 counts as negative).
+fn copysign(x: f32, s: f32) -> f32 {
+    return bitcast<f32>((bitcast<u32>(x) & 0x7fffffffu) | (bitcast<u32>(s) & 0x80000000u));
+}
+
+// glam's Vec3::normalize, v · (1/√(v·v)), instead of WGSL normalize (which may use an
+// approximate inverse square root).
+fn normalize3(v: vec3<f32>) -> vec3<f32> {
+    return v * (1.0 / sqrt(v.x * v.x + v.y * v.y + v.z * v.z));
+}
+
+// glam's Vec3::length_squared with the same summation order.
+fn length_squared3(v: vec3<f32>) -> f32 {
+    return v.x * v.x + v.y * v.y + v.z * v.z;
+}
+
+// glam's Vec3::dot with the same summation order.
+fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+// cos θ of a unit vector in the local frame.
+fn cos_theta(w: vec3<f32>) -> f32 {
+    return w.z;
+}
+
+// |cos θ|.
+fn abs_cos_theta(w: vec3<f32>) -> f32 {
+    return abs(w.z);
+}
+
+// sin²θ = x² + y².
+fn sin2_theta(w: vec3<f32>) -> f32 {
+    return w.x * w.x + w.y * w.y;
+}
+
+// tan²θ = sin²θ / cos²θ; +∞ on the horizon.
+fn tan2_theta(w: vec3<f32>) -> f32 {
+    let c2 = w.z * w.z;
+    if c2 > 0.0 {
+        return sin2_theta(w) / c2;
+    }
+    return f32_infinity();
+}
+
+// True when both directions lie strictly on the same side of the surface.
+fn same_hemisphere(a: vec3<f32>, b: vec3<f32>) -> bool {
+    return a.z * b.z > 0.0;
+}
+
+// Mirror reflection of w about the unit normal n: 2(w·n)n − w.
+fn reflect(w: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    return 2.0 * dot3(w, n) * n - w;
+}
+
+// Result of `refract`: Rust's Option<(Vec3, f32)>.
+struct Refracted {
+    wt: vec3<f32>,
+    etap: f32,
+    valid: bool,
+}
+
+// Refraction of wi through a surface with unit normal n and relative IOR
+// eta = η(transmitted side) / η(incident side) (pbrt-v4 Refract). n is flipped to the side of
+// wi; `valid` is false on total internal reflection.
+fn refract(wi: vec3<f32>, n_in: vec3<f32>, eta_in: f32) -> Refracted {
+    var n = n_in;
+    var eta = eta_in;
+    var cos_i = dot3(n, wi);
+    if cos_i < 0.0 {
+        eta = 1.0 / eta;
+        cos_i = -cos_i;
+        n = -n;
+    }
+    let sin2_i = max(1.0 - cos_i * cos_i, 0.0);
+    let sin2_t = sin2_i / (eta * eta);
+    if sin2_t >= 1.0 {
+        return Refracted(vec3<f32>(0.0), 1.0, false);
+    }
+    let cos_t = sqrt(max(1.0 - sin2_t, 0.0));
+    let wt = -wi / eta + (cos_i / eta - cos_t) * n;
+    return Refracted(wt, eta, true);
+}
+
+// Orthonormal basis (t, b) around a unit vector, (t, b, n) right-handed (Duff et al. 2017,
+// "Building an Orthonormal Basis, Revisited", JCGT 6(1), listing 3).
+fn orthonormal_basis(n: vec3<f32>) -> array<vec3<f32>, 2> {
+    let sign = copysign(1.0, n.z);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    return array<vec3<f32>, 2>(
+        vec3<f32>(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
+        vec3<f32>(b, sign + n.y * n.y * a, -n.y),
+    );
+}
+
+// A shading frame (tangent, bitangent, normal).
+struct Frame {
+    t: vec3<f32>,
+    b: vec3<f32>,
+    n: vec3<f32>,
+}
+
+// Frame around a unit normal with an arbitrary tangent.
+fn frame_from_normal(n: vec3<f32>) -> Frame {
+    let tb = orthonormal_basis(n);
+    return Frame(tb[0], tb[1], n);
+}
+
+// World → local.
+fn frame_to_local(f: Frame, v: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(dot3(v, f.t), dot3(v, f.b), dot3(v, f.n));
+}
+
+// Local → world.
+fn frame_to_world(f: Frame, v: vec3<f32>) -> vec3<f32> {
+    return f.t * v.x + f.b * v.y + f.n * v.z;
+}

@@ -1,0 +1,160 @@
+// Fresnel reflectance. Twin: crates/brdf/src/fresnel.rs
+//
+// - Exact unpolarized dielectric reflectance from either side, with total internal reflection
+//   (Born & Wolf, Principles of Optics, §1.5.2; pbrt-v4 FrDielectric, §9.3.1).
+// - Exact unpolarized conductor reflectance for a complex relative IOR η + ik (pbrt-v4
+//   FrComplex, §9.3.6), per RGB channel. A complex number is a vec2 (re, im).
+// - Schlick 1994, eq. 15: F ≈ F0 + (1 − F0)(1 − cos θ)⁵; from the denser side the transmitted
+//   cosine is used and TIR returns 1.
+
+// FresnelMode tags (Rust enum order).
+const FRESNEL_EXACT: u32 = 0u;
+const FRESNEL_SCHLICK: u32 = 1u;
+const FRESNEL_NONE: u32 = 2u;
+
+// (|r_s|², |r_p|²) of a dielectric interface; cos_i < 0 arrives from inside,
+// eta = η_inside / η_outside. (1, 1) under total internal reflection.
+fn fresnel_dielectric_polarized(cos_i_in: f32, eta_in: f32) -> vec2<f32> {
+    var cos_i = clamp(cos_i_in, -1.0, 1.0);
+    var eta = eta_in;
+    if cos_i < 0.0 {
+        eta = 1.0 / eta;
+        cos_i = -cos_i;
+    }
+    let sin2_i = max(1.0 - cos_i * cos_i, 0.0);
+    let sin2_t = sin2_i / (eta * eta);
+    if sin2_t >= 1.0 {
+        return vec2<f32>(1.0, 1.0);
+    }
+    let cos_t = sqrt(max(1.0 - sin2_t, 0.0));
+    let r_parl = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    let r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    return vec2<f32>(r_perp * r_perp, r_parl * r_parl);
+}
+
+// Unpolarized dielectric Fresnel reflectance, (|r_s|² + |r_p|²) / 2.
+fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+    let r = fresnel_dielectric_polarized(cos_i, eta);
+    return 0.5 * (r.x + r.y);
+}
+
+// Normal-incidence reflectance ((η − 1)/(η + 1))².
+fn f0_from_ior(eta: f32) -> f32 {
+    let r = (eta - 1.0) / (eta + 1.0);
+    return r * r;
+}
+
+// Schlick's approximation for a given normal-incidence reflectance.
+fn fresnel_schlick(f0: vec3<f32>, cos_i: f32) -> vec3<f32> {
+    let m = clamp(1.0 - abs(cos_i), 0.0, 1.0);
+    let m2 = m * m;
+    return f0 + (vec3<f32>(1.0) - f0) * (m2 * m2 * m);
+}
+
+// Schlick for a dielectric from either side (eta = η_inside / η_outside).
+fn fresnel_schlick_dielectric(cos_i: f32, eta: f32) -> f32 {
+    let f0 = f0_from_ior(eta);
+    var c = clamp(cos_i, -1.0, 1.0);
+    var e = eta;
+    if c < 0.0 {
+        e = 1.0 / e;
+        c = -c;
+    }
+    if e < 1.0 {
+        let sin2_t = max(1.0 - c * c, 0.0) / (e * e);
+        if sin2_t >= 1.0 {
+            return 1.0;
+        }
+        c = sqrt(1.0 - sin2_t);
+    }
+    return fresnel_schlick(vec3<f32>(f0), c).x;
+}
+
+// Dielectric Fresnel in the requested mode.
+fn fresnel_dielectric_mode(mode: u32, cos_i: f32, eta: f32) -> f32 {
+    switch mode {
+        case FRESNEL_EXACT: {
+            return fresnel_dielectric(cos_i, eta);
+        }
+        case FRESNEL_SCHLICK: {
+            return fresnel_schlick_dielectric(cos_i, eta);
+        }
+        default: {
+            return 1.0;
+        }
+    }
+}
+
+// Complex arithmetic (Rust's private `Complex`), line for line.
+fn complex_add(a: vec2<f32>, o: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(a.x + o.x, a.y + o.y);
+}
+
+fn complex_sub(a: vec2<f32>, o: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(a.x - o.x, a.y - o.y);
+}
+
+fn complex_mul(a: vec2<f32>, o: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(a.x * o.x - a.y * o.y, a.x * o.y + a.y * o.x);
+}
+
+fn complex_scale(a: vec2<f32>, s: f32) -> vec2<f32> {
+    return vec2<f32>(a.x * s, a.y * s);
+}
+
+fn complex_norm(a: vec2<f32>) -> f32 {
+    return a.x * a.x + a.y * a.y;
+}
+
+fn complex_div(a: vec2<f32>, o: vec2<f32>) -> vec2<f32> {
+    let s = 1.0 / complex_norm(o);
+    return vec2<f32>((a.x * o.x + a.y * o.y) * s, (a.y * o.x - a.x * o.y) * s);
+}
+
+// Principal square root (pbrt-v4 pstd::sqrt(complex)).
+fn complex_sqrt(a: vec2<f32>) -> vec2<f32> {
+    let n = sqrt(complex_norm(a));
+    if n == 0.0 {
+        return vec2<f32>(0.0, 0.0);
+    }
+    let t1 = sqrt(0.5 * (n + abs(a.x)));
+    let t2 = 0.5 * a.y / t1;
+    if a.x >= 0.0 {
+        return vec2<f32>(t1, t2);
+    }
+    return vec2<f32>(abs(t2), copysign(t1, a.y));
+}
+
+// Exact conductor reflectance for one channel (pbrt-v4 FrComplex); 0 + 0i is the ideal
+// reflector.
+fn fresnel_complex(cos_i_in: f32, eta: f32, k: f32) -> f32 {
+    let cos_i = clamp(cos_i_in, 0.0, 1.0);
+    let e = vec2<f32>(eta, k);
+    if complex_norm(e) == 0.0 {
+        return 1.0;
+    }
+    let sin2_i = 1.0 - cos_i * cos_i;
+    let sin2_t = complex_div(vec2<f32>(sin2_i, 0.0), complex_mul(e, e));
+    let cos_t = complex_sqrt(complex_sub(vec2<f32>(1.0, 0.0), sin2_t));
+    let ci = vec2<f32>(cos_i, 0.0);
+    let r_parl = complex_div(complex_sub(complex_scale(e, cos_i), cos_t), complex_add(complex_scale(e, cos_i), cos_t));
+    let r_perp = complex_div(complex_sub(ci, complex_mul(e, cos_t)), complex_add(ci, complex_mul(e, cos_t)));
+    return clamp(0.5 * (complex_norm(r_parl) + complex_norm(r_perp)), 0.0, 1.0);
+}
+
+// Exact conductor reflectance per RGB channel.
+fn fresnel_conductor(cos_i: f32, eta: vec3<f32>, k: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(
+        fresnel_complex(cos_i, eta.x, k.x),
+        fresnel_complex(cos_i, eta.y, k.y),
+        fresnel_complex(cos_i, eta.z, k.z),
+    );
+}
+
+// Normal-incidence conductor reflectance ((η − 1)² + k²) / ((η + 1)² + k²).
+fn f0_conductor(eta: vec3<f32>, k: vec3<f32>) -> vec3<f32> {
+    let k2 = k * k;
+    let num = (eta - vec3<f32>(1.0)) * (eta - vec3<f32>(1.0)) + k2;
+    let den = (eta + vec3<f32>(1.0)) * (eta + vec3<f32>(1.0)) + k2;
+    return num / den;
+}

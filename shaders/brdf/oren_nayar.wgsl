@@ -1,0 +1,101 @@
+// The full Oren–Nayar model (Oren & Nayar 1994, "Generalization of Lambert's Reflectance
+// Model", eqs. 27–30: all three C terms and the interreflection term L2). Two-sided.
+// Twin: crates/brdf/src/oren_nayar.rs
+//
+// α = max(θi, θo), β = min(θi, θo); tan β and tan((α+β)/2) = (sin α + sin β)/(cos α + cos β)
+// are sin/cos ratios with the cosine floored at COS_FLOOR; cos Δφ = (wo·wi)_xy/(sin θo sin θi),
+// 0 when either sine is 0.
+
+struct OrenNayar {
+    reflectance: vec3<f32>,
+    sigma: f32,
+}
+
+// Cosine floor that keeps tan β and tan((α+β)/2) finite at grazing.
+const COS_FLOOR: f32 = 1e-7;
+
+// f for both directions in the upper hemisphere.
+fn oren_nayar_eval_upper(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+    let s2 = b.sigma * b.sigma;
+    let c1 = 1.0 - 0.5 * s2 / (s2 + 0.33);
+    let k2 = 0.45 * s2 / (s2 + 0.09);
+    let k3 = 0.125 * s2 / (s2 + 0.09);
+    let k_l2 = 0.17 * s2 / (s2 + 0.13);
+
+    let sin_o = sqrt(sin2_theta(wo));
+    let sin_i = sqrt(sin2_theta(wi));
+    let cos_o = max(wo.z, 0.0);
+    let cos_i = max(wi.z, 0.0);
+    let theta_o = atan2(sin_o, cos_o);
+    let theta_i = atan2(sin_i, cos_i);
+    var cos_dphi = 0.0;
+    if sin_o > 0.0 && sin_i > 0.0 {
+        cos_dphi = clamp((wo.x * wi.x + wo.y * wi.y) / (sin_o * sin_i), -1.0, 1.0);
+    }
+    var alpha = theta_o;
+    var beta = theta_i;
+    var sin_a = sin_o;
+    var sin_b = sin_i;
+    var cos_a = cos_o;
+    var cos_b = cos_i;
+    if theta_i > theta_o {
+        alpha = theta_i;
+        beta = theta_o;
+        sin_a = sin_i;
+        sin_b = sin_o;
+        cos_a = cos_i;
+        cos_b = cos_o;
+    }
+    let tan_beta = sin_b / max(cos_b, COS_FLOOR);
+    let tan_half = (sin_a + sin_b) / max(cos_a + cos_b, COS_FLOOR);
+    let two_beta_pi = FRAC_2_PI * beta;
+    var c2: f32;
+    if cos_dphi >= 0.0 {
+        c2 = k2 * sin_a;
+    } else {
+        c2 = k2 * (sin_a - two_beta_pi * two_beta_pi * two_beta_pi);
+    }
+    let ab = 4.0 * alpha * beta * FRAC_1_PI * FRAC_1_PI;
+    let c3 = k3 * ab * ab;
+    let l1 = c1 + cos_dphi * c2 * tan_beta + (1.0 - abs(cos_dphi)) * c3 * tan_half;
+    let l2 = k_l2 * (1.0 - cos_dphi * two_beta_pi * two_beta_pi);
+    let rho = b.reflectance;
+    return (rho * max(l1, 0.0) + rho * rho * max(l2, 0.0)) * FRAC_1_PI;
+}
+
+fn oren_nayar_eval(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+    let up = to_upper(wo, wi);
+    if up.valid {
+        return oren_nayar_eval_upper(b, up.wo, up.wi);
+    }
+    return vec3<f32>(0.0);
+}
+
+fn oren_nayar_sample(b: OrenNayar, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
+    if wo.z == 0.0 {
+        return sample_none();
+    }
+    var wi = square_to_cosine_hemisphere(u);
+    if wi.z == 0.0 {
+        return sample_none();
+    }
+    var wo_up = wo;
+    if wo.z < 0.0 {
+        wo_up = flip_z(wo);
+    }
+    let f = oren_nayar_eval_upper(b, wo_up, wi);
+    let pdf = cosine_hemisphere_pdf(wi.z);
+    if wo.z < 0.0 {
+        wi = flip_z(wi);
+    }
+    // weight = f |cos| / (|cos|/π) = π f.
+    return BsdfSample(wi, f, pdf, f * PI, FLAG_REFLECTION, true);
+}
+
+fn oren_nayar_pdf(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+    let up = to_upper(wo, wi);
+    if up.valid {
+        return cosine_hemisphere_pdf(up.wi.z);
+    }
+    return 0.0;
+}

@@ -1,0 +1,127 @@
+// Plastic: a rough dielectric coating over a Lambertian base (Weidlich & Wilkie 2007 style
+// coupling; Mitsuba 3 roughplastic). Twin: crates/brdf/src/plastic.rs
+//
+//   f = f_spec + f_diff
+//   f_spec = F(wo·m) D G / (4 cos θo cos θi)
+//   f_diff = ρ (1 − E(μo)) (1 − E(μi)) / (π η² (1 − ρ (1 − T_int))),  T_int = (1 − E_avg) / η²
+// E(μ) is the coating's single-scattering albedo, integrated per material on the CPU
+// (Plastic::new) and packed into GpuMaterial. Sampling picks the coating with probability
+// E(μo) / (E(μo) + (1 − E(μo)) ρ̄), else the cosine-weighted hemisphere. Two-sided.
+
+struct Plastic {
+    mf: Microfacet,
+    masking: u32,
+    fresnel: u32,
+    eta: f32,
+    reflectance: vec3<f32>,
+    curve: EnergyCurve,
+}
+
+fn plastic_fresnel_at(b: Plastic, c: f32) -> f32 {
+    return fresnel_dielectric_mode(b.fresnel, c, b.eta);
+}
+
+// Coating reflection for upper-hemisphere directions.
+fn plastic_spec(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+    let r = reflection_dg(b.mf, b.masking, wo, wi);
+    if !r.valid {
+        return 0.0;
+    }
+    return plastic_fresnel_at(b, dot3(wo, r.m)) * r.value;
+}
+
+// Diffuse lobe for upper-hemisphere directions.
+fn plastic_diffuse(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+    if wo.z <= 0.0 || wi.z <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    let eta2 = b.eta * b.eta;
+    let t_int = (1.0 - b.curve.e_avg) / eta2;
+    let rho = b.reflectance;
+    let k = (1.0 - energy_curve_eval(b.curve, wo.z)) * (1.0 - energy_curve_eval(b.curve, wi.z)) * FRAC_1_PI / eta2;
+    return rho * k / (vec3<f32>(1.0) - rho * (1.0 - t_int));
+}
+
+// Probability of sampling the coating at μo.
+fn plastic_spec_prob(b: Plastic, mu_o: f32) -> f32 {
+    let e = energy_curve_eval(b.curve, mu_o);
+    let d = (1.0 - e) * (b.reflectance.x + b.reflectance.y + b.reflectance.z) / 3.0;
+    if e + d > 0.0 {
+        return e / (e + d);
+    }
+    return 1.0;
+}
+
+fn plastic_pdf_upper(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+    let ps = plastic_spec_prob(b, wo.z);
+    var spec = 0.0;
+    if !microfacet_effectively_smooth(b.mf) {
+        spec = ps * reflection_pdf(b.mf, wo, wi);
+    }
+    return spec + (1.0 - ps) * cosine_hemisphere_pdf(wi.z);
+}
+
+fn plastic_eval(b: Plastic, wo_in: vec3<f32>, wi_in: vec3<f32>) -> vec3<f32> {
+    let up = to_upper(wo_in, wi_in);
+    if !up.valid {
+        return vec3<f32>(0.0);
+    }
+    var spec = 0.0;
+    if !microfacet_effectively_smooth(b.mf) {
+        spec = plastic_spec(b, up.wo, up.wi);
+    }
+    return vec3<f32>(spec) + plastic_diffuse(b, up.wo, up.wi);
+}
+
+fn plastic_sample(b: Plastic, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
+    if wo.z == 0.0 {
+        return sample_none();
+    }
+    let below = wo.z < 0.0;
+    var wo_up = wo;
+    if below {
+        wo_up = flip_z(wo);
+    }
+    let ps = plastic_spec_prob(b, wo_up.z);
+    let is_smooth = microfacet_effectively_smooth(b.mf);
+    if uc < ps && is_smooth {
+        let fr = plastic_fresnel_at(b, wo_up.z);
+        var wi = vec3<f32>(-wo_up.x, -wo_up.y, wo_up.z);
+        let f = vec3<f32>(fr / wi.z);
+        if below {
+            wi = flip_z(wi);
+        }
+        return BsdfSample(wi, f, ps, vec3<f32>(fr / ps), FLAG_REFLECTION | FLAG_DELTA, true);
+    }
+    var wi: vec3<f32>;
+    if uc < ps {
+        let s = reflection_sample(b.mf, wo_up, u);
+        if !s.valid {
+            return sample_none();
+        }
+        wi = s.w;
+    } else {
+        wi = square_to_cosine_hemisphere(u);
+    }
+    if wi.z <= 0.0 {
+        return sample_none();
+    }
+    var spec = 0.0;
+    if !is_smooth {
+        spec = plastic_spec(b, wo_up, wi);
+    }
+    let f = vec3<f32>(spec) + plastic_diffuse(b, wo_up, wi);
+    let pdf = plastic_pdf_upper(b, wo_up, wi);
+    if below {
+        wi = flip_z(wi);
+    }
+    return sample_new(wi, f, pdf, FLAG_REFLECTION);
+}
+
+fn plastic_pdf(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+    let up = to_upper(wo, wi);
+    if up.valid {
+        return plastic_pdf_upper(b, up.wo, up.wi);
+    }
+    return 0.0;
+}

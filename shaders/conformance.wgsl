@@ -1,0 +1,48 @@
+// CPU–GPU conformance kernel (crates/gpu/src/conformance.rs runs the same records through
+// specula-brdf). One invocation per record: eval f and pdf at (wo, wi), then sample at
+// (wo, uc, u). Keep Record / ResultRecord in sync with crates/gpu/src/conformance.rs.
+
+struct Record {
+    wo: vec3<f32>,
+    material: u32,
+    wi: vec3<f32>,
+    uc: f32,
+    u: vec2<f32>,
+    pad: vec2<f32>,
+}
+
+struct ResultRecord {
+    f: vec3<f32>,
+    pdf: f32,
+    s_wi: vec3<f32>,
+    s_pdf: f32,
+    s_f: vec3<f32>,
+    s_flags: u32,
+    s_weight: vec3<f32>,
+    s_valid: u32,
+}
+
+struct Params {
+    count: u32,
+    // Invocations per row of the 2D dispatch (workgroups in x × WORKGROUP_SIZE).
+    row_stride: u32,
+}
+
+@group(0) @binding(0) var<storage, read> materials: array<GpuMaterial>;
+@group(0) @binding(1) var<storage, read> records: array<Record>;
+@group(0) @binding(2) var<storage, read_write> results: array<ResultRecord>;
+@group(0) @binding(3) var<uniform> params: Params;
+
+@compute @workgroup_size(64)
+fn conformance_main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let index = gid.y * params.row_stride + gid.x;
+    if index >= params.count {
+        return;
+    }
+    let rec = records[index];
+    let mat = materials[rec.material];
+    let f = bsdf_eval(mat, rec.wo, rec.wi);
+    let pdf = bsdf_pdf(mat, rec.wo, rec.wi);
+    let s = bsdf_sample(mat, rec.wo, rec.uc, rec.u);
+    results[index] = ResultRecord(f, pdf, s.wi, s.pdf, s.f, s.flags, s.weight, select(0u, 1u, s.valid));
+}
