@@ -74,7 +74,7 @@ fn flip_z(w: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(w.x, w.y, -w.z);
 }
 
-// The packed material. Keep in sync with crates/brdf/src/gpu_layout.rs (256 bytes; the Rust
+// The packed material. Keep in sync with crates/brdf/src/gpu_layout.rs (272 bytes; the Rust
 // test `gpu_material_layout` pins every offset).
 struct GpuMaterial {
     kind: u32,
@@ -99,6 +99,8 @@ struct GpuMaterial {
     pad3: f32,
     fms: vec3<f32>,
     pad4: f32,
+    scale: vec3<f32>,
+    pad5: f32,
     energy: array<f32, 32>,
 }
 
@@ -128,7 +130,7 @@ fn material_lambert(mat: GpuMaterial) -> Lambert {
 }
 
 fn material_oren_nayar(mat: GpuMaterial) -> OrenNayar {
-    return OrenNayar(mat.reflectance, mat.sigma);
+    return OrenNayar(mat.reflectance, mat.sigma, mat.scale);
 }
 
 fn material_conductor(mat: GpuMaterial) -> Conductor {

@@ -7,7 +7,8 @@
 // The tables, directional_albedo and fresnel_average run on the CPU only: a material's
 // EnergyCurve and F_ms arrive packed in GpuMaterial (crates/brdf/src/gpu_layout.rs).
 
-// Number of μ nodes of an energy curve (node j at μ = j/(N−1)).
+// Number of μ nodes of an energy curve (node j at μ = (j/(N−1))², quadratic spacing that
+// resolves the grazing drop of E).
 const ENERGY_NODES: u32 = 32u;
 
 // E(μ) at the μ nodes, and E_avg.
@@ -16,10 +17,10 @@ struct EnergyCurve {
     e_avg: f32,
 }
 
-// E(μ) by linear interpolation between nodes (μ clamped to [0, 1]).
+// E(μ) by linear interpolation in √μ between nodes (μ clamped to [0, 1]).
 fn energy_curve_eval(curve: EnergyCurve, mu: f32) -> f32 {
     var e = curve.e;
-    let x = clamp(mu, 0.0, 1.0) * f32(ENERGY_NODES - 1u);
+    let x = sqrt(clamp(mu, 0.0, 1.0)) * f32(ENERGY_NODES - 1u);
     let i = min(u32(x), ENERGY_NODES - 2u);
     let t = x - f32(i);
     return e[i] * (1.0 - t) + e[i + 1u] * t;

@@ -6,9 +6,12 @@
 // are sin/cos ratios with the cosine floored at COS_FLOOR; cos Δφ = (wo·wi)_xy/(sin θo sin θi),
 // 0 when either sine is 0.
 
+// `scale` is the per-channel energy scale of OrenNayar::new (1 / max(1, max albedo)), computed
+// on the CPU by quadrature and packed into GpuMaterial.
 struct OrenNayar {
     reflectance: vec3<f32>,
     sigma: f32,
+    scale: vec3<f32>,
 }
 
 // Cosine floor that keeps tan β and tan((α+β)/2) finite at grazing.
@@ -60,7 +63,7 @@ fn oren_nayar_eval_upper(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32
     let l1 = c1 + cos_dphi * c2 * tan_beta + (1.0 - abs(cos_dphi)) * c3 * tan_half;
     let l2 = k_l2 * (1.0 - cos_dphi * two_beta_pi * two_beta_pi);
     let rho = b.reflectance;
-    return (rho * max(l1, 0.0) + rho * rho * max(l2, 0.0)) * FRAC_1_PI;
+    return (rho * max(l1, 0.0) + rho * rho * max(l2, 0.0)) * b.scale * FRAC_1_PI;
 }
 
 fn oren_nayar_eval(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {

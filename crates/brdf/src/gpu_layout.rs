@@ -17,8 +17,9 @@
 //! |     80 | cond_k.rgb, pad                                    |
 //! |     96 | f0.rgb (Schlick conductor), pad                    |
 //! |    112 | fms.rgb, pad                                       |
-//! |    128 | energy[32] (E(μ) at μ = j/31)                      |
-//! |    256 | (size)                                             |
+//! |    128 | scale.rgb (Oren–Nayar energy scale), pad           |
+//! |    144 | energy[32] (E(μ) at μ = (j/31)²)                   |
+//! |    272 | (size)                                             |
 
 use crate::bsdf::Bsdf;
 use crate::conductor::ConductorFresnel;
@@ -82,12 +83,15 @@ pub struct GpuMaterial {
     /// Kulla–Conty F_ms of a compensated conductor.
     pub fms: [f32; 3],
     pub pad4: f32,
+    /// Oren–Nayar per-channel energy scale (1 for every other model).
+    pub scale: [f32; 3],
+    pub pad5: f32,
     /// E(μ) at the [`ENERGY_NODES`] nodes (conductor compensation or plastic coating).
     pub energy: [f32; ENERGY_NODES],
 }
 
 /// Size of [`GpuMaterial`] in bytes (the WGSL struct's size).
-pub const GPU_MATERIAL_SIZE: usize = 256;
+pub const GPU_MATERIAL_SIZE: usize = 272;
 
 fn distribution_tag(k: DistributionKind) -> u32 {
     match k {
@@ -144,13 +148,18 @@ impl GpuMaterial {
             energy: EnergyCurve::ONE.e,
             e_avg: EnergyCurve::ONE.e_avg,
             eta: 1.0,
+            scale: [1.0; 3],
             ..Self::zeroed()
         };
         match bsdf {
             Bsdf::Diffuse(b) => Self { kind: KIND_DIFFUSE, reflectance: b.reflectance.to_array(), ..base },
-            Bsdf::OrenNayar(b) => {
-                Self { kind: KIND_OREN_NAYAR, reflectance: b.reflectance.to_array(), sigma: b.sigma, ..base }
-            }
+            Bsdf::OrenNayar(b) => Self {
+                kind: KIND_OREN_NAYAR,
+                reflectance: b.reflectance.to_array(),
+                sigma: b.sigma,
+                scale: b.scale.to_array(),
+                ..base
+            },
             Bsdf::Conductor(b) => {
                 let mut g = Self { kind: KIND_CONDUCTOR, fresnel: fresnel_tag(b.fresnel.mode()), ..base }
                     .with_microfacet(&b.mf, b.masking);
@@ -214,7 +223,8 @@ mod tests {
         assert_eq!(offset_of!(GpuMaterial, cond_k), 80);
         assert_eq!(offset_of!(GpuMaterial, f0), 96);
         assert_eq!(offset_of!(GpuMaterial, fms), 112);
-        assert_eq!(offset_of!(GpuMaterial, energy), 128);
+        assert_eq!(offset_of!(GpuMaterial, scale), 128);
+        assert_eq!(offset_of!(GpuMaterial, energy), 144);
     }
 
     #[test]

@@ -1,1 +1,1 @@
-pub fn _x() {}
+//! Stability heatmaps (plotters, SVG).

@@ -1,0 +1,29 @@
+//! CPU–GPU conformance on the available adapter (lavapipe here). Skips with a message when no
+//! adapter exists, except under `CI=true`, where a missing adapter fails.
+
+use specula_gpu::conformance::{Options, run_on};
+use specula_gpu::{GpuContext, GpuError};
+
+fn context() -> Option<GpuContext> {
+    match GpuContext::new() {
+        Ok(ctx) => Some(ctx),
+        Err(e @ GpuError::NoAdapter { .. }) => {
+            if std::env::var("CI").is_ok_and(|v| v == "true") {
+                panic!("CI=true but no GPU adapter: {e}");
+            }
+            eprintln!("skipping GPU conformance: {e}");
+            None
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
+
+#[test]
+fn conformance_all_models() {
+    let Some(ctx) = context() else { return };
+    let cases = std::env::var("SPECULA_CONFORMANCE_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let opts = Options { cases, ..Options::default() };
+    let report = run_on(&ctx, &opts).expect("conformance run");
+    println!("{}", report.table());
+    assert!(report.passed(), "{}", report.table());
+}
