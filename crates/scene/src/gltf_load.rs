@@ -1,0 +1,848 @@
+//! glTF 2.0 loading (`.gltf` with `.bin` files or `data:` URIs, and `.glb`).
+//!
+//! The `gltf` crate parses and validates the JSON (object references, enum values); everything
+//! that touches bytes is done here with bounds checks, so a malformed file yields a
+//! [`SceneError`] naming the file and the object, never a panic: the GLB container, buffers
+//! (missing, short), buffer views and accessors (out of bounds, wrong type), indices (out of
+//! range), positions (NaN/Inf), node transforms and hierarchy (non-finite, cycles).
+//!
+//! Policy for input the renderers cannot use:
+//! - point and line primitives are skipped with a warning (`LoadReport::skipped_primitives`);
+//!   triangle strips and fans are converted to triangle lists;
+//! - zero-area triangles (repeated index or collinear vertices, tested in f64) are dropped and
+//!   counted (`LoadReport::degenerate_triangles`);
+//! - sparse accessors, morph targets and skins are not applied (sparse → error, the others are
+//!   ignored with a warning); extensions listed in `extensionsRequired` that are not supported
+//!   are an error;
+//! - a texture using `TEXCOORD_1` is sampled with `TEXCOORD_0` (warning).
+//!
+//! Root `extras.environment` may name an `.exr`/`.hdr` file (relative to the glTF file) or give a
+//! constant `[r, g, b]`: the scene's default environment, which a renderer may override.
+
+use crate::camera::Camera;
+use crate::environment::Environment;
+use crate::error::SceneError;
+use crate::light::{LightKind, PunctualLight};
+use crate::material::{MaterialSource, PbrParams, SceneMaterial, desc_from_pbr};
+use crate::scene::{MeshInput, Scene, SceneBuilder};
+use crate::texture::{Texture, Wrap};
+use crate::uri::{UriData, resolve};
+use glam::{Mat3, Mat4, Quat, Vec3};
+use gltf::accessor::{DataType, Dimensions};
+use gltf::mesh::Mode;
+use specula_brdf::MaterialDesc;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Extensions the loader understands (others in `extensionsRequired` are refused).
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_materials_ior",
+    "KHR_materials_transmission",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_specular",
+    "KHR_mesh_quantization",
+];
+
+struct Loader<'a> {
+    path: &'a Path,
+    base: PathBuf,
+    doc: &'a gltf::Document,
+    buffers: Vec<Vec<u8>>,
+    /// (image index, sRGB) → texture id.
+    texture_ids: HashMap<(usize, bool), u32>,
+    decoded: HashMap<usize, Texture>,
+    builder: SceneBuilder,
+    default_material: Option<u32>,
+}
+
+impl Scene {
+    /// Loads a `.gltf` or `.glb` file and builds the BVH and emitter table.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        load(path.as_ref())
+    }
+}
+
+fn load(path: &Path) -> Result<Scene, SceneError> {
+    let start = Instant::now();
+    let bytes = std::fs::read(path).map_err(|e| SceneError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    let (json, blob) = if bytes.starts_with(b"glTF") {
+        split_glb(path, &bytes)?
+    } else {
+        (&bytes[..], None)
+    };
+    let root: gltf::json::Root = gltf::json::deserialize::from_slice(json)
+        .map_err(|e| SceneError::gltf(path, format!("JSON: {e}")))?;
+    let doc = gltf::Document::from_json(root)
+        .map_err(|e| SceneError::gltf(path, format!("validation: {e}")))?;
+    for ext in doc.extensions_required() {
+        if !SUPPORTED_EXTENSIONS.contains(&ext) {
+            return Err(SceneError::unsupported(
+                path,
+                format!(
+                    "required extension {ext} (supported: {})",
+                    SUPPORTED_EXTENSIONS.join(", ")
+                ),
+            ));
+        }
+    }
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let name = path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let mut loader = Loader {
+        path,
+        base,
+        doc: &doc,
+        buffers: Vec::new(),
+        texture_ids: HashMap::new(),
+        decoded: HashMap::new(),
+        builder: SceneBuilder::new(name),
+        default_material: None,
+    };
+    loader.load_buffers(blob)?;
+    loader.load_materials()?;
+    loader.load_nodes()?;
+    loader.load_environment()?;
+    loader.builder.report.load_time = start.elapsed();
+    Ok(loader.builder.build())
+}
+
+fn read_u32(b: &[u8], at: usize) -> Option<u32> {
+    b.get(at..at + 4)
+        .map(|s| u32::from_le_bytes([s[0], s[1], s[2], s[3]]))
+}
+
+/// Splits a GLB container (glTF 2.0 §4.4) into its JSON chunk and optional BIN chunk.
+fn split_glb<'b>(path: &Path, b: &'b [u8]) -> Result<(&'b [u8], Option<&'b [u8]>), SceneError> {
+    let bad = |m: String| SceneError::gltf(path, format!("GLB: {m}"));
+    let version = read_u32(b, 4).ok_or_else(|| bad("truncated 12-byte header".into()))?;
+    let length = read_u32(b, 8).ok_or_else(|| bad("truncated 12-byte header".into()))? as usize;
+    if version != 2 {
+        return Err(bad(format!("version {version} (only 2 is supported)")));
+    }
+    if length > b.len() || length < 20 {
+        return Err(bad(format!(
+            "header length {length} but the file has {} bytes",
+            b.len()
+        )));
+    }
+    let b = &b[..length];
+    let mut chunks = Vec::new();
+    let mut at = 12;
+    while at < b.len() {
+        let len = read_u32(b, at)
+            .ok_or_else(|| bad(format!("truncated chunk header at byte {at}")))?
+            as usize;
+        let kind = b
+            .get(at + 4..at + 8)
+            .ok_or_else(|| bad(format!("truncated chunk header at byte {at}")))?;
+        let data = b.get(at + 8..(at + 8).saturating_add(len)).ok_or_else(|| {
+            bad(format!(
+                "chunk at byte {at} declares {len} bytes, past the end of the file"
+            ))
+        })?;
+        chunks.push((kind, data));
+        at = (at + 8 + len + 3) & !3;
+    }
+    match chunks.as_slice() {
+        [(k, json), rest @ ..] if *k == b"JSON" => {
+            let bin = rest.iter().find(|(k, _)| *k == b"BIN\0").map(|(_, d)| *d);
+            Ok((json, bin))
+        }
+        _ => Err(bad("the first chunk is not JSON".into())),
+    }
+}
+
+fn component_size(t: DataType) -> usize {
+    match t {
+        DataType::I8 | DataType::U8 => 1,
+        DataType::I16 | DataType::U16 => 2,
+        DataType::U32 | DataType::F32 => 4,
+    }
+}
+
+fn dims_count(d: Dimensions) -> usize {
+    match d {
+        Dimensions::Scalar => 1,
+        Dimensions::Vec2 => 2,
+        Dimensions::Vec3 => 3,
+        Dimensions::Vec4 => 4,
+        Dimensions::Mat2 => 4,
+        Dimensions::Mat3 => 9,
+        Dimensions::Mat4 => 16,
+    }
+}
+
+/// Reads one component as f32 (glTF 2.0 §3.11 normalized integers; unnormalized integers as
+/// KHR_mesh_quantization).
+fn component(b: &[u8], t: DataType, normalized: bool) -> f32 {
+    match t {
+        DataType::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+        DataType::U32 => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32,
+        DataType::U8 => {
+            let v = f32::from(b[0]);
+            if normalized { v / 255.0 } else { v }
+        }
+        DataType::I8 => {
+            let v = f32::from(b[0] as i8);
+            if normalized { (v / 127.0).max(-1.0) } else { v }
+        }
+        DataType::U16 => {
+            let v = f32::from(u16::from_le_bytes([b[0], b[1]]));
+            if normalized { v / 65535.0 } else { v }
+        }
+        DataType::I16 => {
+            let v = f32::from(i16::from_le_bytes([b[0], b[1]]));
+            if normalized {
+                (v / 32767.0).max(-1.0)
+            } else {
+                v
+            }
+        }
+    }
+}
+
+fn uri_name(uri: &str) -> String {
+    if uri.starts_with("data:") {
+        "data URI".into()
+    } else {
+        format!("\"{uri}\"")
+    }
+}
+
+impl Loader<'_> {
+    fn load_buffers(&mut self, blob: Option<&[u8]>) -> Result<(), SceneError> {
+        let path = self.path;
+        for buffer in self.doc.buffers() {
+            let index = buffer.index();
+            let err = |message: String| SceneError::Buffer {
+                path: path.to_path_buf(),
+                index,
+                message,
+            };
+            let data = match buffer.source() {
+                gltf::buffer::Source::Bin => blob
+                    .ok_or_else(
+                        || err("refers to the GLB BIN chunk, but the file has none".into()),
+                    )?
+                    .to_vec(),
+                gltf::buffer::Source::Uri(uri) => match resolve(uri, &self.base).map_err(err)? {
+                    UriData::Bytes(b) => b,
+                    UriData::File(f) => std::fs::read(&f)
+                        .map_err(|e| err(format!("cannot read {}: {e}", f.display())))?,
+                },
+            };
+            if data.len() < buffer.length() {
+                let src = match buffer.source() {
+                    gltf::buffer::Source::Bin => "the GLB BIN chunk".to_string(),
+                    gltf::buffer::Source::Uri(u) => uri_name(u),
+                };
+                return Err(err(format!(
+                    "{src} has {} bytes but byteLength is {} (short or truncated buffer)",
+                    data.len(),
+                    buffer.length()
+                )));
+            }
+            self.buffers.push(data);
+        }
+        Ok(())
+    }
+
+    /// Bytes of buffer view `view`, bounds-checked.
+    fn view_bytes(&self, view: &gltf::buffer::View) -> Result<&[u8], String> {
+        let buf = &self.buffers[view.buffer().index()];
+        let (off, len) = (view.offset(), view.length());
+        off.checked_add(len).and_then(|end| buf.get(off..end)).ok_or_else(|| {
+            format!(
+                "bufferView {} (byteOffset {off}, byteLength {len}) exceeds buffer {} of {} bytes",
+                view.index(),
+                view.buffer().index(),
+                buf.len()
+            )
+        })
+    }
+
+    /// Reads a float accessor with `n` components per element.
+    fn read_floats<const N: usize>(
+        &self,
+        acc: &gltf::Accessor,
+        semantic: &str,
+        dims: Dimensions,
+    ) -> Result<Vec<[f32; N]>, SceneError> {
+        let err = |message: String| SceneError::Accessor {
+            path: self.path.to_path_buf(),
+            index: acc.index(),
+            semantic: semantic.to_string(),
+            message,
+        };
+        if acc.dimensions() != dims {
+            return Err(err(format!(
+                "expected type {dims:?}, got {:?}",
+                acc.dimensions()
+            )));
+        }
+        let t = acc.data_type();
+        if t == DataType::U32 {
+            return Err(err(
+                "component type UNSIGNED_INT is not allowed for a vertex attribute".into(),
+            ));
+        }
+        let (bytes, stride, elem) = self.accessor_layout(acc).map_err(err)?;
+        let cs = component_size(t);
+        let normalized = acc.normalized();
+        let mut out = Vec::with_capacity(acc.count());
+        for i in 0..acc.count() {
+            let e = &bytes[i * stride..i * stride + elem];
+            let mut v = [0.0f32; N];
+            for (k, x) in v.iter_mut().enumerate() {
+                *x = component(&e[k * cs..], t, normalized);
+            }
+            out.push(v);
+        }
+        Ok(out)
+    }
+
+    /// (bytes from the accessor's first element, stride, element size), bounds-checked.
+    fn accessor_layout(&self, acc: &gltf::Accessor) -> Result<(&[u8], usize, usize), String> {
+        if acc.sparse().is_some() {
+            return Err("sparse accessors are not supported".into());
+        }
+        let view = acc
+            .view()
+            .ok_or("accessor has no bufferView (not supported)")?;
+        let elem = component_size(acc.data_type()) * dims_count(acc.dimensions());
+        let stride = view.stride().unwrap_or(elem);
+        if stride < elem {
+            return Err(format!(
+                "byteStride {stride} is smaller than the element size {elem}"
+            ));
+        }
+        let bytes = self.view_bytes(&view)?;
+        let count = acc.count();
+        if count == 0 {
+            return Ok((&[], stride, elem));
+        }
+        let need = (count - 1)
+            .checked_mul(stride)
+            .and_then(|x| x.checked_add(elem))
+            .and_then(|x| x.checked_add(acc.offset()));
+        match need {
+            Some(n) if n <= bytes.len() => Ok((&bytes[acc.offset()..], stride, elem)),
+            _ => Err(format!(
+                "count {count} × stride {stride} at byteOffset {} needs more than the {} bytes of bufferView {}",
+                acc.offset(),
+                bytes.len(),
+                view.index()
+            )),
+        }
+    }
+
+    fn read_indices(&self, acc: &gltf::Accessor) -> Result<Vec<u32>, SceneError> {
+        let err = |message: String| SceneError::Accessor {
+            path: self.path.to_path_buf(),
+            index: acc.index(),
+            semantic: "indices".into(),
+            message,
+        };
+        if acc.dimensions() != Dimensions::Scalar {
+            return Err(err(format!(
+                "expected type Scalar, got {:?}",
+                acc.dimensions()
+            )));
+        }
+        let t = acc.data_type();
+        if !matches!(t, DataType::U8 | DataType::U16 | DataType::U32) {
+            return Err(err(format!(
+                "component type {t:?} is not an unsigned integer"
+            )));
+        }
+        let (bytes, stride, _) = self.accessor_layout(acc).map_err(err)?;
+        Ok((0..acc.count())
+            .map(|i| {
+                let e = &bytes[i * stride..];
+                match t {
+                    DataType::U8 => u32::from(e[0]),
+                    DataType::U16 => u32::from(u16::from_le_bytes([e[0], e[1]])),
+                    _ => u32::from_le_bytes([e[0], e[1], e[2], e[3]]),
+                }
+            })
+            .collect())
+    }
+
+    /// Scene texture id of glTF texture `tex` with the given colour encoding (decoded once).
+    fn texture(
+        &mut self,
+        tex: gltf::Texture,
+        srgb: bool,
+        tex_coord: u32,
+        material: &str,
+    ) -> Result<u32, SceneError> {
+        if tex_coord != 0 {
+            self.builder.report.warnings.push(format!(
+                "material \"{material}\": texture {} uses TEXCOORD_{tex_coord}; sampled with TEXCOORD_0",
+                tex.index()
+            ));
+        }
+        let image = tex.source();
+        let index = image.index();
+        if let Some(&id) = self.texture_ids.get(&(index, srgb)) {
+            return Ok(id);
+        }
+        if !self.decoded.contains_key(&index) {
+            let err = |message: String| SceneError::Image {
+                path: self.path.to_path_buf(),
+                index,
+                message,
+            };
+            let bytes = match image.source() {
+                gltf::image::Source::View { view, .. } => {
+                    self.view_bytes(&view).map_err(err)?.to_vec()
+                }
+                gltf::image::Source::Uri { uri, .. } => {
+                    match resolve(uri, &self.base).map_err(err)? {
+                        UriData::Bytes(b) => b,
+                        UriData::File(f) => std::fs::read(&f)
+                            .map_err(|e| err(format!("cannot read {}: {e}", f.display())))?,
+                    }
+                }
+            };
+            let name = image
+                .name()
+                .map_or_else(|| format!("image {index}"), str::to_string);
+            let t = Texture::decode(&bytes, name, self.path, index)?;
+            self.decoded.insert(index, t);
+        }
+        let mut t = self.decoded[&index].clone();
+        t.srgb = srgb;
+        let sampler = tex.sampler();
+        let wrap = |w: gltf::texture::WrappingMode| match w {
+            gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+            gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+            gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+        };
+        t.wrap = [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())];
+        self.builder.textures.push(t);
+        let id = (self.builder.textures.len() - 1) as u32;
+        self.texture_ids.insert((index, srgb), id);
+        Ok(id)
+    }
+
+    fn load_materials(&mut self) -> Result<(), SceneError> {
+        let doc = self.doc;
+        let materials: Vec<gltf::Material> = doc.materials().collect();
+        let doc_materials = materials.len();
+        for (index, m) in materials.into_iter().enumerate() {
+            let name = m
+                .name()
+                .map_or_else(|| format!("material {index}"), str::to_string);
+            let pbr = m.pbr_metallic_roughness();
+            let extras_brdf = match m.extras() {
+                Some(raw) => {
+                    let v: serde_json::Value =
+                        serde_json::from_str(raw.get()).map_err(|e| SceneError::MaterialValue {
+                            path: self.path.to_path_buf(),
+                            index,
+                            name: name.clone(),
+                            message: format!("extras is not valid JSON: {e}"),
+                        })?;
+                    v.get("brdf").cloned()
+                }
+                None => None,
+            };
+            let (desc, source) = match extras_brdf {
+                Some(b) => {
+                    let d = MaterialDesc::from_json(&b).map_err(|e| SceneError::Material {
+                        path: self.path.to_path_buf(),
+                        index,
+                        name: name.clone(),
+                        source: e,
+                    })?;
+                    (d, MaterialSource::Extras)
+                }
+                None => {
+                    let params = PbrParams {
+                        base_color: pbr.base_color_factor(),
+                        metallic: pbr.metallic_factor(),
+                        roughness: pbr.roughness_factor(),
+                        ior: m.ior(),
+                        transmission: m.transmission().map_or(0.0, |t| t.transmission_factor()),
+                        specular: m
+                            .specular()
+                            .map(|s| (s.specular_factor(), s.specular_color_factor())),
+                    };
+                    let (d, warnings) = desc_from_pbr(&params);
+                    let w = &mut self.builder.report.warnings;
+                    w.extend(
+                        warnings
+                            .into_iter()
+                            .map(|x| format!("material {index} \"{name}\": {x}")),
+                    );
+                    (d, MaterialSource::MetallicRoughness)
+                }
+            };
+            let strength = m.emissive_strength().unwrap_or(1.0);
+            let emission = m.emissive_factor().map(|e| e * strength);
+            if emission.iter().any(|e| !e.is_finite() || *e < 0.0) {
+                return Err(SceneError::MaterialValue {
+                    path: self.path.to_path_buf(),
+                    index,
+                    name,
+                    message: format!(
+                        "emission {emission:?} (emissiveFactor × emissive_strength) must be finite and ≥ 0"
+                    ),
+                });
+            }
+            let mut sm = SceneMaterial::plain(&name, desc, source);
+            sm.base_color_factor = pbr.base_color_factor();
+            sm.metallic_factor = pbr.metallic_factor();
+            sm.roughness_factor = pbr.roughness_factor();
+            sm.emission = emission;
+            sm.double_sided = m.double_sided();
+            if let Some(t) = pbr.base_color_texture() {
+                sm.base_color_texture =
+                    Some(self.texture(t.texture(), true, t.tex_coord(), &name)?);
+            }
+            if let Some(t) = pbr.metallic_roughness_texture() {
+                sm.metallic_roughness_texture =
+                    Some(self.texture(t.texture(), false, t.tex_coord(), &name)?);
+            }
+            if let Some(t) = m.normal_texture() {
+                sm.normal_scale = t.scale();
+                sm.normal_texture = Some(self.texture(t.texture(), false, t.tex_coord(), &name)?);
+            }
+            if let Some(t) = m.emissive_texture() {
+                sm.emissive_texture =
+                    Some(self.texture(t.texture(), true, t.tex_coord(), &name)?);
+            }
+            self.builder.add_material(sm);
+        }
+        debug_assert_eq!(self.builder.materials.len(), doc_materials);
+        Ok(())
+    }
+
+    fn material_id(&mut self, m: Option<usize>) -> u32 {
+        match m {
+            Some(i) => i as u32,
+            None => *self.default_material.get_or_insert_with(|| {
+                self.builder.add_material(SceneMaterial::default_material())
+            }),
+        }
+    }
+
+    /// Local transform of a node, validated.
+    fn local_matrix(&self, node: &gltf::Node) -> Result<Mat4, SceneError> {
+        let err = |message: String| SceneError::Node {
+            path: self.path.to_path_buf(),
+            node: node.index(),
+            message,
+        };
+        let m = match node.transform() {
+            gltf::scene::Transform::Matrix { matrix } => Mat4::from_cols_array_2d(&matrix),
+            gltf::scene::Transform::Decomposed {
+                translation,
+                rotation,
+                scale,
+            } => {
+                let q = Quat::from_array(rotation);
+                if !(q.is_finite() && q.length_squared() > 0.0) {
+                    return Err(err(format!(
+                        "rotation {rotation:?} is not a valid quaternion"
+                    )));
+                }
+                Mat4::from_scale_rotation_translation(
+                    Vec3::from_array(scale),
+                    q.normalize(),
+                    Vec3::from_array(translation),
+                )
+            }
+        };
+        if !m.is_finite() {
+            return Err(err("transform has non-finite entries".into()));
+        }
+        Ok(m)
+    }
+
+    fn load_nodes(&mut self) -> Result<(), SceneError> {
+        let doc = self.doc;
+        let nodes: Vec<gltf::Node> = doc.nodes().collect();
+        let mut roots: Vec<usize> = match doc.default_scene().or_else(|| doc.scenes().next()) {
+            Some(s) => s.nodes().map(|n| n.index()).collect(),
+            None => {
+                let mut child = vec![false; nodes.len()];
+                for n in &nodes {
+                    for c in n.children() {
+                        child[c.index()] = true;
+                    }
+                }
+                (0..nodes.len()).filter(|&i| !child[i]).collect()
+            }
+        };
+        roots.reverse();
+        let mut visited = vec![false; nodes.len()];
+        let mut stack: Vec<(usize, Mat4)> =
+            roots.into_iter().map(|r| (r, Mat4::IDENTITY)).collect();
+        let mut camera_found = false;
+        let mut warned_skin = false;
+        while let Some((i, parent)) = stack.pop() {
+            if std::mem::replace(&mut visited[i], true) {
+                return Err(SceneError::Node {
+                    path: self.path.to_path_buf(),
+                    node: i,
+                    message:
+                        "reached twice: the node hierarchy has a cycle or a node with two parents"
+                            .into(),
+                });
+            }
+            let node = nodes[i].clone();
+            let world = parent * self.local_matrix(&node)?;
+            if !world.is_finite() {
+                return Err(SceneError::Node {
+                    path: self.path.to_path_buf(),
+                    node: i,
+                    message: "world transform overflows".into(),
+                });
+            }
+            if (node.skin().is_some() || node.weights().is_some()) && !warned_skin {
+                warned_skin = true;
+                self.builder
+                    .report
+                    .warnings
+                    .push("skins and morph weights are ignored (rest pose)".into());
+            }
+            if let Some(mesh) = node.mesh() {
+                self.load_mesh(&mesh, world)?;
+            }
+            let perspective =
+                node.camera()
+                    .filter(|_| !camera_found)
+                    .and_then(|cam| match cam.projection() {
+                        gltf::camera::Projection::Perspective(p) => {
+                            Some((cam.index(), p.yfov(), p.aspect_ratio(), p.znear()))
+                        }
+                        gltf::camera::Projection::Orthographic(_) => None,
+                    });
+            if let Some((cam_index, yfov, aspect, znear)) = perspective {
+                if yfov.is_finite() && yfov > 0.0 && yfov < std::f32::consts::PI {
+                    self.builder.camera =
+                        Some(Camera::from_world(world, yfov, aspect, znear, cam_index));
+                    camera_found = true;
+                } else {
+                    self.builder.report.warnings.push(format!(
+                        "camera {cam_index}: yfov {yfov} is not in (0, π); ignored"
+                    ));
+                }
+            }
+            if let Some(light) = node.light() {
+                self.add_light(&light, world);
+            }
+            let children: Vec<usize> = node.children().map(|c| c.index()).collect();
+            for c in children.into_iter().rev() {
+                stack.push((c, world));
+            }
+        }
+        Ok(())
+    }
+
+    fn add_light(&mut self, light: &gltf::khr_lights_punctual::Light, world: Mat4) {
+        let kind = match light.kind() {
+            gltf::khr_lights_punctual::Kind::Point => LightKind::Point,
+            gltf::khr_lights_punctual::Kind::Directional => LightKind::Directional,
+            gltf::khr_lights_punctual::Kind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => LightKind::Spot {
+                inner_cone: inner_cone_angle,
+                outer_cone: outer_cone_angle,
+            },
+        };
+        let name = light
+            .name()
+            .map_or_else(|| format!("light {}", light.index()), str::to_string);
+        let (color, intensity) = (light.color(), light.intensity());
+        if !(color.iter().all(|c| c.is_finite() && *c >= 0.0)
+            && intensity.is_finite()
+            && intensity >= 0.0)
+        {
+            self.builder.report.warnings.push(format!(
+                "{name}: negative or non-finite colour/intensity; ignored"
+            ));
+            return;
+        }
+        self.builder.lights.push(PunctualLight {
+            name,
+            kind,
+            position: world.transform_point3(Vec3::ZERO),
+            direction: world
+                .transform_vector3(Vec3::NEG_Z)
+                .try_normalize()
+                .unwrap_or(Vec3::NEG_Z),
+            color,
+            intensity,
+            range: light.range(),
+        });
+    }
+
+    fn load_mesh(&mut self, mesh: &gltf::Mesh, world: Mat4) -> Result<(), SceneError> {
+        let mesh_name = mesh.name().map_or_else(
+            || format!("{}", mesh.index()),
+            |n| format!("{} \"{n}\"", mesh.index()),
+        );
+        let m3 = Mat3::from_mat4(world);
+        let det = m3.determinant();
+        let flip = det < 0.0;
+        let sign = if flip { -1.0 } else { 1.0 };
+        // Inverse transpose up to the positive factor |det|: the cofactor matrix times sign(det).
+        let cof = Mat3::from_cols(
+            m3.y_axis.cross(m3.z_axis),
+            m3.z_axis.cross(m3.x_axis),
+            m3.x_axis.cross(m3.y_axis),
+        ) * sign;
+        for prim in mesh.primitives() {
+            let pi = prim.index();
+            let perr = |message: String| SceneError::Primitive {
+                path: self.path.to_path_buf(),
+                mesh: mesh_name.clone(),
+                primitive: pi,
+                message,
+            };
+            let mode = prim.mode();
+            if matches!(
+                mode,
+                Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
+            ) {
+                self.builder.report.skipped_primitives += 1;
+                self.builder.report.warnings.push(format!(
+                    "mesh {mesh_name} primitive {pi}: {mode:?} primitive skipped"
+                ));
+                continue;
+            }
+            let pos_acc = prim
+                .get(&gltf::Semantic::Positions)
+                .ok_or_else(|| perr("no POSITION attribute".into()))?;
+            let positions: Vec<[f32; 3]> =
+                self.read_floats::<3>(&pos_acc, "POSITION", Dimensions::Vec3)?;
+            let normals = match prim.get(&gltf::Semantic::Normals) {
+                Some(a) => Some(self.read_floats::<3>(&a, "NORMAL", Dimensions::Vec3)?),
+                None => None,
+            };
+            let uvs = match prim.get(&gltf::Semantic::TexCoords(0)) {
+                Some(a) => Some(self.read_floats::<2>(&a, "TEXCOORD_0", Dimensions::Vec2)?),
+                None => None,
+            };
+            let tangents = match prim.get(&gltf::Semantic::Tangents) {
+                Some(a) => Some(self.read_floats::<4>(&a, "TANGENT", Dimensions::Vec4)?),
+                None => None,
+            };
+            let nv = positions.len();
+            let list: Vec<u32> = match prim.indices() {
+                Some(a) => self.read_indices(&a)?,
+                None => (0..nv as u32).collect(),
+            };
+            if let Some((k, &bad)) = list.iter().enumerate().find(|(_, i)| **i as usize >= nv) {
+                return Err(perr(format!(
+                    "index {k} is {bad}, but POSITION has only {nv} vertices"
+                )));
+            }
+            let mut tris: Vec<[u32; 3]> = match mode {
+                Mode::Triangles => {
+                    if list.len() % 3 != 0 {
+                        return Err(perr(format!(
+                            "TRIANGLES with {} indices (not a multiple of 3)",
+                            list.len()
+                        )));
+                    }
+                    list.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+                }
+                Mode::TriangleStrip => (0..list.len().saturating_sub(2))
+                    .map(|i| {
+                        if i % 2 == 0 {
+                            [list[i], list[i + 1], list[i + 2]]
+                        } else {
+                            [list[i + 1], list[i], list[i + 2]]
+                        }
+                    })
+                    .collect(),
+                _ => (1..list.len().saturating_sub(1))
+                    .map(|i| [list[i], list[i + 1], list[0]])
+                    .collect(),
+            };
+            drop(list);
+            if flip {
+                tris.iter_mut().for_each(|t| t.swap(1, 2));
+            }
+            let positions: Vec<[f32; 3]> = positions
+                .into_iter()
+                .map(|p| world.transform_point3(Vec3::from_array(p)).to_array())
+                .collect();
+            let normals = normals.map(|ns| {
+                ns.into_iter()
+                    .map(|n| (cof * Vec3::from_array(n)).to_array())
+                    .collect()
+            });
+            let tangents = tangents.map(|ts| {
+                ts.into_iter()
+                    .map(|t| {
+                        let v = (m3 * Vec3::new(t[0], t[1], t[2]))
+                            .try_normalize()
+                            .unwrap_or(Vec3::X);
+                        [v.x, v.y, v.z, if t[3] < 0.0 { -sign } else { sign }]
+                    })
+                    .collect()
+            });
+            let material = self.material_id(prim.material().index());
+            self.builder
+                .add_mesh(MeshInput {
+                    positions,
+                    normals,
+                    uvs,
+                    tangents,
+                    indices: tris,
+                    material,
+                })
+                .map_err(perr)?;
+        }
+        Ok(())
+    }
+
+    fn load_environment(&mut self) -> Result<(), SceneError> {
+        let Some(raw) = &self.doc.as_json().extras else {
+            return Ok(());
+        };
+        let v: serde_json::Value = serde_json::from_str(raw.get()).map_err(|e| {
+            SceneError::gltf(self.path, format!("root extras is not valid JSON: {e}"))
+        })?;
+        let Some(env) = v.get("environment") else {
+            return Ok(());
+        };
+        self.builder.environment = match env {
+            serde_json::Value::String(file) => Environment::load(self.base.join(file))?,
+            serde_json::Value::Array(a) if a.len() == 3 => {
+                let c: Vec<f32> = a
+                    .iter()
+                    .filter_map(|x| x.as_f64())
+                    .map(|x| x as f32)
+                    .collect();
+                if c.len() != 3 || c.iter().any(|x| !x.is_finite() || *x < 0.0) {
+                    return Err(SceneError::gltf(
+                        self.path,
+                        "extras.environment: expected [r, g, b] with components ≥ 0",
+                    ));
+                }
+                Environment::constant([c[0], c[1], c[2]])
+            }
+            _ => {
+                return Err(SceneError::gltf(
+                    self.path,
+                    "extras.environment: expected a file name (\"sky.hdr\") or [r, g, b]",
+                ));
+            }
+        };
+        Ok(())
+    }
+}
