@@ -39,7 +39,13 @@ impl Sample {
         if !weight.is_finite() {
             return None;
         }
-        Some(Self { wi, f, pdf, weight, flags })
+        Some(Self {
+            wi,
+            f,
+            pdf,
+            weight,
+            flags,
+        })
     }
 
     /// Is the sample from a delta lobe?

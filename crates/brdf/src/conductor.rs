@@ -27,15 +27,51 @@ pub type MetalPreset = (&'static str, [f32; 3], [f32; 3]);
 
 /// Measured metals (see the module doc for the source of each row).
 pub const METALS: &[MetalPreset] = &[
-    ("Ag", [0.155_264_65, 0.116_723_3, 0.138_380_7], [4.828_343_3, 3.122_246, 2.146_950_4]),
-    ("Al", [1.657_46, 0.880_369, 0.521_228_7], [9.223_869, 6.269_523, 4.837_001]),
-    ("Au", [0.143_118_96, 0.374_957, 1.442_478_6], [3.983_160_5, 2.385_720_7, 1.603_215_3]),
-    ("Cr", [4.369_683, 2.916_702_5, 1.654_700_5], [5.206_434, 4.231_364_5, 3.754_946_7]),
-    ("Cu", [0.200_437_7, 0.924_033_4, 1.102_212], [3.912_948_5, 2.452_847_7, 2.142_188]),
-    ("Fe", [3.514_425_4, 2.769_887_7, 2.301_831_5], [3.695_039_3, 2.786_116_8, 2.493_029_6]),
-    ("Ni", [2.367_275_4, 1.663_358_3, 1.467_055_4], [4.498_833, 3.050_164_4, 2.345_427_5]),
-    ("Ti", [3.275_416_6, 2.379_773_4, 2.024_745_2], [4.572_430_3, 3.224_522_4, 2.727_741]),
-    ("W", [4.370_703, 3.300_297_2, 2.998_266_7], [3.500_678, 2.604_865_3, 2.273_193]),
+    (
+        "Ag",
+        [0.155_264_65, 0.116_723_3, 0.138_380_7],
+        [4.828_343_3, 3.122_246, 2.146_950_4],
+    ),
+    (
+        "Al",
+        [1.657_46, 0.880_369, 0.521_228_7],
+        [9.223_869, 6.269_523, 4.837_001],
+    ),
+    (
+        "Au",
+        [0.143_118_96, 0.374_957, 1.442_478_6],
+        [3.983_160_5, 2.385_720_7, 1.603_215_3],
+    ),
+    (
+        "Cr",
+        [4.369_683, 2.916_702_5, 1.654_700_5],
+        [5.206_434, 4.231_364_5, 3.754_946_7],
+    ),
+    (
+        "Cu",
+        [0.200_437_7, 0.924_033_4, 1.102_212],
+        [3.912_948_5, 2.452_847_7, 2.142_188],
+    ),
+    (
+        "Fe",
+        [3.514_425_4, 2.769_887_7, 2.301_831_5],
+        [3.695_039_3, 2.786_116_8, 2.493_029_6],
+    ),
+    (
+        "Ni",
+        [2.367_275_4, 1.663_358_3, 1.467_055_4],
+        [4.498_833, 3.050_164_4, 2.345_427_5],
+    ),
+    (
+        "Ti",
+        [3.275_416_6, 2.379_773_4, 2.024_745_2],
+        [4.572_430_3, 3.224_522_4, 2.727_741],
+    ),
+    (
+        "W",
+        [4.370_703, 3.300_297_2, 2.998_266_7],
+        [3.500_678, 2.604_865_3, 2.273_193],
+    ),
 ];
 
 /// Looks up a metal preset by symbol (case-sensitive, as in the periodic table).
@@ -107,18 +143,32 @@ pub struct Conductor {
 
 impl Conductor {
     /// Builds a conductor; `curve` is the F = 1 energy curve when multiscatter is on.
-    pub fn new(mf: Microfacet, masking: Masking, fresnel: ConductorFresnel, curve: Option<EnergyCurve>) -> Self {
+    pub fn new(
+        mf: Microfacet,
+        masking: Masking,
+        fresnel: ConductorFresnel,
+        curve: Option<EnergyCurve>,
+    ) -> Self {
         let ms = curve.filter(|_| !mf.effectively_smooth()).map(|curve| {
             let f_avg = fresnel_average(|c| fresnel.eval(c));
-            Compensation { curve, fms: crate::multiscatter::f_ms(f_avg, curve.e_avg) }
+            Compensation {
+                curve,
+                fms: crate::multiscatter::f_ms(f_avg, curve.e_avg),
+            }
         });
-        Self { mf, masking, fresnel, ms }
+        Self {
+            mf,
+            masking,
+            fresnel,
+            ms,
+        }
     }
 
     /// Probability of sampling the compensation lobe at μo.
     #[inline]
     fn ms_prob(&self, mu_o: f32) -> f32 {
-        self.ms.map_or(0.0, |c| (1.0 - c.curve.eval(mu_o)).clamp(0.0, 1.0))
+        self.ms
+            .map_or(0.0, |c| (1.0 - c.curve.eval(mu_o)).clamp(0.0, 1.0))
     }
 
     fn eval_upper(&self, wo: Vec3, wi: Vec3) -> Vec3 {

@@ -11,7 +11,9 @@
 //!
 //! (the 1/η'² is the radiance-transport factor of Veach 1997 §5.2, as in pbrt-v4 and Mitsuba 3),
 //! half vectors flipped into the upper hemisphere and back-facing microfacets rejected
-//! (wo·m and wi·m must lie on the sides of wo and wi). The lobe is chosen with probability F
+//! (wo·m and wi·m must lie on the sides of wo and wi). In f_t, 1 − F is computed from both facet
+//! cosines (exact mode: the transmittance formula; Schlick: the cosine on the rarer side), not
+//! through Snell's law, which lost 1% in f32 near the critical angle and broke reciprocity. The lobe is chosen with probability F
 //! (reflection) or 1 − F (transmission) at the sampled facet; the pdfs carry the Jacobians
 //! 1/(4|wo·m|) and |wi·m|/(wi·m + wo·m/η')² (Walter eqs. 14, 17). This is pbrt-v4's
 //! `DielectricBxDF`, which the conventions follow exactly.
@@ -21,7 +23,10 @@
 
 use crate::bsdf::{Bxdf, FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION, Sample};
 use crate::frame::refract;
-use crate::fresnel::{FresnelMode, fresnel_dielectric_mode};
+use crate::fresnel::{
+    FresnelMode, f0_from_ior, fresnel_dielectric_mode, fresnel_dielectric_transmittance,
+    fresnel_schlick,
+};
 use crate::masking::{Masking, g2};
 use crate::microfacet::Microfacet;
 use glam::{Vec2, Vec3};
@@ -85,6 +90,7 @@ impl Dielectric {
             return (0.0, 0.0);
         };
         let (co, ci) = (wo.z, wi.z);
+        // F at the facet decides the lobe in `sample`; the pdf uses exactly that probability.
         let f = self.fresnel(wo.dot(m));
         let d = self.mf.d(m);
         let g = g2(&self.mf, self.masking, wo, wi, m);
@@ -104,7 +110,18 @@ impl Dielectric {
             if denom == 0.0 {
                 return (0.0, 0.0);
             }
-            let v = d * t * g * (im * om / (ci * co * denom)).abs() / (etap * etap);
+            // The value uses the transmittance from both facet cosines, which keeps full
+            // precision near the critical angle and is exactly reciprocal (see fresnel.rs).
+            let tv = match self.fresnel {
+                FresnelMode::Exact => fresnel_dielectric_transmittance(om, im, etap),
+                // Schlick's cosine is the one on the rarer side: take it from the geometry.
+                FresnelMode::Schlick => {
+                    let c = if etap >= 1.0 { om.abs() } else { im.abs() };
+                    1.0 - fresnel_schlick(Vec3::splat(f0_from_ior(self.eta)), c).x
+                }
+                FresnelMode::None => t,
+            };
+            let v = d * tv * g * (im * om / (ci * co * denom)).abs() / (etap * etap);
             let pdf = pdf_m * im.abs() / denom * t / (r + t);
             (v, pdf)
         }
@@ -140,7 +157,12 @@ impl Bxdf for Dielectric {
                     flags: FLAG_REFLECTION | FLAG_DELTA,
                 });
             }
-            let (wi, etap) = refract(wo, Vec3::Z, self.eta)?;
+            // Index-matched: straight through (Snell's law in f32 would report TIR at grazing).
+            let (wi, etap) = if self.eta == 1.0 {
+                (-wo, 1.0)
+            } else {
+                refract(wo, Vec3::Z, self.eta)?
+            };
             if wi.z == 0.0 {
                 return None;
             }
@@ -175,7 +197,11 @@ impl Bxdf for Dielectric {
         };
         let wi = wi.normalize();
         let (f, pdf) = self.eval_rough(wo, wi);
-        let flags = if wi.z * wo.z > 0.0 { FLAG_REFLECTION } else { FLAG_TRANSMISSION };
+        let flags = if wi.z * wo.z > 0.0 {
+            FLAG_REFLECTION
+        } else {
+            FLAG_TRANSMISSION
+        };
         Sample::new(wi, Vec3::splat(f), pdf, flags)
     }
 

@@ -51,6 +51,23 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
     0.5 * (rs + rp)
 }
 
+/// Exact unpolarized transmittance 1 − F of a dielectric interface from both cosines
+/// (Born & Wolf §1.5.3: t_s = 4 ηi ci ηt ct / (ηi ci + ηt ct)², t_p = 4 ηi ci ηt ct / (ηt ci + ηi ct)²,
+/// T = (t_s + t_p)/2). `cos_i`, `cos_t` are |cosines| on the incident and transmitted sides and
+/// `eta = ηt / ηi`. Unlike 1 − F with cos θt rederived by Snell's law, it has no cancellation
+/// near the critical angle, and it is symmetric under swapping the two sides (reciprocity).
+#[inline]
+pub fn fresnel_dielectric_transmittance(cos_i: f32, cos_t: f32, eta: f32) -> f32 {
+    let (ci, ct) = (cos_i.abs(), cos_t.abs());
+    let a = ci + eta * ct;
+    let b = eta * ci + ct;
+    if a <= 0.0 || b <= 0.0 {
+        return 0.0;
+    }
+    let num = 4.0 * eta * ci * ct;
+    (0.5 * (num / (a * a) + num / (b * b))).clamp(0.0, 1.0)
+}
+
 /// Normal-incidence reflectance of a dielectric interface, ((η − 1)/(η + 1))².
 #[inline]
 pub fn f0_from_ior(eta: f32) -> f32 {
@@ -245,10 +262,36 @@ mod tests {
         let (eta, k) = (Vec3::new(0.2, 0.9, 1.1), Vec3::new(3.9, 2.4, 2.1));
         let f = fresnel_conductor(1.0, eta, k);
         assert!((f - f0_conductor(eta, k)).abs().max_element() < 1e-5);
-        assert!((fresnel_conductor(0.0, eta, k) - Vec3::ONE).abs().max_element() < 1e-6);
+        assert!(
+            (fresnel_conductor(0.0, eta, k) - Vec3::ONE)
+                .abs()
+                .max_element()
+                < 1e-6
+        );
         // the ideal reflector
         assert_eq!(fresnel_complex(0.3, 0.0, 0.0), 1.0);
         assert!((fresnel_complex(0.3, 0.0, 1.0) - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn transmittance_equals_one_minus_reflectance() {
+        for eta in [1.33_f32, 1.5, 1.0 / 1.5] {
+            for i in 1..20 {
+                let ci = i as f32 / 20.0;
+                let s2t = (1.0 - ci * ci) / (eta * eta);
+                if s2t >= 1.0 {
+                    continue;
+                }
+                let ct = (1.0 - s2t).sqrt();
+                let t = fresnel_dielectric_transmittance(ci, ct, eta);
+                assert!(
+                    (t - (1.0 - fresnel_dielectric(ci, eta))).abs() < 1e-5,
+                    "eta {eta} ci {ci}"
+                );
+                // the same from the other side
+                assert!((t - fresnel_dielectric_transmittance(ct, ci, 1.0 / eta)).abs() < 1e-6);
+            }
+        }
     }
 
     #[test]

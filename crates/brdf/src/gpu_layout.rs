@@ -152,7 +152,11 @@ impl GpuMaterial {
             ..Self::zeroed()
         };
         match bsdf {
-            Bsdf::Diffuse(b) => Self { kind: KIND_DIFFUSE, reflectance: b.reflectance.to_array(), ..base },
+            Bsdf::Diffuse(b) => Self {
+                kind: KIND_DIFFUSE,
+                reflectance: b.reflectance.to_array(),
+                ..base
+            },
             Bsdf::OrenNayar(b) => Self {
                 kind: KIND_OREN_NAYAR,
                 reflectance: b.reflectance.to_array(),
@@ -161,8 +165,12 @@ impl GpuMaterial {
                 ..base
             },
             Bsdf::Conductor(b) => {
-                let mut g = Self { kind: KIND_CONDUCTOR, fresnel: fresnel_tag(b.fresnel.mode()), ..base }
-                    .with_microfacet(&b.mf, b.masking);
+                let mut g = Self {
+                    kind: KIND_CONDUCTOR,
+                    fresnel: fresnel_tag(b.fresnel.mode()),
+                    ..base
+                }
+                .with_microfacet(&b.mf, b.masking);
                 match b.fresnel {
                     ConductorFresnel::Exact { eta, k } => {
                         g.cond_eta = eta.to_array();
@@ -178,10 +186,13 @@ impl GpuMaterial {
                 }
                 g
             }
-            Bsdf::Dielectric(b) => {
-                Self { kind: KIND_DIELECTRIC, fresnel: fresnel_tag(b.fresnel), eta: b.eta, ..base }
-                    .with_microfacet(&b.mf, b.masking)
+            Bsdf::Dielectric(b) => Self {
+                kind: KIND_DIELECTRIC,
+                fresnel: fresnel_tag(b.fresnel),
+                eta: b.eta,
+                ..base
             }
+            .with_microfacet(&b.mf, b.masking),
             Bsdf::Plastic(b) => Self {
                 kind: KIND_PLASTIC,
                 fresnel: fresnel_tag(b.fresnel),
@@ -229,8 +240,10 @@ mod tests {
 
     #[test]
     fn packs_precomputed_values() {
-        let d = MaterialDesc::from_json_str(r#"{"bsdf":"conductor","metal":"Au","alpha":0.3,"multiscatter":true}"#)
-            .unwrap();
+        let d = MaterialDesc::from_json_str(
+            r#"{"bsdf":"conductor","metal":"Au","alpha":0.3,"multiscatter":true}"#,
+        )
+        .unwrap();
         let g = GpuMaterial::from_bsdf(&d.build());
         assert_eq!(g.kind, KIND_CONDUCTOR);
         assert_eq!(g.multiscatter, 1);
@@ -239,6 +252,10 @@ mod tests {
         let p = MaterialDesc::from_json_str(r#"{"bsdf":"plastic","alpha":0.0}"#).unwrap();
         let g = GpuMaterial::from_bsdf(&p.build());
         assert_eq!(g.kind, KIND_PLASTIC);
-        assert!(g.energy[31] > 0.03 && g.energy[31] < 0.05, "{}", g.energy[31]);
+        assert!(
+            g.energy[31] > 0.03 && g.energy[31] < 0.05,
+            "{}",
+            g.energy[31]
+        );
     }
 }

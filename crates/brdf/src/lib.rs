@@ -22,8 +22,8 @@
 pub mod bsdf;
 pub mod conductor;
 pub mod dielectric;
-pub mod fresnel;
 pub mod frame;
+pub mod fresnel;
 pub mod gpu_layout;
 pub mod lambert;
 pub mod masking;

@@ -43,13 +43,28 @@ pub enum MaterialError {
     #[error("material: unknown field `{field}` (allowed: {allowed})")]
     UnknownField { field: String, allowed: String },
     #[error("material field `{field}`: expected {expected}, got {got}")]
-    WrongType { field: &'static str, expected: &'static str, got: String },
+    WrongType {
+        field: &'static str,
+        expected: &'static str,
+        got: String,
+    },
     #[error("material field `{field}`: value {value} is out of range (allowed: {allowed})")]
-    OutOfRange { field: &'static str, value: String, allowed: String },
+    OutOfRange {
+        field: &'static str,
+        value: String,
+        allowed: String,
+    },
     #[error("material field `{field}`: unknown value \"{value}\" (allowed: {allowed})")]
-    UnknownName { field: &'static str, value: String, allowed: String },
+    UnknownName {
+        field: &'static str,
+        value: String,
+        allowed: String,
+    },
     #[error("material field `{field}`: {message}")]
-    Invalid { field: &'static str, message: String },
+    Invalid {
+        field: &'static str,
+        message: String,
+    },
 }
 
 /// The BSDF model a material selects.
@@ -105,8 +120,21 @@ impl Default for MaterialDesc {
 }
 
 const FIELDS: &[&str] = &[
-    "bsdf", "distribution", "alpha", "masking", "fresnel", "eta", "k", "metal", "int_ior",
-    "ext_ior", "reflectance", "sigma", "multiscatter", "lambda", "sampling",
+    "bsdf",
+    "distribution",
+    "alpha",
+    "masking",
+    "fresnel",
+    "eta",
+    "k",
+    "metal",
+    "int_ior",
+    "ext_ior",
+    "reflectance",
+    "sigma",
+    "multiscatter",
+    "lambda",
+    "sampling",
 ];
 
 /// Default diffuse reflectance when `reflectance` is absent.
@@ -132,18 +160,37 @@ fn number(field: &'static str, v: &Value) -> Result<f32, MaterialError> {
     Ok(x as f32)
 }
 
-fn check_range(field: &'static str, x: f32, lo: f32, hi: f32, allowed: &str) -> Result<f32, MaterialError> {
+fn check_range(
+    field: &'static str,
+    x: f32,
+    lo: f32,
+    hi: f32,
+    allowed: &str,
+) -> Result<f32, MaterialError> {
     if x.is_finite() && x >= lo && x <= hi {
         Ok(x)
     } else {
-        Err(MaterialError::OutOfRange { field, value: format!("{x}"), allowed: allowed.to_string() })
+        Err(MaterialError::OutOfRange {
+            field,
+            value: format!("{x}"),
+            allowed: allowed.to_string(),
+        })
     }
 }
 
 /// A scalar or an `[r, g, b]` triple.
-fn rgb(field: &'static str, v: &Value, lo: f32, hi: f32, allowed: &str) -> Result<[f32; 3], MaterialError> {
+fn rgb(
+    field: &'static str,
+    v: &Value,
+    lo: f32,
+    hi: f32,
+    allowed: &str,
+) -> Result<[f32; 3], MaterialError> {
     let vals: Vec<f32> = match v {
-        Value::Array(a) if a.len() == 3 => a.iter().map(|x| number(field, x)).collect::<Result<_, _>>()?,
+        Value::Array(a) if a.len() == 3 => a
+            .iter()
+            .map(|x| number(field, x))
+            .collect::<Result<_, _>>()?,
         Value::Number(_) => vec![number(field, v)?; 3],
         _ => {
             return Err(MaterialError::WrongType {
@@ -172,7 +219,11 @@ fn name<'a>(field: &'static str, v: &'a Value, allowed: &[&str]) -> Result<&'a s
         Err(MaterialError::UnknownName {
             field,
             value: s.to_string(),
-            allowed: allowed.iter().map(|a| format!("\"{a}\"")).collect::<Vec<_>>().join(", "),
+            allowed: allowed
+                .iter()
+                .map(|a| format!("\"{a}\""))
+                .collect::<Vec<_>>()
+                .join(", "),
         })
     }
 }
@@ -189,16 +240,31 @@ impl MaterialDesc {
 
     /// Parses and validates a material from a JSON value.
     pub fn from_json(v: &Value) -> Result<Self, MaterialError> {
-        let obj: &Map<String, Value> = v.as_object().ok_or_else(|| MaterialError::NotAnObject(type_name(v)))?;
+        let obj: &Map<String, Value> = v
+            .as_object()
+            .ok_or_else(|| MaterialError::NotAnObject(type_name(v)))?;
         for key in obj.keys() {
             if !FIELDS.contains(&key.as_str()) {
-                return Err(MaterialError::UnknownField { field: key.clone(), allowed: FIELDS.join(", ") });
+                return Err(MaterialError::UnknownField {
+                    field: key.clone(),
+                    allowed: FIELDS.join(", "),
+                });
             }
         }
         let mut d = MaterialDesc::default();
         let get = |k: &str| obj.get(k);
         if let Some(v) = get("bsdf") {
-            d.bsdf = match name("bsdf", v, &["diffuse", "oren_nayar", "conductor", "dielectric", "plastic"])? {
+            d.bsdf = match name(
+                "bsdf",
+                v,
+                &[
+                    "diffuse",
+                    "oren_nayar",
+                    "conductor",
+                    "dielectric",
+                    "plastic",
+                ],
+            )? {
                 "diffuse" => BsdfKind::Diffuse,
                 "oren_nayar" => BsdfKind::OrenNayar,
                 "conductor" => BsdfKind::Conductor,
@@ -234,7 +300,11 @@ impl MaterialDesc {
             };
         }
         if let Some(v) = get("masking") {
-            d.masking = match name("masking", v, &["smith_correlated", "smith_separable", "v_cavity"])? {
+            d.masking = match name(
+                "masking",
+                v,
+                &["smith_correlated", "smith_separable", "v_cavity"],
+            )? {
                 "smith_correlated" => Masking::SmithCorrelated,
                 "smith_separable" => Masking::SmithSeparable,
                 _ => Masking::VCavity,
@@ -259,16 +329,34 @@ impl MaterialDesc {
             d.metal = Some(name("metal", v, &names)?.to_string());
         }
         if let Some(v) = get("int_ior") {
-            d.int_ior = check_range("int_ior", number("int_ior", v)?, IOR_RANGE.0, IOR_RANGE.1, &ior_allowed)?;
+            d.int_ior = check_range(
+                "int_ior",
+                number("int_ior", v)?,
+                IOR_RANGE.0,
+                IOR_RANGE.1,
+                &ior_allowed,
+            )?;
         }
         if let Some(v) = get("ext_ior") {
-            d.ext_ior = check_range("ext_ior", number("ext_ior", v)?, IOR_RANGE.0, IOR_RANGE.1, &ior_allowed)?;
+            d.ext_ior = check_range(
+                "ext_ior",
+                number("ext_ior", v)?,
+                IOR_RANGE.0,
+                IOR_RANGE.1,
+                &ior_allowed,
+            )?;
         }
         if let Some(v) = get("reflectance") {
             d.reflectance = Some(rgb("reflectance", v, 0.0, 1.0, "0 ≤ reflectance ≤ 1")?);
         }
         if let Some(v) = get("sigma") {
-            d.sigma = check_range("sigma", number("sigma", v)?, 0.0, SIGMA_MAX, "0 ≤ sigma ≤ π/2 (radians)")?;
+            d.sigma = check_range(
+                "sigma",
+                number("sigma", v)?,
+                0.0,
+                SIGMA_MAX,
+                "0 ≤ sigma ≤ π/2 (radians)",
+            )?;
         }
         if let Some(v) = get("multiscatter") {
             d.multiscatter = v.as_bool().ok_or_else(|| MaterialError::WrongType {
@@ -295,7 +383,10 @@ impl MaterialDesc {
 
     /// Cross-field rules.
     fn check_combination(&self) -> Result<(), MaterialError> {
-        if self.distribution == DistributionKind::Blinn && self.alpha[0] != self.alpha[1] && self.uses_microfacet() {
+        if self.distribution == DistributionKind::Blinn
+            && self.alpha[0] != self.alpha[1]
+            && self.uses_microfacet()
+        {
             return Err(MaterialError::Invalid {
                 field: "alpha",
                 message: "the \"blinn\" distribution is isotropic: give one alpha (use \"ggx\" or \"beckmann\" for [ax, ay])".into(),
@@ -314,7 +405,11 @@ impl MaterialDesc {
                     message: "a conductor's complex IOR needs both `eta` and `k`".into(),
                 });
             }
-            if self.fresnel == FresnelMode::Exact && self.reflectance.is_some() && self.metal.is_none() && self.eta.is_none() {
+            if self.fresnel == FresnelMode::Exact
+                && self.reflectance.is_some()
+                && self.metal.is_none()
+                && self.eta.is_none()
+            {
                 return Err(MaterialError::Invalid {
                     field: "reflectance",
                     message: "a conductor's `reflectance` is Schlick's F0: it needs \"fresnel\": \"schlick\" (exact Fresnel takes `metal` or `eta` + `k`)".into(),
@@ -332,7 +427,10 @@ impl MaterialDesc {
 
     /// Does the model have a microfacet lobe?
     pub fn uses_microfacet(&self) -> bool {
-        matches!(self.bsdf, BsdfKind::Conductor | BsdfKind::Dielectric | BsdfKind::Plastic)
+        matches!(
+            self.bsdf,
+            BsdfKind::Conductor | BsdfKind::Dielectric | BsdfKind::Plastic
+        )
     }
 
     /// The microfacet distribution of the description.
@@ -344,7 +442,8 @@ impl MaterialDesc {
 
     /// Diffuse reflectance (default 0.5).
     pub fn reflectance_or_default(&self) -> Vec3 {
-        self.reflectance.map_or(Vec3::splat(DEFAULT_REFLECTANCE), Vec3::from_array)
+        self.reflectance
+            .map_or(Vec3::splat(DEFAULT_REFLECTANCE), Vec3::from_array)
     }
 
     /// The conductor's Fresnel term, IORs relative to `ext_ior`. With no `metal`, `eta`/`k` or
@@ -362,7 +461,9 @@ impl MaterialDesc {
         match self.fresnel {
             FresnelMode::Exact => ConductorFresnel::Exact { eta, k },
             FresnelMode::Schlick => ConductorFresnel::Schlick {
-                f0: self.reflectance.map_or_else(|| crate::fresnel::f0_conductor(eta, k), Vec3::from_array),
+                f0: self
+                    .reflectance
+                    .map_or_else(|| crate::fresnel::f0_conductor(eta, k), Vec3::from_array),
             },
             FresnelMode::None => ConductorFresnel::None,
         }
@@ -372,16 +473,23 @@ impl MaterialDesc {
     pub fn build(&self) -> Bsdf {
         let mf = self.microfacet();
         match self.bsdf {
-            BsdfKind::Diffuse => Bsdf::Diffuse(Lambert { reflectance: self.reflectance_or_default() }),
+            BsdfKind::Diffuse => Bsdf::Diffuse(Lambert {
+                reflectance: self.reflectance_or_default(),
+            }),
             BsdfKind::OrenNayar => {
-                Bsdf::OrenNayar(OrenNayar { reflectance: self.reflectance_or_default(), sigma: self.sigma })
+                Bsdf::OrenNayar(OrenNayar::new(self.reflectance_or_default(), self.sigma))
             }
             BsdfKind::Conductor => {
                 let curve = self.multiscatter.then(|| {
                     energy_table(self.distribution, self.masking, self.lambda)
                         .curve((self.alpha[0] * self.alpha[1]).sqrt())
                 });
-                Bsdf::Conductor(Conductor::new(mf, self.masking, self.conductor_fresnel(), curve))
+                Bsdf::Conductor(Conductor::new(
+                    mf,
+                    self.masking,
+                    self.conductor_fresnel(),
+                    curve,
+                ))
             }
             BsdfKind::Dielectric => Bsdf::Dielectric(Dielectric {
                 mf,
@@ -472,7 +580,9 @@ mod tests {
 
     #[test]
     fn defaults_and_round_trip() {
-        let d = MaterialDesc::from_json_str(r#"{"bsdf":"conductor","metal":"Au","alpha":[0.2,0.4]}"#).unwrap();
+        let d =
+            MaterialDesc::from_json_str(r#"{"bsdf":"conductor","metal":"Au","alpha":[0.2,0.4]}"#)
+                .unwrap();
         assert_eq!(d.distribution, DistributionKind::Ggx);
         assert_eq!(d.masking, Masking::SmithCorrelated);
         assert_eq!(d.fresnel, FresnelMode::Exact);
@@ -489,7 +599,10 @@ mod tests {
         let e = err(r#"{"k": [1, -2, 3]}"#);
         assert!(e.contains("`k`") && e.contains("0 ≤ k"), "{e}");
         let e = err(r#"{"reflectance": [0.5, 1.5, 0.2]}"#);
-        assert!(e.contains("`reflectance`") && e.contains("0 ≤ reflectance ≤ 1"), "{e}");
+        assert!(
+            e.contains("`reflectance`") && e.contains("0 ≤ reflectance ≤ 1"),
+            "{e}"
+        );
         let e = err(r#"{"roughness": 0.3}"#);
         assert!(e.contains("unknown field `roughness`"), "{e}");
         let e = err(r#"{"alpha": "rough"}"#);
@@ -502,6 +615,9 @@ mod tests {
         assert!(err(r#"{"eta": [1.0, 2.0]}"#).contains("`eta`"));
         assert!(err(r#"{"bsdf":"conductor","eta":[1,1,1]}"#).contains("`k`"));
         assert!(err(r#"{"bsdf":"plastic","multiscatter":true}"#).contains("`multiscatter`"));
-        assert!(err(r#"{"bsdf":"conductor","distribution":"blinn","alpha":[0.1,0.3]}"#).contains("isotropic"));
+        assert!(
+            err(r#"{"bsdf":"conductor","distribution":"blinn","alpha":[0.1,0.3]}"#)
+                .contains("isotropic")
+        );
     }
 }

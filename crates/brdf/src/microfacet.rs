@@ -147,7 +147,7 @@ impl Microfacet {
             }
             DistributionKind::Blinn => {
                 let n = blinn_exponent(ax);
-                (n + 2.0) * 0.5 * FRAC_1_PI * m.z.abs().powf(n)
+                (n + 2.0) * 0.5 * FRAC_1_PI * blinn_log_cos_pow(n, m.x * m.x + m.y * m.y, z2).exp()
             }
         }
     }
@@ -214,7 +214,11 @@ impl Microfacet {
         let dir = Vec2::new(ax * cp, ay * sp);
         let len2 = dir.length_squared();
         let a2 = len2; // α² along the sampled azimuth: 1/(cos²φ/αx² + sin²φ/αy²) = |dir|² here
-        let dir = if len2 > 0.0 { dir / len2.sqrt() } else { Vec2::X };
+        let dir = if len2 > 0.0 {
+            dir / len2.sqrt()
+        } else {
+            Vec2::X
+        };
         // tan²θm from the radial CDF; Blinn in terms of cos²θm = u^{2/(n+2)}.
         let (sin_t, cos_t) = match self.kind {
             DistributionKind::Ggx => {
@@ -286,20 +290,57 @@ fn blinn_lambda(c: f32, s2: f32, n: f32) -> f32 {
     // Partially masked facets: cos θm = t < s. Substituting u = t^{n+1}, du = (n+1) tⁿ dt,
     // ∫₀ˢ (n+2) tⁿ A(t) dt = (n+2)/(n+1) ∫₀^{s^{n+1}} A(u^{1/(n+1)}) du, where
     // A(t) = (1/π)(c t acos(−r) + s √(1−t²) √(1−r²)), r = c t / (s √(1−t²)).
-    let upper = s.powf(n + 1.0);
+    let ln_s2 = log_sin2(c * c, s2);
+    let upper = (0.5 * (n + 1.0) * ln_s2).exp();
     if upper == 0.0 {
         return 0.0;
     }
     let mut sum = 0.0;
     for (x, wgt) in GL16_X.iter().zip(GL16_W.iter()) {
-        let t = (x * upper).powf(1.0 / (n + 1.0));
+        let t = (x.ln() / (n + 1.0) + 0.5 * ln_s2).exp();
         let sm = (1.0 - t * t).max(0.0).sqrt();
         let r = (c * t / (s * sm)).min(1.0);
         let a = FRAC_1_PI * (c * t * (-r).acos() + s * sm * (1.0 - r * r).max(0.0).sqrt());
         sum += wgt * a;
     }
     let partial = (n + 2.0) / (n + 1.0) * upper * sum;
-    (partial / c - s.powf(n + 2.0)).max(0.0)
+    (partial / c - (0.5 * (n + 2.0) * ln_s2).exp()).max(0.0)
+}
+
+/// ln sin²θ from cos²θ = `c2` and sin²θ = `s2` of a (nearly) unit vector, normalised by
+/// c2 + s2 and taken from the smaller of the two, so it keeps relative precision at both ends:
+/// sⁿ⁺¹ = exp((n+1)/2 · ln sin²θ) does not amplify the rounding of sin θ near 1 by n.
+#[inline]
+pub fn log_sin2(c2: f32, s2: f32) -> f32 {
+    let n2 = c2 + s2;
+    if s2 < c2 {
+        (s2 / n2).ln()
+    } else {
+        (-c2 / n2).ln_1p()
+    }
+}
+
+/// ln cos²θ from cos²θ = `c2` and sin²θ = `s2` (the mirror of [`log_sin2`]).
+#[inline]
+pub fn log_cos2(c2: f32, s2: f32) -> f32 {
+    let n2 = c2 + s2;
+    if c2 < s2 {
+        (c2 / n2).ln()
+    } else {
+        (-s2 / n2).ln_1p()
+    }
+}
+
+/// ln cosⁿθm = (n/2) ln cos²θm from the components (s2 = mx² + my², z2 = mz²): for large n
+/// (n = 2·10⁶ at α = 10⁻³) `mz.powf(n)` turns the 6·10⁻⁸ rounding of an f32 mz near 1 into a
+/// 12% error of D; the components keep sin²θm to full relative precision. 0 for n = 0.
+#[inline]
+pub fn blinn_log_cos_pow(n: f32, s2: f32, z2: f32) -> f32 {
+    if n == 0.0 {
+        0.0
+    } else {
+        0.5 * n * log_cos2(z2, s2)
+    }
 }
 
 /// Heitz 2018 visible-normal sampling for GGX (pbrt-v4 `TrowbridgeReitzDistribution::Sample_wm`).

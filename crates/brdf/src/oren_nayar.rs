@@ -18,6 +18,13 @@
 //! angle) with the cosine floored at 1e-7, so the grazing limit is large but finite (the
 //! physical integrand f·cos θi stays bounded). cos Δφ = (wo·wi)_xy / (sin θo sin θi), taken as 0
 //! when either sine is 0 (every term it multiplies then vanishes).
+//!
+//! Energy: the 1994 functional approximation is not energy conserving for near-white ρ: its
+//! directional albedo rises above 1 toward grazing (measured here: 1.05 at θo → 90° for ρ = 1,
+//! σ = 0.3). So that the model never creates energy, [`OrenNayar::new`] integrates the albedo
+//! per channel on 16 θo nodes ([`OrenNayar::albedo`]) and scales the lobe by
+//! 1 / max(1, max albedo) — a constant, so reciprocity is kept, and exactly 1 (the published
+//! model) whenever the model conserves energy, which is every case with ρ ≲ 0.95.
 
 use crate::bsdf::{Bxdf, FLAG_REFLECTION, Sample, flip_z, to_upper};
 use crate::frame::sin2_theta;
@@ -31,12 +38,57 @@ pub struct OrenNayar {
     pub reflectance: Vec3,
     /// Standard deviation of facet slope angles, radians.
     pub sigma: f32,
+    /// Per-channel energy scale (1 unless the published model would exceed albedo 1).
+    pub scale: Vec3,
 }
 
 /// Cosine floor that keeps tan β and tan((α+β)/2) finite at grazing.
 const COS_FLOOR: f32 = 1e-7;
 
 impl OrenNayar {
+    /// The model with its energy scale (see the module doc).
+    pub fn new(reflectance: Vec3, sigma: f32) -> Self {
+        let mut on = Self {
+            reflectance,
+            sigma,
+            scale: Vec3::ONE,
+        };
+        let mut max_albedo = Vec3::ZERO;
+        for j in 0..16 {
+            let x = j as f32 / 15.0;
+            max_albedo = max_albedo.max(on.albedo(x * x));
+        }
+        on.scale = Vec3::ONE / max_albedo.max(Vec3::ONE);
+        on
+    }
+
+    /// Directional albedo at cos θo = μ by quadrature in (θi, φi): 4 Gauss–Legendre panels of 16
+    /// nodes in θi (the integrand f cos θi sin θi stays bounded at the horizon, where f itself
+    /// grows like 1/cos θi — cosine-weighted sampling converges slowly there) times 32 midpoint
+    /// nodes in φi over [0, π], doubled by symmetry.
+    pub fn albedo(&self, mu: f32) -> Vec3 {
+        use crate::special::{GL16_W, GL16_X};
+        use std::f32::consts::{FRAC_PI_8, PI};
+        let wo = Vec3::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
+        const PHI: usize = 32;
+        let mut sum = glam::DVec3::ZERO;
+        for panel in 0..4 {
+            for (x, w) in GL16_X.iter().zip(GL16_W.iter()) {
+                let theta = FRAC_PI_8 * (panel as f32 + x);
+                let (st, ct) = theta.sin_cos();
+                let mut ring = glam::DVec3::ZERO;
+                for k in 0..PHI {
+                    let phi = PI * (k as f32 + 0.5) / PHI as f32;
+                    let wi = Vec3::new(st * phi.cos(), st * phi.sin(), ct);
+                    ring += self.eval_upper(wo, wi).as_dvec3();
+                }
+                let jac = (w * FRAC_PI_8 * ct * st) as f64 * 2.0 * (PI as f64) / PHI as f64;
+                sum += ring * jac;
+            }
+        }
+        sum.as_vec3()
+    }
+
     /// f for both directions in the upper hemisphere.
     fn eval_upper(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         let s2 = self.sigma * self.sigma;
@@ -74,7 +126,7 @@ impl OrenNayar {
         let l1 = c1 + cos_dphi * c2 * tan_beta + (1.0 - cos_dphi.abs()) * c3 * tan_half;
         let l2 = k_l2 * (1.0 - cos_dphi * two_beta_pi * two_beta_pi);
         let rho = self.reflectance;
-        (rho * l1.max(0.0) + rho * rho * l2.max(0.0)) * FRAC_1_PI
+        (rho * l1.max(0.0) + rho * rho * l2.max(0.0)) * self.scale * FRAC_1_PI
     }
 }
 
@@ -101,7 +153,13 @@ impl Bxdf for OrenNayar {
             wi = flip_z(wi);
         }
         // weight = f |cos| / (|cos|/π) = π f.
-        Some(Sample { wi, f, pdf, weight: f * std::f32::consts::PI, flags: FLAG_REFLECTION })
+        Some(Sample {
+            wi,
+            f,
+            pdf,
+            weight: f * std::f32::consts::PI,
+            flags: FLAG_REFLECTION,
+        })
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {

@@ -10,7 +10,7 @@
 //! ```
 //!
 //! Energy handling: E(μ) is the coating's own single-scattering reflection albedo (Fresnel
-//! included), integrated per material at 32 μ nodes (see `multiscatter::directional_albedo`),
+//! included), integrated per material at 32 μ nodes (μ = x², x uniform; see `multiscatter::lobe_albedo`),
 //! and E_avg its cosine-weighted mean. Light enters with probability 1 − E(μi), bounces between
 //! the base (albedo ρ) and the coating, escaping with the hemispherical transmittance T_int
 //! each time (the geometric series ρT_int / (1 − ρ(1 − T_int))), and leaves distributed as
@@ -26,7 +26,7 @@ use crate::bsdf::{Bxdf, FLAG_DELTA, FLAG_REFLECTION, Sample, flip_z, to_upper};
 use crate::fresnel::{FresnelMode, fresnel_dielectric_mode};
 use crate::masking::Masking;
 use crate::microfacet::Microfacet;
-use crate::multiscatter::{ENERGY_NODES, EnergyCurve, directional_albedo};
+use crate::multiscatter::{ENERGY_NODES, EnergyCurve, lobe_albedo};
 use crate::reflection::{reflection_dg, reflection_pdf, reflection_sample};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use glam::{Vec2, Vec3};
@@ -45,35 +45,30 @@ pub struct Plastic {
     pub curve: EnergyCurve,
 }
 
-/// The coating reflection lobe alone (the integrand of the energy curve).
-struct Coating<'a> {
-    p: &'a Plastic,
-}
-
-impl Bxdf for Coating<'_> {
-    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        Vec3::splat(self.p.spec(wo, wi))
-    }
-    fn sample(&self, wo: Vec3, _uc: f32, u: Vec2) -> Option<Sample> {
-        let wi = reflection_sample(&self.p.mf, wo, u)?;
-        Sample::new(wi, self.eval(wo, wi), reflection_pdf(&self.p.mf, wo, wi), FLAG_REFLECTION)
-    }
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        reflection_pdf(&self.p.mf, wo, wi)
-    }
-}
-
 impl Plastic {
     /// Builds the material and integrates its coating's energy curve.
-    pub fn new(mf: Microfacet, masking: Masking, fresnel: FresnelMode, eta: f32, reflectance: Vec3) -> Self {
-        let mut p = Self { mf, masking, fresnel, eta, reflectance, curve: EnergyCurve::ONE };
+    pub fn new(
+        mf: Microfacet,
+        masking: Masking,
+        fresnel: FresnelMode,
+        eta: f32,
+        reflectance: Vec3,
+    ) -> Self {
+        let mut p = Self {
+            mf,
+            masking,
+            fresnel,
+            eta,
+            reflectance,
+            curve: EnergyCurve::ONE,
+        };
         let mut e = [0.0; ENERGY_NODES];
         for (j, ej) in e.iter_mut().enumerate() {
-            let mu = j as f32 / (ENERGY_NODES - 1) as f32;
+            let mu = EnergyCurve::node_mu(j);
             *ej = if mf.effectively_smooth() {
-                p.fresnel_at(mu.max(1e-3))
+                p.fresnel_at(mu.max(1e-4))
             } else {
-                directional_albedo(&Coating { p: &p }, mu)
+                lobe_albedo(&mf, masking, |c| p.fresnel_at(c), mu)
             }
             .clamp(0.0, 1.0);
         }
@@ -89,7 +84,8 @@ impl Plastic {
     /// Coating reflection for upper-hemisphere directions.
     #[inline]
     fn spec(&self, wo: Vec3, wi: Vec3) -> f32 {
-        reflection_dg(&self.mf, self.masking, wo, wi).map_or(0.0, |(dg, m)| self.fresnel_at(wo.dot(m)) * dg)
+        reflection_dg(&self.mf, self.masking, wo, wi)
+            .map_or(0.0, |(dg, m)| self.fresnel_at(wo.dot(m)) * dg)
     }
 
     /// Diffuse lobe for upper-hemisphere directions.
@@ -115,7 +111,11 @@ impl Plastic {
 
     fn pdf_upper(&self, wo: Vec3, wi: Vec3) -> f32 {
         let ps = self.spec_prob(wo.z);
-        let spec = if self.mf.effectively_smooth() { 0.0 } else { ps * reflection_pdf(&self.mf, wo, wi) };
+        let spec = if self.mf.effectively_smooth() {
+            0.0
+        } else {
+            ps * reflection_pdf(&self.mf, wo, wi)
+        };
         spec + (1.0 - ps) * cosine_hemisphere_pdf(wi.z)
     }
 }
@@ -125,7 +125,11 @@ impl Bxdf for Plastic {
         let Some((wo, wi)) = to_upper(wo, wi) else {
             return Vec3::ZERO;
         };
-        let spec = if self.mf.effectively_smooth() { 0.0 } else { self.spec(wo, wi) };
+        let spec = if self.mf.effectively_smooth() {
+            0.0
+        } else {
+            self.spec(wo, wi)
+        };
         Vec3::splat(spec) + self.diffuse(wo, wi)
     }
 
@@ -156,7 +160,11 @@ impl Bxdf for Plastic {
         if wi.z <= 0.0 {
             return None;
         }
-        let spec = if self.mf.effectively_smooth() { 0.0 } else { self.spec(wo_up, wi) };
+        let spec = if self.mf.effectively_smooth() {
+            0.0
+        } else {
+            self.spec(wo_up, wi)
+        };
         let f = Vec3::splat(spec) + self.diffuse(wo_up, wi);
         Sample::new(back(wi), f, self.pdf_upper(wo_up, wi), FLAG_REFLECTION)
     }

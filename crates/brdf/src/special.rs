@@ -132,7 +132,13 @@ mod tests {
         let mut s = 0.0;
         for i in 0..=n {
             let t = i as f64 * h;
-            let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
             s += w * (-t * t).exp();
         }
         s * h / 3.0 * 2.0 / std::f64::consts::PI.sqrt()
@@ -146,7 +152,10 @@ mod tests {
             let x = i as f64 * 0.1;
             let exact = 1.0 - erf64(x);
             let got = erfc(x as f32) as f64;
-            assert!(((got - exact) / exact).abs() < 3e-6, "x {x}: {got} vs {exact}");
+            assert!(
+                ((got - exact) / exact).abs() < 3e-6,
+                "x {x}: {got} vs {exact}"
+            );
             let neg = erfc(-x as f32) as f64;
             assert!((neg - (2.0 - exact)).abs() < 3e-6, "x -{x}");
         }

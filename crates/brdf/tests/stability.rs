@@ -1,0 +1,214 @@
+//! Stability sweep where methods fail: α → 0, grazing angles, directions below the horizon,
+//! index-matched interfaces (η = 1), η < 1 and total internal reflection. Every output must be
+//! finite and ≥ 0, and every sample must agree with `eval` and `pdf` for the same pair (the
+//! models compute a sample's f and pdf with the very functions `eval` and `pdf` use, so the
+//! agreement is tested to 1e-6 relative), plus property tests on random inputs.
+
+mod common;
+use common::*;
+use glam::{Vec2, Vec3};
+use proptest::prelude::*;
+use specula_brdf::{Bsdf, Bxdf, MaterialDesc};
+
+const ALPHAS: &[f32] = &[0.0, 1e-7, 1e-4, 1e-3, 0.01, 0.1, 0.5, 1.0, 2.0];
+const COSINES: &[f32] = &[0.0, 1e-7, 1e-4, 1e-2, 0.5, 1.0];
+
+fn all_templates() -> Vec<&'static str> {
+    REFLECTION_TEMPLATES
+        .iter()
+        .chain(DIELECTRIC_TEMPLATES)
+        .copied()
+        .collect()
+}
+
+fn dir_from_cos(c: f32, phi: f32) -> Vec3 {
+    let s = (1.0 - c * c).max(0.0).sqrt();
+    Vec3::new(s * phi.cos(), s * phi.sin(), c)
+}
+
+fn finite_nonneg(v: Vec3) -> bool {
+    v.is_finite() && v.min_element() >= 0.0
+}
+
+/// Checks one (material, wo) against a set of wi and sample draws.
+fn check(label: &str, b: &Bsdf, wo: Vec3, wis: &[Vec3], r: &mut impl rand::Rng) {
+    for &wi in wis {
+        let f = b.eval(wo, wi);
+        let p = b.pdf(wo, wi);
+        assert!(finite_nonneg(f), "{label}: eval({wo}, {wi}) = {f}");
+        assert!(p.is_finite() && p >= 0.0, "{label}: pdf({wo}, {wi}) = {p}");
+    }
+    for _ in 0..64 {
+        let (uc, u) = (u1(r), u2(r));
+        if let Some(s) = b.sample(wo, uc, u) {
+            assert!(
+                finite_nonneg(s.f) && finite_nonneg(s.weight),
+                "{label}: sample {s:?}"
+            );
+            assert!(
+                s.pdf.is_finite() && s.pdf > 0.0,
+                "{label}: sample pdf {s:?}"
+            );
+            assert!(
+                (s.wi.length() - 1.0).abs() < 1e-4,
+                "{label}: |wi| {}",
+                s.wi.length()
+            );
+            if !s.is_delta() {
+                let f = b.eval(wo, s.wi);
+                let p = b.pdf(wo, s.wi);
+                let tol = |a: f32, c: f32| (a - c).abs() <= 1e-6 * a.abs().max(c.abs()) + 1e-30;
+                assert!(
+                    tol(p, s.pdf),
+                    "{label}: sample pdf {} vs pdf() {p} (wo {wo}, wi {})",
+                    s.pdf,
+                    s.wi
+                );
+                for k in 0..3 {
+                    assert!(tol(f[k], s.f[k]), "{label}: sample f {} vs eval {f}", s.f);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn sweep_alpha_and_grazing_angles() {
+    let mut r = rng(21);
+    let mut wis = Vec::new();
+    for &c in COSINES {
+        for phi in [0.0_f32, 1.0, 3.14159] {
+            wis.push(dir_from_cos(c, phi));
+            wis.push(dir_from_cos(-c, phi));
+        }
+    }
+    wis.push(Vec3::new(0.0, 0.0, 1.0));
+    for t in all_templates() {
+        for &a in ALPHAS {
+            let json = with_alpha(t, a);
+            let b = material(&json);
+            for &c in COSINES {
+                for sign in [1.0_f32, -1.0] {
+                    let wo = dir_from_cos(sign * c, 0.3);
+                    check(&json, &b, wo, &wis, &mut r);
+                }
+            }
+        }
+    }
+    for json in DIFFUSE_MATERIALS {
+        let b = material(json);
+        for &c in COSINES {
+            check(json, &b, dir_from_cos(c, 0.0), &wis, &mut r);
+            check(json, &b, dir_from_cos(-c, 0.0), &wis, &mut r);
+        }
+    }
+    // one of αx, αy zero, the other rough
+    for json in [
+        r#"{"bsdf":"conductor","alpha":[0.0,0.5],"fresnel":"none"}"#,
+        r#"{"bsdf":"conductor","distribution":"beckmann","alpha":[0.5,1e-7],"metal":"Ag"}"#,
+        r#"{"bsdf":"dielectric","alpha":[0.0,0.3]}"#,
+    ] {
+        let b = material(json);
+        for &c in COSINES {
+            check(json, &b, dir_from_cos(c, 0.7), &wis, &mut r);
+        }
+    }
+}
+
+#[test]
+fn index_matched_interface_passes_straight_through() {
+    for dist in ["ggx", "beckmann", "blinn"] {
+        for fresnel in ["exact", "schlick"] {
+            for a in [0.0_f32, 0.3] {
+                let json = format!(
+                    r#"{{"bsdf":"dielectric","distribution":"{dist}","alpha":{a},"int_ior":1.33,"ext_ior":1.33,"fresnel":"{fresnel}"}}"#
+                );
+                let b = material(&json);
+                for c in [1e-4_f32, 0.3, 1.0] {
+                    let wo = dir_from_cos(c, 0.4);
+                    for uc in [0.0_f32, 0.5, 0.999] {
+                        let s = b.sample(wo, uc, Vec2::splat(0.3)).expect("a sample");
+                        assert!(s.is_delta() && s.is_transmission(), "{json}");
+                        assert!((s.wi + wo).length() < 1e-5, "{json}: wi {} wo {wo}", s.wi);
+                        assert!((s.weight - Vec3::ONE).abs().max_element() < 1e-6);
+                    }
+                    assert_eq!(b.eval(wo, -wo), Vec3::ZERO);
+                    assert_eq!(b.eval(wo, Vec3::new(-wo.x, -wo.y, wo.z)), Vec3::ZERO);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn total_internal_reflection_reflects_everything() {
+    // From inside glass past the critical angle, a smooth interface reflects with weight 1.
+    let b = material(r#"{"bsdf":"dielectric","alpha":0,"int_ior":1.5}"#);
+    let wo = dir_from_cos(-0.5, 0.0); // 60° > 41.8°
+    for uc in [0.0_f32, 0.5, 0.99999] {
+        let s = b.sample(wo, uc, Vec2::ZERO).unwrap();
+        assert!(!s.is_transmission() && s.is_delta());
+        assert!((s.weight - Vec3::ONE).abs().max_element() < 1e-6);
+    }
+    // and η < 1 from outside (ext 1.5, int 1.0) is the same configuration
+    let b = material(r#"{"bsdf":"dielectric","alpha":0,"int_ior":1.0,"ext_ior":1.5}"#);
+    let s = b.sample(dir_from_cos(0.5, 0.0), 0.99, Vec2::ZERO).unwrap();
+    assert!(!s.is_transmission());
+}
+
+fn arb_material() -> impl Strategy<Value = String> {
+    let bsdf = prop_oneof![
+        Just("diffuse"),
+        Just("oren_nayar"),
+        Just("conductor"),
+        Just("dielectric"),
+        Just("plastic")
+    ];
+    let dist = prop_oneof![Just("ggx"), Just("beckmann"), Just("blinn")];
+    let mask = prop_oneof![
+        Just("smith_correlated"),
+        Just("smith_separable"),
+        Just("v_cavity")
+    ];
+    let fres = prop_oneof![Just("exact"), Just("schlick"), Just("none")];
+    (bsdf, dist, mask, fres, 0.0_f32..1.5, 0.0_f32..1.5, 0.2_f32..3.0, 0.0_f32..1.0, 0.0_f32..1.5)
+        .prop_map(|(b, d, m, f, ax, ay, ior, rho, sigma)| {
+            let alpha = if d == "blinn" { format!("{ax}") } else { format!("[{ax},{ay}]") };
+            let fres = if b == "conductor" && f == "schlick" { "exact" } else { f };
+            let extra = if b == "conductor" { r#","metal":"Cu""# } else { "" };
+            format!(
+                r#"{{"bsdf":"{b}","distribution":"{d}","masking":"{m}","fresnel":"{fres}","alpha":{alpha},"int_ior":{ior},"reflectance":{rho},"sigma":{sigma}{extra}}}"#
+            )
+        })
+}
+
+fn arb_dir() -> impl Strategy<Value = Vec3> {
+    (-1.0_f32..=1.0, 0.0_f32..6.2832).prop_map(|(z, phi)| dir_from_cos(z, phi))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_inputs_are_finite_and_consistent(
+        json in arb_material(), wo in arb_dir(), wi in arb_dir(), uc in 0.0_f32..1.0, ux in 0.0_f32..1.0, uy in 0.0_f32..1.0
+    ) {
+        let b = MaterialDesc::from_json_str(&json).unwrap().build();
+        let mut r = rng(1);
+        check(&json, &b, wo, &[wi], &mut r);
+        if let Some(s) = b.sample(wo, uc, Vec2::new(ux, uy)) {
+            prop_assert!(finite_nonneg(s.weight));
+        }
+    }
+
+    #[test]
+    fn random_reflection_pairs_are_reciprocal(json in arb_material(), wo in arb_dir(), wi in arb_dir()) {
+        prop_assume!(!json.contains("dielectric"));
+        let b = MaterialDesc::from_json_str(&json).unwrap().build();
+        let (a, c) = (b.eval(wo, wi), b.eval(wi, wo));
+        let sup = a.abs().max(c.abs());
+        // α below 0.01 puts D's relative sensitivity to rounding of m above 1e-3.
+        let tol = if json.contains("\"alpha\":0.00") { 1e-2 } else { 2e-3 };
+        prop_assert!(((a - c).abs() - sup * tol).max_element() <= 1e-6, "{} vs {}", a, c);
+    }
+}
