@@ -99,7 +99,19 @@ fn dielectric_eval_rough(b: Dielectric, wo: vec3<f32>, wi: vec3<f32>) -> vec2<f3
     if denom == 0.0 {
         return vec2<f32>(0.0);
     }
-    let v = d * t * g * abs(im * om / (ci * co * denom)) / (etap * etap);
+    // The value uses the transmittance from both facet cosines (full precision near the
+    // critical angle, exactly reciprocal); Schlick takes the cosine on the rarer side.
+    var tv = t;
+    if b.fresnel == FRESNEL_EXACT {
+        tv = fresnel_dielectric_transmittance(om, im, etap);
+    } else if b.fresnel == FRESNEL_SCHLICK {
+        var c = abs(im);
+        if etap >= 1.0 {
+            c = abs(om);
+        }
+        tv = 1.0 - fresnel_schlick(vec3<f32>(f0_from_ior(b.eta)), c).x;
+    }
+    let v = d * tv * g * abs(im * om / (ci * co * denom)) / (etap * etap);
     let pdf = pdf_m * abs(im) / denom * t / (r + t);
     return vec2<f32>(v, pdf);
 }
@@ -126,7 +138,11 @@ fn dielectric_sample(b: Dielectric, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> Bsd
             let wi = vec3<f32>(-wo.x, -wo.y, wo.z);
             return BsdfSample(wi, vec3<f32>(r / abs(wi.z)), pr, vec3<f32>(r + t), FLAG_REFLECTION | FLAG_DELTA, true);
         }
-        let rt = refract(wo, vec3<f32>(0.0, 0.0, 1.0), b.eta);
+        // Index-matched: straight through (Snell's law in f32 would report TIR at grazing).
+        var rt = Refracted(-wo, 1.0, true);
+        if b.eta != 1.0 {
+            rt = refract(wo, vec3<f32>(0.0, 0.0, 1.0), b.eta);
+        }
         if !rt.valid {
             return sample_none();
         }

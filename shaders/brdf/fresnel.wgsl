@@ -38,6 +38,21 @@ fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
     return 0.5 * (r.x + r.y);
 }
 
+// Exact unpolarized transmittance 1 − F from both |cosines| (Born & Wolf §1.5.3:
+// t_s = 4 ηi ci ηt ct / (ηi ci + ηt ct)², t_p = 4 ηi ci ηt ct / (ηt ci + ηi ct)², T = (t_s + t_p)/2),
+// eta = ηt / ηi; no cancellation near the critical angle, symmetric under swapping the sides.
+fn fresnel_dielectric_transmittance(cos_i: f32, cos_t: f32, eta: f32) -> f32 {
+    let ci = abs(cos_i);
+    let ct = abs(cos_t);
+    let a = ci + eta * ct;
+    let b = eta * ci + ct;
+    if a <= 0.0 || b <= 0.0 {
+        return 0.0;
+    }
+    let num = 4.0 * eta * ci * ct;
+    return clamp(0.5 * (num / (a * a) + num / (b * b)), 0.0, 1.0);
+}
+
 // Normal-incidence reflectance ((η − 1)/(η + 1))².
 fn f0_from_ior(eta: f32) -> f32 {
     let r = (eta - 1.0) / (eta + 1.0);

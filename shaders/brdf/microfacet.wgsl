@@ -77,7 +77,7 @@ fn microfacet_d(mf: Microfacet, m: vec3<f32>) -> f32 {
         }
         default: {
             let n = blinn_exponent(ax);
-            return (n + 2.0) * 0.5 * FRAC_1_PI * pow(abs(m.z), n);
+            return (n + 2.0) * 0.5 * FRAC_1_PI * exp(blinn_log_cos_pow(n, m.x * m.x + m.y * m.y, z2));
         }
     }
 }
@@ -226,7 +226,8 @@ fn blinn_lambda(c: f32, s2: f32, n: f32) -> f32 {
     if c == 0.0 {
         return f32_infinity();
     }
-    let upper = pow(s, n + 1.0);
+    let ln_s2 = log_sin2(c * c, s2);
+    let upper = exp(0.5 * (n + 1.0) * ln_s2);
     if upper == 0.0 {
         return 0.0;
     }
@@ -234,14 +235,42 @@ fn blinn_lambda(c: f32, s2: f32, n: f32) -> f32 {
     for (var i = 0u; i < 16u; i++) {
         let x = GL16_X[i];
         let wgt = GL16_W[i];
-        let t = pow(x * upper, 1.0 / (n + 1.0));
+        let t = exp(log(x) / (n + 1.0) + 0.5 * ln_s2);
         let sm = sqrt(max(1.0 - t * t, 0.0));
         let r = min(c * t / (s * sm), 1.0);
-        let a = FRAC_1_PI * (c * t * acos(-r) + s * sm * sqrt(max(1.0 - r * r, 0.0)));
+        let a = FRAC_1_PI * (c * t * acos_accurate(-r) + s * sm * sqrt(max(1.0 - r * r, 0.0)));
         sum += wgt * a;
     }
     let partial = (n + 2.0) / (n + 1.0) * upper * sum;
-    return max(partial / c - pow(s, n + 2.0), 0.0);
+    return max(partial / c - exp(0.5 * (n + 2.0) * ln_s2), 0.0);
+}
+
+// ln sin²θ from cos²θ = c2 and sin²θ = s2 of a (nearly) unit vector, normalised by c2 + s2 and
+// taken from the smaller of the two so that it keeps relative precision at both ends.
+fn log_sin2(c2: f32, s2: f32) -> f32 {
+    let n2 = c2 + s2;
+    if s2 < c2 {
+        return log(s2 / n2);
+    }
+    return ln_1p(-c2 / n2);
+}
+
+// ln cosⁿθm = (n/2) ln(1 − sin²θm) from the components (sin²θm = s2 / (s2 + z2)), so a large
+// exponent does not amplify the rounding of mz near 1; 0 for n = 0.
+fn blinn_log_cos_pow(n: f32, s2: f32, z2: f32) -> f32 {
+    if n == 0.0 {
+        return 0.0;
+    }
+    return 0.5 * n * log_cos2(z2, s2);
+}
+
+// ln cos²θ from cos²θ = c2 and sin²θ = s2 (the mirror of log_sin2).
+fn log_cos2(c2: f32, s2: f32) -> f32 {
+    let n2 = c2 + s2;
+    if c2 < s2 {
+        return log(c2 / n2);
+    }
+    return ln_1p(-s2 / n2);
 }
 
 // Heitz 2018 visible-normal sampling for GGX (pbrt-v4 TrowbridgeReitzDistribution::Sample_wm).
@@ -283,7 +312,7 @@ fn beckmann_sample11(cos_i: f32, u1: f32, u2: f32) -> vec2<f32> {
     var a = -1.0;
     var c = erf(cot_i);
     let sample_x = max(u1, 1e-6);
-    let theta_i = acos(cos_i);
+    let theta_i = acos_accurate(cos_i);
     let fit = 1.0 + theta_i * (-0.876 + theta_i * (0.4265 - 0.0594 * theta_i));
     var b = c - (1.0 + c) * pow(1.0 - sample_x, fit);
     let inv_sqrt_pi = 1.0 / sqrt(PI);

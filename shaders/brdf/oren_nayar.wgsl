@@ -29,8 +29,8 @@ fn oren_nayar_eval_upper(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32
     let sin_i = sqrt(sin2_theta(wi));
     let cos_o = max(wo.z, 0.0);
     let cos_i = max(wi.z, 0.0);
-    let theta_o = atan2(sin_o, cos_o);
-    let theta_i = atan2(sin_i, cos_i);
+    let theta_o = atan2_accurate(sin_o, cos_o);
+    let theta_i = atan2_accurate(sin_i, cos_i);
     var cos_dphi = 0.0;
     if sin_o > 0.0 && sin_i > 0.0 {
         cos_dphi = clamp((wo.x * wi.x + wo.y * wi.y) / (sin_o * sin_i), -1.0, 1.0);

@@ -530,12 +530,16 @@ fn compare(stats: &mut ModelStats, batch: &Batch, cpu: &[CpuOut], gpu: &[GpuResu
         }
         // eval and pdf at (wo, wi)
         let cf = c.f.to_array();
-        let support_differs =
-            (cf != [0.0; 3]) != (g.f != [0.0; 3]) || (c.pdf != 0.0) != (g.pdf != 0.0);
+        // A support difference matters only above the value floor: the GPU flushes subnormal
+        // results to zero (FTZ), which the absolute comparison below already accepts.
+        let big = |v: f32| f64::from(v).abs() > VALUE_FLOOR;
+        let f_big = cf.iter().chain(g.f.iter()).any(|&v| big(v));
+        let support_differs = (f_big && ((cf != [0.0; 3]) != (g.f != [0.0; 3])))
+            || ((big(c.pdf) || big(g.pdf)) && ((c.pdf != 0.0) != (g.pdf != 0.0)));
         if support_differs && support_tie(bsdf, r) {
             acc.stats.ties += 1;
         } else {
-            if support_differs && cf.iter().chain([&c.pdf]).chain(g.f.iter()).chain([&g.pdf]).any(|v| v.abs() > 1e-4) {
+            if support_differs {
                 acc.stats.decision_mismatches += 1;
                 acc.error(f64::INFINITY, cell, || format!("record {i}: eval support differs, gpu {:?}/{} cpu {cf:?}/{}", g.f, g.pdf, c.pdf));
             }

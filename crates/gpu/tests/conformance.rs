@@ -25,5 +25,7 @@ fn conformance_all_models() {
     let opts = Options { cases, ..Options::default() };
     let report = run_on(&ctx, &opts).expect("conformance run");
     println!("{}", report.table());
+    let svg = std::env::temp_dir().join("specula-stability-test.svg");
+    specula_gpu::chart::write_stability_svg(&report, &svg).expect("stability chart");
     assert!(report.passed(), "{}", report.table());
 }
