@@ -6,9 +6,19 @@ use std::path::PathBuf;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let cases = args.next().map(|s| s.parse()).transpose()?.unwrap_or(100_000);
-    let path = PathBuf::from(args.next().unwrap_or_else(|| "docs/stability.svg".to_string()));
-    let opts = specula_gpu::conformance::Options { cases, ..Default::default() };
+    let cases = args
+        .next()
+        .map(|s| s.parse())
+        .transpose()?
+        .unwrap_or(100_000);
+    let path = PathBuf::from(
+        args.next()
+            .unwrap_or_else(|| "docs/stability.svg".to_string()),
+    );
+    let opts = specula_gpu::conformance::Options {
+        cases,
+        ..Default::default()
+    };
     let report = specula_gpu::conformance::run(&opts)?;
     print!("{}", report.table());
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {

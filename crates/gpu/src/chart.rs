@@ -21,11 +21,18 @@ fn error_colour(e: f64) -> RGBColor {
 }
 
 fn nonfinite_colour(n: u32) -> RGBColor {
-    if n == 0 { RGBColor(230, 240, 230) } else { RGBColor(200, 30, 30) }
+    if n == 0 {
+        RGBColor(230, 240, 230)
+    } else {
+        RGBColor(200, 30, 30)
+    }
 }
 
 fn draw_err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> GpuError + '_ {
-    move |e| GpuError::Report { path: path.display().to_string(), message: format!("{e:?}") }
+    move |e| GpuError::Report {
+        path: path.display().to_string(),
+        message: format!("{e:?}"),
+    }
 }
 
 /// Writes the stability heatmaps of `report` to `path` (SVG).
@@ -39,7 +46,8 @@ pub fn write_stability_svg(report: &Report, path: &Path) -> Result<(), GpuError>
         report.adapter
     );
     let (top, body) = root.split_vertically(40);
-    top.titled(&title, ("sans-serif", 14)).map_err(draw_err(path))?;
+    top.titled(&title, ("sans-serif", 14))
+        .map_err(draw_err(path))?;
     let areas = body.split_evenly((rows, 2));
     let cos_labels: Vec<String> = SWEEP_COS.iter().map(|c| format!("{c:e}")).collect();
     let alpha_labels: Vec<String> = SWEEP_ALPHAS.iter().map(|a| format!("{a:e}")).collect();
@@ -47,7 +55,12 @@ pub fn write_stability_svg(report: &Report, path: &Path) -> Result<(), GpuError>
         for side in 0..2 {
             let area = &areas[2 * i + side];
             let caption = if side == 0 {
-                let worst = m.cells.iter().flatten().map(|c| c.worst).fold(0.0, f64::max);
+                let worst = m
+                    .cells
+                    .iter()
+                    .flatten()
+                    .map(|c| c.worst)
+                    .fold(0.0, f64::max);
                 format!("{}: worst error {worst:.1e}", m.name)
             } else {
                 let n: u32 = m.cells.iter().flatten().map(|c| c.nonfinite).sum();
@@ -74,8 +87,15 @@ pub fn write_stability_svg(report: &Report, path: &Path) -> Result<(), GpuError>
                 .map_err(draw_err(path))?;
             let cells = m.cells.iter().enumerate().flat_map(|(a, row)| {
                 row.iter().enumerate().map(move |(c, cell)| {
-                    let colour = if side == 0 { error_colour(cell.worst) } else { nonfinite_colour(cell.nonfinite) };
-                    Rectangle::new([(c as i32, a as i32), (c as i32 + 1, a as i32 + 1)], colour.filled())
+                    let colour = if side == 0 {
+                        error_colour(cell.worst)
+                    } else {
+                        nonfinite_colour(cell.nonfinite)
+                    };
+                    Rectangle::new(
+                        [(c as i32, a as i32), (c as i32 + 1, a as i32 + 1)],
+                        colour.filled(),
+                    )
                 })
             });
             chart.draw_series(cells).map_err(draw_err(path))?;

@@ -34,12 +34,12 @@ use glam::{DVec3, Vec2, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
+use specula_brdf::fresnel::FresnelMode;
 use specula_brdf::gpu_layout::GpuMaterial;
-use specula_brdf::material::{BsdfKind, MaterialDesc};
 use specula_brdf::masking::Masking;
+use specula_brdf::material::{BsdfKind, MaterialDesc};
 use specula_brdf::microfacet::{DistributionKind, LambdaMode, SamplingMode};
 use specula_brdf::{Bsdf, Bxdf, FLAG_DELTA, Sample};
-use specula_brdf::fresnel::FresnelMode;
 use std::time::Instant;
 
 /// Relative tolerance of values above [`VALUE_FLOOR`] (absolute below).
@@ -66,17 +66,61 @@ pub struct Model {
 
 /// The models checked by [`run`].
 pub const MODELS: [Model; 11] = [
-    Model { name: "diffuse", bsdf: BsdfKind::Diffuse, distribution: DistributionKind::Ggx },
-    Model { name: "oren_nayar", bsdf: BsdfKind::OrenNayar, distribution: DistributionKind::Ggx },
-    Model { name: "conductor/ggx", bsdf: BsdfKind::Conductor, distribution: DistributionKind::Ggx },
-    Model { name: "conductor/beckmann", bsdf: BsdfKind::Conductor, distribution: DistributionKind::Beckmann },
-    Model { name: "conductor/blinn", bsdf: BsdfKind::Conductor, distribution: DistributionKind::Blinn },
-    Model { name: "dielectric/ggx", bsdf: BsdfKind::Dielectric, distribution: DistributionKind::Ggx },
-    Model { name: "dielectric/beckmann", bsdf: BsdfKind::Dielectric, distribution: DistributionKind::Beckmann },
-    Model { name: "dielectric/blinn", bsdf: BsdfKind::Dielectric, distribution: DistributionKind::Blinn },
-    Model { name: "plastic/ggx", bsdf: BsdfKind::Plastic, distribution: DistributionKind::Ggx },
-    Model { name: "plastic/beckmann", bsdf: BsdfKind::Plastic, distribution: DistributionKind::Beckmann },
-    Model { name: "plastic/blinn", bsdf: BsdfKind::Plastic, distribution: DistributionKind::Blinn },
+    Model {
+        name: "diffuse",
+        bsdf: BsdfKind::Diffuse,
+        distribution: DistributionKind::Ggx,
+    },
+    Model {
+        name: "oren_nayar",
+        bsdf: BsdfKind::OrenNayar,
+        distribution: DistributionKind::Ggx,
+    },
+    Model {
+        name: "conductor/ggx",
+        bsdf: BsdfKind::Conductor,
+        distribution: DistributionKind::Ggx,
+    },
+    Model {
+        name: "conductor/beckmann",
+        bsdf: BsdfKind::Conductor,
+        distribution: DistributionKind::Beckmann,
+    },
+    Model {
+        name: "conductor/blinn",
+        bsdf: BsdfKind::Conductor,
+        distribution: DistributionKind::Blinn,
+    },
+    Model {
+        name: "dielectric/ggx",
+        bsdf: BsdfKind::Dielectric,
+        distribution: DistributionKind::Ggx,
+    },
+    Model {
+        name: "dielectric/beckmann",
+        bsdf: BsdfKind::Dielectric,
+        distribution: DistributionKind::Beckmann,
+    },
+    Model {
+        name: "dielectric/blinn",
+        bsdf: BsdfKind::Dielectric,
+        distribution: DistributionKind::Blinn,
+    },
+    Model {
+        name: "plastic/ggx",
+        bsdf: BsdfKind::Plastic,
+        distribution: DistributionKind::Ggx,
+    },
+    Model {
+        name: "plastic/beckmann",
+        bsdf: BsdfKind::Plastic,
+        distribution: DistributionKind::Beckmann,
+    },
+    Model {
+        name: "plastic/blinn",
+        bsdf: BsdfKind::Plastic,
+        distribution: DistributionKind::Blinn,
+    },
 ];
 
 /// What to run.
@@ -96,7 +140,13 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Self { cases: 100_000, seed: 1, sweep: true, filter: None, specialization: Specialization::default() }
+        Self {
+            cases: 100_000,
+            seed: 1,
+            sweep: true,
+            filter: None,
+            specialization: Specialization::default(),
+        }
     }
 }
 
@@ -176,8 +226,20 @@ impl Report {
         let mut s = format!("conformance on {}\n", self.adapter);
         s.push_str(&format!(
             "{:<20} {:>8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>5} {:>5} {:>7} {:>7} {:>8} {:>8}  {}\n",
-            "model", "cases", "rel f", "abs f", "rel pdf", "abs pdf", "angle", "dec", "ties", "nf gpu",
-            "nf cpu", "GPU Me/s", "CPU Me/s", "result"
+            "model",
+            "cases",
+            "rel f",
+            "abs f",
+            "rel pdf",
+            "abs pdf",
+            "angle",
+            "dec",
+            "ties",
+            "nf gpu",
+            "nf cpu",
+            "GPU Me/s",
+            "CPU Me/s",
+            "result"
         ));
         for m in &self.models {
             s.push_str(&format!(
@@ -231,7 +293,11 @@ fn log_uniform(rng: &mut Pcg64, lo: f32, hi: f32) -> f32 {
 
 /// A random material of the model's family.
 fn random_desc(model: &Model, rng: &mut Pcg64, alpha: Option<f32>) -> MaterialDesc {
-    let mut d = MaterialDesc { bsdf: model.bsdf, distribution: model.distribution, ..MaterialDesc::default() };
+    let mut d = MaterialDesc {
+        bsdf: model.bsdf,
+        distribution: model.distribution,
+        ..MaterialDesc::default()
+    };
     let a = alpha.unwrap_or_else(|| {
         if rng.gen_bool(0.15) {
             SWEEP_ALPHAS[rng.gen_range(0..SWEEP_ALPHAS.len())]
@@ -239,22 +305,44 @@ fn random_desc(model: &Model, rng: &mut Pcg64, alpha: Option<f32>) -> MaterialDe
             log_uniform(rng, 1e-3, 2.0)
         }
     });
-    let ay = if alpha.is_none() && model.distribution != DistributionKind::Blinn && rng.gen_bool(0.3) {
-        log_uniform(rng, 1e-5, 2.0)
-    } else {
-        a
-    };
+    let ay =
+        if alpha.is_none() && model.distribution != DistributionKind::Blinn && rng.gen_bool(0.3) {
+            log_uniform(rng, 1e-5, 2.0)
+        } else {
+            a
+        };
     d.alpha = [a, ay];
-    d.masking = [Masking::SmithCorrelated, Masking::SmithSeparable, Masking::VCavity][rng.gen_range(0..3)];
+    d.masking = [
+        Masking::SmithCorrelated,
+        Masking::SmithSeparable,
+        Masking::VCavity,
+    ][rng.gen_range(0..3)];
     d.fresnel = [FresnelMode::Exact, FresnelMode::Schlick, FresnelMode::None][rng.gen_range(0..3)];
-    d.lambda = if rng.gen_bool(0.3) { LambdaMode::Walter } else { LambdaMode::Exact };
-    d.sampling = if rng.gen_bool(0.3) { SamplingMode::Full } else { SamplingMode::Visible };
-    let rgb = |rng: &mut Pcg64| [rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0), rng.gen_range(0.0..1.0)];
+    d.lambda = if rng.gen_bool(0.3) {
+        LambdaMode::Walter
+    } else {
+        LambdaMode::Exact
+    };
+    d.sampling = if rng.gen_bool(0.3) {
+        SamplingMode::Full
+    } else {
+        SamplingMode::Visible
+    };
+    let rgb = |rng: &mut Pcg64| {
+        [
+            rng.gen_range(0.0..1.0),
+            rng.gen_range(0.0..1.0),
+            rng.gen_range(0.0..1.0),
+        ]
+    };
     match model.bsdf {
         BsdfKind::Diffuse => d.reflectance = Some(rgb(rng)),
         BsdfKind::OrenNayar => {
             d.reflectance = Some(rgb(rng));
-            d.sigma = alpha.map_or_else(|| rng.gen_range(0.0..1.5), |a| a.min(specula_brdf::material::SIGMA_MAX));
+            d.sigma = alpha.map_or_else(
+                || rng.gen_range(0.0..1.5),
+                |a| a.min(specula_brdf::material::SIGMA_MAX),
+            );
         }
         BsdfKind::Conductor => {
             match rng.gen_range(0..3) {
@@ -263,8 +351,16 @@ fn random_desc(model: &Model, rng: &mut Pcg64, alpha: Option<f32>) -> MaterialDe
                     d.metal = Some(names[rng.gen_range(0..names.len())].to_string());
                 }
                 1 => {
-                    d.eta = Some([rng.gen_range(0.05..4.0), rng.gen_range(0.05..4.0), rng.gen_range(0.05..4.0)]);
-                    d.k = Some([rng.gen_range(0.0..8.0), rng.gen_range(0.0..8.0), rng.gen_range(0.0..8.0)]);
+                    d.eta = Some([
+                        rng.gen_range(0.05..4.0),
+                        rng.gen_range(0.05..4.0),
+                        rng.gen_range(0.05..4.0),
+                    ]);
+                    d.k = Some([
+                        rng.gen_range(0.0..8.0),
+                        rng.gen_range(0.0..8.0),
+                        rng.gen_range(0.0..8.0),
+                    ]);
                 }
                 _ => {}
             }
@@ -340,17 +436,27 @@ struct Batch {
     cells: Vec<Option<(usize, usize)>>,
 }
 
-const SPECIAL_COS: [f64; 11] = [0.0, 1e-7, -1e-7, 1e-4, -1e-4, 1e-2, -1e-2, 0.5, -0.5, 1.0, -1.0];
+const SPECIAL_COS: [f64; 11] = [
+    0.0, 1e-7, -1e-7, 1e-4, -1e-4, 1e-2, -1e-2, 0.5, -0.5, 1.0, -1.0,
+];
 
 fn build_batch(model: &Model, opts: &Options, model_index: usize) -> Batch {
-    let mut rng = Pcg64::seed_from_u64(opts.seed ^ (0x9e37_79b9_7f4a_7c15_u64.wrapping_mul(model_index as u64 + 1)));
-    let mut descs: Vec<MaterialDesc> = (0..48).map(|_| random_desc(model, &mut rng, None)).collect();
+    let mut rng = Pcg64::seed_from_u64(
+        opts.seed ^ (0x9e37_79b9_7f4a_7c15_u64.wrapping_mul(model_index as u64 + 1)),
+    );
+    let mut descs: Vec<MaterialDesc> = (0..48)
+        .map(|_| random_desc(model, &mut rng, None))
+        .collect();
     let random_materials = descs.len();
     let mut sweep_mats = Vec::new();
     if opts.sweep {
         for (ai, &a) in SWEEP_ALPHAS.iter().enumerate() {
             // For dielectrics three interfaces per α: η = 1, η = 1.5 (TIR from inside), η < 1.
-            let variants = if model.bsdf == BsdfKind::Dielectric { 3 } else { 1 };
+            let variants = if model.bsdf == BsdfKind::Dielectric {
+                3
+            } else {
+                1
+            };
             for v in 0..variants {
                 let mut d = random_desc(model, &mut rng, Some(a));
                 d.masking = Masking::SmithCorrelated;
@@ -379,14 +485,30 @@ fn build_batch(model: &Model, opts: &Options, model_index: usize) -> Batch {
         } else {
             uniform_dir(&mut rng)
         };
-        let wi = if rng.gen_bool(0.4) { near_lobe(&mut rng, wo, alpha_of(mi), eta_of(mi)) } else { uniform_dir(&mut rng) };
-        records.push(Record { wo, material: mi as u32, wi, uc: rng.r#gen(), u: [rng.r#gen(), rng.r#gen()], pad: [0.0; 2] });
+        let wi = if rng.gen_bool(0.4) {
+            near_lobe(&mut rng, wo, alpha_of(mi), eta_of(mi))
+        } else {
+            uniform_dir(&mut rng)
+        };
+        records.push(Record {
+            wo,
+            material: mi as u32,
+            wi,
+            uc: rng.r#gen(),
+            u: [rng.r#gen(), rng.r#gen()],
+            pad: [0.0; 2],
+        });
         cells.push(None);
     }
     const PER_CELL: usize = 256;
     for (ci, &c) in SWEEP_COS.iter().enumerate() {
         for &(ai, mi) in &sweep_mats {
-            let per_material = PER_CELL / if model.bsdf == BsdfKind::Dielectric { 3 } else { 1 };
+            let per_material = PER_CELL
+                / if model.bsdf == BsdfKind::Dielectric {
+                    3
+                } else {
+                    1
+                };
             for k in 0..per_material {
                 let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
                 let wo = dir_with_cos(&mut rng, sign * f64::from(c));
@@ -407,7 +529,12 @@ fn build_batch(model: &Model, opts: &Options, model_index: usize) -> Batch {
             }
         }
     }
-    Batch { bsdfs, packed, records, cells }
+    Batch {
+        bsdfs,
+        packed,
+        records,
+        cells,
+    }
 }
 
 /// The tolerance metric of one value pair.
@@ -417,7 +544,11 @@ fn value_error(gpu: f32, cpu: f32) -> f64 {
     if !d.is_finite() {
         return f64::INFINITY;
     }
-    if c.abs() > VALUE_FLOOR { d / c.abs() } else { d }
+    if c.abs() > VALUE_FLOOR {
+        d / c.abs()
+    } else {
+        d
+    }
 }
 
 fn angle(a: [f32; 3], b: Vec3) -> f64 {
@@ -432,12 +563,15 @@ fn finite3(v: [f32; 3]) -> bool {
 
 fn gpu_nonfinite(r: &GpuResult) -> bool {
     !(finite3(r.f) && r.pdf.is_finite())
-        || (r.s_valid != 0 && !(finite3(r.s_wi) && finite3(r.s_f) && finite3(r.s_weight) && r.s_pdf.is_finite()))
+        || (r.s_valid != 0
+            && !(finite3(r.s_wi) && finite3(r.s_f) && finite3(r.s_weight) && r.s_pdf.is_finite()))
 }
 
 fn cpu_nonfinite(c: &CpuOut) -> bool {
     !(c.f.is_finite() && c.pdf.is_finite())
-        || c.sample.is_some_and(|s| !(s.wi.is_finite() && s.f.is_finite() && s.weight.is_finite() && s.pdf.is_finite()))
+        || c.sample.is_some_and(|s| {
+            !(s.wi.is_finite() && s.f.is_finite() && s.weight.is_finite() && s.pdf.is_finite())
+        })
 }
 
 fn decision(s: &Option<Sample>) -> (bool, u32) {
@@ -455,7 +589,9 @@ fn sample_tie(bsdf: &Bsdf, r: &Record) -> bool {
         probes.push((r.uc, Vec2::new(clamp(r.u[0] + s), r.u[1])));
         probes.push((r.uc, Vec2::new(r.u[0], clamp(r.u[1] + s))));
     }
-    probes.into_iter().any(|(uc, u)| decision(&bsdf.sample(wo, uc, u)) != base)
+    probes
+        .into_iter()
+        .any(|(uc, u)| decision(&bsdf.sample(wo, uc, u)) != base)
 }
 
 /// Is the support of eval/pdf (zero vs non-zero) at this record a tie?
@@ -464,7 +600,16 @@ fn support_tie(bsdf: &Bsdf, r: &Record) -> bool {
     let wi = Vec3::from_array(r.wi).as_dvec3();
     let support = |w: Vec3| (bsdf.eval(wo, w) != Vec3::ZERO, bsdf.pdf(wo, w) != 0.0);
     let base = support(wi.as_vec3());
-    [DVec3::X, -DVec3::X, DVec3::Y, -DVec3::Y, DVec3::Z, -DVec3::Z].iter().any(|axis| {
+    [
+        DVec3::X,
+        -DVec3::X,
+        DVec3::Y,
+        -DVec3::Y,
+        DVec3::Z,
+        -DVec3::Z,
+    ]
+    .iter()
+    .any(|axis| {
         let w = (wi + *axis * f64::from(TIE_EPS)).normalize();
         support(w.as_vec3()) != base
     })
@@ -490,14 +635,19 @@ impl Acc<'_> {
                 self.stats.max_rel_f = self.stats.max_rel_f.max(e);
             }
         }
-        self.error(e, cell, || format!("record {record}: {kind} gpu {g:e} cpu {c:e}"));
+        self.error(e, cell, || {
+            format!("record {record}: {kind} gpu {g:e} cpu {c:e}")
+        });
     }
 
     fn error(&mut self, e: f64, cell: Option<(usize, usize)>, what: impl FnOnce() -> String) {
         if e > self.stats.max_err || e.is_nan() {
             self.stats.max_err = if e.is_nan() { f64::INFINITY } else { e };
             if e > TOLERANCE || e.is_nan() {
-                self.stats.worst = Worst { error: e, what: what() };
+                self.stats.worst = Worst {
+                    error: e,
+                    what: what(),
+                };
             }
         }
         if let Some((a, c)) = cell {
@@ -524,7 +674,10 @@ fn compare(stats: &mut ModelStats, batch: &Batch, cpu: &[CpuOut], gpu: &[GpuResu
                 acc.stats.cells[a][k].nonfinite += 1;
             }
             if acc.stats.worst.error.is_finite() {
-                acc.stats.worst = Worst { error: f64::INFINITY, what: format!("record {i}: non-finite GPU output {g:?}") };
+                acc.stats.worst = Worst {
+                    error: f64::INFINITY,
+                    what: format!("record {i}: non-finite GPU output {g:?}"),
+                };
             }
             continue;
         }
@@ -541,10 +694,15 @@ fn compare(stats: &mut ModelStats, batch: &Batch, cpu: &[CpuOut], gpu: &[GpuResu
         } else {
             if support_differs {
                 acc.stats.decision_mismatches += 1;
-                acc.error(f64::INFINITY, cell, || format!("record {i}: eval support differs, gpu {:?}/{} cpu {cf:?}/{}", g.f, g.pdf, c.pdf));
+                acc.error(f64::INFINITY, cell, || {
+                    format!(
+                        "record {i}: eval support differs, gpu {:?}/{} cpu {cf:?}/{}",
+                        g.f, g.pdf, c.pdf
+                    )
+                });
             }
-            for ch in 0..3 {
-                acc.value(g.f[ch], cf[ch], "f", i, cell);
+            for (gv, cv) in g.f.iter().zip(cf) {
+                acc.value(*gv, cv, "f", i, cell);
             }
             acc.value(g.pdf, c.pdf, "pdf", i, cell);
         }
@@ -556,7 +714,9 @@ fn compare(stats: &mut ModelStats, batch: &Batch, cpu: &[CpuOut], gpu: &[GpuResu
                 acc.stats.ties += 1;
             } else {
                 acc.stats.decision_mismatches += 1;
-                acc.error(f64::INFINITY, cell, || format!("record {i}: sample decision gpu {gd:?} cpu {cd:?} ({r:?})"));
+                acc.error(f64::INFINITY, cell, || {
+                    format!("record {i}: sample decision gpu {gd:?} cpu {cd:?} ({r:?})")
+                });
             }
             continue;
         }
@@ -564,7 +724,9 @@ fn compare(stats: &mut ModelStats, batch: &Batch, cpu: &[CpuOut], gpu: &[GpuResu
         let ang = angle(g.s_wi, s.wi);
         acc.stats.max_angle = acc.stats.max_angle.max(ang);
         let ang_metric = ang / ANGLE_TOLERANCE * TOLERANCE;
-        acc.error(ang_metric, cell, || format!("record {i}: sampled direction off by {ang:e} rad ({r:?})"));
+        acc.error(ang_metric, cell, || {
+            format!("record {i}: sampled direction off by {ang:e} rad ({r:?})")
+        });
         let (rf, rpdf, rweight) = if s.flags & FLAG_DELTA != 0 {
             (s.f, s.pdf, s.weight)
         } else {
@@ -572,7 +734,11 @@ fn compare(stats: &mut ModelStats, batch: &Batch, cpu: &[CpuOut], gpu: &[GpuResu
             let wi = Vec3::from_array(g.s_wi);
             let f = bsdf.eval(wo, wi);
             let pdf = bsdf.pdf(wo, wi);
-            let weight = if pdf > 0.0 { f * (wi.z.abs() / pdf) } else { Vec3::ZERO };
+            let weight = if pdf > 0.0 {
+                f * (wi.z.abs() / pdf)
+            } else {
+                Vec3::ZERO
+            };
             (f, pdf, weight)
         };
         for ch in 0..3 {
@@ -588,13 +754,20 @@ pub fn run_on(ctx: &GpuContext, opts: &Options) -> Result<Report, GpuError> {
     let kernel = ConformanceKernel::new(ctx, opts.specialization)?;
     let mut models = Vec::new();
     for (index, model) in MODELS.iter().enumerate() {
-        if opts.filter.as_ref().is_some_and(|f| !model.name.contains(f.as_str())) {
+        if opts
+            .filter
+            .as_ref()
+            .is_some_and(|f| !model.name.contains(f.as_str()))
+        {
             continue;
         }
         let batch = build_batch(model, opts, index);
         let t0 = Instant::now();
-        let cpu: Vec<CpuOut> =
-            batch.records.par_iter().map(|r| cpu_eval(&batch.bsdfs[r.material as usize], r)).collect();
+        let cpu: Vec<CpuOut> = batch
+            .records
+            .par_iter()
+            .map(|r| cpu_eval(&batch.bsdfs[r.material as usize], r))
+            .collect();
         let cpu_time = t0.elapsed();
         let (gpu, gpu_time, timing) = kernel.run(ctx, &batch.packed, &batch.records)?;
         let n = batch.records.len();
@@ -610,7 +783,10 @@ pub fn run_on(ctx: &GpuContext, opts: &Options) -> Result<Report, GpuError> {
         compare(&mut stats, &batch, &cpu, &gpu);
         models.push(stats);
     }
-    Ok(Report { adapter: ctx.describe(), models })
+    Ok(Report {
+        adapter: ctx.describe(),
+        models,
+    })
 }
 
 /// Creates a device and runs the conformance suite.

@@ -117,7 +117,7 @@ impl ConformanceKernel {
         }
         let limits = ctx.device.limits();
         let out_bytes = (records.len() * std::mem::size_of::<GpuResult>()) as u64;
-        let max_binding = u64::from(limits.max_storage_buffer_binding_size);
+        let max_binding = limits.max_storage_buffer_binding_size;
         if out_bytes > max_binding {
             return Err(GpuError::TooLarge {
                 what: "the result buffer",

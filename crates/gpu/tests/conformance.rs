@@ -21,8 +21,14 @@ fn context() -> Option<GpuContext> {
 #[test]
 fn conformance_all_models() {
     let Some(ctx) = context() else { return };
-    let cases = std::env::var("SPECULA_CONFORMANCE_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(100_000);
-    let opts = Options { cases, ..Options::default() };
+    let cases = std::env::var("SPECULA_CONFORMANCE_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(100_000);
+    let opts = Options {
+        cases,
+        ..Options::default()
+    };
     let report = run_on(&ctx, &opts).expect("conformance run");
     println!("{}", report.table());
     let svg = std::env::temp_dir().join("specula-stability-test.svg");
