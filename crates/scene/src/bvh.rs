@@ -433,6 +433,10 @@ fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
     (((c - lo) * scale).max(0.0) as usize).min(BINS - 1)
 }
 
+#[expect(
+    clippy::needless_range_loop,
+    reason = "the axis indexes several vectors"
+)]
 /// Best binned SAH split of `prims`: (axis, first bin of the right side, cost in units of
 /// C_isect).
 fn find_split(

@@ -58,7 +58,7 @@ pub enum SceneError {
         index: usize,
         name: String,
         #[source]
-        source: specula_brdf::MaterialError,
+        source: Box<specula_brdf::MaterialError>,
     },
     /// A material value outside what the mapping accepts (non-finite factor, …).
     #[error("{}: material {index} \"{name}\": {message}", .path.display())]
@@ -81,6 +81,14 @@ pub enum SceneError {
     /// An `--env`-style argument is neither a readable file nor `r,g,b`.
     #[error("environment argument \"{arg}\": {message}")]
     EnvironmentArg { arg: String, message: String },
+    /// A file the glTF refers to (e.g. its `extras.environment`) failed to load.
+    #[error("{}: {context}: {source}", .path.display())]
+    Referenced {
+        path: PathBuf,
+        context: String,
+        #[source]
+        source: Box<SceneError>,
+    },
     /// A count exceeds the loader's limits (triangles, vertices, texels).
     #[error("{}: {what} count {count} exceeds the limit of {limit}", .path.display())]
     TooLarge {

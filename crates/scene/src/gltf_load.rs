@@ -77,10 +77,8 @@ fn load(path: &Path) -> Result<Scene, SceneError> {
     };
     let root: gltf::json::Root = gltf::json::deserialize::from_slice(json)
         .map_err(|e| SceneError::gltf(path, format!("JSON: {e}")))?;
-    let doc = gltf::Document::from_json(root)
-        .map_err(|e| SceneError::gltf(path, format!("validation: {e}")))?;
-    for ext in doc.extensions_required() {
-        if !SUPPORTED_EXTENSIONS.contains(&ext) {
+    for ext in &root.extensions_required {
+        if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
             return Err(SceneError::unsupported(
                 path,
                 format!(
@@ -90,6 +88,9 @@ fn load(path: &Path) -> Result<Scene, SceneError> {
             ));
         }
     }
+    precheck(path, &root)?;
+    let doc = gltf::Document::from_json(root)
+        .map_err(|e| SceneError::gltf(path, format!("validation: {e}")))?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let name = path.file_name().map_or_else(
         || path.display().to_string(),
@@ -111,6 +112,32 @@ fn load(path: &Path) -> Result<Scene, SceneError> {
     loader.load_environment()?;
     loader.builder.report.load_time = start.elapsed();
     Ok(loader.builder.build())
+}
+
+/// Checks the references `gltf-json`'s validation dereferences without a bounds check
+/// (the POSITION accessor of each primitive, in its `min`/`max` hook).
+fn precheck(path: &Path, root: &gltf::json::Root) -> Result<(), SceneError> {
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &prim.attributes {
+                if index.value() >= root.accessors.len() {
+                    return Err(SceneError::gltf(
+                        path,
+                        format!(
+                            "validation: meshes[{m}].primitives[{p}].attributes.{}: accessor {} does not exist ({} accessors)",
+                            match semantic {
+                                gltf::json::validation::Checked::Valid(s) => s.to_string(),
+                                gltf::json::validation::Checked::Invalid => "(invalid)".to_string(),
+                            },
+                            index.value(),
+                            root.accessors.len()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 fn read_u32(b: &[u8], at: usize) -> Option<u32> {
@@ -461,7 +488,7 @@ impl Loader<'_> {
                         path: self.path.to_path_buf(),
                         index,
                         name: name.clone(),
-                        source: e,
+                        source: Box::new(e),
                     })?;
                     (d, MaterialSource::Extras)
                 }
@@ -821,7 +848,13 @@ impl Loader<'_> {
             return Ok(());
         };
         self.builder.environment = match env {
-            serde_json::Value::String(file) => Environment::load(self.base.join(file))?,
+            serde_json::Value::String(file) => {
+                Environment::load(self.base.join(file)).map_err(|e| SceneError::Referenced {
+                    path: self.path.to_path_buf(),
+                    context: format!("extras.environment \"{file}\""),
+                    source: Box::new(e),
+                })?
+            }
             serde_json::Value::Array(a) if a.len() == 3 => {
                 let c: Vec<f32> = a
                     .iter()
