@@ -767,6 +767,16 @@ impl Loader<'_> {
                 None => None,
             };
             let nv = positions.len();
+            if let Some((i, p)) = positions
+                .iter()
+                .enumerate()
+                .find(|(_, p)| p.iter().any(|c| !c.is_finite()))
+            {
+                return Err(perr(format!(
+                    "vertex {i} has a non-finite position ({}, {}, {})",
+                    p[0], p[1], p[2]
+                )));
+            }
             let list: Vec<u32> = match prim.indices() {
                 Some(a) => self.read_indices(&a)?,
                 None => (0..nv as u32).collect(),

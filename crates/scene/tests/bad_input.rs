@@ -59,8 +59,7 @@ const CASES: &[(&str, &[&str])] = &[
         &[
             "mesh 0 primitive 0",
             "vertex 0",
-            "non-finite position",
-            "inf",
+            "non-finite position (inf, 0, 0)",
         ],
     ),
     (
