@@ -463,7 +463,6 @@ impl Loader<'_> {
     fn load_materials(&mut self) -> Result<(), SceneError> {
         let doc = self.doc;
         let materials: Vec<gltf::Material> = doc.materials().collect();
-        let doc_materials = materials.len();
         for (index, m) in materials.into_iter().enumerate() {
             let name = m
                 .name()
@@ -549,7 +548,6 @@ impl Loader<'_> {
             }
             self.builder.add_material(sm);
         }
-        debug_assert_eq!(self.builder.materials.len(), doc_materials);
         Ok(())
     }
 

@@ -10,13 +10,14 @@
 //! | positions `[f32;3]` | 12 V         | 6                        |
 //! | normals `[f32;3]`   | 12 V         | 6                        |
 //! | uvs `[f32;2]`       | 8 V          | 4                        |
-//! | tangents `[f32;4]`  | 16 V, only with normal maps | 8         |
+//! | tangents `[f32;4]`  | 16 V, only with normal maps | (8)       |
 //! | indices `[u32;3]`   | 12 T         | 12                       |
 //! | material id `u32`   | 4 T          | 4                        |
-//! | BVH nodes (32 B)    | 32 × nodes   | ≈ 16–24 (0.5–0.7 nodes per triangle) |
+//! | BVH nodes (32 B)    | 32 × nodes   | 32 (≈ 1 node per triangle: the SAH costs below give leaves of ~2) |
 //!
-//! so ≈ 50 B per triangle (≈ 60 with tangents), under the 100-byte target. A triangle soup
-//! (V = 3T, no shared vertices) costs ≈ 130 B per triangle: weld vertices before export.
+//! so ≈ 64 B per triangle (≈ 72 with tangents), under the 100-byte target; measured 64.1 B on
+//! the 1M-triangle grid and 64.7 B on the showcase. A triangle soup (V = 3T, no shared
+//! vertices) costs ≈ 144 B per triangle: weld vertices before export.
 //! Emitters (16 + 8 B per emissive triangle), materials, textures and the environment are
 //! counted separately by [`Scene::gpu_bytes`]. Arrays are tightly packed: in WGSL read
 //! positions and normals as `array<f32>` with index `3 i` (an `array<vec3<f32>>` has a 16-byte
