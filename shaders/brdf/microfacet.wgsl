@@ -10,7 +10,8 @@
 //   eq. 80); Walter's rational fit (eq. 27) as LAMBDA_WALTER.
 // - Blinn–Phong: Walter et al. 2007 eq. 30, n = 2/α² − 2; exact Smith Λ by the projected-area
 //   identity (Heitz 2014 eq. 17) with a 16-point Gauss–Legendre rule in u = cos^{n+1} θm.
-// - VNDF sampling: GGX Heitz 2018 (JCGT 7(4), listing 1); Beckmann Jakob 2014 with pbrt-v3's
+// - VNDF sampling: GGX, Heitz 2018's distribution (JCGT 7(4)) with the spherical-cap mapping of
+//   Dupuy & Benyoub 2023 (CGF 42(8)); Beckmann Jakob 2014 with pbrt-v3's
 //   BeckmannSample11 inversion. pdf D_ω(m) = G1(ω)|ω·m|D(m)/|cos θ| (Heitz & d'Eon 2014 eq. 2).
 // - Full-NDF sampling: Walter et al. 2007 eqs. 28, 29, 35 (pdf D(m) cos θm).
 
@@ -37,11 +38,6 @@ struct Microfacet {
     alpha_y: f32,
     lambda_mode: u32,
     sampling: u32,
-}
-
-// glam's Vec3::cross with the same operation order.
-fn cross3(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
-    return vec3<f32>(a.y * b.z - b.y * a.z, a.z * b.x - b.z * a.x, a.x * b.y - b.x * a.y);
 }
 
 // Blinn–Phong exponent n = 2/α² − 2, clamped at 0.
@@ -273,29 +269,27 @@ fn log_cos2(c2: f32, s2: f32) -> f32 {
     return ln_1p(-s2 / n2);
 }
 
-// Heitz 2018 visible-normal sampling for GGX (pbrt-v4 TrowbridgeReitzDistribution::Sample_wm).
+// Visible-normal sampling for GGX: the distribution of Heitz 2018 (JCGT 7(4)) drawn with the
+// spherical-cap mapping of Dupuy & Benyoub 2023 (CGF 42(8), listing 3): c uniform on the cap
+// c_z ≥ −wh_z of the unit sphere, h = c + wh. Without cancellation (see the twin): z is never
+// formed, sin²θ = (1 − z)(1 + z) with 1 − z = u.x (1 + wh_z), 1 + z = (1 − wh_z) + h_z,
+// 1 − wh_z = (wh_x² + wh_y²)/(1 + wh_z), h_z = (1 − u.x)(1 + wh_z).
 fn sample_ggx_vndf(w: vec3<f32>, ax: f32, ay: f32, u: vec2<f32>) -> vec3<f32> {
     var wh = normalize3(vec3<f32>(ax * w.x, ay * w.y, w.z));
     if wh.z < 0.0 {
         wh = -wh;
     }
-    var t1 = vec3<f32>(1.0, 0.0, 0.0);
-    if wh.z < 0.99999 {
-        t1 = normalize3(cross3(vec3<f32>(0.0, 0.0, 1.0), wh));
-    }
-    let t2 = cross3(wh, t1);
-    let r = sqrt(u.x);
+    let one_plus_whz = 1.0 + wh.z;
+    let one_minus_whz = (wh.x * wh.x + wh.y * wh.y) / one_plus_whz;
+    let one_minus_z = u.x * one_plus_whz;
+    let hz = (1.0 - u.x) * one_plus_whz;
+    let one_plus_z = one_minus_whz + hz;
+    let sin_t = sqrt(max(one_minus_z * one_plus_z, 0.0));
     let phi = 2.0 * PI * u.y;
     let sp = sin(phi);
     let cp = cos(phi);
-    let px = r * cp;
-    var py = r * sp;
-    let h = sqrt(max(1.0 - px * px, 0.0));
-    let s = 0.5 * (1.0 + wh.z);
-    py = (1.0 - s) * h + s * py;
-    let pz = sqrt(max(1.0 - px * px - py * py, 0.0));
-    let nh = px * t1 + py * t2 + pz * wh;
-    return normalize3(vec3<f32>(ax * nh.x, ay * nh.y, max(nh.z, 1e-6)));
+    let h = vec3<f32>(sin_t * cp + wh.x, sin_t * sp + wh.y, hz);
+    return normalize3(vec3<f32>(ax * h.x, ay * h.y, max(h.z, 1e-6)));
 }
 
 // Jakob 2014 visible-slope sampling for the unit-width Beckmann distribution, with the

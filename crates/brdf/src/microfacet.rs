@@ -18,8 +18,9 @@
 //!   on the part where all facets are front-facing (cos θm ≥ sin θ) the result is
 //!   cos θ (1 − sin^{n+2} θ); the rest is a 16-point Gauss–Legendre rule in u = cos^{n+1} θm,
 //!   which absorbs the cosⁿ peak.
-//! - Visible-normal sampling: GGX, Heitz 2018, "Sampling the GGX Distribution of Visible
-//!   Normals", JCGT 7(4) (listing 1); Beckmann, Jakob 2014, "An Improved Visible Normal Sampling
+//! - Visible-normal sampling: GGX, the distribution of Heitz 2018, "Sampling the GGX
+//!   Distribution of Visible Normals", JCGT 7(4), drawn with the spherical-cap mapping of Dupuy &
+//!   Benyoub 2023, "Sampling Visible GGX Normals with Spherical Caps", CGF 42(8); Beckmann, Jakob 2014, "An Improved Visible Normal Sampling
 //!   Routine for the Beckmann Distribution", with the numerically robust inversion of pbrt-v3
 //!   (`BeckmannSample11`, special case when cos θ rounds to 1). pdf: D_ω(m) =
 //!   G1(ω) |ω·m| D(m) / |cos θ| (Heitz & d'Eon 2014, eq. 2).
@@ -343,28 +344,31 @@ pub fn blinn_log_cos_pow(n: f32, s2: f32, z2: f32) -> f32 {
     }
 }
 
-/// Heitz 2018 visible-normal sampling for GGX (pbrt-v4 `TrowbridgeReitzDistribution::Sample_wm`).
+/// Visible-normal sampling for GGX: the distribution of Heitz 2018 (JCGT 7(4)), drawn with the
+/// spherical-cap mapping of Dupuy & Benyoub 2023, "Sampling Visible GGX Normals with Spherical
+/// Caps" (CGF 42(8), listing 3). In the stretched space (unit width) a direction c is drawn
+/// uniformly on the cap of the unit sphere with c_z ≥ −wh_z and h = c + wh is the visible normal:
+/// z = (1 − u.x)(1 + wh_z) − wh_z, φ = 2π u.y, c = (sinθ cos φ, sinθ sin φ, z).
+///
+/// Written without cancellation: z itself is never formed; sin²θ = (1 − z)(1 + z) with
+/// 1 − z = u.x (1 + wh_z) and 1 + z = (1 − wh_z) + (1 − u.x)(1 + wh_z), where
+/// 1 − wh_z = (wh_x² + wh_y²)/(1 + wh_z), and h_z = z + wh_z = (1 − u.x)(1 + wh_z). Heitz's disk
+/// form pz = √(1 − px² − py²) instead loses all precision at the rim (u.x → 1). The mapping from
+/// u differs from Heitz's; the distribution of h is the same.
 fn sample_ggx_vndf(w: Vec3, ax: f32, ay: f32, u: Vec2) -> Vec3 {
     let mut wh = Vec3::new(ax * w.x, ay * w.y, w.z).normalize();
     if wh.z < 0.0 {
         wh = -wh;
     }
-    let t1 = if wh.z < 0.99999 {
-        Vec3::Z.cross(wh).normalize()
-    } else {
-        Vec3::X
-    };
-    let t2 = wh.cross(t1);
-    let r = u.x.sqrt();
+    let one_plus_whz = 1.0 + wh.z;
+    let one_minus_whz = (wh.x * wh.x + wh.y * wh.y) / one_plus_whz;
+    let one_minus_z = u.x * one_plus_whz;
+    let hz = (1.0 - u.x) * one_plus_whz;
+    let one_plus_z = one_minus_whz + hz;
+    let sin_t = (one_minus_z * one_plus_z).max(0.0).sqrt();
     let (sp, cp) = (2.0 * PI * u.y).sin_cos();
-    let px = r * cp;
-    let mut py = r * sp;
-    let h = (1.0 - px * px).max(0.0).sqrt();
-    let s = 0.5 * (1.0 + wh.z);
-    py = (1.0 - s) * h + s * py;
-    let pz = (1.0 - px * px - py * py).max(0.0).sqrt();
-    let nh = px * t1 + py * t2 + pz * wh;
-    Vec3::new(ax * nh.x, ay * nh.y, nh.z.max(1e-6)).normalize()
+    let h = Vec3::new(sin_t * cp + wh.x, sin_t * sp + wh.y, hz);
+    Vec3::new(ax * h.x, ay * h.y, h.z.max(1e-6)).normalize()
 }
 
 /// Jakob 2014 visible-slope sampling for the unit-width Beckmann distribution, with the robust

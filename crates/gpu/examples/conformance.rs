@@ -1,6 +1,7 @@
 //! Runs the conformance suite and writes the stability chart, like
 //! `specula conformance --report docs/stability.svg`:
-//! `cargo run -p specula-gpu --release --example conformance -- [cases] [svg path]`.
+//! `cargo run -p specula-gpu --release --example conformance -- [cases] [svg path] [filter]`
+//! (`filter` keeps the models whose name contains it).
 
 use std::path::PathBuf;
 
@@ -15,8 +16,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         args.next()
             .unwrap_or_else(|| "docs/stability.svg".to_string()),
     );
+    let filter = args.next();
     let opts = specula_gpu::conformance::Options {
         cases,
+        filter,
         ..Default::default()
     };
     let report = specula_gpu::conformance::run(&opts)?;
