@@ -114,27 +114,66 @@ fn load(path: &Path) -> Result<Scene, SceneError> {
     Ok(loader.builder.build())
 }
 
-/// Checks the references `gltf-json`'s validation dereferences without a bounds check
-/// (the POSITION accessor of each primitive, in its `min`/`max` hook).
+/// Checks what `gltf` and `gltf-json` dereference or unwrap without checking first: the
+/// POSITION accessor of each primitive (validation's `min`/`max` hook), attribute names, camera
+/// projections matching their `type`, image sources (`bufferView` needs `mimeType`, otherwise a
+/// `uri`), and node light indices.
 fn precheck(path: &Path, root: &gltf::json::Root) -> Result<(), SceneError> {
+    use gltf::json::validation::Checked;
+    let fail = |m: String| Err(SceneError::gltf(path, format!("validation: {m}")));
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (p, prim) in mesh.primitives.iter().enumerate() {
             for (semantic, index) in &prim.attributes {
+                let Checked::Valid(semantic) = semantic else {
+                    return fail(format!(
+                        "meshes[{m}].primitives[{p}].attributes: invalid attribute name"
+                    ));
+                };
                 if index.value() >= root.accessors.len() {
-                    return Err(SceneError::gltf(
-                        path,
-                        format!(
-                            "validation: meshes[{m}].primitives[{p}].attributes.{}: accessor {} does not exist ({} accessors)",
-                            match semantic {
-                                gltf::json::validation::Checked::Valid(s) => s.to_string(),
-                                gltf::json::validation::Checked::Invalid => "(invalid)".to_string(),
-                            },
-                            index.value(),
-                            root.accessors.len()
-                        ),
+                    return fail(format!(
+                        "meshes[{m}].primitives[{p}].attributes.{semantic:?}: accessor {} does not exist ({} accessors)",
+                        index.value(),
+                        root.accessors.len()
                     ));
                 }
             }
+        }
+    }
+    for (i, cam) in root.cameras.iter().enumerate() {
+        let ok = match cam.type_ {
+            Checked::Valid(gltf::json::camera::Type::Perspective) => cam.perspective.is_some(),
+            Checked::Valid(gltf::json::camera::Type::Orthographic) => cam.orthographic.is_some(),
+            Checked::Invalid => true,
+        };
+        if !ok {
+            return fail(format!(
+                "cameras[{i}]: the object for its `type` is missing"
+            ));
+        }
+    }
+    for (i, img) in root.images.iter().enumerate() {
+        if img.buffer_view.is_some() && img.mime_type.is_none() {
+            return fail(format!("images[{i}]: a bufferView image needs a mimeType"));
+        }
+        if img.buffer_view.is_none() && img.uri.is_none() {
+            return fail(format!("images[{i}]: neither uri nor bufferView"));
+        }
+    }
+    let lights = root
+        .extensions
+        .as_ref()
+        .and_then(|e| e.khr_lights_punctual.as_ref())
+        .map_or(0, |l| l.lights.len());
+    for (i, node) in root.nodes.iter().enumerate() {
+        let light = node
+            .extensions
+            .as_ref()
+            .and_then(|e| e.khr_lights_punctual.as_ref());
+        if let Some(l) = light.filter(|l| l.light.value() >= lights) {
+            return fail(format!(
+                "nodes[{i}]: light {} does not exist ({lights} lights)",
+                l.light.value()
+            ));
         }
     }
     Ok(())

@@ -199,7 +199,7 @@ fn exr_and_hdr_load_the_same_texels() {
             1.0 + (x * y) as f32,
         )
     };
-    exr::prelude::write_rgb_file(dir.join("rgb.exr"), w, h, |x, y| value(x, y)).unwrap();
+    exr::prelude::write_rgb_file(dir.join("rgb.exr"), w, h, value).unwrap();
     exr::prelude::write_rgba_file(dir.join("rgba.exr"), w, h, |x, y| {
         let (r, g, b) = value(x, y);
         (r, g, b, 0.5f32)
