@@ -331,7 +331,7 @@ fn showcase(dir: &Path) {
             })
         })
         .collect();
-    nodes.push(json!({"name": "ground", "mesh": 5, "scale": [6.0, 1.0, 6.0]}));
+    nodes.push(json!({"name": "ground", "mesh": 5, "scale": [20.0, 1.0, 20.0]}));
     nodes.push(json!({
         "name": "area light",
         "mesh": 6,
@@ -339,7 +339,7 @@ fn showcase(dir: &Path) {
         "rotation": [1.0, 0.0, 0.0, 0.0],
         "scale": [0.6, 1.0, 0.6]
     }));
-    nodes.push(camera_node([0.0, 1.6, 6.0], [0.0, 0.5, 0.0]));
+    nodes.push(camera_node([0.0, 1.8, 7.5], [0.0, 0.5, 0.0]));
     let doc = json!({
         "asset": {"version": "2.0", "generator": "specula-scene make_default_scene"},
         "extensionsUsed": ["KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_emissive_strength"],
@@ -347,7 +347,7 @@ fn showcase(dir: &Path) {
         "scene": 0,
         "scenes": [{"name": "showcase", "nodes": (0..nodes.len()).collect::<Vec<_>>()}],
         "nodes": nodes,
-        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.6, "aspectRatio": 1.5, "znear": 0.01}}],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.7, "aspectRatio": 1.5, "znear": 0.01}}],
         "meshes": meshes,
         "materials": materials,
         "buffers": [{"uri": "showcase.bin", "byteLength": bin.data.len()}],

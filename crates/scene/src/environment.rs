@@ -42,6 +42,16 @@ pub struct EnvMap {
     pub distribution: Distribution2D,
 }
 
+impl EnvMap {
+    /// Texels padded to RGBA f32 (alpha 1) for a GPU texture or storage buffer.
+    pub fn rgba_texels(&self) -> Vec<[f32; 4]> {
+        self.texels
+            .iter()
+            .map(|t| [t[0], t[1], t[2], 1.0])
+            .collect()
+    }
+}
+
 /// What the environment is.
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]

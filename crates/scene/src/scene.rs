@@ -441,6 +441,14 @@ impl Scene {
         }
     }
 
+    /// The per-material GPU records (texture ids + factors), in material id order.
+    pub fn gpu_material_textures(&self) -> Vec<crate::material::GpuMaterialTextures> {
+        self.materials
+            .iter()
+            .map(SceneMaterial::gpu_textures)
+            .collect()
+    }
+
     /// Geometry + BVH GPU bytes per triangle (0 for an empty scene).
     pub fn gpu_bytes_per_triangle(&self) -> f64 {
         let t = self.indices.len();

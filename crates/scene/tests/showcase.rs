@@ -59,7 +59,7 @@ fn showcase_loads_with_every_model() {
 
     assert_eq!(s.camera.source, CameraSource::Gltf(0));
     assert_eq!(s.camera.aspect, Some(1.5));
-    assert!((s.camera.position - Vec3::new(0.0, 1.6, 6.0)).length() < 1e-6);
+    assert!((s.camera.position - Vec3::new(0.0, 1.8, 7.5)).length() < 1e-6);
     let to_target = (Vec3::new(0.0, 0.5, 0.0) - s.camera.position).normalize();
     assert!((s.camera.forward - to_target).length() < 1e-5);
     match &s.environment.kind {
