@@ -101,7 +101,13 @@ fn main() {
         || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad"),
         PathBuf::from,
     );
-    std::fs::create_dir_all(&dir).expect("create the corpus directory");
+    write_corpus(&dir);
+}
+
+/// Writes every corpus file into `dir` (created if missing).
+pub fn write_corpus(dir: &Path) {
+    std::fs::create_dir_all(dir).expect("create the corpus directory");
+    let dir = dir.to_path_buf();
     let good = triangle_bin(TRI, [0, 1, 2]);
 
     write(

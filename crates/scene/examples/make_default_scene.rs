@@ -239,7 +239,7 @@ fn write_json(path: &Path, v: &Value) {
     std::fs::write(path, text + "\n").expect("write glTF");
 }
 
-fn showcase(dir: &Path) {
+pub fn showcase(dir: &Path) {
     let mut bin = Bin::default();
     let (sphere_attr, sphere_idx) = bin.mesh(&uv_sphere(48, 24), false);
     let (quad_attr, quad_idx) = bin.mesh(&quad(), false);
@@ -359,7 +359,7 @@ fn showcase(dir: &Path) {
     write_sky(&dir.join("sky.hdr"));
 }
 
-fn furnace(dir: &Path) {
+pub fn furnace(dir: &Path) {
     let mut bin = Bin::default();
     let (attr, idx) = bin.mesh(&uv_sphere(32, 16), true);
     let doc = json!({

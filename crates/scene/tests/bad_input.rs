@@ -211,3 +211,23 @@ fn errors_are_typed() {
         Err(SceneError::Io { .. })
     ));
 }
+
+#[path = "../examples/make_bad_corpus.rs"]
+#[allow(dead_code, reason = "only `write_corpus` is used here")]
+mod make_bad_corpus;
+
+/// The committed corpus is exactly what `examples/make_bad_corpus.rs` writes.
+#[test]
+fn corpus_matches_its_generator() {
+    let dir = std::env::temp_dir().join(format!("specula-scene-{}-corpus", std::process::id()));
+    make_bad_corpus::write_corpus(&dir);
+    for (file, _) in CASES {
+        let committed = std::fs::read(corpus().join(file)).unwrap();
+        let fresh = std::fs::read(dir.join(file)).unwrap();
+        assert!(
+            committed == fresh,
+            "{file} differs from the generator's output: re-run make_bad_corpus"
+        );
+    }
+    std::fs::remove_dir_all(dir).ok();
+}

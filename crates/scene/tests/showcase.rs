@@ -148,3 +148,24 @@ fn furnace_is_one_white_lambert_sphere_in_a_white_environment() {
     assert!((lo + Vec3::ONE).length() < 1e-5 && (hi - Vec3::ONE).length() < 1e-5);
     s.bvh.validate(&s.positions, &s.indices).unwrap();
 }
+
+#[path = "../examples/make_default_scene.rs"]
+#[allow(dead_code, reason = "only the scene writers are used here")]
+mod make_default_scene;
+
+/// The committed assets are exactly what `examples/make_default_scene.rs` writes.
+#[test]
+fn assets_match_their_generator() {
+    let dir = scratch("regen");
+    make_default_scene::showcase(&dir);
+    make_default_scene::furnace(&dir);
+    for f in ["showcase.gltf", "showcase.bin", "sky.hdr", "furnace.gltf"] {
+        let committed = std::fs::read(assets().join(f)).unwrap();
+        let fresh = std::fs::read(dir.join(f)).unwrap();
+        assert!(
+            committed == fresh,
+            "{f} differs from the generator's output: re-run make_default_scene"
+        );
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
