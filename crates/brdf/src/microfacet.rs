@@ -17,7 +17,8 @@
 //!   1 + Λ(ω) = ∫ max(0, ω·m) D(m) dm / cos θ. The azimuthal integral is done in closed form;
 //!   on the part where all facets are front-facing (cos θm ≥ sin θ) the result is
 //!   cos θ (1 − sin^{n+2} θ); the rest is a 16-point Gauss–Legendre rule in u = cos^{n+1} θm,
-//!   which absorbs the cosⁿ peak.
+//!   which absorbs the cosⁿ peak. Λ itself is integrated as the excess over ω·m on that rest,
+//!   so there is no subtraction (see `blinn_lambda`).
 //! - Visible-normal sampling: GGX, the distribution of Heitz 2018, "Sampling the GGX
 //!   Distribution of Visible Normals", JCGT 7(4), drawn with the spherical-cap mapping of Dupuy &
 //!   Benyoub 2023, "Sampling Visible GGX Normals with Spherical Caps", CGF 42(8); Beckmann, Jakob 2014, "An Improved Visible Normal Sampling
@@ -28,7 +29,7 @@
 //!   cos θm = u^{1/(n+2)}).
 
 use crate::frame::{cos_theta, sin2_theta};
-use crate::special::{GL16_W, GL16_X, erf, erf_inv, erfc, expm1};
+use crate::special::{GL16_LN_X, GL16_W, erf_inv, erf_inv_1p, erfc, expm1};
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
@@ -280,6 +281,21 @@ fn walter_lambda(c: f32, s2: f32) -> f32 {
 
 /// Exact Smith Λ of the (isotropic) Blinn–Phong distribution with exponent `n`, for
 /// cos θ = `c` ≥ 0 and sin²θ = `s2` (see the module doc for the derivation).
+///
+/// Λ is integrated as an excess, never as a difference: from 1 + Λ = (1/c) ∫ max(0, ω·m) D dm,
+/// the fully front-facing part gives c (1 − sⁿ⁺²) and c sⁿ⁺² = ∫₀ˢ (n+2) tⁿ · c t dt, so
+/// Λ = (1/c) ∫₀ˢ (n+2) tⁿ (A(t) − c t) dt with A the azimuthal mean of max(0, ω·m) (below).
+/// A(t) − c t = (s sm/π)·g(r), g(r) = √(1 − r²) − r acos r ≥ 0, sm = √(1 − t²),
+/// r = c t / (s sm). The former Λ = partial/c − sⁿ⁺² cancelled for large n (both terms O(1)
+/// around c ~ 1/√n, Λ ≪ 1), amplifying 10⁻⁷ differences to ~5%.
+///
+/// Substituting u = t^{n+1} = sⁿ⁺¹ x (du = (n+1) tⁿ dt), with q = 1 − t/s = −expm1(ln x/(n+1))
+/// (ln x from the table `GL16_LN_X`):
+/// - sm² = 1 − t² = c² + s² q (2 − q),
+/// - 1 − r = (s sm − c t)/(s sm) = s q (2 − q)(c² + s²) / (sm (s sm + c t)),
+///
+/// all sums of positive terms, so the nodes near x = 1, where tⁿ concentrates for large n and
+/// r → 1, keep full relative precision. g is [`blinn_masked_excess`] of 1 − r.
 fn blinn_lambda(c: f32, s2: f32, n: f32) -> f32 {
     let s = s2.sqrt().min(1.0);
     if s == 0.0 {
@@ -288,24 +304,44 @@ fn blinn_lambda(c: f32, s2: f32, n: f32) -> f32 {
     if c == 0.0 {
         return f32::INFINITY;
     }
-    // Partially masked facets: cos θm = t < s. Substituting u = t^{n+1}, du = (n+1) tⁿ dt,
-    // ∫₀ˢ (n+2) tⁿ A(t) dt = (n+2)/(n+1) ∫₀^{s^{n+1}} A(u^{1/(n+1)}) du, where
-    // A(t) = (1/π)(c t acos(−r) + s √(1−t²) √(1−r²)), r = c t / (s √(1−t²)).
-    let ln_s2 = log_sin2(c * c, s2);
+    let c2 = c * c;
+    let ln_s2 = log_sin2(c2, s2);
     let upper = (0.5 * (n + 1.0) * ln_s2).exp();
     if upper == 0.0 {
         return 0.0;
     }
     let mut sum = 0.0;
-    for (x, wgt) in GL16_X.iter().zip(GL16_W.iter()) {
-        let t = (x.ln() / (n + 1.0) + 0.5 * ln_s2).exp();
-        let sm = (1.0 - t * t).max(0.0).sqrt();
-        let r = (c * t / (s * sm)).min(1.0);
-        let a = FRAC_1_PI * (c * t * (-r).acos() + s * sm * (1.0 - r * r).max(0.0).sqrt());
-        sum += wgt * a;
+    for (lx, wgt) in GL16_LN_X.iter().zip(GL16_W.iter()) {
+        let q = -expm1(lx / (n + 1.0));
+        let q2 = q * (2.0 - q);
+        let t = s * (1.0 - q);
+        let sm = (c2 + s2 * q2).sqrt();
+        let d = (s * q2 * (c2 + s2) / (sm * (s * sm + c * t))).min(1.0);
+        sum += wgt * sm * blinn_masked_excess(d);
     }
-    let partial = (n + 2.0) / (n + 1.0) * upper * sum;
-    (partial / c - (0.5 * (n + 2.0) * ln_s2).exp()).max(0.0)
+    (n + 2.0) / (n + 1.0) * upper * (s * FRAC_1_PI) * sum / c
+}
+
+/// g(r) = √(1 − r²) − r acos r = sin ψ − ψ cos ψ (r = cos ψ ∈ [0, 1]) from d = 1 − r: the
+/// azimuthal mean of max(0, ω·m) minus ω·m's mean, over s sm/π. ψ = atan2(√(d(2 − d)), 1 − d);
+/// for ψ < 1 the Taylor series Σₖ (−1)^{k+1} 2k ψ^{2k+1}/(2k+1)! (6 terms, truncation
+/// < 4·10⁻¹¹ relative), since sin ψ − ψ cos ψ ≈ ψ³/3 cancels as ψ → 0; the direct form above.
+#[inline]
+pub fn blinn_masked_excess(d: f32) -> f32 {
+    let d = d.clamp(0.0, 1.0);
+    let sin_psi = (d * (2.0 - d)).sqrt();
+    let cos_psi = 1.0 - d;
+    let psi = sin_psi.atan2(cos_psi);
+    if psi < 1.0 {
+        let p2 = psi * psi;
+        let series = 1.0 / 3.0
+            + p2 * (-1.0 / 30.0
+                + p2 * (1.0 / 840.0
+                    + p2 * (-1.0 / 45_360.0 + p2 * (1.0 / 3_991_680.0 - p2 / 518_918_400.0))));
+        psi * p2 * series
+    } else {
+        sin_psi - psi * cos_psi
+    }
 }
 
 /// ln sin²θ from cos²θ = `c2` and sin²θ = `s2` of a (nearly) unit vector, normalised by
@@ -371,8 +407,20 @@ fn sample_ggx_vndf(w: Vec3, ax: f32, ay: f32, u: Vec2) -> Vec3 {
     Vec3::new(ax * h.x, ay * h.y, h.z.max(1e-6)).normalize()
 }
 
+/// Relative CDF residual at which the Newton–bisection of [`beckmann_sample11`] stops.
+const BECKMANN_SAMPLE_TOLERANCE: f32 = 1e-5;
+
 /// Jakob 2014 visible-slope sampling for the unit-width Beckmann distribution, with the robust
-/// Newton–bisection inversion of pbrt-v3 `BeckmannSample11`.
+/// Newton–bisection inversion of pbrt-v3 `BeckmannSample11`, reformulated for precision:
+///
+/// - The unknown is β = 1 + erf(x_m) ∈ (0, 1 + erf(cot θ)] instead of b = erf(x_m): for small
+///   u the root lies near b = −1, where one ulp of b (6·10⁻⁸) is a large part of 1 + b and
+///   erf⁻¹ is steep; β keeps relative precision and the slope is `erf_inv_1p(β)`.
+///   The CDF is C(β) = N (β + tanθ/√π · exp(−x²)), x = erf⁻¹(β − 1), C′(β) = N (1 − x tanθ),
+///   N = 1 / (1 + erf(cot θ) + tanθ/√π · exp(−cot²θ)) (Jakob 2014's visible-slope CDF and its derivative).
+/// - pbrt's initial guess b = c − (1 + c)(1 − u)^fit becomes β = −(1 + c)·expm1(fit·ln(1 − u)).
+/// - The iteration stops at a *relative* residual |C(β) − u| < 10⁻⁵·u, not pbrt's absolute 10⁻⁵,
+///   which for u ≲ 10⁻⁴ stopped far from the root (at a point that depended on rounding).
 fn beckmann_sample11(cos_i: f32, u1: f32, u2: f32) -> Vec2 {
     if cos_i > 0.9999 {
         let r = (-(-u1).ln_1p()).sqrt();
@@ -382,33 +430,33 @@ fn beckmann_sample11(cos_i: f32, u1: f32, u2: f32) -> Vec2 {
     let sin_i = (1.0 - cos_i * cos_i).max(0.0).sqrt();
     let tan_i = sin_i / cos_i;
     let cot_i = 1.0 / tan_i;
-    let mut a = -1.0_f32;
-    let mut c = erf(cot_i);
+    let mut lo = 0.0_f32;
+    let mut hi = 2.0 - erfc(cot_i);
     let sample_x = u1.max(1e-6);
     let theta_i = cos_i.acos();
     let fit = 1.0 + theta_i * (-0.876 + theta_i * (0.4265 - 0.0594 * theta_i));
-    let mut b = c - (1.0 + c) * (1.0 - sample_x).powf(fit);
+    let mut beta = -hi * expm1(fit * (-sample_x).ln_1p());
     let inv_sqrt_pi = 1.0 / PI.sqrt();
-    let normalization = 1.0 / (1.0 + c + inv_sqrt_pi * tan_i * (-cot_i * cot_i).exp());
+    let normalization = 1.0 / (hi + inv_sqrt_pi * tan_i * (-cot_i * cot_i).exp());
     for _ in 0..9 {
-        if !(b >= a && b <= c) {
-            b = 0.5 * (a + c);
+        if !(beta >= lo && beta <= hi) {
+            beta = 0.5 * (lo + hi);
         }
-        let inv_erf = erf_inv(b);
+        let inv_erf = erf_inv_1p(beta);
         let value =
-            normalization * (1.0 + b + inv_sqrt_pi * tan_i * (-inv_erf * inv_erf).exp()) - sample_x;
+            normalization * (beta + inv_sqrt_pi * tan_i * (-inv_erf * inv_erf).exp()) - sample_x;
         let derivative = normalization * (1.0 - inv_erf * tan_i);
-        if value.abs() < 1e-5 {
+        if value.abs() < BECKMANN_SAMPLE_TOLERANCE * sample_x {
             break;
         }
         if value > 0.0 {
-            c = b;
+            hi = beta;
         } else {
-            a = b;
+            lo = beta;
         }
-        b -= value / derivative;
+        beta -= value / derivative;
     }
-    Vec2::new(erf_inv(b), erf_inv(2.0 * u2.max(1e-6) - 1.0))
+    Vec2::new(erf_inv_1p(beta), erf_inv(2.0 * u2.max(1e-6) - 1.0))
 }
 
 /// Beckmann visible-normal sampling by stretching (Heitz & d'Eon 2014, §4).
@@ -462,6 +510,30 @@ mod tests {
         for c in [0.05_f32, 0.2, 0.5, 0.8] {
             let w = Vec3::new((1.0 - c * c).sqrt(), 0.0, c);
             assert!((mf.g1(w) - wf.g1(w)).abs() < 0.01, "c {c}");
+        }
+    }
+
+    #[test]
+    fn beckmann_sample11_converges_relatively_for_small_u() {
+        // The slope's CDF at the returned root, C = N (erfc(−x) + tanθ/√π exp(−x²)), evaluated
+        // in f64 from the f32 erfc (relative error 1.2e-7): the 1e-5 stopping test plus the
+        // erf⁻¹ fit (4e-7 relative in x, so ~2x²·4e-7 ≈ 1e-5 in erfc at |x| ≈ 3.5) bound the
+        // relative residual well below 1e-4. pbrt's absolute test left 10% at u = 1e-4.
+        for cos_i in [0.05_f32, 0.3, 0.7, 0.99] {
+            let sin_i = (1.0 - cos_i * cos_i).sqrt();
+            let tan_i = f64::from(sin_i / cos_i);
+            let cot_i = 1.0 / tan_i;
+            let k = tan_i / std::f64::consts::PI.sqrt();
+            let norm = 1.0 / (f64::from(2.0 - erfc(cot_i as f32)) + k * (-cot_i * cot_i).exp());
+            for u in [2e-6_f32, 1e-5, 1e-4, 1e-3, 0.1, 0.5, 0.9] {
+                let x = f64::from(beckmann_sample11(cos_i, u, 0.5).x);
+                let cdf = norm * (f64::from(erfc(-x as f32)) + k * (-x * x).exp());
+                let rel = (cdf - f64::from(u)).abs() / f64::from(u);
+                assert!(
+                    rel < 1e-4,
+                    "cos {cos_i} u {u}: C = {cdf}, relative residual {rel}"
+                );
+            }
         }
     }
 

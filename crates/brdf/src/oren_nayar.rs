@@ -13,6 +13,11 @@
 //! L2/(E0 cos θi) = 0.17 ρ²/π · σ²/(σ² + 0.13) · (1 − cos Δφ (2β/π)²)
 //! ```
 //!
+//! For cos Δφ < 0, C2's factor sin α − (2β/π)³ is evaluated as
+//! (1 − b)(1 + b + b²) − cos²α/(1 + sin α), b = 2β/π, 1 − b = (2/π)·atan2(cos β, sin β): the
+//! same value, but at grazing both sin α and b³ → 1 while tan β → ∞, and the direct difference
+//! lost all its digits there (1.8% error of f on one side against the other).
+//!
 //! f = (L1 + L2)/(E0 cos θi) is symmetric in (θi, θo) and in Δφ, so reciprocal. tan β and
 //! tan((α+β)/2) are written as sin/cos ratios ((sin α + sin β)/(cos α + cos β) for the half
 //! angle) with the cosine floored at 1e-7, so the grazing limit is large but finite (the
@@ -119,7 +124,12 @@ impl OrenNayar {
         let c2 = if cos_dphi >= 0.0 {
             k2 * sin_a
         } else {
-            k2 * (sin_a - two_beta_pi * two_beta_pi * two_beta_pi)
+            // sin α − b³ (b = 2β/π) without cancellation at grazing, where both → 1 and tan β
+            // → ∞ multiplies their difference: (1 − b)(1 + b + b²) − cos²α/(1 + sin α), with
+            // 1 − b = (2/π)(π/2 − β) and π/2 − β = atan2(cos β, sin β).
+            let one_minus_b = FRAC_2_PI * cos_b.atan2(sin_b);
+            k2 * (one_minus_b * (1.0 + two_beta_pi + two_beta_pi * two_beta_pi)
+                - cos_a * cos_a / (1.0 + sin_a))
         };
         let ab = 4.0 * alpha * beta * FRAC_1_PI * FRAC_1_PI;
         let c3 = k3 * ab * ab;

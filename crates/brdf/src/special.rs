@@ -4,10 +4,12 @@
 //!   fractional error < 1.2·10⁻⁷ everywhere. `erf = 1 − erfc`.
 //! - `erf_inv`: Giles 2010, "Approximating the erfinv function" (GPU Computing Gems Jade,
 //!   ch. 10), single-precision branch, relative error ≈ 4·10⁻⁷ on (−1, 1) except within 10⁻⁶ of ±1.
+//!   `erf_inv_1p(β)` = erf⁻¹(β − 1) takes 1 + x directly (same series), for arguments near −1.
 //! - `expm1`: eˣ − 1 without cancellation for small |x| (series below 10⁻⁵… 1e-2, exact
 //!   identity above): used where 1 − uᵖ must keep relative precision.
 //! - A 16-point Gauss–Legendre rule on [0, 1] (nodes and weights computed in f64 by Newton
-//!   iteration on P₁₆ and rounded to f32), exact for polynomials of degree ≤ 31.
+//!   iteration on P₁₆ and rounded to f32), exact for polynomials of degree ≤ 31, and the
+//!   logarithms of its nodes.
 
 /// 16-point Gauss–Legendre nodes on [0, 1].
 pub const GL16_X: [f32; 16] = [
@@ -49,6 +51,27 @@ pub const GL16_W: [f32; 16] = [
     0.013_576_23,
 ];
 
+/// ln of the f32 nodes [`GL16_X`] (computed in f64, rounded to f32), so that no twin has to
+/// evaluate a logarithm near 1 (lavapipe's loses relative precision there).
+pub const GL16_LN_X: [f32; 16] = [
+    -5.240_136_6,
+    -3.585_872_2,
+    -2.700_314_3,
+    -2.101_296_2,
+    -1.655_157_9,
+    -1.305_667_4,
+    -1.023_881,
+    -0.792_981_3,
+    -0.602_381_35,
+    -0.445_035_1,
+    -0.316_070_05,
+    -0.212_032_82,
+    -0.130_447_95,
+    -0.069_547_73,
+    -0.028_103_7,
+    -0.005_313_601,
+];
+
 /// Complementary error function (Numerical Recipes `erfcc`, fractional error < 1.2e-7).
 #[inline]
 pub fn erfc(x: f32) -> f32 {
@@ -77,7 +100,23 @@ pub fn erf(x: f32) -> f32 {
 #[inline]
 pub fn erf_inv(x: f32) -> f32 {
     let x = x.clamp(-0.999_999_9, 0.999_999_9);
-    let mut w = -((1.0 - x) * (1.0 + x)).ln();
+    erf_inv_parts(x, (1.0 - x) * (1.0 + x))
+}
+
+/// erf⁻¹(β − 1) from β = 1 + x itself, so that 1 + x keeps its relative precision near x = −1,
+/// where erf⁻¹ is steep (d erf⁻¹/dx = (√π/2) exp(erf⁻¹(x)²)): an absolute error of one ulp of
+/// x ≈ −1 (6·10⁻⁸) would move erf⁻¹(−1 + 10⁻⁶) by 0.3%. β is clamped to [ε, 2 − ε] (ε = 2⁻²³,
+/// the clamp of [`erf_inv`]); the series is Giles' with 1 − x² = β (2 − β).
+#[inline]
+pub fn erf_inv_1p(beta: f32) -> f32 {
+    let beta = beta.clamp(f32::EPSILON, 2.0 - f32::EPSILON);
+    erf_inv_parts(beta - 1.0, beta * (2.0 - beta))
+}
+
+/// Giles' single-precision erf⁻¹(x) given x and 1 − x² (> 0).
+#[inline]
+fn erf_inv_parts(x: f32, one_minus_x2: f32) -> f32 {
+    let mut w = -one_minus_x2.ln();
     let p;
     if w < 5.0 {
         w -= 2.5;
@@ -175,6 +214,13 @@ mod tests {
         for x in [1e-10_f32, -1e-7, 1e-4, -0.3, 2.0] {
             let exact = (x as f64).exp_m1();
             assert!(((expm1(x) as f64 - exact) / exact).abs() < 1e-6, "x {x}");
+        }
+    }
+
+    #[test]
+    fn gauss_legendre_log_nodes() {
+        for (x, lx) in GL16_X.iter().zip(GL16_LN_X) {
+            assert_eq!(f64::from(*x).ln() as f32, lx);
         }
     }
 

@@ -20,8 +20,13 @@ pub struct ConformanceArgs {
 
 /// Runs the suite, prints the table; `Ok(true)` when every tolerance holds.
 pub fn run(args: &ConformanceArgs) -> anyhow::Result<bool> {
-    let opts = specula_gpu::conformance::Options { cases: args.cases, seed: args.seed, ..Default::default() };
-    let report = specula_gpu::conformance::run(&opts).context("running the CPU–GPU conformance suite")?;
+    let opts = specula_gpu::conformance::Options {
+        cases: args.cases,
+        seed: args.seed,
+        ..Default::default()
+    };
+    let report =
+        specula_gpu::conformance::run(&opts).context("running the CPU–GPU conformance suite")?;
     print!("{}", report.table());
     if let Some(path) = &args.report {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {

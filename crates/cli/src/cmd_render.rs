@@ -1,0 +1,466 @@
+//! `specula render [SCENE]`: the GPU path tracer (`specula_gpu::pathtrace`) to an EXR or PNG,
+//! and `specula bench render [SCENE]`: Msamples/s and time to 1% relative RMSE.
+//!
+//! - EXR: linear float RGB (the pixel estimates as rendered, 32-bit float).
+//! - PNG: 8-bit sRGB of `clamp(2^EV · linear, 0, 1)` with the sRGB transfer function (no
+//!   tonemapping curve beyond the clamp; `--exposure` sets EV).
+//!
+//! The image is written to a hidden temporary name in the destination directory and renamed
+//! into place, so a failure never leaves a partial file; the destination is checked before the
+//! render starts. The last stdout line gives resolution, spp, seconds, Msamples/s, the peak host
+//! RSS (VmHWM) and the GPU buffer bytes.
+
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use specula_gpu::GpuContext;
+use specula_gpu::pathtrace::{
+    Budget, GpuScene, PathTracer, Progress, RenderImage, RenderSettings, RenderStats,
+};
+use specula_scene::{Environment, Scene};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// The bundled default scene, relative to the current directory.
+const DEFAULT_SCENE: &str = "assets/showcase.gltf";
+/// The bundled default scene, baked at compile time (works from anywhere in the repo).
+const BAKED_SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/showcase.gltf");
+
+/// Default image height; the width follows the camera's aspect ratio when the file gives one
+/// (else 4:3, i.e. 320×240).
+const DEFAULT_HEIGHT: u32 = 240;
+
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    /// glTF scene (.gltf/.glb); default: the bundled assets/showcase.gltf.
+    pub scene: Option<PathBuf>,
+    /// Samples per pixel [default: 16].
+    #[arg(long, conflicts_with = "time")]
+    pub spp: Option<u32>,
+    /// Render for this many seconds instead of a fixed spp (whole sample passes).
+    #[arg(long, value_name = "SECONDS")]
+    pub time: Option<f64>,
+    /// Image width [default: height × the camera's aspect ratio, else 320].
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height [default: 240].
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Path segments, as Mitsuba's max_depth: 1 = emitters seen directly, 2 = direct lighting.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub max_depth: u32,
+    /// Environment: an .exr/.hdr equirectangular map or a constant `r,g,b` (overrides the
+    /// scene's).
+    #[arg(long, value_name = "FILE|r,g,b")]
+    pub env: Option<String>,
+    /// Random seed (same seed, spp and adapter → the same image, bit for bit).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// Output image: .exr (linear float RGB) or .png (clamped sRGB).
+    #[arg(long, default_value = "render.png")]
+    pub out: PathBuf,
+    /// Exposure in stops for the PNG (the EXR stays linear and unscaled).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f32,
+    /// Disable next-event estimation (BSDF sampling only; for comparisons).
+    #[arg(long)]
+    pub no_nee: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct BenchRenderArgs {
+    /// glTF scene; default: the bundled assets/showcase.gltf.
+    pub scene: Option<PathBuf>,
+    /// Replace the scene by `Scene::synthetic_grid(N)` (memory figures for large meshes).
+    #[arg(long, value_name = "TRIANGLES")]
+    pub grid: Option<usize>,
+    #[arg(long, default_value_t = 320)]
+    pub width: u32,
+    #[arg(long, default_value_t = 240)]
+    pub height: u32,
+    #[arg(long, default_value_t = 8)]
+    pub max_depth: u32,
+    /// Samples per pixel of the reference (rendered first, with a different seed).
+    #[arg(long, default_value_t = 512)]
+    pub ref_spp: u32,
+    /// Sample counts at which the RMSE is measured.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,4,8,16")]
+    pub levels: Vec<u32>,
+    /// Samples per pixel of the throughput run.
+    #[arg(long, default_value_t = 32)]
+    pub spp: u32,
+    /// Skip the reference and RMSE measurement (throughput and memory only).
+    #[arg(long)]
+    pub no_rmse: bool,
+}
+
+/// Resolves the scene argument (or the bundled default).
+pub fn scene_path(arg: Option<&Path>) -> PathBuf {
+    match arg {
+        Some(p) => p.to_path_buf(),
+        None => {
+            let local = PathBuf::from(DEFAULT_SCENE);
+            if local.exists() {
+                local
+            } else {
+                PathBuf::from(BAKED_SCENE)
+            }
+        }
+    }
+}
+
+/// Peak resident set size of this process (VmHWM), bytes.
+pub fn peak_rss() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+fn mib(bytes: u64) -> f64 {
+    bytes as f64 / (1024.0 * 1024.0)
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Format {
+    Exr,
+    Png,
+}
+
+fn output_format(path: &Path) -> anyhow::Result<Format> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("exr") => Ok(Format::Exr),
+        Some("png") => Ok(Format::Png),
+        _ => bail!(
+            "{}: unsupported output extension (expected .exr or .png)",
+            path.display()
+        ),
+    }
+}
+
+/// Hidden temporary sibling of `out`.
+fn temp_path(out: &Path) -> PathBuf {
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "render".into());
+    let tmp = format!(".{name}.{}.tmp", std::process::id());
+    out.with_file_name(tmp)
+}
+
+/// Checks that `out` can be written (its directory exists and accepts a file), before the
+/// render starts.
+fn check_output(out: &Path) -> anyhow::Result<Format> {
+    let format = output_format(out)?;
+    if out.is_dir() {
+        bail!("{}: cannot write the output: is a directory", out.display());
+    }
+    let tmp = temp_path(out);
+    std::fs::File::create(&tmp)
+        .with_context(|| format!("{}: cannot write the output", out.display()))?;
+    let _ = std::fs::remove_file(&tmp);
+    Ok(format)
+}
+
+/// sRGB transfer function of a linear value in [0, 1].
+fn srgb_encode(x: f32) -> f32 {
+    if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// 8-bit sRGB of `clamp(2^ev · c, 0, 1)`; non-finite values become 0.
+pub fn to_srgb8(pixels: &[[f32; 3]], ev: f32) -> Vec<u8> {
+    let scale = 2f32.powf(ev);
+    pixels
+        .iter()
+        .flat_map(|p| {
+            p.map(|c| {
+                let v = if c.is_finite() { c * scale } else { 0.0 };
+                (srgb_encode(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8
+            })
+        })
+        .collect()
+}
+
+/// Writes `image` to `out` through a temporary file renamed into place.
+fn write_image(image: &RenderImage, out: &Path, format: Format, ev: f32) -> anyhow::Result<()> {
+    let tmp = temp_path(out);
+    let pixels = image.mean();
+    let (w, h) = (image.width as usize, image.height as usize);
+    let result = match format {
+        Format::Exr => exr::prelude::write_rgb_file(&tmp, w, h, |x, y| {
+            let p = pixels[y * w + x];
+            (p[0], p[1], p[2])
+        })
+        .map_err(anyhow::Error::from),
+        Format::Png => image::save_buffer_with_format(
+            &tmp,
+            &to_srgb8(&pixels, ev),
+            image.width,
+            image.height,
+            image::ExtendedColorType::Rgb8,
+            image::ImageFormat::Png,
+        )
+        .map_err(anyhow::Error::from),
+    }
+    .and_then(|()| std::fs::rename(&tmp, out).map_err(anyhow::Error::from));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.with_context(|| format!("{}: cannot write the output", out.display()))
+}
+
+fn load_scene(path: &Path, env: Option<&str>) -> anyhow::Result<Scene> {
+    let mut scene = Scene::load(path)?;
+    for w in &scene.report.warnings {
+        eprintln!("specula: warning: {}: {w}", path.display());
+    }
+    if let Some(arg) = env {
+        scene.environment = Environment::parse_arg(arg)?;
+    }
+    Ok(scene)
+}
+
+fn progress_bar(settings: &RenderSettings) -> ProgressBar {
+    let pixels = u64::from(settings.width) * u64::from(settings.height);
+    match settings.budget {
+        Budget::Samples(n) => {
+            let bar = ProgressBar::new(u64::from(n) * pixels);
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{spinner} rendering [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            bar
+        }
+        Budget::Time(t) => {
+            let bar = ProgressBar::new(t.as_millis() as u64);
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{spinner} rendering [{bar:40}] {elapsed_precise} {msg}",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            bar
+        }
+    }
+}
+
+fn summary(image: &RenderImage, stats: &RenderStats) -> String {
+    let rss = peak_rss().map_or_else(|| "n/a".to_string(), |b| format!("{:.1} MiB", mib(b)));
+    format!(
+        "{}×{}, {} spp, {:.2} s, {:.2} Msamples/s, peak RSS {rss}, GPU buffers {:.2} MiB",
+        image.width,
+        image.height,
+        image.spp,
+        stats.elapsed.as_secs_f64(),
+        stats.msamples_per_second(image),
+        mib(stats.gpu_bytes),
+    )
+}
+
+/// Width and height from the arguments and the camera's aspect ratio.
+fn resolution(width: Option<u32>, height: Option<u32>, aspect: Option<f32>) -> (u32, u32) {
+    let aspect = aspect.filter(|a| a.is_finite() && *a > 0.0);
+    match (width, height) {
+        (Some(w), Some(h)) => (w, h),
+        (Some(w), None) => {
+            let a = aspect.unwrap_or(4.0 / 3.0);
+            (w, ((w as f32 / a).round() as u32).max(1))
+        }
+        (None, h) => {
+            let h = h.unwrap_or(DEFAULT_HEIGHT);
+            let a = aspect.unwrap_or(4.0 / 3.0);
+            (((h as f32 * a).round() as u32).max(1), h)
+        }
+    }
+}
+
+/// `specula render`.
+pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
+    let path = scene_path(args.scene.as_deref());
+    let format = check_output(&args.out)?;
+    let budget = match (args.spp, args.time) {
+        (_, Some(t)) if !(t.is_finite() && t > 0.0) => bail!("--time must be a positive number of seconds"),
+        (_, Some(t)) => Budget::Time(Duration::from_secs_f64(t)),
+        (Some(0), _) => bail!("--spp must be at least 1"),
+        (Some(n), None) => Budget::Samples(n),
+        (None, None) => Budget::Samples(16),
+    };
+    if args.width == Some(0) || args.height == Some(0) {
+        bail!("--width and --height must be at least 1");
+    }
+    let scene = load_scene(&path, args.env.as_deref())?;
+    let (width, height) = resolution(args.width, args.height, scene.camera.aspect);
+    let settings = RenderSettings {
+        width,
+        height,
+        budget,
+        max_depth: args.max_depth,
+        seed: args.seed,
+        nee: !args.no_nee,
+        ..RenderSettings::default()
+    };
+    let ctx = GpuContext::new().context("creating the GPU device")?;
+    let gpu = GpuScene::new(&ctx, &scene)
+        .with_context(|| format!("{}: uploading the scene to the GPU", path.display()))?;
+    drop(scene);
+    let tracer = PathTracer::new(&ctx).context("compiling the path tracer")?;
+    let bar = progress_bar(&settings);
+    let (image, stats) = tracer
+        .render(&ctx, &gpu, &settings, |p: &Progress| match settings.budget {
+            Budget::Samples(_) => bar.set_position(p.done),
+            Budget::Time(_) => {
+                bar.set_position(p.elapsed.as_millis() as u64);
+                bar.set_message(format!("{} spp", p.spp));
+            }
+        })
+        .context("rendering")?;
+    bar.finish_and_clear();
+    write_image(&image, &args.out, format, args.exposure)?;
+    println!("wrote {}", args.out.display());
+    println!("{}", summary(&image, &stats));
+    Ok(true)
+}
+
+/// `specula bench render`: throughput, then time to 1% relative RMSE.
+///
+/// Time to 1%: the reference is rendered first at `--ref-spp` with another seed; the luminance
+/// RMSE is measured at each `--levels` spp. For independent renders
+/// E[RMSE²(n)] = σ²/n + σ²/n_ref, so σ² = mean over levels of RMSE²/(1/n + 1/n_ref) (this
+/// removes the reference's own noise), and the spp reaching 1% of the reference's mean
+/// luminance is n₁ = σ²/(0.01 · mean)²; its time is n₁ × (seconds per spp of the throughput
+/// run). That is an extrapolation along RMSE ∝ 1/√spp from the measured points.
+pub fn run_bench(args: &BenchRenderArgs) -> anyhow::Result<bool> {
+    let (name, scene) = match args.grid {
+        Some(n) => (
+            format!("synthetic grid ({n} triangles)"),
+            Scene::synthetic_grid(n).map_err(anyhow::Error::msg)?,
+        ),
+        None => {
+            let path = scene_path(args.scene.as_deref());
+            (path.display().to_string(), load_scene(&path, None)?)
+        }
+    };
+    let triangles = scene.triangle_count();
+    let rss_scene = peak_rss();
+    let ctx = GpuContext::new().context("creating the GPU device")?;
+    let gpu = GpuScene::new(&ctx, &scene).context("uploading the scene to the GPU")?;
+    drop(scene);
+    let tracer = PathTracer::new(&ctx).context("compiling the path tracer")?;
+    let base = RenderSettings {
+        width: args.width,
+        height: args.height,
+        max_depth: args.max_depth,
+        ..RenderSettings::default()
+    };
+    println!(
+        "scene {name}: {triangles} triangles, {}×{}, max depth {}, adapter {}",
+        args.width,
+        args.height,
+        args.max_depth,
+        ctx.describe()
+    );
+    let (img, stats) = tracer.render(
+        &ctx,
+        &gpu,
+        &RenderSettings {
+            budget: Budget::Samples(args.spp.max(1)),
+            ..base
+        },
+        |_| {},
+    )?;
+    let mps = stats.msamples_per_second(&img);
+    let sec_per_spp = stats.elapsed.as_secs_f64() / f64::from(img.spp);
+    println!(
+        "throughput: {} spp in {:.2} s: {mps:.3} Msamples/s ({} dispatches, longest {:.0} ms)",
+        img.spp,
+        stats.elapsed.as_secs_f64(),
+        stats.dispatches,
+        stats.longest_dispatch.as_secs_f64() * 1e3
+    );
+    if !args.no_rmse {
+        let (reference, rstats) = tracer.render(
+            &ctx,
+            &gpu,
+            &RenderSettings {
+                budget: Budget::Samples(args.ref_spp.max(1)),
+                seed: 0x5eed_0001,
+                ..base
+            },
+            |_| {},
+        )?;
+        println!(
+            "reference: {} spp in {:.1} s (seed 0x5eed0001)",
+            reference.spp,
+            rstats.elapsed.as_secs_f64()
+        );
+        let n_ref = f64::from(reference.spp);
+        let mut sigma2 = 0.0;
+        for &n in &args.levels {
+            let (img, _) = tracer.render(
+                &ctx,
+                &gpu,
+                &RenderSettings {
+                    budget: Budget::Samples(n.max(1)),
+                    ..base
+                },
+                |_| {},
+            )?;
+            let rel = img.relative_rmse(&reference);
+            println!("  {n:>5} spp: relative RMSE {:.4}", rel);
+            sigma2 += rel * rel / (1.0 / f64::from(n.max(1)) + 1.0 / n_ref);
+        }
+        sigma2 /= args.levels.len().max(1) as f64;
+        let spp1 = sigma2 / 1e-4;
+        println!(
+            "time to 1% relative RMSE: {:.1} s ({spp1:.0} spp extrapolated along RMSE ∝ 1/√spp)",
+            spp1 * sec_per_spp
+        );
+    }
+    let rss = peak_rss().unwrap_or(0);
+    println!(
+        "memory: peak RSS {:.1} MiB (after load {:.1} MiB), GPU buffers {:.2} MiB ({:.1} B/triangle)",
+        mib(rss),
+        mib(rss_scene.unwrap_or(0)),
+        mib(stats.gpu_bytes),
+        stats.gpu_bytes as f64 / triangles.max(1) as f64
+    );
+    Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resolution_follows_aspect() {
+        assert_eq!(resolution(None, None, None), (320, 240));
+        assert_eq!(resolution(None, None, Some(1.5)), (360, 240));
+        assert_eq!(resolution(Some(100), None, Some(2.0)), (100, 50));
+        assert_eq!(resolution(Some(7), Some(9), Some(2.0)), (7, 9));
+    }
+
+    #[test]
+    fn srgb_clamps_and_encodes() {
+        assert_eq!(to_srgb8(&[[0.0, 1.0, 4.0]], 0.0), vec![0, 255, 255]);
+        assert_eq!(to_srgb8(&[[0.25, f32::NAN, -1.0]], 1.0), vec![188, 0, 0]);
+    }
+
+    #[test]
+    fn output_extension_is_checked() {
+        assert!(output_format(Path::new("a.exr")).is_ok());
+        assert!(output_format(Path::new("a.PNG")).is_ok());
+        let msg = output_format(Path::new("a.jpg")).unwrap_err().to_string();
+        assert!(msg.contains("a.jpg"), "{msg}");
+    }
+}
