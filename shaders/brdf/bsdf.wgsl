@@ -41,7 +41,7 @@ fn sample_none() -> BsdfSample {
 
 // A non-delta sample; the weight is f|cos|/pdf (Rust's Sample::new).
 fn sample_new(wi: vec3<f32>, f: vec3<f32>, pdf: f32, flags: u32) -> BsdfSample {
-    if !(pdf > 0.0) || !is_finite_f32(pdf) {
+    if !is_finite_f32(pdf) || pdf <= 0.0 {
         return sample_none();
     }
     let weight = f * (abs(wi.z) / pdf);

@@ -14,6 +14,8 @@ const FRAC_PI_2: f32 = 1.57079632679489661923;
 const FRAC_PI_4: f32 = 0.785398163397448309616;
 // Smallest positive normal f32 (Rust's f32::MIN_POSITIVE).
 const F32_MIN_POSITIVE: f32 = 1.17549435e-38;
+// Machine epsilon 2⁻²³ (Rust's f32::EPSILON).
+const F32_EPSILON: f32 = 1.1920929e-7;
 
 // +∞ (Rust's f32::INFINITY), built at run time from its bit pattern.
 fn f32_infinity() -> f32 {

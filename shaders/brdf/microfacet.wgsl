@@ -9,7 +9,8 @@
 // - Beckmann: Walter et al. 2007 eq. 25; exact Λ = (exp(−a²)/(a√π) − erfc(a))/2 (Heitz 2014
 //   eq. 80); Walter's rational fit (eq. 27) as LAMBDA_WALTER.
 // - Blinn–Phong: Walter et al. 2007 eq. 30, n = 2/α² − 2; exact Smith Λ by the projected-area
-//   identity (Heitz 2014 eq. 17) with a 16-point Gauss–Legendre rule in u = cos^{n+1} θm.
+//   identity (Heitz 2014 eq. 17) with a 16-point Gauss–Legendre rule in u = cos^{n+1} θm,
+//   integrating Λ's excess over ω·m directly (no subtraction).
 // - VNDF sampling: GGX, Heitz 2018's distribution (JCGT 7(4)) with the spherical-cap mapping of
 //   Dupuy & Benyoub 2023 (CGF 42(8)); Beckmann Jakob 2014 with pbrt-v3's
 //   BeckmannSample11 inversion. pdf D_ω(m) = G1(ω)|ω·m|D(m)/|cos θ| (Heitz & d'Eon 2014 eq. 2).
@@ -213,7 +214,10 @@ fn walter_lambda(c: f32, s2: f32) -> f32 {
     return (1.0 - 1.259 * a + 0.396 * a * a) / (3.535 * a + 2.181 * a * a);
 }
 
-// Exact Smith Λ of the isotropic Blinn–Phong distribution (see the twin for the derivation).
+// Exact Smith Λ of the isotropic Blinn–Phong distribution (see the twin for the derivation),
+// integrated as the excess over ω·m so there is no subtraction:
+// Λ = (n+2)/(n+1) sⁿ⁺¹ (s/π) Σ wᵢ sm g(r) / c with q = 1 − t/s = −expm1(ln xᵢ/(n+1)),
+// sm² = c² + s² q(2 − q), 1 − r = s q(2 − q)(c² + s²) / (sm (s sm + c t)).
 fn blinn_lambda(c: f32, s2: f32, n: f32) -> f32 {
     let s = min(sqrt(s2), 1.0);
     if s == 0.0 {
@@ -222,23 +226,42 @@ fn blinn_lambda(c: f32, s2: f32, n: f32) -> f32 {
     if c == 0.0 {
         return f32_infinity();
     }
-    let ln_s2 = log_sin2(c * c, s2);
+    let c2 = c * c;
+    let ln_s2 = log_sin2(c2, s2);
     let upper = exp(0.5 * (n + 1.0) * ln_s2);
     if upper == 0.0 {
         return 0.0;
     }
     var sum = 0.0;
     for (var i = 0u; i < 16u; i++) {
-        let x = GL16_X[i];
         let wgt = GL16_W[i];
-        let t = exp(log(x) / (n + 1.0) + 0.5 * ln_s2);
-        let sm = sqrt(max(1.0 - t * t, 0.0));
-        let r = min(c * t / (s * sm), 1.0);
-        let a = FRAC_1_PI * (c * t * acos_accurate(-r) + s * sm * sqrt(max(1.0 - r * r, 0.0)));
-        sum += wgt * a;
+        let q = -expm1(GL16_LN_X[i] / (n + 1.0));
+        let q2 = q * (2.0 - q);
+        let t = s * (1.0 - q);
+        let sm = sqrt(c2 + s2 * q2);
+        let d = min(s * q2 * (c2 + s2) / (sm * (s * sm + c * t)), 1.0);
+        sum += wgt * sm * blinn_masked_excess(d);
     }
-    let partial = (n + 2.0) / (n + 1.0) * upper * sum;
-    return max(partial / c - exp(0.5 * (n + 2.0) * ln_s2), 0.0);
+    return (n + 2.0) / (n + 1.0) * upper * (s * FRAC_1_PI) * sum / c;
+}
+
+// g(r) = √(1 − r²) − r acos r = sin ψ − ψ cos ψ from d = 1 − r, ψ = atan2(√(d(2 − d)), 1 − d);
+// the Taylor series Σₖ (−1)^{k+1} 2k ψ^{2k+1}/(2k+1)! (6 terms) below ψ = 1, where the direct
+// form cancels.
+fn blinn_masked_excess(d_in: f32) -> f32 {
+    let d = clamp(d_in, 0.0, 1.0);
+    let sin_psi = sqrt(d * (2.0 - d));
+    let cos_psi = 1.0 - d;
+    let psi = atan2_accurate(sin_psi, cos_psi);
+    if psi < 1.0 {
+        let p2 = psi * psi;
+        let series = 1.0 / 3.0
+            + p2 * (-1.0 / 30.0
+                + p2 * (1.0 / 840.0
+                    + p2 * (-1.0 / 45360.0 + p2 * (1.0 / 3991680.0 - p2 / 518918400.0))));
+        return psi * p2 * series;
+    }
+    return sin_psi - psi * cos_psi;
 }
 
 // ln sin²θ from cos²θ = c2 and sin²θ = s2 of a (nearly) unit vector, normalised by c2 + s2 and
@@ -292,8 +315,15 @@ fn sample_ggx_vndf(w: vec3<f32>, ax: f32, ay: f32, u: vec2<f32>) -> vec3<f32> {
     return normalize3(vec3<f32>(ax * h.x, ay * h.y, max(h.z, 1e-6)));
 }
 
-// Jakob 2014 visible-slope sampling for the unit-width Beckmann distribution, with the
-// Newton–bisection inversion of pbrt-v3 BeckmannSample11.
+// Relative CDF residual at which the Newton–bisection of beckmann_sample11 stops.
+const BECKMANN_SAMPLE_TOLERANCE: f32 = 1e-5;
+
+// Jakob 2014 visible-slope sampling for the unit-width Beckmann distribution, with pbrt-v3's
+// BeckmannSample11 Newton–bisection reformulated (see the twin): the unknown is β = 1 + erf(x_m)
+// below u = C(β = 1) = N (1 + k) and γ = erfc(x_m) above, C = N (β + k exp(−x²)),
+// 1 − C = N ((γ − γc) + k exp(−x²) expm1((x − cot θ)(x + cot θ))), derivative N (1 − x tanθ),
+// initial guesses β = −(1 + c)·expm1(fit·ln(1 − u)), γ = γc + (1 + c)(1 − u)^fit, stop at a
+// relative residual 1e-5 of u or of 1 − u.
 fn beckmann_sample11(cos_i: f32, u1: f32, u2: f32) -> vec2<f32> {
     if cos_i > 0.9999 {
         let r = sqrt(-ln_1p(-u1));
@@ -303,32 +333,65 @@ fn beckmann_sample11(cos_i: f32, u1: f32, u2: f32) -> vec2<f32> {
     let sin_i = sqrt(max(1.0 - cos_i * cos_i, 0.0));
     let tan_i = sin_i / cos_i;
     let cot_i = 1.0 / tan_i;
-    var a = -1.0;
-    var c = erf(cot_i);
+    let gamma_c = erfc(cot_i);
+    let beta_c = 2.0 - gamma_c;
+    let k = tan_i / sqrt(PI);
+    let normalization = 1.0 / (beta_c + k * exp(-cot_i * cot_i));
     let sample_x = max(u1, 1e-6);
     let theta_i = acos_accurate(cos_i);
     let fit = 1.0 + theta_i * (-0.876 + theta_i * (0.4265 - 0.0594 * theta_i));
-    var b = c - (1.0 + c) * pow(1.0 - sample_x, fit);
-    let inv_sqrt_pi = 1.0 / sqrt(PI);
-    let normalization = 1.0 / (1.0 + c + inv_sqrt_pi * tan_i * exp(-cot_i * cot_i));
+    let upper = sample_x > normalization * (1.0 + k);
+    var goal = sample_x;
+    var lo = 0.0;
+    var hi = 1.0;
+    var v: f32;
+    if upper {
+        goal = 1.0 - sample_x;
+        lo = gamma_c;
+        v = gamma_c + beta_c * pow(goal, fit);
+    } else {
+        v = -beta_c * expm1(fit * ln_1p(-sample_x));
+    }
     for (var it = 0; it < 9; it++) {
-        if !(b >= a && b <= c) {
-            b = 0.5 * (a + c);
+        if !(v >= lo && v <= hi) {
+            v = 0.5 * (lo + hi);
         }
-        let inv_erf = erf_inv(b);
-        let value = normalization * (1.0 + b + inv_sqrt_pi * tan_i * exp(-inv_erf * inv_erf)) - sample_x;
-        let derivative = normalization * (1.0 - inv_erf * tan_i);
-        if abs(value) < 1e-5 {
+        let r = beckmann_cdf_residual(v, upper, goal, k, cot_i, gamma_c, normalization);
+        if abs(r.y) < BECKMANN_SAMPLE_TOLERANCE * goal {
             break;
         }
-        if value > 0.0 {
-            c = b;
+        if r.y > 0.0 {
+            hi = v;
         } else {
-            a = b;
+            lo = v;
         }
-        b -= value / derivative;
+        v -= r.y / (normalization * (1.0 - r.x * tan_i));
     }
-    return vec2<f32>(erf_inv(b), erf_inv(2.0 * max(u2, 1e-6) - 1.0));
+    var x = erf_inv_1p(v);
+    if upper {
+        x = -x;
+    }
+    return vec2<f32>(x, erf_inv(2.0 * max(u2, 1e-6) - 1.0));
+}
+
+// The slope x and the residual of beckmann_sample11's CDF for the unknown v (β for the lower
+// half, γ for the upper): C(β) − u or (1 − C(γ)) − (1 − u), as (x, residual).
+fn beckmann_cdf_residual(
+    v: f32,
+    upper: bool,
+    goal: f32,
+    k: f32,
+    cot_i: f32,
+    gamma_c: f32,
+    normalization: f32,
+) -> vec2<f32> {
+    if upper {
+        let x = -erf_inv_1p(v);
+        let tail = k * exp(-x * x) * expm1((x - cot_i) * (x + cot_i));
+        return vec2<f32>(x, normalization * ((v - gamma_c) + tail) - goal);
+    }
+    let x = erf_inv_1p(v);
+    return vec2<f32>(x, normalization * (v + k * exp(-x * x)) - goal);
 }
 
 // Beckmann visible-normal sampling by stretching (Heitz & d'Eon 2014, §4).

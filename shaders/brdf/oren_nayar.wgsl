@@ -4,7 +4,8 @@
 //
 // α = max(θi, θo), β = min(θi, θo); tan β and tan((α+β)/2) = (sin α + sin β)/(cos α + cos β)
 // are sin/cos ratios with the cosine floored at COS_FLOOR; cos Δφ = (wo·wi)_xy/(sin θo sin θi),
-// 0 when either sine is 0.
+// 0 when either sine is 0. For cos Δφ < 0, C2's sin α − (2β/π)³ is formed without
+// cancellation at grazing as (1 − b)(1 + b + b²) − cos²α/(1 + sin α), b = 2β/π.
 
 // `scale` is the per-channel energy scale of OrenNayar::new (1 / max(1, max albedo)), computed
 // on the CPU by quadrature and packed into GpuMaterial.
@@ -56,7 +57,11 @@ fn oren_nayar_eval_upper(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32
     if cos_dphi >= 0.0 {
         c2 = k2 * sin_a;
     } else {
-        c2 = k2 * (sin_a - two_beta_pi * two_beta_pi * two_beta_pi);
+        // sin α − b³ (b = 2β/π) without cancellation at grazing (see the twin):
+        // (1 − b)(1 + b + b²) − cos²α/(1 + sin α), 1 − b = (2/π)·atan2(cos β, sin β).
+        let one_minus_b = FRAC_2_PI * atan2_accurate(cos_b, sin_b);
+        c2 = k2 * (one_minus_b * (1.0 + two_beta_pi + two_beta_pi * two_beta_pi)
+            - cos_a * cos_a / (1.0 + sin_a));
     }
     let ab = 4.0 * alpha * beta * FRAC_1_PI * FRAC_1_PI;
     let c3 = k3 * ab * ab;

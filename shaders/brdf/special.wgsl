@@ -3,18 +3,19 @@
 // - erfc: Chebyshev fit of Press et al., Numerical Recipes (2nd ed., §6.2, erfcc), fractional
 //   error < 1.2e-7. erf = 1 − erfc.
 // - erf_inv: Giles 2010, "Approximating the erfinv function" (GPU Computing Gems Jade, ch. 10),
-//   single-precision branch.
-// - expm1: eˣ − 1 by Kahan's trick (eˣ − 1)·x / ln(eˣ).
-// - ln_1p: ln(1 + x) by Kahan's trick x·ln(1 + x)/((1 + x) − 1) (Goldberg 1991, "What every
-//   computer scientist should know about floating-point arithmetic", Theorem 4). WGSL has no
-//   log1p: this stands in for Rust's f32::ln_1p and keeps relative precision for small x.
-// - 16-point Gauss–Legendre rule on [0, 1], the same f32 nodes and weights as the Rust twin.
+//   single-precision branch; erf_inv_1p(β) = erf⁻¹(β − 1) takes 1 + x directly.
+// - expm1: eˣ − 1 and ln_1p: ln(1 + x) (WGSL has neither; ln_1p stands in for Rust's
+//   f32::ln_1p), both with full relative precision near 0 (see below).
+// - 16-point Gauss–Legendre rule on [0, 1], the same f32 nodes, weights and node logarithms as
+//   the Rust twin.
 //
 // GPU stand-ins for Rust std functions (WGSL builtins may be far less accurate than Rust's
 // libm — on lavapipe atan2 and acos err by ~1e-4 relative, and exp/log near 1 lose the
 // relative precision that Kahan's tricks need):
-// - expm1 and ln_1p switch to their Taylor series for |x| < 1e-2 (5 terms; truncation error
-//   < |x|⁶ < 1e-12 relative), Kahan's trick above.
+// - expm1 and ln_1p never call exp/log near 1: a Taylor series of eˣ − 1 for |x| < 1/2, the
+//   atanh series of ln(1 + x) for 1 + x in (1/√2, √2) (Kahan's tricks need a log that is
+//   relative-accurate near 1, which lavapipe's is not: 7e-6 relative error of ln(1 − 0.0106)
+//   made a 1e-4 error of a Blinn–Phong D with n = 2600).
 // - atan_accurate / atan2_accurate: Cephes atanf (S. Moshier, Cephes Math Library, atanf.c:
 //   range reduction at tan(π/8), tan(3π/8), degree-9 odd polynomial, peak relative error
 //   1.9e-7); acos_accurate(x) = atan2(√((1 − x)(1 + x)), x).
@@ -31,6 +32,14 @@ const GL16_W = array<f32, 16>(
     0.074797994, 0.08457826, 0.091301708, 0.094725305,
     0.094725305, 0.091301708, 0.08457826, 0.074797994,
     0.062314486, 0.047579256, 0.031126762, 0.01357623,
+);
+
+// ln of the f32 nodes GL16_X (computed in f64, rounded to f32): no logarithm near 1 on the GPU.
+const GL16_LN_X = array<f32, 16>(
+    -5.2401366, -3.5858722, -2.7003143, -2.1012962,
+    -1.6551579, -1.3056674, -1.023881, -0.7929813,
+    -0.60238135, -0.4450351, -0.31607005, -0.21203282,
+    -0.13044795, -0.06954773, -0.0281037, -0.005313601,
 );
 
 // Complementary error function (Numerical Recipes erfcc).
@@ -60,7 +69,19 @@ fn erf(x: f32) -> f32 {
 // Inverse error function (Giles 2010, single precision); x clamped to (−1, 1).
 fn erf_inv(x_in: f32) -> f32 {
     let x = clamp(x_in, -0.9999999, 0.9999999);
-    var w = -log((1.0 - x) * (1.0 + x));
+    return erf_inv_parts(x, (1.0 - x) * (1.0 + x));
+}
+
+// erf⁻¹(β − 1) from β = 1 + x itself (relative precision of 1 + x near x = −1); β clamped to
+// [ε, 2 − ε], ε = 2⁻²³; 1 − x² = β (2 − β).
+fn erf_inv_1p(beta_in: f32) -> f32 {
+    let beta = clamp(beta_in, F32_EPSILON, 2.0 - F32_EPSILON);
+    return erf_inv_parts(beta - 1.0, beta * (2.0 - beta));
+}
+
+// Giles' single-precision erf⁻¹(x) given x and 1 − x² (> 0).
+fn erf_inv_parts(x: f32, one_minus_x2: f32) -> f32 {
+    var w = -log(one_minus_x2);
     var p: f32;
     if w < 5.0 {
         w -= 2.5;
@@ -90,36 +111,33 @@ fn erf_inv(x_in: f32) -> f32 {
     return p * x;
 }
 
-// eˣ − 1 with full relative precision near 0 (series below 1e-2, Kahan's trick above).
+// eˣ − 1 with full relative precision: Taylor series in Horner form below |x| = 1/2 (10 terms,
+// truncation < |x|¹¹/11! < 2.5e-11 relative), exp(x) − 1 above (which keeps exp's relative
+// precision to within a factor 1/(1 − e^{−1/2}) < 2.6).
 fn expm1(x: f32) -> f32 {
-    if abs(x) < 1e-2 {
-        return x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0 + x * (1.0 / 120.0)))));
+    if abs(x) < 0.5 {
+        return x * (1.0 + x / 2.0 * (1.0 + x / 3.0 * (1.0 + x / 4.0 * (1.0 + x / 5.0 * (1.0 + x / 6.0
+            * (1.0 + x / 7.0 * (1.0 + x / 8.0 * (1.0 + x / 9.0 * (1.0 + x / 10.0)))))))));
     }
-    let u = exp(x);
-    if u == 1.0 {
-        return x;
-    }
-    let um1 = u - 1.0;
-    if um1 == -1.0 {
-        return -1.0;
-    }
-    return um1 * x / log(u);
+    return exp(x) - 1.0;
 }
 
-// ln(1 + x) with full relative precision near 0 (series below 1e-2, Kahan's trick above);
-// −∞ at x = −1.
+// ln(1 + x) with full relative precision: for 1 + x in (1/√2, √2), 2 atanh(y) with
+// y = x/(2 + x) (|y| < 0.1716), series 2(y + y³/3 + … + y¹¹/11) (truncation < y¹²/13 < 5e-11
+// relative); log(1 + x) outside, where |ln(1 + x)| > 0.34 so log's absolute error stays small
+// relative to the result. −∞ at x ≤ −1.
 fn ln_1p(x: f32) -> f32 {
-    if abs(x) < 1e-2 {
-        return x * (1.0 - x * (0.5 - x * (1.0 / 3.0 - x * (0.25 - x * 0.2))));
+    if x > -0.29289322 && x < 0.41421356 {
+        let y = x / (2.0 + x);
+        let y2 = y * y;
+        return 2.0 * y * (1.0 + y2 * (1.0 / 3.0 + y2 * (1.0 / 5.0 + y2 * (1.0 / 7.0 + y2 * (1.0 / 9.0
+            + y2 * (1.0 / 11.0))))));
     }
     let u = 1.0 + x;
-    if u == 1.0 {
-        return x;
-    }
     if u <= 0.0 {
         return -f32_infinity();
     }
-    return log(u) * x / (u - 1.0);
+    return log(u);
 }
 
 // atan on [0, ∞) (Cephes atanf).

@@ -32,7 +32,8 @@ pub struct Sample {
 impl Sample {
     /// A non-delta sample; the weight is f|cos|/pdf.
     pub fn new(wi: Vec3, f: Vec3, pdf: f32, flags: u32) -> Option<Self> {
-        if !(pdf > 0.0) || !pdf.is_finite() {
+        // NaN is not finite, so this also rejects a NaN pdf.
+        if !pdf.is_finite() || pdf <= 0.0 {
             return None;
         }
         let weight = f * (wi.z.abs() / pdf);

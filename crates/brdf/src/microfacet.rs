@@ -411,16 +411,22 @@ fn sample_ggx_vndf(w: Vec3, ax: f32, ay: f32, u: Vec2) -> Vec3 {
 const BECKMANN_SAMPLE_TOLERANCE: f32 = 1e-5;
 
 /// Jakob 2014 visible-slope sampling for the unit-width Beckmann distribution, with the robust
-/// Newton–bisection inversion of pbrt-v3 `BeckmannSample11`, reformulated for precision:
+/// Newton–bisection inversion of pbrt-v3 `BeckmannSample11`, reformulated for precision at both
+/// ends of u:
 ///
-/// - The unknown is β = 1 + erf(x_m) ∈ (0, 1 + erf(cot θ)] instead of b = erf(x_m): for small
-///   u the root lies near b = −1, where one ulp of b (6·10⁻⁸) is a large part of 1 + b and
-///   erf⁻¹ is steep; β keeps relative precision and the slope is `erf_inv_1p(β)`.
-///   The CDF is C(β) = N (β + tanθ/√π · exp(−x²)), x = erf⁻¹(β − 1), C′(β) = N (1 − x tanθ),
-///   N = 1 / (1 + erf(cot θ) + tanθ/√π · exp(−cot²θ)) (Jakob 2014's visible-slope CDF and its derivative).
-/// - pbrt's initial guess b = c − (1 + c)(1 − u)^fit becomes β = −(1 + c)·expm1(fit·ln(1 − u)).
-/// - The iteration stops at a *relative* residual |C(β) − u| < 10⁻⁵·u, not pbrt's absolute 10⁻⁵,
-///   which for u ≲ 10⁻⁴ stopped far from the root (at a point that depended on rounding).
+/// - The unknown is not b = erf(x_m) but β = 1 + b for the lower half (x_m ≤ 0) and
+///   γ = 1 − b = erfc(x_m) for the upper half: near b = ±1 one ulp of b (6·10⁻⁸, 1.2·10⁻⁷ for
+///   β near 2) is a large part of 1 ± b, where erf⁻¹ is steep; β and γ keep relative precision
+///   and the slope is `erf_inv_1p(β)` or `−erf_inv_1p(γ)`. The half is chosen by u against
+///   C(β = 1) = N (1 + k); both halves converge to the same root, so the choice is no decision.
+/// - With k = tanθ/√π, x = erf⁻¹(b) and N = 1 / (1 + erf(cot θ) + k exp(−cot²θ)), the CDF is
+///   C = N (β + k exp(−x²)) (Jakob 2014's visible-slope CDF) and its complement
+///   1 − C = N ((γ − γc) + k exp(−x²) expm1((x − cot θ)(x + cot θ))), γc = erfc(cot θ), a form
+///   without the difference exp(−cot²θ) − exp(−x²). dC/dβ = d(1 − C)/dγ = N (1 − x tanθ).
+/// - pbrt's initial guess b = c − (1 + c)(1 − u)^fit becomes β = −(1 + c)·expm1(fit·ln(1 − u))
+///   and γ = γc + (1 + c)(1 − u)^fit.
+/// - The iteration stops at a *relative* residual (|C − u| < 10⁻⁵ u, |(1 − C) − (1 − u)| <
+///   10⁻⁵ (1 − u)), not pbrt's absolute 10⁻⁵, which for u ≲ 10⁻⁴ stopped far from the root.
 fn beckmann_sample11(cos_i: f32, u1: f32, u2: f32) -> Vec2 {
     if cos_i > 0.9999 {
         let r = (-(-u1).ln_1p()).sqrt();
@@ -430,33 +436,61 @@ fn beckmann_sample11(cos_i: f32, u1: f32, u2: f32) -> Vec2 {
     let sin_i = (1.0 - cos_i * cos_i).max(0.0).sqrt();
     let tan_i = sin_i / cos_i;
     let cot_i = 1.0 / tan_i;
-    let mut lo = 0.0_f32;
-    let mut hi = 2.0 - erfc(cot_i);
+    let gamma_c = erfc(cot_i);
+    let beta_c = 2.0 - gamma_c;
+    let k = tan_i / PI.sqrt();
+    let normalization = 1.0 / (beta_c + k * (-cot_i * cot_i).exp());
     let sample_x = u1.max(1e-6);
     let theta_i = cos_i.acos();
     let fit = 1.0 + theta_i * (-0.876 + theta_i * (0.4265 - 0.0594 * theta_i));
-    let mut beta = -hi * expm1(fit * (-sample_x).ln_1p());
-    let inv_sqrt_pi = 1.0 / PI.sqrt();
-    let normalization = 1.0 / (hi + inv_sqrt_pi * tan_i * (-cot_i * cot_i).exp());
+    let upper = sample_x > normalization * (1.0 + k);
+    // The goal (u or 1 − u), the bracket and the initial guess of the unknown (β or γ).
+    let (goal, mut lo, mut hi, mut v) = if upper {
+        let t = 1.0 - sample_x;
+        (t, gamma_c, 1.0, gamma_c + beta_c * t.powf(fit))
+    } else {
+        let g = -beta_c * expm1(fit * (-sample_x).ln_1p());
+        (sample_x, 0.0, 1.0, g)
+    };
     for _ in 0..9 {
-        if !(beta >= lo && beta <= hi) {
-            beta = 0.5 * (lo + hi);
+        if !(v >= lo && v <= hi) {
+            v = 0.5 * (lo + hi);
         }
-        let inv_erf = erf_inv_1p(beta);
-        let value =
-            normalization * (beta + inv_sqrt_pi * tan_i * (-inv_erf * inv_erf).exp()) - sample_x;
-        let derivative = normalization * (1.0 - inv_erf * tan_i);
-        if value.abs() < BECKMANN_SAMPLE_TOLERANCE * sample_x {
+        let (x, value) = beckmann_cdf_residual(v, upper, goal, k, cot_i, gamma_c, normalization);
+        if value.abs() < BECKMANN_SAMPLE_TOLERANCE * goal {
             break;
         }
         if value > 0.0 {
-            hi = beta;
+            hi = v;
         } else {
-            lo = beta;
+            lo = v;
         }
-        beta -= value / derivative;
+        v -= value / (normalization * (1.0 - x * tan_i));
     }
-    Vec2::new(erf_inv_1p(beta), erf_inv(2.0 * u2.max(1e-6) - 1.0))
+    let x = if upper { -erf_inv_1p(v) } else { erf_inv_1p(v) };
+    Vec2::new(x, erf_inv(2.0 * u2.max(1e-6) - 1.0))
+}
+
+/// The slope x and the residual of [`beckmann_sample11`]'s CDF for the unknown `v` (β for the
+/// lower half, γ for the upper): C(β) − u or (1 − C(γ)) − (1 − u).
+#[inline]
+fn beckmann_cdf_residual(
+    v: f32,
+    upper: bool,
+    goal: f32,
+    k: f32,
+    cot_i: f32,
+    gamma_c: f32,
+    normalization: f32,
+) -> (f32, f32) {
+    if upper {
+        let x = -erf_inv_1p(v);
+        let tail = k * (-x * x).exp() * expm1((x - cot_i) * (x + cot_i));
+        (x, normalization * ((v - gamma_c) + tail) - goal)
+    } else {
+        let x = erf_inv_1p(v);
+        (x, normalization * (v + k * (-x * x).exp()) - goal)
+    }
 }
 
 /// Beckmann visible-normal sampling by stretching (Heitz & d'Eon 2014, §4).
@@ -514,12 +548,12 @@ mod tests {
     }
 
     #[test]
-    fn beckmann_sample11_converges_relatively_for_small_u() {
+    fn beckmann_sample11_converges_relatively_at_both_ends() {
         // The slope's CDF at the returned root, C = N (erfc(−x) + tanθ/√π exp(−x²)), evaluated
         // in f64 from the f32 erfc (relative error 1.2e-7): the 1e-5 stopping test plus the
         // erf⁻¹ fit (4e-7 relative in x, so ~2x²·4e-7 ≈ 1e-5 in erfc at |x| ≈ 3.5) bound the
         // relative residual well below 1e-4. pbrt's absolute test left 10% at u = 1e-4.
-        for cos_i in [0.05_f32, 0.3, 0.7, 0.99] {
+        for cos_i in [0.05_f32, 0.3, 0.7, 0.95, 0.99] {
             let sin_i = (1.0 - cos_i * cos_i).sqrt();
             let tan_i = f64::from(sin_i / cos_i);
             let cot_i = 1.0 / tan_i;
@@ -533,6 +567,23 @@ mod tests {
                     rel < 1e-4,
                     "cos {cos_i} u {u}: C = {cdf}, relative residual {rel}"
                 );
+            }
+            // The upper tail by the complement 1 − C = N (erfc(x) − erfc(cot θ) − k (exp(−x²)
+            // − exp(−cot²θ))), where x ≪ cot θ (no cancellation in the check itself).
+            if cos_i > 0.9 {
+                for t in [1e-6_f32, 1e-5, 1e-4, 1e-2] {
+                    let x = f64::from(beckmann_sample11(cos_i, 1.0 - t, 0.5).x);
+                    let t = f64::from(1.0 - (1.0 - t));
+                    let cc = norm
+                        * (f64::from(erfc(x as f32))
+                            - f64::from(erfc(cot_i as f32))
+                            - k * ((-x * x).exp() - (-cot_i * cot_i).exp()));
+                    let rel = (cc - t).abs() / t;
+                    assert!(
+                        rel < 1e-4,
+                        "cos {cos_i} 1 − u {t}: 1 − C = {cc}, relative {rel}"
+                    );
+                }
             }
         }
     }

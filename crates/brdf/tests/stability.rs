@@ -77,7 +77,7 @@ fn sweep_alpha_and_grazing_angles() {
     let mut r = rng(21);
     let mut wis = Vec::new();
     for &c in COSINES {
-        for phi in [0.0_f32, 1.0, 3.14159] {
+        for phi in [0.0_f32, 1.0, std::f32::consts::PI] {
             wis.push(dir_from_cos(c, phi));
             wis.push(dir_from_cos(-c, phi));
         }
@@ -183,7 +183,7 @@ fn arb_material() -> impl Strategy<Value = String> {
 }
 
 fn arb_dir() -> impl Strategy<Value = Vec3> {
-    (-1.0_f32..=1.0, 0.0_f32..6.2832).prop_map(|(z, phi)| dir_from_cos(z, phi))
+    (-1.0_f32..=1.0, 0.0_f32..std::f32::consts::TAU).prop_map(|(z, phi)| dir_from_cos(z, phi))
 }
 
 proptest! {
