@@ -10,6 +10,7 @@
 //! - [`conformance`]: the CPU–GPU conformance harness (the same records through `specula-brdf`
 //!   and `shaders/conformance.wgsl`), its per-model table and tolerances.
 //! - [`chart`]: the stability heatmaps written to `docs/stability.svg`.
+//! - [`pathtrace`]: the compute-shader path tracer behind `specula render`.
 //!
 //! This crate never re-implements a formula: everything shading-related comes from
 //! `shaders/brdf`, whose CPU twin is `crates/brdf`.
@@ -20,6 +21,7 @@ pub mod conformance;
 pub mod device;
 pub mod error;
 pub mod kernel;
+pub mod pathtrace;
 pub mod shader;
 
 pub use device::GpuContext;

@@ -57,6 +57,12 @@ pub const BRDF_FILES: [(&str, &str); 14] = [
 /// The conformance kernel.
 pub const CONFORMANCE_KERNEL: (&str, &str) = wgsl!("conformance.wgsl");
 
+/// The megakernel path tracer (driven by [`crate::pathtrace`]).
+pub const PATHTRACE_KERNEL: (&str, &str) = wgsl!("pathtrace.wgsl");
+
+/// Entry point of [`PATHTRACE_KERNEL`].
+pub const PATHTRACE_ENTRY: &str = "pathtrace_main";
+
 /// Entry point of [`CONFORMANCE_KERNEL`].
 pub const CONFORMANCE_ENTRY: &str = "conformance_main";
 
@@ -160,6 +166,20 @@ mod tests {
         if let Err(e) = validate("brdf library", &brdf_library()) {
             panic!("{e}");
         }
+    }
+
+    #[test]
+    fn pathtrace_kernel_validates() {
+        let module = match validate("pathtrace", &compose(PATHTRACE_KERNEL)) {
+            Ok(m) => m,
+            Err(e) => panic!("{e}"),
+        };
+        assert!(
+            module
+                .entry_points
+                .iter()
+                .any(|e| e.name == PATHTRACE_ENTRY)
+        );
     }
 
     #[test]

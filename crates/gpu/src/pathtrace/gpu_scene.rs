@@ -1,0 +1,347 @@
+//! GPU packing of a [`Scene`]: the buffers `shaders/pathtrace.wgsl` binds, and the
+//! per-dispatch [`Params`] uniform.
+//!
+//! | binding | buffer        | layout                                                        |
+//! |--------:|---------------|---------------------------------------------------------------|
+//! | 1       | materials     | [`GpuMaterial`] per scene material (272 B)                     |
+//! | 2       | material_ext  | [`GpuMaterialTextures`] per scene material (64 B: emission)    |
+//! | 3       | vertices      | positions (3 f32 per vertex), then normals (3 f32 per vertex)  |
+//! | 4       | triangles     | `[i0, i1, i2, material]` u32 per triangle (16 B, leaf order)   |
+//! | 5       | nodes         | the scene's [`specula_scene::BvhNode`]s unchanged (32 B)       |
+//! | 6       | lights        | [`LightRecord`] per emissive triangle (16 B)                   |
+//! | 7       | env_data      | texels (3 f32), then the `Distribution2D` tables               |
+//!
+//! Positions and normals are tightly packed f32 (an `array<vec3<f32>>` would pad to 16 B);
+//! indices and material id share one 16-byte record, the same 16 B per triangle as the scene's
+//! separate arrays. Empty arrays upload one zeroed element (a binding cannot be empty) and the
+//! counts in [`Params`] keep the kernel from reading them.
+
+use crate::buffer::storage_buffer;
+use crate::device::GpuContext;
+use crate::error::GpuError;
+use bytemuck::{Pod, Zeroable};
+use specula_brdf::gpu_layout::GpuMaterial;
+use specula_scene::material::GpuMaterialTextures;
+use specula_scene::{BvhNode, EnvironmentKind, Scene};
+
+/// Deepest BVH the kernel's traversal stack (64 entries, `PT_STACK`) can hold: the
+/// nearer-child-first traversal keeps at most one pending sibling per level plus two.
+pub const MAX_BVH_DEPTH: usize = 62;
+
+/// `Params::flags` bit: no next-event estimation (BSDF sampling only).
+pub const FLAG_NO_NEE: u32 = 1;
+/// `Params::env_kind`: no environment light.
+pub const ENV_NONE: u32 = 0;
+/// `Params::env_kind`: constant radiance.
+pub const ENV_CONSTANT: u32 = 1;
+/// `Params::env_kind`: equirectangular map.
+pub const ENV_MAP: u32 = 2;
+
+/// The per-dispatch uniform. Keep in sync with `struct Params` in `shaders/pathtrace.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Params {
+    pub width: u32,
+    pub height: u32,
+    pub tile_y0: u32,
+    pub tile_rows: u32,
+    pub sample0: u32,
+    pub samples: u32,
+    pub seed: u32,
+    pub max_depth: u32,
+    pub cam_pos: [f32; 3],
+    pub tan_half_fov: f32,
+    pub cam_forward: [f32; 3],
+    pub aspect: f32,
+    pub cam_right: [f32; 3],
+    pub flags: u32,
+    pub cam_up: [f32; 3],
+    pub rr_depth: u32,
+    pub env_const: [f32; 3],
+    /// Probability that NEE samples the environment rather than a triangle.
+    pub p_env: f32,
+    pub env_kind: u32,
+    pub env_width: u32,
+    pub env_height: u32,
+    pub emitter_count: u32,
+    pub off_func: u32,
+    pub off_cond: u32,
+    pub off_row: u32,
+    pub off_marg: u32,
+    pub env_integral: f32,
+    pub triangle_count: u32,
+    pub vertex_count: u32,
+    pub pad0: u32,
+}
+
+/// One emissive triangle and its alias slot. Keep in sync with `struct LightRecord` in
+/// `shaders/pathtrace.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct LightRecord {
+    pub triangle: u32,
+    pub pmf: f32,
+    pub alias_prob: f32,
+    pub alias: u32,
+}
+
+/// Pipeline specialisation for one scene: the BSDF kinds present (`PT_KINDS`) and, where every
+/// microfacet material agrees, its distribution, masking and Fresnel tags (the `DISTRIBUTION`,
+/// `MASKING`, `FRESNEL_MODE` overrides of `shaders/brdf/bsdf.wgsl`). lavapipe predicates
+/// divergent branches, so code that a scene cannot reach still costs time unless compiled out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct KernelSpec {
+    /// Bit k: a material of `KIND_*` k exists.
+    pub kinds: u32,
+    pub distribution: Option<u32>,
+    pub masking: Option<u32>,
+    pub fresnel: Option<u32>,
+}
+
+impl KernelSpec {
+    /// Every kind, nothing specialised.
+    pub const GENERIC: Self = Self {
+        kinds: 0x1f,
+        distribution: None,
+        masking: None,
+        fresnel: None,
+    };
+
+    /// The specialisation that serves exactly `materials`.
+    pub fn for_materials(materials: &[GpuMaterial]) -> Self {
+        use specula_brdf::gpu_layout::{KIND_CONDUCTOR, KIND_DIELECTRIC, KIND_PLASTIC};
+        let kinds = materials.iter().fold(0, |m, g| m | (1 << g.kind.min(31)));
+        let micro: Vec<&GpuMaterial> = materials
+            .iter()
+            .filter(|g| [KIND_CONDUCTOR, KIND_DIELECTRIC, KIND_PLASTIC].contains(&g.kind))
+            .collect();
+        // One value shared by all microfacet materials (any fixed value when there are none:
+        // the code is unreachable then).
+        let common = |f: fn(&GpuMaterial) -> u32, fallback: u32| match micro.first() {
+            None => Some(fallback),
+            Some(first) => micro.iter().all(|g| f(g) == f(first)).then(|| f(first)),
+        };
+        Self {
+            kinds,
+            distribution: common(|g| g.distribution, 1),
+            masking: common(|g| g.masking, 0),
+            fresnel: common(|g| g.fresnel, 0),
+        }
+    }
+
+    /// Values for `PipelineCompilationOptions::constants`.
+    pub fn constants(&self) -> Vec<(&'static str, f64)> {
+        let dynamic = f64::from(crate::shader::DYNAMIC);
+        let tag = |t: Option<u32>| t.map_or(dynamic, f64::from);
+        vec![
+            ("PT_KINDS", f64::from(self.kinds)),
+            ("DISTRIBUTION", tag(self.distribution)),
+            ("MASKING", tag(self.masking)),
+            ("FRESNEL_MODE", tag(self.fresnel)),
+        ]
+    }
+}
+
+/// The scene's buffers on the device, and the scene-dependent part of [`Params`].
+pub struct GpuScene {
+    pub(crate) materials: wgpu::Buffer,
+    pub(crate) material_ext: wgpu::Buffer,
+    pub(crate) vertices: wgpu::Buffer,
+    pub(crate) triangles: wgpu::Buffer,
+    pub(crate) nodes: wgpu::Buffer,
+    pub(crate) lights: wgpu::Buffer,
+    pub(crate) env_data: wgpu::Buffer,
+    /// Scene fields of the uniform (camera and per-dispatch fields are filled by the renderer).
+    pub(crate) base: Params,
+    /// The scene's camera.
+    pub camera: specula_scene::Camera,
+    /// The pipeline specialisation this scene needs.
+    pub spec: KernelSpec,
+    /// Bytes of all buffers above.
+    pub bytes: u64,
+}
+
+fn checked<T: Pod>(
+    ctx: &GpuContext,
+    label: &'static str,
+    data: &[T],
+) -> Result<wgpu::Buffer, GpuError> {
+    let limits = ctx.device.limits();
+    let bytes = std::mem::size_of_val(data) as u64;
+    let limit = limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size);
+    if bytes > limit {
+        return Err(GpuError::TooLarge {
+            what: label,
+            needed: bytes,
+            limit,
+        });
+    }
+    Ok(storage_buffer(ctx, label, data, false))
+}
+
+/// Packs a scene's materials (one [`GpuMaterial`] built from each material's `MaterialDesc`;
+/// glTF base colour factors are already in the desc's reflectance) and their records.
+pub fn pack_materials(scene: &Scene) -> (Vec<GpuMaterial>, Vec<GpuMaterialTextures>) {
+    let mut mats: Vec<GpuMaterial> = scene
+        .materials
+        .iter()
+        .map(|m| GpuMaterial::from_bsdf(&m.desc.build()))
+        .collect();
+    let mut ext: Vec<GpuMaterialTextures> =
+        scene.materials.iter().map(|m| m.gpu_textures()).collect();
+    if mats.is_empty() {
+        mats.push(GpuMaterial::zeroed());
+        ext.push(GpuMaterialTextures::zeroed());
+    }
+    (mats, ext)
+}
+
+/// The environment's flat array and its part of [`Params`].
+fn pack_environment(scene: &Scene, p: &mut Params) -> Result<Vec<f32>, GpuError> {
+    let too_big = |n: usize| GpuError::InvalidInput(format!("environment table of {n} floats"));
+    match &scene.environment.kind {
+        EnvironmentKind::Constant(c) => {
+            p.env_kind = if c.iter().any(|&x| x > 0.0) {
+                ENV_CONSTANT
+            } else {
+                ENV_NONE
+            };
+            p.env_const = *c;
+            Ok(c.to_vec())
+        }
+        EnvironmentKind::Map(m) => {
+            let d = &m.distribution;
+            let mut v: Vec<f32> = Vec::with_capacity(
+                3 * m.texels.len()
+                    + d.func.len()
+                    + d.conditional_cdf.len()
+                    + d.row_integral.len()
+                    + d.marginal_cdf.len(),
+            );
+            v.extend(m.texels.iter().flatten());
+            let off = |v: &Vec<f32>| u32::try_from(v.len()).map_err(|_| too_big(v.len()));
+            p.off_func = off(&v)?;
+            v.extend_from_slice(&d.func);
+            p.off_cond = off(&v)?;
+            v.extend_from_slice(&d.conditional_cdf);
+            p.off_row = off(&v)?;
+            v.extend_from_slice(&d.row_integral);
+            p.off_marg = off(&v)?;
+            v.extend_from_slice(&d.marginal_cdf);
+            off(&v)?;
+            p.env_kind = ENV_MAP;
+            p.env_width = d.width as u32;
+            p.env_height = d.height as u32;
+            p.env_integral = d.integral;
+            Ok(v)
+        }
+        _ => Err(GpuError::InvalidInput(
+            "unsupported environment kind".into(),
+        )),
+    }
+}
+
+impl GpuScene {
+    /// Uploads `scene`. Fails when an array exceeds the device's binding limit or the BVH is
+    /// deeper than [`MAX_BVH_DEPTH`].
+    pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<Self, GpuError> {
+        let depth = scene.bvh.stats.max_depth;
+        if depth > MAX_BVH_DEPTH {
+            return Err(GpuError::InvalidInput(format!(
+                "BVH depth {depth} exceeds the traversal stack ({MAX_BVH_DEPTH})"
+            )));
+        }
+        let mut base = Params {
+            triangle_count: scene.indices.len() as u32,
+            vertex_count: scene.positions.len() as u32,
+            ..Params::default()
+        };
+        let (mats, ext) = pack_materials(scene);
+        let mut vertices: Vec<f32> = Vec::with_capacity(6 * scene.positions.len());
+        vertices.extend(scene.positions.iter().flatten());
+        vertices.extend(scene.normals.iter().flatten());
+        let triangles: Vec<[u32; 4]> = scene
+            .indices
+            .iter()
+            .zip(&scene.material_ids)
+            .map(|(t, &m)| [t[0], t[1], t[2], m])
+            .collect();
+        let lights: Vec<LightRecord> = scene
+            .emitters
+            .emitters
+            .iter()
+            .zip(&scene.emitters.alias)
+            .map(|(e, a)| LightRecord {
+                triangle: e.triangle,
+                pmf: e.pmf,
+                alias_prob: a.prob,
+                alias: a.alias,
+            })
+            .collect();
+        base.emitter_count = lights.len() as u32;
+        let env = pack_environment(scene, &mut base)?;
+        base.p_env = match (base.env_kind != ENV_NONE, !lights.is_empty()) {
+            (true, true) => 0.5,
+            (true, false) => 1.0,
+            _ => 0.0,
+        };
+        let nodes: &[BvhNode] = &scene.bvh.nodes;
+        let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let s = Self {
+            materials: checked(ctx, "materials", &mats)?,
+            material_ext: checked(ctx, "material records", &ext)?,
+            vertices: checked(ctx, "vertices", &vertices)?,
+            triangles: checked(ctx, "triangles", &triangles)?,
+            nodes: checked(ctx, "BVH nodes", nodes)?,
+            lights: checked(ctx, "emitters", &lights)?,
+            env_data: checked(ctx, "environment", &env)?,
+            base,
+            camera: scene.camera,
+            spec: KernelSpec::for_materials(&mats),
+            bytes: 0,
+        };
+        if let Some(e) = pollster::block_on(guard.pop()) {
+            return Err(GpuError::Wgpu {
+                operation: "uploading the scene",
+                message: e.to_string(),
+            });
+        }
+        let bytes = [
+            &s.materials,
+            &s.material_ext,
+            &s.vertices,
+            &s.triangles,
+            &s.nodes,
+            &s.lights,
+            &s.env_data,
+        ]
+        .iter()
+        .map(|b| b.size())
+        .sum();
+        Ok(Self { bytes, ..s })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    #[test]
+    fn params_layout_matches_wgsl() {
+        assert_eq!(size_of::<Params>(), 160);
+        assert_eq!(offset_of!(Params, cam_pos), 32);
+        assert_eq!(offset_of!(Params, tan_half_fov), 44);
+        assert_eq!(offset_of!(Params, cam_right), 64);
+        assert_eq!(offset_of!(Params, flags), 76);
+        assert_eq!(offset_of!(Params, env_const), 96);
+        assert_eq!(offset_of!(Params, p_env), 108);
+        assert_eq!(offset_of!(Params, env_kind), 112);
+        assert_eq!(offset_of!(Params, off_func), 128);
+        assert_eq!(offset_of!(Params, env_integral), 144);
+        assert_eq!(size_of::<LightRecord>(), 16);
+        assert_eq!(size_of::<GpuMaterialTextures>(), 64);
+    }
+}

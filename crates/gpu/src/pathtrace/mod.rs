@@ -1,0 +1,46 @@
+//! The GPU path tracer: a wgpu compute megakernel (`shaders/pathtrace.wgsl`, composed after
+//! the BSDF library) over the scene's flattened BVH.
+//!
+//! - [`gpu_scene`]: packing a `specula_scene::Scene` into the kernel's buffers.
+//! - [`renderer`]: the pipeline and the progressive, tiled render loop.
+//! - [`image`]: the accumulated image and its error measures.
+//!
+//! The estimator (unidirectional, NEE + MIS with the power heuristic for emissive triangles and
+//! the environment, Russian roulette, delta lobes without NEE), the depth convention
+//! (Mitsuba's max_depth) and the determinism argument are documented at the top of
+//! `shaders/pathtrace.wgsl` and in [`renderer`]. Textures are not sampled yet: materials use
+//! their `MaterialDesc` (which carries the glTF base colour factor) and emission factor.
+//!
+//! ```no_run
+//! use specula_gpu::GpuContext;
+//! use specula_gpu::pathtrace::{GpuScene, PathTracer, RenderSettings};
+//! let ctx = GpuContext::new()?;
+//! let scene = specula_scene::Scene::load("assets/showcase.gltf").expect("scene");
+//! let gpu = GpuScene::new(&ctx, &scene)?;
+//! let (image, stats) = PathTracer::new(&ctx, gpu.spec)?.render(&ctx, &gpu, &RenderSettings::default(), |_| {})?;
+//! println!("{} spp in {:?}", image.spp, stats.elapsed);
+//! # Ok::<(), specula_gpu::GpuError>(())
+//! ```
+
+pub mod gpu_scene;
+pub mod image;
+pub mod renderer;
+
+pub use gpu_scene::{GpuScene, KernelSpec};
+pub use image::{RenderImage, luminance};
+pub use renderer::{Budget, PathTracer, Progress, RenderSettings, RenderStats};
+
+use crate::device::GpuContext;
+use crate::error::GpuError;
+use specula_scene::Scene;
+
+/// Uploads `scene` and renders it once (pipeline compiled on the way).
+pub fn render_scene(
+    ctx: &GpuContext,
+    scene: &Scene,
+    settings: &RenderSettings,
+    progress: impl FnMut(&Progress),
+) -> Result<(RenderImage, RenderStats), GpuError> {
+    let gpu = GpuScene::new(ctx, scene)?;
+    PathTracer::new(ctx, gpu.spec)?.render(ctx, &gpu, settings, progress)
+}
