@@ -25,31 +25,9 @@ fn cases() -> usize {
         .unwrap_or(100_000)
 }
 
-/// Models that meet every tolerance today (see README-stability.md for the others).
-const CONFORMING: [&str; 4] = [
-    "diffuse",
-    "conductor/beckmann",
-    "dielectric/ggx",
-    "plastic/beckmann",
-];
-
+/// Every model, enforced: each one must meet every tolerance (crates/gpu/README-stability.md
+/// lists the formulation fixes that made them conform).
 #[test]
-fn conformance_conforming_models() {
-    let Some(ctx) = context() else { return };
-    for name in CONFORMING {
-        let opts = Options {
-            cases: cases(),
-            filter: Some(name.to_string()),
-            ..Options::default()
-        };
-        let report = run_on(&ctx, &opts).expect("conformance run");
-        println!("{}", report.table());
-        assert!(report.passed(), "{}", report.table());
-    }
-}
-
-#[test]
-#[ignore = "open stability issues in GGX/Beckmann VNDF sampling, Blinn–Phong Λ and Oren–Nayar: crates/gpu/README-stability.md"]
 fn conformance_all_models() {
     let Some(ctx) = context() else { return };
     let opts = Options {
@@ -60,5 +38,10 @@ fn conformance_all_models() {
     println!("{}", report.table());
     let svg = std::env::temp_dir().join("specula-stability-test.svg");
     specula_gpu::chart::write_stability_svg(&report, &svg).expect("stability chart");
+    assert_eq!(
+        report.models.len(),
+        specula_gpu::conformance::MODELS.len(),
+        "every model runs"
+    );
     assert!(report.passed(), "{}", report.table());
 }
