@@ -15,6 +15,8 @@ use std::time::Instant;
 pub enum BenchCommand {
     /// Mevals/s of every BSDF model on a batch of random direction pairs.
     Brdf(BrdfArgs),
+    /// Msamples/s and time to 1% relative RMSE of the path tracer.
+    Render(crate::cmd_render::BenchRenderArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -106,8 +108,11 @@ fn time(pairs: &[(Vec3, Vec3)], run: impl Fn(&[(Vec3, Vec3)]) -> f32) -> f64 {
     pairs.len() as f64 / best / 1e6
 }
 
-pub fn run(cmd: &BenchCommand) -> anyhow::Result<()> {
-    let BenchCommand::Brdf(args) = cmd;
+pub fn run(cmd: &BenchCommand) -> anyhow::Result<bool> {
+    let args = match cmd {
+        BenchCommand::Brdf(a) => a,
+        BenchCommand::Render(a) => return crate::cmd_render::run_bench(a),
+    };
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -160,5 +165,5 @@ pub fn run(cmd: &BenchCommand) -> anyhow::Result<()> {
             args.pairs
         );
     }
-    Ok(())
+    Ok(true)
 }

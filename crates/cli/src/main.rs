@@ -1,9 +1,10 @@
-//! `specula` — the command-line front end: eval, bench, conformance (and, as they land, render).
+//! `specula` — the command-line front end: render, eval, bench, conformance.
 //! Thin by design: argument parsing and printing; the logic lives in the library crates.
 
 mod cmd_bench;
 mod cmd_conformance;
 mod cmd_eval;
+mod cmd_render;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -21,6 +22,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Path-trace a glTF scene headless (default: the bundled material showcase).
+    Render(cmd_render::RenderArgs),
     /// Evaluate BSDFs: JSON lines {"material", "wo", "wi"} on stdin → {"f", "pdf"} on stdout.
     Eval(cmd_eval::EvalArgs),
     /// Benchmarks (`specula bench brdf`).
@@ -33,8 +36,9 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
+        Command::Render(a) => cmd_render::run(a),
         Command::Eval(a) => cmd_eval::run(a),
-        Command::Bench(b) => cmd_bench::run(b).map(|()| true),
+        Command::Bench(b) => cmd_bench::run(b),
         Command::Conformance(a) => cmd_conformance::run(a),
     };
     match result {
