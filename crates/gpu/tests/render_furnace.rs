@@ -1,0 +1,139 @@
+//! Furnace tests of the GPU path tracer: closed spheres under a constant environment L, where
+//! the expected pixel values are known exactly.
+//!
+//! ## Tolerances
+//! Each pixel i estimates its expectation E_i with n samples; the kernel accumulates Σ Y and
+//! Σ Y² (Y = luminance), so the per-pixel sample variance s_i² is known and the standard error
+//! of the pixel mean is s_i / √n. A pixel passes when |m_i − E_i| ≤ 5 s_i/√n + b, with b the
+//! model bias allowed (0 for the Lambert cases, 1% · L for the compensated conductor, the
+//! accuracy the brdf crate's energy tests grant it). With s_i itself estimated from n = 64
+//! samples the z-scores are Student-t-like with heavier tails, so we require 99% of the pixels
+//! to pass rather than all (Mitsuba's render tests use the same idea at 99.75%). The whole-image
+//! mean over the N tested pixels has standard error √(Σ s_i²/n)/N and must lie within 5 of
+//! them (+ b). Pixels whose samples all agree (s_i = 0: background, exactly L) must equal E_i
+//! to f32 rounding. The sphere is faceted (face normals) so shading equals geometry and the
+//! expectations are exact; L = 0.5 so that sums of L are exact in f32.
+
+mod render_common;
+
+use render_common::{Renderer, context, coverage, furnace_scene, settings};
+use specula_gpu::pathtrace::{RenderImage, luminance};
+
+const L: f32 = 0.5;
+const W: u32 = 48;
+const H: u32 = 48;
+const SPP: u32 = 64;
+
+struct Check {
+    tested: usize,
+    passed: usize,
+    mean: f64,
+    expected: f64,
+    se: f64,
+}
+
+/// Checks every pixel with `Some(expected)`; returns the counts and the whole-image figures.
+fn check(img: &RenderImage, expected: &[Option<f32>], bias: f32) -> Check {
+    let mean = img.mean();
+    let var = img.luminance_variance();
+    let n = img.spp as f32;
+    let (mut tested, mut passed) = (0, 0);
+    let (mut sum, mut sum_e, mut sum_var) = (0.0f64, 0.0f64, 0.0f64);
+    for i in 0..mean.len() {
+        let Some(e) = expected[i] else { continue };
+        let m = luminance(mean[i]);
+        let se = (var[i] / n).sqrt();
+        tested += 1;
+        let ok = if var[i] == 0.0 {
+            (m - e).abs() <= 1e-5 * e.max(1e-3)
+        } else {
+            (m - e).abs() <= 5.0 * se + bias
+        };
+        if ok {
+            passed += 1;
+        }
+        sum += f64::from(m);
+        sum_e += f64::from(e);
+        sum_var += f64::from(var[i] / n);
+    }
+    let t = tested.max(1) as f64;
+    Check {
+        tested,
+        passed,
+        mean: sum / t,
+        expected: sum_e / t,
+        se: sum_var.sqrt() / t,
+    }
+}
+
+fn assert_check(name: &str, c: &Check, bias: f64) {
+    println!(
+        "{name}: {}/{} pixels pass, mean {:.5} expected {:.5} (SE {:.2e})",
+        c.passed, c.tested, c.mean, c.expected, c.se
+    );
+    assert!(c.tested > 100, "{name}: too few pixels tested");
+    assert!(
+        c.passed as f64 >= 0.99 * c.tested as f64,
+        "{name}: only {}/{} pixels within tolerance",
+        c.passed,
+        c.tested
+    );
+    assert!(
+        (c.mean - c.expected).abs() <= 5.0 * c.se + bias + 1e-6,
+        "{name}: image mean {} vs {} (SE {})",
+        c.mean,
+        c.expected,
+        c.se
+    );
+}
+
+#[test]
+fn lambert_furnace() {
+    let Some(ctx) = context() else { return };
+    let white = furnace_scene(r#"{"bsdf":"diffuse","reflectance":1.0}"#, L);
+    let grey = furnace_scene(r#"{"bsdf":"diffuse","reflectance":0.5}"#, L);
+    let cover = coverage(&white, W, H);
+    let r = Renderer::new(ctx, &white);
+    // Albedo 1, full depth: every pixel (sphere or background) sees exactly L.
+    let img = r.render(&settings(W, H, SPP, 8, 1));
+    let all: Vec<Option<f32>> = cover.iter().map(|_| Some(L)).collect();
+    assert_check("albedo 1, depth 8", &check(&img, &all, 0.0), 0.0);
+
+    // Albedo ρ, max depth 2 (direct only): a convex object under a constant environment
+    // reflects ρ·L (the whole hemisphere sees the environment); mixed edge pixels are skipped.
+    let r = Renderer::new(r.ctx, &grey);
+    let img = r.render(&settings(W, H, SPP, 2, 2));
+    let exp: Vec<Option<f32>> = cover
+        .iter()
+        .map(|c| c.map(|inside| if inside { 0.5 * L } else { L }))
+        .collect();
+    assert_check("albedo 0.5, depth 2", &check(&img, &exp, 0.0), 0.0);
+
+    // Max depth 1: emitters seen directly only — the sphere is black, the background L.
+    let img = r.render(&settings(W, H, 4, 1, 3));
+    let exp: Vec<Option<f32>> = cover
+        .iter()
+        .map(|c| c.map(|inside| if inside { 0.0 } else { L }))
+        .collect();
+    let c = check(&img, &exp, 0.0);
+    assert_eq!(c.passed, c.tested, "depth 1: {}/{}", c.passed, c.tested);
+}
+
+#[test]
+fn conductor_furnace() {
+    let Some(ctx) = context() else { return };
+    let scene = furnace_scene(
+        r#"{"bsdf":"conductor","alpha":0.5,"fresnel":"none","multiscatter":true}"#,
+        L,
+    );
+    let cover = coverage(&scene, W, H);
+    let r = Renderer::new(ctx, &scene);
+    let img = r.render(&settings(W, H, SPP, 8, 4));
+    let exp: Vec<Option<f32>> = cover.iter().map(|c| c.map(|_| L)).collect();
+    let bias = 0.01 * L;
+    assert_check(
+        "conductor fresnel none + multiscatter",
+        &check(&img, &exp, bias),
+        f64::from(bias),
+    );
+}
