@@ -5,7 +5,8 @@
 // α = max(θi, θo), β = min(θi, θo); tan β and tan((α+β)/2) = (sin α + sin β)/(cos α + cos β)
 // are sin/cos ratios with the cosine floored at COS_FLOOR; cos Δφ = (wo·wi)_xy/(sin θo sin θi),
 // 0 when either sine is 0. For cos Δφ < 0, C2's sin α − (2β/π)³ is formed without
-// cancellation at grazing as (1 − b)(1 + b + b²) − cos²α/(1 + sin α), b = 2β/π.
+// cancellation at grazing as (1 − b)(1 + b + b²) − cos²α/(1 + sin α), b = 2β/π; and
+// 1 − |cos Δφ| as sin²Δφ/(1 + |cos Δφ|).
 
 // `scale` is the per-channel energy scale of OrenNayar::new (1 / max(1, max albedo)), computed
 // on the CPU by quadrature and packed into GpuMaterial.
@@ -36,13 +37,20 @@ fn oren_nayar_eval_upper(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32
     if sin_o > 0.0 && sin_i > 0.0 {
         cos_dphi = clamp((wo.x * wi.x + wo.y * wi.y) / (sin_o * sin_i), -1.0, 1.0);
     }
+    // 1 − |cos Δφ| = sin²Δφ/(1 + |cos Δφ|), sin Δφ = (wo × wi)_z/(sin θo sin θi) (see the twin).
+    var one_minus_abs_cos = 1.0;
+    if sin_o > 0.0 && sin_i > 0.0 {
+        let sin_dphi = (wo.x * wi.y - wo.y * wi.x) / (sin_o * sin_i);
+        one_minus_abs_cos = min(sin_dphi * sin_dphi / (1.0 + abs(cos_dphi)), 1.0);
+    }
     var alpha = theta_o;
     var beta = theta_i;
     var sin_a = sin_o;
     var sin_b = sin_i;
     var cos_a = cos_o;
     var cos_b = cos_i;
-    if theta_i > theta_o {
+    // α/β decided on the exact cosines, not the rounded angles (see the twin).
+    if cos_i < cos_o {
         alpha = theta_i;
         beta = theta_o;
         sin_a = sin_i;
@@ -65,7 +73,7 @@ fn oren_nayar_eval_upper(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32
     }
     let ab = 4.0 * alpha * beta * FRAC_1_PI * FRAC_1_PI;
     let c3 = k3 * ab * ab;
-    let l1 = c1 + cos_dphi * c2 * tan_beta + (1.0 - abs(cos_dphi)) * c3 * tan_half;
+    let l1 = c1 + cos_dphi * c2 * tan_beta + one_minus_abs_cos * c3 * tan_half;
     let l2 = k_l2 * (1.0 - cos_dphi * two_beta_pi * two_beta_pi);
     let rho = b.reflectance;
     return (rho * max(l1, 0.0) + rho * rho * max(l2, 0.0)) * b.scale * FRAC_1_PI;

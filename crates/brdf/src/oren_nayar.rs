@@ -18,6 +18,9 @@
 //! same value, but at grazing both sin α and b³ → 1 while tan β → ∞, and the direct difference
 //! lost all its digits there (1.8% error of f on one side against the other).
 //!
+//! Likewise 1 − |cos Δφ| is evaluated as sin²Δφ/(1 + |cos Δφ|) with sin Δφ from the cross
+//! product, since tan((α+β)/2) (up to 10⁷ at grazing) multiplies it.
+//!
 //! f = (L1 + L2)/(E0 cos θi) is symmetric in (θi, θo) and in Δφ, so reciprocal. tan β and
 //! tan((α+β)/2) are written as sin/cos ratios ((sin α + sin β)/(cos α + cos β) for the half
 //! angle) with the cosine floored at 1e-7, so the grazing limit is large but finite (the
@@ -112,8 +115,19 @@ impl OrenNayar {
         } else {
             0.0
         };
-        // α = larger polar angle, β = smaller.
-        let (alpha, beta, sin_a, sin_b, cos_a, cos_b) = if theta_i > theta_o {
+        // 1 − |cos Δφ| = sin²Δφ / (1 + |cos Δφ|), sin Δφ = (wo × wi)_z / (sin θo sin θi) (the
+        // same value by Lagrange's identity): near cos Δφ = ±1 the direct difference is only the
+        // rounding of cos Δφ, which tan((α + β)/2) (up to 1/COS_FLOOR at grazing) amplifies.
+        let one_minus_abs_cos = if sin_o > 0.0 && sin_i > 0.0 {
+            let sin_dphi = (wo.x * wi.y - wo.y * wi.x) / (sin_o * sin_i);
+            (sin_dphi * sin_dphi / (1.0 + cos_dphi.abs())).min(1.0)
+        } else {
+            1.0
+        };
+        // α = larger polar angle, β = smaller, decided on the exact cosines rather than on the
+        // rounded angles (two grazing angles round to the same f32 and the twins' atan2 may
+        // order them differently, which swaps the floored tan β).
+        let (alpha, beta, sin_a, sin_b, cos_a, cos_b) = if cos_i < cos_o {
             (theta_i, theta_o, sin_i, sin_o, cos_i, cos_o)
         } else {
             (theta_o, theta_i, sin_o, sin_i, cos_o, cos_i)
@@ -133,7 +147,7 @@ impl OrenNayar {
         };
         let ab = 4.0 * alpha * beta * FRAC_1_PI * FRAC_1_PI;
         let c3 = k3 * ab * ab;
-        let l1 = c1 + cos_dphi * c2 * tan_beta + (1.0 - cos_dphi.abs()) * c3 * tan_half;
+        let l1 = c1 + cos_dphi * c2 * tan_beta + one_minus_abs_cos * c3 * tan_half;
         let l2 = k_l2 * (1.0 - cos_dphi * two_beta_pi * two_beta_pi);
         let rho = self.reflectance;
         (rho * l1.max(0.0) + rho * rho * l2.max(0.0)) * self.scale * FRAC_1_PI
