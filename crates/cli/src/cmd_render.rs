@@ -216,13 +216,20 @@ fn write_image(image: &RenderImage, out: &Path, format: Format, ev: f32) -> anyh
     result.with_context(|| format!("{}: cannot write the output", out.display()))
 }
 
+/// Loads the scene, then applies the `--env` override (parsed first, so a bad value fails
+/// before the scene is read). Errors keep their one-line message, which names the file (the
+/// scene errors already carry their I/O cause in it).
 fn load_scene(path: &Path, env: Option<&str>) -> anyhow::Result<Scene> {
-    let mut scene = Scene::load(path)?;
+    let env = env
+        .map(Environment::parse_arg)
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut scene = Scene::load(path).map_err(|e| anyhow::anyhow!("{e}"))?;
     for w in &scene.report.warnings {
         eprintln!("specula: warning: {}: {w}", path.display());
     }
-    if let Some(arg) = env {
-        scene.environment = Environment::parse_arg(arg)?;
+    if let Some(env) = env {
+        scene.environment = env;
     }
     Ok(scene)
 }
@@ -290,7 +297,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     let path = scene_path(args.scene.as_deref());
     let format = check_output(&args.out)?;
     let budget = match (args.spp, args.time) {
-        (_, Some(t)) if !(t.is_finite() && t > 0.0) => bail!("--time must be a positive number of seconds"),
+        (_, Some(t)) if !(t.is_finite() && t > 0.0) => {
+            bail!("--time must be a positive number of seconds")
+        }
         (_, Some(t)) => Budget::Time(Duration::from_secs_f64(t)),
         (Some(0), _) => bail!("--spp must be at least 1"),
         (Some(n), None) => Budget::Samples(n),
@@ -317,11 +326,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     let tracer = PathTracer::new(&ctx, gpu.spec).context("compiling the path tracer")?;
     let bar = progress_bar(&settings);
     let (image, stats) = tracer
-        .render(&ctx, &gpu, &settings, |p: &Progress| match settings.budget {
-            Budget::Samples(_) => bar.set_position(p.done),
-            Budget::Time(_) => {
-                bar.set_position(p.elapsed.as_millis() as u64);
-                bar.set_message(format!("{} spp", p.spp));
+        .render(&ctx, &gpu, &settings, |p: &Progress| {
+            match settings.budget {
+                Budget::Samples(_) => bar.set_position(p.done),
+                Budget::Time(_) => {
+                    bar.set_position(p.elapsed.as_millis() as u64);
+                    bar.set_message(format!("{} spp", p.spp));
+                }
             }
         })
         .context("rendering")?;

@@ -82,12 +82,12 @@ fn nee_mis_matches_bsdf_sampling() {
 
 /// RMSE against a high-spp reference falls as 1/√spp. The reference (2048 spp, another seed)
 /// has its own noise, known per pixel (s_i²/n_ref), which is subtracted from each MSE:
-/// E[MSE(n)] = σ̄²/n + σ̄²_ref/n_ref. The slope of log RMSE against log spp
-/// (8…512 spp, a factor 64; below 8 spp the rare bright paths off the glossy ball make the
-/// RMSE heavier-tailed than the 1/√n regime) must lie in [−0.6, −0.4]: each MSE is a mean over 768 pixels, whose relative
-/// standard error (heavy-tailed pixels included) is ≲ 10%, i.e. ≲ 5% on the RMSE, and a 5%
-/// error at either end of a ln 64 = 4.16 baseline moves the slope by ≤ 0.05/4.16·√2 ≈ 0.02;
-/// ±0.1 leaves a margin of about 5 such errors.
+/// E[MSE(n)] = σ̄²/n + σ̄²_ref/n_ref. The slope of log RMSE against log spp over 8…512 spp
+/// (a factor 64; below 8 spp the rare bright paths off the glossy ball make the RMSE
+/// heavier-tailed than the 1/√n regime) must lie in [−0.6, −0.4]: each MSE is a mean over 768
+/// pixels, whose relative standard error (heavy-tailed pixels included) is ≲ 10%, i.e. ≲ 5% on
+/// the RMSE, and a 5% error at either end of a ln 64 = 4.16 baseline moves the slope by
+/// ≤ 0.05/4.16·√2 ≈ 0.02; ±0.1 leaves a margin of about 5 such errors.
 #[test]
 fn rmse_falls_as_inverse_sqrt_spp() {
     let Some(ctx) = context() else { return };
