@@ -60,7 +60,7 @@ impl Cache {
 
 fn direction(name: &str, v: [f64; 3]) -> Result<Vec3, String> {
     let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    if !v.iter().all(|x| x.is_finite()) || !(len > 0.0) || !len.is_finite() {
+    if !v.iter().all(|x| x.is_finite()) || len <= 0.0 || !len.is_finite() {
         return Err(format!(
             "field `{name}`: expected 3 finite numbers with length > 0, got {v:?}"
         ));

@@ -58,9 +58,21 @@ fn bad_lines_get_errors_and_the_tool_goes_on() {
     let (out, ok) = eval(&input);
     assert!(!ok, "a failed line must make the exit status non-zero");
     assert_eq!(out.len(), 8);
-    let err = |i: usize| out[i]["error"].as_str().unwrap_or_else(|| panic!("line {i}: {}", out[i])).to_string();
-    assert!(err(0).contains("`alpha`") && err(0).contains("0 ≤ alpha"), "{}", err(0));
-    assert!(out[1]["f"].is_array(), "a good line between bad ones is still evaluated");
+    let err = |i: usize| {
+        out[i]["error"]
+            .as_str()
+            .unwrap_or_else(|| panic!("line {i}: {}", out[i]))
+            .to_string()
+    };
+    assert!(
+        err(0).contains("`alpha`") && err(0).contains("0 ≤ alpha"),
+        "{}",
+        err(0)
+    );
+    assert!(
+        out[1]["f"].is_array(),
+        "a good line between bad ones is still evaluated"
+    );
     assert!(err(2).contains("unknown field `roughness`"));
     assert!(err(3).contains("`int_ior`") && err(3).contains("0.001 ≤ value ≤ 100"));
     assert!(err(4).contains("`wo`") && err(4).contains("length > 0"));

@@ -139,7 +139,7 @@ fn eval_matches_the_independent_f64_reference() {
     let cases = cases(3000);
     let input: String = cases.iter().map(|c| format!("{}\n", c.line)).collect();
     let (ours, ok) = run(
-        &mut Command::new(env!("CARGO_BIN_EXE_specula")).arg("eval"),
+        Command::new(env!("CARGO_BIN_EXE_specula")).arg("eval"),
         &input,
     );
     assert!(ok, "specula eval failed:\n{ours}");
