@@ -32,6 +32,17 @@
 // sample's value depends on nothing but its coordinates; each invocation adds its samples to
 // the pixel's accumulator in sample order, so the sum does not depend on how samples are
 // batched into dispatches.
+//
+// ## Textures (crates/gpu/src/pathtrace/gpu_scene.rs packs them; PT_FLAG_TEXTURES)
+// Nearest-texel lookups with the glTF sampler's wrap mode, UV = barycentric interpolation of
+// TEXCOORD_0, sRGB texels decoded per texel. For glTF-mapped materials
+// (MATERIAL_FLAG_TEXTURED_BSDF) baseColor multiplies the reflectance (Lambert / plastic base)
+// and the Schlick F0, and metallicRoughness G multiplies the perceptual roughness (α · G²,
+// kept ≥ MIN_ALPHA for a rough lobe). The precomputed energy tables (plastic E(μ), conductor
+// multiscatter) stay those of the factor values. The emissive texture multiplies emission for
+// hits and light samples (the light-selection power already uses its mean). The tangent-space
+// normal map (xy · scale) perturbs the shading normal when the scene has tangents; a perturbed
+// normal below the geometric one is ignored. Scenes without textures take none of these paths.
 
 struct Params {
     width: u32,
@@ -63,7 +74,7 @@ struct Params {
     env_integral: f32,
     triangle_count: u32,
     vertex_count: u32,
-    pad0: u32,
+    texture_count: u32,
 }
 
 // Scene material record beside the packed BSDF (crates/scene GpuMaterialTextures, 64 bytes).
@@ -99,6 +110,12 @@ struct LightRecord {
 }
 
 const PT_FLAG_NO_NEE: u32 = 1u;
+const PT_FLAG_TEXTURES: u32 = 2u;
+const PT_FLAG_TANGENTS: u32 = 4u;
+const PT_NO_TEXTURE: u32 = 0xffffffffu;
+const PT_TEX_SRGB: u32 = 1u;
+const PT_TEX_F32: u32 = 2u;
+const PT_MATERIAL_TEXTURED_BSDF: u32 = 1u;
 
 // Bit k set: the scene has materials of BSDF kind k (KIND_* of bsdf.wgsl). Set per scene by the
 // host so that the driver folds away the models the scene does not use: lavapipe executes both
@@ -124,6 +141,9 @@ const PT_INF: f32 = 3.0e38;
 @group(0) @binding(7) var<storage, read> env_data: array<f32>;
 // Per pixel: Σ rgb over samples, Σ luminance².
 @group(0) @binding(8) var<storage, read_write> accum: array<vec4<f32>>;
+// Per texture (offset, width, height, flags) then the texels: one packed RGBA8 word or four f32
+// bit patterns each.
+@group(0) @binding(9) var<storage, read> textures: array<u32>;
 
 // ---- random numbers ----
 
@@ -163,6 +183,129 @@ fn vertex_position(i: u32) -> vec3<f32> {
 fn vertex_normal(i: u32) -> vec3<f32> {
     let b = 3u * params.vertex_count + 3u * i;
     return vec3<f32>(vertices[b], vertices[b + 1u], vertices[b + 2u]);
+}
+
+fn vertex_uv(i: u32) -> vec2<f32> {
+    let b = 6u * params.vertex_count + 2u * i;
+    return vec2<f32>(vertices[b], vertices[b + 1u]);
+}
+
+fn vertex_tangent(i: u32) -> vec4<f32> {
+    let b = 8u * params.vertex_count + 4u * i;
+    return vec4<f32>(vertices[b], vertices[b + 1u], vertices[b + 2u], vertices[b + 3u]);
+}
+
+// ---- textures ----
+
+fn textures_on() -> bool {
+    return (params.flags & PT_FLAG_TEXTURES) != 0u;
+}
+
+fn srgb_decode(c: vec3<f32>) -> vec3<f32> {
+    return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
+}
+
+// Texel index along one axis of n texels (mode 0 repeat, 1 clamp to edge, 2 mirrored repeat).
+fn wrap_texel(x: f32, n: u32, mode: u32) -> u32 {
+    var f = x - floor(x);
+    if mode == 1u {
+        f = clamp(x, 0.0, 1.0);
+    } else if mode == 2u {
+        let t = x - 2.0 * floor(0.5 * x);
+        f = select(t, 2.0 - t, t >= 1.0);
+    }
+    let i = i32(floor(f * f32(n)));
+    return u32(clamp(i, 0, i32(n) - 1));
+}
+
+// Linear RGBA of texture id at uv (nearest texel); 1 when absent or skipped.
+fn texture_sample(id: u32, uv: vec2<f32>) -> vec4<f32> {
+    if id >= params.texture_count {
+        return vec4<f32>(1.0);
+    }
+    let off = textures[4u * id];
+    let w = textures[4u * id + 1u];
+    let h = textures[4u * id + 2u];
+    let flags = textures[4u * id + 3u];
+    if w == 0u || h == 0u {
+        return vec4<f32>(1.0);
+    }
+    let k = wrap_texel(uv.y, h, (flags >> 10u) & 3u) * w + wrap_texel(uv.x, w, (flags >> 8u) & 3u);
+    var c: vec4<f32>;
+    if (flags & PT_TEX_F32) != 0u {
+        let b = off + 4u * k;
+        c = bitcast<vec4<f32>>(vec4<u32>(textures[b], textures[b + 1u], textures[b + 2u], textures[b + 3u]));
+    } else {
+        c = unpack4x8unorm(textures[off + k]);
+    }
+    if (flags & PT_TEX_SRGB) != 0u {
+        c = vec4<f32>(srgb_decode(c.rgb), c.a);
+    }
+    return c;
+}
+
+// UV at barycentrics (b1, b2) of triangle tri.
+fn triangle_uv(tri: vec4<u32>, b1: f32, b2: f32) -> vec2<f32> {
+    return (1.0 - b1 - b2) * vertex_uv(tri.x) + b1 * vertex_uv(tri.y) + b2 * vertex_uv(tri.z);
+}
+
+// Emission of material m at uv (textures on).
+fn textured_emission(m: u32, uv: vec2<f32>) -> vec3<f32> {
+    let ext = material_ext[m];
+    var le = ext.emission;
+    if ext.emissive_texture != PT_NO_TEXTURE && max3(le) > 0.0 {
+        le *= texture_sample(ext.emissive_texture, uv).rgb;
+    }
+    return le;
+}
+
+// The material with its base colour and roughness textures applied (glTF-mapped only).
+fn textured_material(mat_in: GpuMaterial, ext: MaterialTextures, uv: vec2<f32>) -> GpuMaterial {
+    var mat = mat_in;
+    if (ext.flags & PT_MATERIAL_TEXTURED_BSDF) == 0u {
+        return mat;
+    }
+    if ext.base_color_texture != PT_NO_TEXTURE {
+        let bc = texture_sample(ext.base_color_texture, uv).rgb;
+        mat.reflectance *= bc;
+        mat.f0 *= bc;
+    }
+    if ext.metallic_roughness_texture != PT_NO_TEXTURE {
+        let g = clamp(texture_sample(ext.metallic_roughness_texture, uv).g, 0.0, 1.0);
+        if mat.alpha_x > 0.0 {
+            mat.alpha_x = max(mat.alpha_x * g * g, MIN_ALPHA);
+        }
+        if mat.alpha_y > 0.0 {
+            mat.alpha_y = max(mat.alpha_y * g * g, MIN_ALPHA);
+        }
+    }
+    return mat;
+}
+
+// Shading normal ns perturbed by the tangent-space normal map (ns unchanged when degenerate or
+// below the geometric normal ng).
+fn normal_mapped(tri: vec4<u32>, b1: f32, b2: f32, ext: MaterialTextures, uv: vec2<f32>, ns: vec3<f32>, ng: vec3<f32>) -> vec3<f32> {
+    let b0 = 1.0 - b1 - b2;
+    let t4 = b0 * vertex_tangent(tri.x) + b1 * vertex_tangent(tri.y) + b2 * vertex_tangent(tri.z);
+    let t = t4.xyz - ns * dot(ns, t4.xyz);
+    let lt = dot(t, t);
+    if !(lt > 1e-12) || !is_finite_f32(lt) {
+        return ns;
+    }
+    let tn = t * inverseSqrt(lt);
+    let bn = cross(ns, tn) * select(1.0, -1.0, t4.w < 0.0);
+    var m = texture_sample(ext.normal_texture, uv).xyz * 2.0 - 1.0;
+    m = vec3<f32>(m.xy * ext.normal_scale, m.z);
+    let n = tn * m.x + bn * m.y + ns * m.z;
+    let ln = dot(n, n);
+    if !(ln > 1e-12) || !is_finite_f32(ln) {
+        return ns;
+    }
+    let nn = n * inverseSqrt(ln);
+    if dot(nn, ng) <= 0.0 {
+        return ns;
+    }
+    return nn;
 }
 
 struct Hit {
@@ -578,8 +721,15 @@ fn radiance(px: u32, py: u32, sample: u32) -> vec3<f32> {
         }
         let cr = triangle_cross(h.triangle);
         let tri = triangles[h.triangle];
+        var uv = vec2<f32>(0.0);
+        if textures_on() {
+            uv = triangle_uv(tri, h.b1, h.b2);
+        }
         // One-sided emitter: it emits on the side of its winding normal.
-        let le = material_ext[tri.w].emission;
+        var le = material_ext[tri.w].emission;
+        if textures_on() {
+            le = textured_emission(tri.w, uv);
+        }
         if dot(cr, d) < 0.0 && max3(le) > 0.0 {
             var w = 1.0;
             if nee && !prev_delta {
@@ -594,9 +744,16 @@ fn radiance(px: u32, py: u32, sample: u32) -> vec3<f32> {
             break;
         }
         let v = surface(h, o, d);
-        let mat = materials[tri.w];
+        var mat = materials[tri.w];
         var ng = v.ng;
         var ns = v.ns;
+        if textures_on() {
+            let ext = material_ext[tri.w];
+            mat = textured_material(mat, ext, uv);
+            if ext.normal_texture != PT_NO_TEXTURE && (params.flags & PT_FLAG_TANGENTS) != 0u {
+                ns = normal_mapped(tri, h.b1, h.b2, ext, uv, ns, ng);
+            }
+        }
         let wo = -d;
         if mat.kind != KIND_DIELECTRIC && dot(wo, ng) < 0.0 {
             ng = -ng;
@@ -644,6 +801,10 @@ fn radiance(px: u32, py: u32, sample: u32) -> vec3<f32> {
                 let cos_l = -dot(lcr, wi) / length(lcr);
                 if cos_l > 0.0 && dist > 0.0 {
                     le_l = material_ext[ltri.w].emission;
+                    if textures_on() {
+                        // y = c0 · q0 + c1 · q1 + c2 · q2: barycentrics (b1, b2) = (c1, c2).
+                        le_l = textured_emission(ltri.w, triangle_uv(ltri, c1, 1.0 - c0 - c1));
+                    }
                     pdf_l = (1.0 - p_env) * rec.pmf / area * dist2 / cos_l;
                     t_max = dist * (1.0 - 1e-4);
                 }

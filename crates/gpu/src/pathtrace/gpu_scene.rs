@@ -10,11 +10,24 @@
 //! | 5       | nodes         | the scene's [`specula_scene::BvhNode`]s unchanged (32 B)       |
 //! | 6       | lights        | [`LightRecord`] per emissive triangle (16 B)                   |
 //! | 7       | env_data      | texels (3 f32), then the `Distribution2D` tables               |
+//! | 9       | textures      | [`TextureHeader`] per texture (16 B), then the texels (u32s)   |
 //!
 //! Positions and normals are tightly packed f32 (an `array<vec3<f32>>` would pad to 16 B);
 //! indices and material id share one 16-byte record, the same 16 B per triangle as the scene's
 //! separate arrays. Empty arrays upload one zeroed element (a binding cannot be empty) and the
 //! counts in [`Params`] keep the kernel from reading them.
+//!
+//! ## Textures
+//! When a material references a texture, the vertex buffer continues with TEXCOORD_0 (2 f32 per
+//! vertex, from 6 · vertex_count) and, when the scene has tangents, the tangents (4 f32 per
+//! vertex, from 8 · vertex_count); [`FLAG_TEXTURES`] / [`FLAG_TANGENTS`] in `Params::flags`
+//! say so. Every texture goes into one `array<u32>`: a [`TextureHeader`] per texture, then its
+//! texels row-major from the top row — one packed RGBA8 word (`unpack4x8unorm`) per 8-bit texel,
+//! four f32 bit patterns per float texel. The kernel samples them with nearest filtering and the
+//! glTF sampler's wrap modes (repeat, clamp, mirrored repeat), decoding sRGB per texel. Textures
+//! that would push the buffer over the binding limit (the device's, at most
+//! [`MAX_TEXTURE_BYTES`]) are skipped with a warning in [`GpuScene::warnings`] (width 0 in
+//! the header): their materials then use their factors alone.
 
 use crate::buffer::storage_buffer;
 use crate::device::GpuContext;
@@ -30,6 +43,16 @@ pub const MAX_BVH_DEPTH: usize = 62;
 
 /// `Params::flags` bit: no next-event estimation (BSDF sampling only).
 pub const FLAG_NO_NEE: u32 = 1;
+/// `Params::flags` bit (scene part): the vertex buffer carries UVs and the textures are bound.
+pub const FLAG_TEXTURES: u32 = 2;
+/// `Params::flags` bit (scene part): the vertex buffer carries tangents after the UVs.
+pub const FLAG_TANGENTS: u32 = 4;
+/// `TextureHeader::flags` bit: texels are sRGB-encoded.
+pub const TEXTURE_SRGB: u32 = 1;
+/// `TextureHeader::flags` bit: texels are 4 f32 (else one packed RGBA8 word).
+pub const TEXTURE_F32: u32 = 2;
+/// Largest texture buffer uploaded (the storage-binding budget of the renderer).
+pub const MAX_TEXTURE_BYTES: u64 = 128 << 20;
 /// `Params::env_kind`: no environment light.
 pub const ENV_NONE: u32 = 0;
 /// `Params::env_kind`: constant radiance.
@@ -71,7 +94,23 @@ pub struct Params {
     pub env_integral: f32,
     pub triangle_count: u32,
     pub vertex_count: u32,
-    pub pad0: u32,
+    /// Entries of the texture header table (0 without textures).
+    pub texture_count: u32,
+}
+
+/// One texture's place in the texture buffer. Keep in sync with `struct TextureHeader` in
+/// `shaders/pathtrace.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct TextureHeader {
+    /// First texel word in the buffer.
+    pub offset: u32,
+    /// 0 when the texture was skipped.
+    pub width: u32,
+    pub height: u32,
+    /// `TEXTURE_*` bits, then the wrap mode of s in bits 8–9 and of t in bits 10–11
+    /// (0 repeat, 1 clamp to edge, 2 mirrored repeat).
+    pub flags: u32,
 }
 
 /// One emissive triangle and its alias slot. Keep in sync with `struct LightRecord` in
@@ -151,6 +190,7 @@ pub struct GpuScene {
     pub(crate) nodes: wgpu::Buffer,
     pub(crate) lights: wgpu::Buffer,
     pub(crate) env_data: wgpu::Buffer,
+    pub(crate) textures: wgpu::Buffer,
     /// Scene fields of the uniform (camera and per-dispatch fields are filled by the renderer).
     pub(crate) base: Params,
     /// The scene's camera.
@@ -159,6 +199,8 @@ pub struct GpuScene {
     pub spec: KernelSpec,
     /// Bytes of all buffers above.
     pub bytes: u64,
+    /// Textures skipped (over the binding budget), one line each; also printed to stderr.
+    pub warnings: Vec<String>,
 }
 
 fn checked<T: Pod>(
@@ -196,6 +238,79 @@ pub fn pack_materials(scene: &Scene) -> (Vec<GpuMaterial>, Vec<GpuMaterialTextur
         ext.push(GpuMaterialTextures::zeroed());
     }
     (mats, ext)
+}
+
+/// Does any material reference a texture?
+fn uses_textures(scene: &Scene) -> bool {
+    !scene.textures.is_empty()
+        && scene.materials.iter().any(|m| {
+            [
+                m.base_color_texture,
+                m.metallic_roughness_texture,
+                m.normal_texture,
+                m.emissive_texture,
+            ]
+            .iter()
+            .any(Option::is_some)
+        })
+}
+
+/// The texture buffer (headers, then texels) within `limit` bytes, and a warning per skipped
+/// texture.
+pub fn pack_textures(scene: &Scene, limit: u64) -> (Vec<u32>, Vec<String>) {
+    use specula_scene::{TextureData, Wrap};
+    let n = scene.textures.len();
+    let mut words: Vec<u32> = vec![0; 4 * n];
+    let mut warnings = Vec::new();
+    let limit_words = limit.min(MAX_TEXTURE_BYTES) / 4;
+    let wrap = |w: Wrap| match w {
+        Wrap::Repeat => 0u32,
+        Wrap::ClampToEdge => 1,
+        Wrap::MirroredRepeat => 2,
+    };
+    for (i, t) in scene.textures.iter().enumerate() {
+        let texels = u64::from(t.width) * u64::from(t.height);
+        let (len, f32_data) = match &t.data {
+            TextureData::Rgba8(p) => (p.len() as u64, false),
+            TextureData::RgbaF32(p) => (4 * p.len() as u64, true),
+            #[allow(unreachable_patterns)]
+            _ => (0, false),
+        };
+        let expected = if f32_data { 4 * texels } else { texels };
+        if len == 0 || len != expected {
+            warnings.push(format!(
+                "texture {i} \"{}\": unsupported or inconsistent data; not sampled",
+                t.name
+            ));
+            continue;
+        }
+        if words.len() as u64 + len > limit_words {
+            warnings.push(format!(
+                "texture {i} \"{}\" ({}×{}) skipped: the texture buffer would exceed {} MiB",
+                t.name,
+                t.width,
+                t.height,
+                (limit_words * 4) >> 20
+            ));
+            continue;
+        }
+        let offset = words.len() as u32;
+        match &t.data {
+            TextureData::Rgba8(p) => words.extend(p.iter().map(|&c| u32::from_le_bytes(c))),
+            TextureData::RgbaF32(p) => words.extend(p.iter().flatten().map(|x| x.to_bits())),
+            #[allow(unreachable_patterns)]
+            _ => {}
+        }
+        let mut flags = (wrap(t.wrap[0]) << 8) | (wrap(t.wrap[1]) << 10);
+        if t.srgb {
+            flags |= TEXTURE_SRGB;
+        }
+        if f32_data {
+            flags |= TEXTURE_F32;
+        }
+        words[4 * i..4 * i + 4].copy_from_slice(&[offset, t.width, t.height, flags]);
+    }
+    (words, warnings)
 }
 
 /// The environment's flat array and its part of [`Params`].
@@ -262,6 +377,35 @@ impl GpuScene {
         let mut vertices: Vec<f32> = Vec::with_capacity(6 * scene.positions.len());
         vertices.extend(scene.positions.iter().flatten());
         vertices.extend(scene.normals.iter().flatten());
+        let nv = scene.positions.len();
+        let (mut tex, mut warnings) = (vec![0u32], Vec::new());
+        if uses_textures(scene) && scene.uvs.len() == nv {
+            let limits = ctx.device.limits();
+            let limit = limits
+                .max_storage_buffer_binding_size
+                .min(limits.max_buffer_size);
+            (tex, warnings) = pack_textures(scene, limit);
+            base.texture_count = scene.textures.len() as u32;
+            base.flags |= FLAG_TEXTURES;
+            vertices.extend(scene.uvs.iter().flatten());
+            if scene.tangents.len() == nv {
+                if 4 * (vertices.len() + 4 * nv) as u64 <= limit {
+                    vertices.extend(scene.tangents.iter().flatten());
+                    base.flags |= FLAG_TANGENTS;
+                } else {
+                    warnings.push(
+                        "tangents exceed the vertex-buffer limit: normal maps are not applied"
+                            .into(),
+                    );
+                }
+            }
+            for w in &warnings {
+                eprintln!("specula-gpu: warning: {w}");
+            }
+        }
+        if tex.is_empty() {
+            tex.push(0);
+        }
         let triangles: Vec<[u32; 4]> = scene
             .indices
             .iter()
@@ -297,10 +441,12 @@ impl GpuScene {
             nodes: checked(ctx, "BVH nodes", nodes)?,
             lights: checked(ctx, "emitters", &lights)?,
             env_data: checked(ctx, "environment", &env)?,
+            textures: checked(ctx, "textures", &tex)?,
             base,
             camera: scene.camera,
             spec: KernelSpec::for_materials(&mats),
             bytes: 0,
+            warnings,
         };
         if let Some(e) = pollster::block_on(guard.pop()) {
             return Err(GpuError::Wgpu {
@@ -316,6 +462,7 @@ impl GpuScene {
             &s.nodes,
             &s.lights,
             &s.env_data,
+            &s.textures,
         ]
         .iter()
         .map(|b| b.size())
@@ -343,5 +490,6 @@ mod tests {
         assert_eq!(offset_of!(Params, env_integral), 144);
         assert_eq!(size_of::<LightRecord>(), 16);
         assert_eq!(size_of::<GpuMaterialTextures>(), 64);
+        assert_eq!(size_of::<TextureHeader>(), 16);
     }
 }

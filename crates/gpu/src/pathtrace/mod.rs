@@ -8,8 +8,10 @@
 //! The estimator (unidirectional, NEE + MIS with the power heuristic for emissive triangles and
 //! the environment, Russian roulette, delta lobes without NEE), the depth convention
 //! (Mitsuba's max_depth) and the determinism argument are documented at the top of
-//! `shaders/pathtrace.wgsl` and in [`renderer`]. Textures are not sampled yet: materials use
-//! their `MaterialDesc` (which carries the glTF base colour factor) and emission factor.
+//! `shaders/pathtrace.wgsl` and in [`renderer`]. glTF textures (baseColor, metallicRoughness,
+//! emissive, normal) are sampled with nearest filtering and the sampler's wrap modes; the
+//! packing and the budget are in [`gpu_scene`], what each texture modulates at the top of the
+//! shader. Scenes without textures take none of those paths and render as before.
 //!
 //! ```no_run
 //! use specula_gpu::GpuContext;

@@ -210,7 +210,7 @@ impl PathTracer {
             aspect: w as f32 / h as f32,
             cam_right: cam.right().to_array(),
             cam_up: cam.up.to_array(),
-            flags: if settings.nee { 0 } else { FLAG_NO_NEE },
+            flags: scene.base.flags | if settings.nee { 0 } else { FLAG_NO_NEE },
             ..scene.base
         };
 
@@ -233,6 +233,7 @@ impl PathTracer {
             &scene.lights,
             &scene.env_data,
             &accum,
+            &scene.textures,
         ];
         let entries: Vec<wgpu::BindGroupEntry> = buffers
             .iter()
