@@ -3,44 +3,9 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::{Vec2, Vec3};
+use specula_brdf::bench::MODELS;
 use specula_brdf::{Bxdf, MaterialDesc};
 use std::hint::black_box;
-
-const MODELS: &[(&str, &str)] = &[
-    ("diffuse", r#"{"bsdf":"diffuse","reflectance":0.8}"#),
-    (
-        "oren_nayar",
-        r#"{"bsdf":"oren_nayar","reflectance":0.8,"sigma":0.4}"#,
-    ),
-    (
-        "conductor_ggx",
-        r#"{"bsdf":"conductor","distribution":"ggx","alpha":0.3,"metal":"Au"}"#,
-    ),
-    (
-        "conductor_beckmann",
-        r#"{"bsdf":"conductor","distribution":"beckmann","alpha":0.3,"metal":"Au"}"#,
-    ),
-    (
-        "conductor_blinn",
-        r#"{"bsdf":"conductor","distribution":"blinn","alpha":0.3,"metal":"Au"}"#,
-    ),
-    (
-        "conductor_ggx_multiscatter",
-        r#"{"bsdf":"conductor","alpha":0.3,"metal":"Au","multiscatter":true}"#,
-    ),
-    (
-        "dielectric_ggx",
-        r#"{"bsdf":"dielectric","distribution":"ggx","alpha":0.3}"#,
-    ),
-    (
-        "dielectric_beckmann",
-        r#"{"bsdf":"dielectric","distribution":"beckmann","alpha":0.3}"#,
-    ),
-    (
-        "plastic_ggx",
-        r#"{"bsdf":"plastic","distribution":"ggx","alpha":0.3}"#,
-    ),
-];
 
 /// 256 fixed direction pairs (a golden-ratio spiral; no RNG in the timed loop).
 fn pairs() -> Vec<(Vec3, Vec3, Vec2)> {

@@ -19,6 +19,7 @@
 //! - `pdf` is the solid-angle density of the material's default sampling strategy: visible
 //!   normals for GGX and Beckmann, the full NDF for Blinn–Phong; mixtures carry their weights.
 
+pub mod bench;
 pub mod bsdf;
 pub mod conductor;
 pub mod dielectric;

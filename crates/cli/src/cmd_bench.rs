@@ -8,6 +8,7 @@ use anyhow::Context;
 use glam::Vec3;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
+use specula_brdf::bench::MODELS;
 use specula_brdf::{Bxdf, MaterialDesc};
 use std::time::Instant;
 
@@ -31,51 +32,6 @@ pub struct BrdfArgs {
     #[arg(long)]
     pub json: bool,
 }
-
-/// The benchmarked models: (name, material JSON).
-pub const MODELS: &[(&str, &str)] = &[
-    ("diffuse", r#"{"bsdf":"diffuse","reflectance":0.8}"#),
-    (
-        "oren_nayar",
-        r#"{"bsdf":"oren_nayar","reflectance":0.8,"sigma":0.4}"#,
-    ),
-    (
-        "conductor_ggx",
-        r#"{"bsdf":"conductor","distribution":"ggx","alpha":0.3,"metal":"Au"}"#,
-    ),
-    (
-        "conductor_beckmann",
-        r#"{"bsdf":"conductor","distribution":"beckmann","alpha":0.3,"metal":"Au"}"#,
-    ),
-    (
-        "conductor_blinn",
-        r#"{"bsdf":"conductor","distribution":"blinn","alpha":0.3,"metal":"Au"}"#,
-    ),
-    (
-        "conductor_ggx_vcavity",
-        r#"{"bsdf":"conductor","alpha":0.3,"metal":"Au","masking":"v_cavity"}"#,
-    ),
-    (
-        "conductor_ggx_schlick",
-        r#"{"bsdf":"conductor","alpha":0.3,"reflectance":[0.9,0.6,0.3],"fresnel":"schlick"}"#,
-    ),
-    (
-        "conductor_ggx_multiscatter",
-        r#"{"bsdf":"conductor","alpha":0.3,"metal":"Au","multiscatter":true}"#,
-    ),
-    (
-        "dielectric_ggx",
-        r#"{"bsdf":"dielectric","distribution":"ggx","alpha":0.3,"int_ior":1.5}"#,
-    ),
-    (
-        "dielectric_beckmann",
-        r#"{"bsdf":"dielectric","distribution":"beckmann","alpha":0.3,"int_ior":1.5}"#,
-    ),
-    (
-        "plastic_ggx",
-        r#"{"bsdf":"plastic","distribution":"ggx","alpha":0.3,"reflectance":0.5}"#,
-    ),
-];
 
 fn batch(n: usize, reflection_only: bool) -> Vec<(Vec3, Vec3)> {
     let mut r = rand_pcg::Pcg64::seed_from_u64(7);

@@ -17,22 +17,9 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// Standard base64 with padding (RFC 4648 §4), for data URIs.
 pub fn base64(data: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for c in data.chunks(3) {
-        let n = (u32::from(c[0]) << 16)
-            | (u32::from(*c.get(1).unwrap_or(&0)) << 8)
-            | u32::from(*c.get(2).unwrap_or(&0));
-        for k in 0..4 {
-            out.push(if k <= c.len() {
-                A[((n >> (18 - 6 * k)) & 63) as usize] as char
-            } else {
-                '='
-            });
-        }
-    }
-    out
+    ::base64::encode(data)
 }
 
 /// Builds a glTF document: call `floats`/`indices` to add accessors, then `doc`.
