@@ -1,6 +1,10 @@
 // CPU–GPU conformance kernel (crates/gpu/src/conformance.rs runs the same records through
 // specula-brdf). One invocation per record: eval f and pdf at (wo, wi), then sample at
-// (wo, uc, u). Keep Record / ResultRecord in sync with crates/gpu/src/conformance.rs.
+// (wo, uc, u), through the one dispatch of brdf/bsdf.wgsl compiled with the same override
+// constants as the renderers. Record / ResultRecord: crates/gpu/src/kernel.rs (layouts checked
+// against this file through naga).
+
+#import brdf/bsdf
 
 struct Record {
     wo: vec3<f32>,
@@ -26,6 +30,7 @@ struct Params {
     count: u32,
     // Invocations per row of the 2D dispatch (workgroups in x × WORKGROUP_SIZE).
     row_stride: u32,
+    pad: vec2<u32>,
 }
 
 @group(0) @binding(0) var<storage, read> materials: array<GpuMaterial>;

@@ -1,107 +1,51 @@
-// The sample record, the packed material and the closed set of BSDFs.
-// Twin: crates/brdf/src/bsdf.rs (dispatch, Sample, to_upper, flip_z) and
-// crates/brdf/src/gpu_layout.rs (GpuMaterial: keep the two layouts in sync).
+// The one BSDF dispatch over the closed set of models, specialised per pipeline.
+// Twin: crates/brdf/src/bsdf.rs (Bsdf, Bxdf, flags) with the tags of crates/brdf/src/gpu_layout.rs.
 //
-// Pipeline-overridable constants specialise a pipeline to one distribution, masking term or
-// Fresnel mode: a value other than DYNAMIC replaces the field read from the material, so the
-// driver folds the other branches away. The defaults are DYNAMIC: read the material.
+// ## Specialisation (pipeline-overridable constants; Rust: specula_gpu::shader::Specialization)
+// - BSDF_KINDS: bit k set = models of kind k are compiled in. A material of a kind outside the
+//   set (or an unknown kind) evaluates to f = 0, pdf = 0 and no sample. lavapipe predicates
+//   divergent branches, so a model the scene does not use costs its full evaluation at every
+//   call unless it is compiled out.
+// - DISTRIBUTION, MASKING, FRESNEL_MODE: a value other than DYNAMIC replaces the field read from
+//   the material, so the driver folds the other branches away. The defaults are DYNAMIC.
+//
+// ## Entry points (what a renderer calls; it never tests a kind itself)
+// bsdf_flags (BSDF_TWO_SIDED, BSDF_TRANSMISSION), bsdf_eval, bsdf_pdf, bsdf_eval_pdf (both at
+// one (wo, wi), as renderers need them at each NEE vertex), bsdf_sample.
 
-// Sample flags (Rust FLAG_*).
-const FLAG_REFLECTION: u32 = 1u;
-const FLAG_TRANSMISSION: u32 = 2u;
-const FLAG_DELTA: u32 = 4u;
+#import brdf/sample
+#import brdf/gpu_layout
+#import brdf/microfacet
+#import brdf/multiscatter
+#import brdf/lambert
+#import brdf/oren_nayar
+#import brdf/conductor
+#import brdf/dielectric
+#import brdf/plastic
 
-// BSDF kinds (Rust BsdfKind / gpu_layout KIND_* order).
+// BSDF kinds (Rust BsdfKind, #[repr(u32)]).
 const KIND_DIFFUSE: u32 = 0u;
 const KIND_OREN_NAYAR: u32 = 1u;
 const KIND_CONDUCTOR: u32 = 2u;
 const KIND_DIELECTRIC: u32 = 3u;
 const KIND_PLASTIC: u32 = 4u;
 
+// bsdf_flags bits (Rust BSDF_TWO_SIDED, BSDF_TRANSMISSION).
+// Reflection only, the same on both sides (both directions mirrored to the upper hemisphere).
+const BSDF_TWO_SIDED: u32 = 1u;
+// Transmits: wo.z < 0 means wo is inside (the renderer keeps the normal's orientation).
+const BSDF_TRANSMISSION: u32 = 2u;
+
 // "Read it from the material" for the override constants below.
 const DYNAMIC: u32 = 0xffffffffu;
+override BSDF_KINDS: u32 = 0x1fu;
 override DISTRIBUTION: u32 = 0xffffffffu;
 override MASKING: u32 = 0xffffffffu;
 override FRESNEL_MODE: u32 = 0xffffffffu;
 
-// One BSDF sample (Rust's Sample; `valid` = false stands for None).
-struct BsdfSample {
-    wi: vec3<f32>,
-    f: vec3<f32>,
-    pdf: f32,
-    weight: vec3<f32>,
-    flags: u32,
-    valid: bool,
-}
-
-// No sample (Rust's None).
-fn sample_none() -> BsdfSample {
-    return BsdfSample(vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0), 0u, false);
-}
-
-// A non-delta sample; the weight is f|cos|/pdf (Rust's Sample::new).
-fn sample_new(wi: vec3<f32>, f: vec3<f32>, pdf: f32, flags: u32) -> BsdfSample {
-    if !is_finite_f32(pdf) || pdf <= 0.0 {
-        return sample_none();
-    }
-    let weight = f * (abs(wi.z) / pdf);
-    if !is_finite_vec3(weight) {
-        return sample_none();
-    }
-    return BsdfSample(wi, f, pdf, weight, flags, true);
-}
-
-// A direction pair mirrored to the upper hemisphere (Rust's Option<(Vec3, Vec3)>).
-struct UpperPair {
-    wo: vec3<f32>,
-    wi: vec3<f32>,
-    valid: bool,
-}
-
-// Reflection-only models are two-sided: both directions on one side, mirrored up.
-fn to_upper(wo: vec3<f32>, wi: vec3<f32>) -> UpperPair {
-    if wo.z * wi.z <= 0.0 {
-        return UpperPair(wo, wi, false);
-    }
-    if wo.z < 0.0 {
-        return UpperPair(flip_z(wo), flip_z(wi), true);
-    }
-    return UpperPair(wo, wi, true);
-}
-
-// Mirror a direction through the tangent plane.
-fn flip_z(w: vec3<f32>) -> vec3<f32> {
-    return vec3<f32>(w.x, w.y, -w.z);
-}
-
-// The packed material. Keep in sync with crates/brdf/src/gpu_layout.rs (272 bytes; the Rust
-// test `gpu_material_layout` pins every offset).
-struct GpuMaterial {
-    kind: u32,
-    distribution: u32,
-    masking: u32,
-    fresnel: u32,
-    lambda_mode: u32,
-    sampling: u32,
-    multiscatter: u32,
-    pad0: u32,
-    alpha_x: f32,
-    alpha_y: f32,
-    eta: f32,
-    sigma: f32,
-    reflectance: vec3<f32>,
-    e_avg: f32,
-    cond_eta: vec3<f32>,
-    pad1: f32,
-    cond_k: vec3<f32>,
-    pad2: f32,
-    f0: vec3<f32>,
-    pad3: f32,
-    fms: vec3<f32>,
-    pad4: f32,
-    scale: vec3<f32>,
-    pad5: f32,
-    energy: array<f32, 32>,
+// Is kind compiled into this pipeline?
+fn has_kind(kind: u32) -> bool {
+    return kind < 32u && (BSDF_KINDS & (1u << kind)) != 0u;
 }
 
 // The pipeline's value when it is specialised, else the material's.
@@ -147,65 +91,112 @@ fn material_plastic(mat: GpuMaterial) -> Plastic {
     return Plastic(material_microfacet(mat), material_masking(mat), material_fresnel(mat), mat.eta, mat.reflectance, material_energy_curve(mat));
 }
 
-// BSDF value f(wo, wi) without the cosine; 0 for delta lobes.
-fn bsdf_eval(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+// BSDF_* bits of the material's model (Rust Bsdf::flags); 0 for an unknown kind.
+fn bsdf_flags(mat: GpuMaterial) -> u32 {
     switch mat.kind {
-        case KIND_DIFFUSE: {
-            return lambert_eval(material_lambert(mat), wo, wi);
-        }
-        case KIND_OREN_NAYAR: {
-            return oren_nayar_eval(material_oren_nayar(mat), wo, wi);
-        }
-        case KIND_CONDUCTOR: {
-            return conductor_eval(material_conductor(mat), wo, wi);
+        case KIND_DIFFUSE, KIND_OREN_NAYAR, KIND_CONDUCTOR, KIND_PLASTIC: {
+            return BSDF_TWO_SIDED;
         }
         case KIND_DIELECTRIC: {
-            return dielectric_eval(material_dielectric(mat), wo, wi);
+            return BSDF_TRANSMISSION;
         }
         default: {
-            return plastic_eval(material_plastic(mat), wo, wi);
+            return 0u;
         }
     }
+}
+
+// BSDF value f(wo, wi) without the cosine; 0 for delta lobes.
+fn bsdf_eval(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+    var f = vec3<f32>(0.0);
+    if has_kind(KIND_DIFFUSE) && mat.kind == KIND_DIFFUSE {
+        f = lambert_eval(material_lambert(mat), wo, wi);
+    }
+    if has_kind(KIND_OREN_NAYAR) && mat.kind == KIND_OREN_NAYAR {
+        f = oren_nayar_eval(material_oren_nayar(mat), wo, wi);
+    }
+    if has_kind(KIND_CONDUCTOR) && mat.kind == KIND_CONDUCTOR {
+        f = conductor_eval(material_conductor(mat), wo, wi);
+    }
+    if has_kind(KIND_DIELECTRIC) && mat.kind == KIND_DIELECTRIC {
+        f = dielectric_eval(material_dielectric(mat), wo, wi);
+    }
+    if has_kind(KIND_PLASTIC) && mat.kind == KIND_PLASTIC {
+        f = plastic_eval(material_plastic(mat), wo, wi);
+    }
+    return f;
 }
 
 // Draws wi given wo from uc (lobe choice) and u (direction).
 fn bsdf_sample(mat: GpuMaterial, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
-    switch mat.kind {
-        case KIND_DIFFUSE: {
-            return lambert_sample(material_lambert(mat), wo, uc, u);
-        }
-        case KIND_OREN_NAYAR: {
-            return oren_nayar_sample(material_oren_nayar(mat), wo, uc, u);
-        }
-        case KIND_CONDUCTOR: {
-            return conductor_sample(material_conductor(mat), wo, uc, u);
-        }
-        case KIND_DIELECTRIC: {
-            return dielectric_sample(material_dielectric(mat), wo, uc, u);
-        }
-        default: {
-            return plastic_sample(material_plastic(mat), wo, uc, u);
-        }
+    var s = sample_none();
+    if has_kind(KIND_DIFFUSE) && mat.kind == KIND_DIFFUSE {
+        s = lambert_sample(material_lambert(mat), wo, uc, u);
     }
+    if has_kind(KIND_OREN_NAYAR) && mat.kind == KIND_OREN_NAYAR {
+        s = oren_nayar_sample(material_oren_nayar(mat), wo, uc, u);
+    }
+    if has_kind(KIND_CONDUCTOR) && mat.kind == KIND_CONDUCTOR {
+        s = conductor_sample(material_conductor(mat), wo, uc, u);
+    }
+    if has_kind(KIND_DIELECTRIC) && mat.kind == KIND_DIELECTRIC {
+        s = dielectric_sample(material_dielectric(mat), wo, uc, u);
+    }
+    if has_kind(KIND_PLASTIC) && mat.kind == KIND_PLASTIC {
+        s = plastic_sample(material_plastic(mat), wo, uc, u);
+    }
+    return s;
 }
 
 // Solid-angle pdf of bsdf_sample producing wi; 0 for delta lobes.
 fn bsdf_pdf(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
-    switch mat.kind {
-        case KIND_DIFFUSE: {
-            return lambert_pdf(material_lambert(mat), wo, wi);
-        }
-        case KIND_OREN_NAYAR: {
-            return oren_nayar_pdf(material_oren_nayar(mat), wo, wi);
-        }
-        case KIND_CONDUCTOR: {
-            return conductor_pdf(material_conductor(mat), wo, wi);
-        }
-        case KIND_DIELECTRIC: {
-            return dielectric_pdf(material_dielectric(mat), wo, wi);
-        }
-        default: {
-            return plastic_pdf(material_plastic(mat), wo, wi);
-        }
+    var p = 0.0;
+    if has_kind(KIND_DIFFUSE) && mat.kind == KIND_DIFFUSE {
+        p = lambert_pdf(material_lambert(mat), wo, wi);
     }
+    if has_kind(KIND_OREN_NAYAR) && mat.kind == KIND_OREN_NAYAR {
+        p = oren_nayar_pdf(material_oren_nayar(mat), wo, wi);
+    }
+    if has_kind(KIND_CONDUCTOR) && mat.kind == KIND_CONDUCTOR {
+        p = conductor_pdf(material_conductor(mat), wo, wi);
+    }
+    if has_kind(KIND_DIELECTRIC) && mat.kind == KIND_DIELECTRIC {
+        p = dielectric_pdf(material_dielectric(mat), wo, wi);
+    }
+    if has_kind(KIND_PLASTIC) && mat.kind == KIND_PLASTIC {
+        p = plastic_pdf(material_plastic(mat), wo, wi);
+    }
+    return p;
+}
+
+// f(wo, wi) and the pdf of sampling wi, together (Rust Bsdf::eval_pdf).
+struct BsdfEval {
+    f: vec3<f32>,
+    pdf: f32,
+}
+
+// bsdf_eval and bsdf_pdf at one direction pair in one dispatch.
+fn bsdf_eval_pdf(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> BsdfEval {
+    var r = BsdfEval(vec3<f32>(0.0), 0.0);
+    if has_kind(KIND_DIFFUSE) && mat.kind == KIND_DIFFUSE {
+        let b = material_lambert(mat);
+        r = BsdfEval(lambert_eval(b, wo, wi), lambert_pdf(b, wo, wi));
+    }
+    if has_kind(KIND_OREN_NAYAR) && mat.kind == KIND_OREN_NAYAR {
+        let b = material_oren_nayar(mat);
+        r = BsdfEval(oren_nayar_eval(b, wo, wi), oren_nayar_pdf(b, wo, wi));
+    }
+    if has_kind(KIND_CONDUCTOR) && mat.kind == KIND_CONDUCTOR {
+        let b = material_conductor(mat);
+        r = BsdfEval(conductor_eval(b, wo, wi), conductor_pdf(b, wo, wi));
+    }
+    if has_kind(KIND_DIELECTRIC) && mat.kind == KIND_DIELECTRIC {
+        let b = material_dielectric(mat);
+        r = BsdfEval(dielectric_eval(b, wo, wi), dielectric_pdf(b, wo, wi));
+    }
+    if has_kind(KIND_PLASTIC) && mat.kind == KIND_PLASTIC {
+        let b = material_plastic(mat);
+        r = BsdfEval(plastic_eval(b, wo, wi), plastic_pdf(b, wo, wi));
+    }
+    return r;
 }

@@ -6,6 +6,14 @@
 // compensation: a mixture sampled with probability 1 − E(μo) from the cosine-weighted
 // hemisphere. Two-sided. The metal presets stay on the CPU (they arrive as η, k).
 
+#import brdf/frame
+#import brdf/fresnel
+#import brdf/microfacet
+#import brdf/multiscatter
+#import brdf/reflection
+#import brdf/sample
+#import brdf/sampling
+
 // How a conductor computes F: `mode` is a FRESNEL_* tag (Exact uses eta/k, Schlick uses f0).
 struct ConductorFresnel {
     mode: u32,

@@ -9,6 +9,12 @@
 // 1 − F; pdf Jacobians 1/(4|wo·m|) and |wi·m|/(wi·m + wo·m/η')² (Walter eqs. 14, 17).
 // pbrt-v4 DielectricBxDF. Smooth or index-matched (η = 1) interfaces are delta lobes.
 
+#import brdf/frame
+#import brdf/fresnel
+#import brdf/masking
+#import brdf/microfacet
+#import brdf/sample
+
 // A dielectric interface, eta = η_inside / η_outside (inside = −z); `fresnel` is a FRESNEL_* tag.
 struct Dielectric {
     mf: Microfacet,

@@ -4,32 +4,10 @@
 // the surface (pbrt-v4 convention). sin²θ = x² + y² (not 1 − cos²θ) keeps full relative
 // precision near the pole; tan²θ = sin²θ / cos²θ is guarded at the horizon.
 //
-// This file is first in the library and also holds the constants and the small helpers that
-// stand in for Rust's std / glam (copysign, is_finite, normalize) so both sides round alike.
+// The small helpers that stand in for glam (copysign, normalize, dot in glam's operation order)
+// live here; π, the f32 limits and is_finite are in common/math.wgsl.
 
-const PI: f32 = 3.14159265358979323846;
-const FRAC_1_PI: f32 = 0.318309886183790671538;
-const FRAC_2_PI: f32 = 0.636619772367581343076;
-const FRAC_PI_2: f32 = 1.57079632679489661923;
-const FRAC_PI_4: f32 = 0.785398163397448309616;
-// Smallest positive normal f32 (Rust's f32::MIN_POSITIVE).
-const F32_MIN_POSITIVE: f32 = 1.17549435e-38;
-// Machine epsilon 2⁻²³ (Rust's f32::EPSILON).
-const F32_EPSILON: f32 = 1.1920929e-7;
-
-// +∞ (Rust's f32::INFINITY), built at run time from its bit pattern.
-fn f32_infinity() -> f32 {
-    return bitcast<f32>(0x7f800000u);
-}
-
-// Rust's f32::is_finite by the exponent bits, immune to any fast-math assumption.
-fn is_finite_f32(x: f32) -> bool {
-    return (bitcast<u32>(x) & 0x7f800000u) != 0x7f800000u;
-}
-
-fn is_finite_vec3(v: vec3<f32>) -> bool {
-    return is_finite_f32(v.x) && is_finite_f32(v.y) && is_finite_f32(v.z);
-}
+#import common/math
 
 // Rust's f32::copysign: magnitude of x, sign bit of s (−0.0 counts as negative).
 fn copysign(x: f32, s: f32) -> f32 {

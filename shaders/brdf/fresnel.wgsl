@@ -7,6 +7,8 @@
 // - Schlick 1994, eq. 15: F ≈ F0 + (1 − F0)(1 − cos θ)⁵; from the denser side the transmitted
 //   cosine is used and TIR returns 1.
 
+#import brdf/frame
+
 // FresnelMode tags (Rust enum order).
 const FRESNEL_EXACT: u32 = 0u;
 const FRESNEL_SCHLICK: u32 = 1u;

@@ -1,6 +1,10 @@
 // Lambertian reflection f = ρ/π (Lambert 1760), cosine-weighted sampling, two-sided.
 // Twin: crates/brdf/src/lambert.rs
 
+#import common/math
+#import brdf/sample
+#import brdf/sampling
+
 struct Lambert {
     reflectance: vec3<f32>,
 }

@@ -6,6 +6,9 @@
 //   1982; Walter et al. 2007 §5.1 for transmission).
 // All three are even in the sign of each direction's z.
 
+#import brdf/frame
+#import brdf/microfacet
+
 // Masking tags (Rust enum order).
 const MASKING_SMITH_CORRELATED: u32 = 0u;
 const MASKING_SMITH_SEPARABLE: u32 = 1u;

@@ -16,6 +16,10 @@
 //   BeckmannSample11 inversion. pdf D_ω(m) = G1(ω)|ω·m|D(m)/|cos θ| (Heitz & d'Eon 2014 eq. 2).
 // - Full-NDF sampling: Walter et al. 2007 eqs. 28, 29, 35 (pdf D(m) cos θm).
 
+#import common/math
+#import brdf/frame
+#import brdf/special
+
 // Below this α (max of αx, αy) a lobe is a delta (pbrt-v4 EffectivelySmooth).
 const SMOOTH_ALPHA: f32 = 1e-3;
 // Lower clamp of each α of a rough lobe (applied on the CPU when the material is packed).

@@ -7,6 +7,8 @@
 // The tables, directional_albedo and fresnel_average run on the CPU only: a material's
 // EnergyCurve and F_ms arrive packed in GpuMaterial (crates/brdf/src/gpu_layout.rs).
 
+#import common/math
+
 // Number of μ nodes of an energy curve (node j at μ = (j/(N−1))², quadratic spacing that
 // resolves the grazing drop of E).
 const ENERGY_NODES: u32 = 32u;

@@ -8,6 +8,12 @@
 // cancellation at grazing as (1 − b)(1 + b + b²) − cos²α/(1 + sin α), b = 2β/π; and
 // 1 − |cos Δφ| as sin²Δφ/(1 + |cos Δφ|).
 
+#import common/math
+#import brdf/frame
+#import brdf/sample
+#import brdf/sampling
+#import brdf/special
+
 // `scale` is the per-channel energy scale of OrenNayar::new (1 / max(1, max albedo)), computed
 // on the CPU by quadrature and packed into GpuMaterial.
 struct OrenNayar {

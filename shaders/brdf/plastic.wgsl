@@ -8,6 +8,15 @@
 // (Plastic::new) and packed into GpuMaterial. Sampling picks the coating with probability
 // E(μo) / (E(μo) + (1 − E(μo)) ρ̄), else the cosine-weighted hemisphere. Two-sided.
 
+#import common/math
+#import brdf/frame
+#import brdf/fresnel
+#import brdf/microfacet
+#import brdf/multiscatter
+#import brdf/reflection
+#import brdf/sample
+#import brdf/sampling
+
 struct Plastic {
     mf: Microfacet,
     masking: u32,

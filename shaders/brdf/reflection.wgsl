@@ -3,6 +3,10 @@
 // (wi = reflect(wo, m)) and pdf p(m)/(4|wo·m|) (Walter et al. 2007 eqs. 13–14).
 // Twin: crates/brdf/src/reflection.rs. Directions are already mirrored to the upper hemisphere.
 
+#import brdf/frame
+#import brdf/masking
+#import brdf/microfacet
+
 // D·G/(4 cos θo cos θi) and the half vector; Rust's Option<(f32, Vec3)>.
 struct ReflectionDg {
     value: f32,

@@ -4,6 +4,9 @@
 //   Square" (pbrt-v4 SampleUniformDiskConcentric form).
 // - Cosine-weighted hemisphere by Malley's method, pdf cos θ / π.
 
+#import common/math
+#import brdf/frame
+
 // Shirley–Chiu concentric mapping of [0,1)² onto the unit disk.
 fn square_to_disk_concentric(u: vec2<f32>) -> vec2<f32> {
     let o = 2.0 * u - vec2<f32>(1.0);

@@ -20,6 +20,9 @@
 //   range reduction at tan(π/8), tan(3π/8), degree-9 odd polynomial, peak relative error
 //   1.9e-7); acos_accurate(x) = atan2(√((1 − x)(1 + x)), x).
 
+#import common/math
+#import brdf/frame
+
 const GL16_X = array<f32, 16>(
     0.0052995325, 0.027712488, 0.067184399, 0.122297796,
     0.191061878, 0.270991611, 0.359198225, 0.452493745,

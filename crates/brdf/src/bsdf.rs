@@ -1,64 +1,23 @@
-//! The sample record and the closed set of BSDFs. Twin: `shaders/brdf/bsdf.wgsl`.
+//! The closed set of BSDFs and the one dispatch over it. Twin: `shaders/brdf/bsdf.wgsl`
+//! (`bsdf_flags`, `bsdf_eval`, `bsdf_pdf`, `bsdf_eval_pdf`, `bsdf_sample`).
 
 use crate::{
     conductor::Conductor, dielectric::Dielectric, lambert::Lambert, oren_nayar::OrenNayar,
     plastic::Plastic,
 };
+use crate::material::BsdfKind;
 use glam::{Vec2, Vec3};
 
-/// Sample flag: the sampled direction is on the side of `wo` (reflection).
-pub const FLAG_REFLECTION: u32 = 1;
-/// Sample flag: the sampled direction crossed the surface (transmission).
-pub const FLAG_TRANSMISSION: u32 = 2;
-/// Sample flag: the sample came from a delta lobe (`pdf` is a discrete probability).
-pub const FLAG_DELTA: u32 = 4;
+pub use crate::sample::{
+    FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION, Sample, flip_z, to_upper,
+};
 
-/// One BSDF sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sample {
-    /// Sampled direction toward the light, unit length.
-    pub wi: Vec3,
-    /// BSDF value (cosine excluded). For a delta lobe: the lobe's weight / |cos θi|.
-    pub f: Vec3,
-    /// Solid-angle pdf; for a delta lobe the probability of having picked it.
-    pub pdf: f32,
-    /// f·|cos θi| / pdf, computed so that it stays finite (the cosine and the pdf cancel
-    /// analytically where they can).
-    pub weight: Vec3,
-    /// `FLAG_*` bits.
-    pub flags: u32,
-}
-
-impl Sample {
-    /// A non-delta sample; the weight is f|cos|/pdf.
-    pub fn new(wi: Vec3, f: Vec3, pdf: f32, flags: u32) -> Option<Self> {
-        // NaN is not finite, so this also rejects a NaN pdf.
-        if !pdf.is_finite() || pdf <= 0.0 {
-            return None;
-        }
-        let weight = f * (wi.z.abs() / pdf);
-        if !weight.is_finite() {
-            return None;
-        }
-        Some(Self {
-            wi,
-            f,
-            pdf,
-            weight,
-            flags,
-        })
-    }
-
-    /// Is the sample from a delta lobe?
-    pub fn is_delta(&self) -> bool {
-        self.flags & FLAG_DELTA != 0
-    }
-
-    /// Is the sample a transmission?
-    pub fn is_transmission(&self) -> bool {
-        self.flags & FLAG_TRANSMISSION != 0
-    }
-}
+/// [`Bsdf::flags`]: reflection only, the same on both sides (wo and wi are mirrored to the
+/// upper hemisphere together). WGSL `BSDF_TWO_SIDED`.
+pub const BSDF_TWO_SIDED: u32 = 1;
+/// [`Bsdf::flags`]: the model transmits; `wo.z < 0` means `wo` is inside, so a renderer keeps
+/// the normal's orientation. WGSL `BSDF_TRANSMISSION`.
+pub const BSDF_TRANSMISSION: u32 = 2;
 
 /// The interface every model implements (after pbrt-v4's `BxDF`).
 pub trait Bxdf {
@@ -113,23 +72,38 @@ impl Bxdf for Bsdf {
     }
 }
 
-/// Reflection-only models are two-sided (pbrt-v4): both directions must be on one side, and a
-/// configuration below the surface is mirrored to the upper hemisphere. Returns the mirrored
-/// pair and the sign to mirror sampled directions back.
-#[inline]
-pub fn to_upper(wo: Vec3, wi: Vec3) -> Option<(Vec3, Vec3)> {
-    if wo.z * wi.z <= 0.0 {
-        return None;
-    }
-    if wo.z < 0.0 {
-        Some((flip_z(wo), flip_z(wi)))
-    } else {
-        Some((wo, wi))
+impl BsdfKind {
+    /// `BSDF_*` bits of the model (WGSL `bsdf_flags`).
+    pub const fn flags(self) -> u32 {
+        match self {
+            BsdfKind::Dielectric => BSDF_TRANSMISSION,
+            BsdfKind::Diffuse | BsdfKind::OrenNayar | BsdfKind::Conductor | BsdfKind::Plastic => {
+                BSDF_TWO_SIDED
+            }
+        }
     }
 }
 
-/// Mirror a direction through the tangent plane.
-#[inline]
-pub fn flip_z(w: Vec3) -> Vec3 {
-    Vec3::new(w.x, w.y, -w.z)
+impl Bsdf {
+    /// The model's kind.
+    pub fn kind(&self) -> BsdfKind {
+        match self {
+            Bsdf::Diffuse(_) => BsdfKind::Diffuse,
+            Bsdf::OrenNayar(_) => BsdfKind::OrenNayar,
+            Bsdf::Conductor(_) => BsdfKind::Conductor,
+            Bsdf::Dielectric(_) => BsdfKind::Dielectric,
+            Bsdf::Plastic(_) => BsdfKind::Plastic,
+        }
+    }
+
+    /// `BSDF_*` bits: what a renderer may ask instead of testing a kind (WGSL `bsdf_flags`).
+    pub fn flags(&self) -> u32 {
+        self.kind().flags()
+    }
+
+    /// f(wo, wi) and the pdf of sampling wi together (WGSL `bsdf_eval_pdf`), as a renderer
+    /// needs both at each next-event vertex (Mitsuba 3's `eval_pdf`).
+    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        (self.eval(wo, wi), self.pdf(wo, wi))
+    }
 }

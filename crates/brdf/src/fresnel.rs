@@ -13,13 +13,14 @@ use glam::Vec3;
 
 /// Which Fresnel term a material uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u32)]
 pub enum FresnelMode {
     /// The exact Fresnel equations.
-    Exact,
+    Exact = 0,
     /// Schlick's approximation.
-    Schlick,
+    Schlick = 1,
     /// F = 1: every interface is a perfect mirror (white-furnace tests).
-    None,
+    None = 2,
 }
 
 /// Perpendicular (s) and parallel (p) reflectances |r_s|², |r_p|² of a dielectric interface.

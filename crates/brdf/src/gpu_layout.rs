@@ -1,8 +1,7 @@
-//! The packed GPU form of a material: one `#[repr(C)]` [`GpuMaterial`] that
-//! `shaders/brdf/bsdf.wgsl` reads as `struct GpuMaterial`.
-//!
-//! Keep in sync with `shaders/brdf/bsdf.wgsl` (the test `gpu_material_layout` pins every
-//! offset; the WGSL side is checked by naga in `specula-gpu`'s shader tests). Everything the
+//! The GPU records of a material, owned here together: the packed BSDF [`GpuMaterial`] and the
+//! per-material texture record [`GpuMaterialTextures`], both `#[repr(C)]`.
+//! Twin: `shaders/brdf/gpu_layout.wgsl` (the test `gpu_material_layout` pins every Rust offset;
+//! `specula-gpu`'s `records_match_naga_layout` checks the WGSL structs field by field). Everything the
 //! WGSL twin needs and cannot cheaply recompute is precomputed here: the α already clamped by
 //! [`Microfacet::new`], the conductor's Kulla–Conty F_ms (Kulla & Conty 2017) and the 32-node
 //! [`EnergyCurve`] with its E_avg (conductor multiscatter and the plastic coupling).
@@ -22,6 +21,7 @@
 //! |    272 | (size)                                             |
 
 use crate::bsdf::Bsdf;
+use crate::material::BsdfKind;
 use crate::conductor::ConductorFresnel;
 use crate::fresnel::FresnelMode;
 use crate::masking::Masking;
@@ -30,17 +30,45 @@ use crate::multiscatter::{ENERGY_NODES, EnergyCurve};
 use bytemuck::{Pod, Zeroable};
 
 /// `kind` tag of [`Bsdf::Diffuse`].
-pub const KIND_DIFFUSE: u32 = 0;
+pub const KIND_DIFFUSE: u32 = BsdfKind::Diffuse as u32;
 /// `kind` tag of [`Bsdf::OrenNayar`].
-pub const KIND_OREN_NAYAR: u32 = 1;
+pub const KIND_OREN_NAYAR: u32 = BsdfKind::OrenNayar as u32;
 /// `kind` tag of [`Bsdf::Conductor`].
-pub const KIND_CONDUCTOR: u32 = 2;
+pub const KIND_CONDUCTOR: u32 = BsdfKind::Conductor as u32;
 /// `kind` tag of [`Bsdf::Dielectric`].
-pub const KIND_DIELECTRIC: u32 = 3;
+pub const KIND_DIELECTRIC: u32 = BsdfKind::Dielectric as u32;
 /// `kind` tag of [`Bsdf::Plastic`].
-pub const KIND_PLASTIC: u32 = 4;
+pub const KIND_PLASTIC: u32 = BsdfKind::Plastic as u32;
 
-/// A material packed for the GPU. Keep in sync with `shaders/brdf/bsdf.wgsl`.
+/// The enums whose `#[repr(u32)]` discriminant is the tag the GPU reads (one definition: the
+/// WGSL constants are checked against these values through naga by `specula-gpu`'s tests).
+macro_rules! gpu_tags {
+    ($($ty:ty => [$($v:ident),+];)+) => {$(
+        impl $ty {
+            /// Every value, in tag order.
+            pub const ALL: &'static [Self] = &[$(Self::$v),+];
+            /// The GPU tag (the `#[repr(u32)]` discriminant).
+            pub const fn tag(self) -> u32 {
+                self as u32
+            }
+            /// The value of a GPU tag.
+            pub fn from_tag(tag: u32) -> Option<Self> {
+                Self::ALL.iter().copied().find(|v| v.tag() == tag)
+            }
+        }
+    )+};
+}
+
+gpu_tags! {
+    BsdfKind => [Diffuse, OrenNayar, Conductor, Dielectric, Plastic];
+    DistributionKind => [Beckmann, Ggx, Blinn];
+    Masking => [SmithCorrelated, SmithSeparable, VCavity];
+    FresnelMode => [Exact, Schlick, None];
+    LambdaMode => [Exact, Walter];
+    SamplingMode => [Visible, Full];
+}
+
+/// A material packed for the GPU (`struct GpuMaterial` of `shaders/brdf/gpu_layout.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GpuMaterial {
@@ -93,42 +121,43 @@ pub struct GpuMaterial {
 /// Size of [`GpuMaterial`] in bytes (the WGSL struct's size).
 pub const GPU_MATERIAL_SIZE: usize = 272;
 
-fn distribution_tag(k: DistributionKind) -> u32 {
-    match k {
-        DistributionKind::Beckmann => 0,
-        DistributionKind::Ggx => 1,
-        DistributionKind::Blinn => 2,
-    }
+/// "No texture" in a [`GpuMaterialTextures`] slot.
+pub const NO_TEXTURE: u32 = u32::MAX;
+/// [`GpuMaterialTextures::flags`]: textures modulate the BSDF parameters (glTF-mapped materials).
+pub const MATERIAL_FLAG_TEXTURED_BSDF: u32 = 1;
+/// [`GpuMaterialTextures::flags`]: the glTF material is double-sided (informative: the BSDFs are
+/// two-sided already; emission stays one-sided).
+pub const MATERIAL_FLAG_DOUBLE_SIDED: u32 = 2;
+
+/// The per-material record the GPU reads beside the packed BSDF (64 bytes; `struct
+/// GpuMaterialTextures` of `shaders/brdf/gpu_layout.wgsl`): glTF factors, emission and texture
+/// slots ([`NO_TEXTURE`] when absent). Filled by `specula_scene::SceneMaterial::gpu_textures`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuMaterialTextures {
+    pub base_color_factor: [f32; 4],
+    pub emission: [f32; 3],
+    pub normal_scale: f32,
+    pub metallic_factor: f32,
+    pub roughness_factor: f32,
+    /// `MATERIAL_FLAG_*` bits.
+    pub flags: u32,
+    pub base_color_texture: u32,
+    pub metallic_roughness_texture: u32,
+    pub normal_texture: u32,
+    pub emissive_texture: u32,
+    pub _pad: u32,
 }
 
-fn masking_tag(m: Masking) -> u32 {
-    match m {
-        Masking::SmithCorrelated => 0,
-        Masking::SmithSeparable => 1,
-        Masking::VCavity => 2,
-    }
-}
-
-fn fresnel_tag(f: FresnelMode) -> u32 {
-    match f {
-        FresnelMode::Exact => 0,
-        FresnelMode::Schlick => 1,
-        FresnelMode::None => 2,
-    }
-}
+/// Size of [`GpuMaterialTextures`] in bytes.
+pub const GPU_MATERIAL_TEXTURES_SIZE: usize = 64;
 
 impl GpuMaterial {
     fn with_microfacet(mut self, mf: &Microfacet, masking: Masking) -> Self {
-        self.distribution = distribution_tag(mf.kind);
-        self.masking = masking_tag(masking);
-        self.lambda_mode = match mf.lambda_mode {
-            LambdaMode::Exact => 0,
-            LambdaMode::Walter => 1,
-        };
-        self.sampling = match mf.sampling {
-            SamplingMode::Visible => 0,
-            SamplingMode::Full => 1,
-        };
+        self.distribution = mf.kind.tag();
+        self.masking = masking.tag();
+        self.lambda_mode = mf.lambda_mode.tag();
+        self.sampling = mf.sampling.tag();
         self.alpha_x = mf.alpha_x;
         self.alpha_y = mf.alpha_y;
         self
@@ -144,7 +173,7 @@ impl GpuMaterial {
     /// the CPU model as is, so both sides evaluate the very same parameters).
     pub fn from_bsdf(bsdf: &Bsdf) -> Self {
         let base = Self {
-            distribution: distribution_tag(DistributionKind::Ggx),
+            distribution: DistributionKind::Ggx.tag(),
             energy: EnergyCurve::ONE.e,
             e_avg: EnergyCurve::ONE.e_avg,
             eta: 1.0,
@@ -167,7 +196,7 @@ impl GpuMaterial {
             Bsdf::Conductor(b) => {
                 let mut g = Self {
                     kind: KIND_CONDUCTOR,
-                    fresnel: fresnel_tag(b.fresnel.mode()),
+                    fresnel: b.fresnel.mode().tag(),
                     ..base
                 }
                 .with_microfacet(&b.mf, b.masking);
@@ -188,14 +217,14 @@ impl GpuMaterial {
             }
             Bsdf::Dielectric(b) => Self {
                 kind: KIND_DIELECTRIC,
-                fresnel: fresnel_tag(b.fresnel),
+                fresnel: b.fresnel.tag(),
                 eta: b.eta,
                 ..base
             }
             .with_microfacet(&b.mf, b.masking),
             Bsdf::Plastic(b) => Self {
                 kind: KIND_PLASTIC,
-                fresnel: fresnel_tag(b.fresnel),
+                fresnel: b.fresnel.tag(),
                 eta: b.eta,
                 reflectance: b.reflectance.to_array(),
                 ..base
@@ -236,6 +265,9 @@ mod tests {
         assert_eq!(offset_of!(GpuMaterial, fms), 112);
         assert_eq!(offset_of!(GpuMaterial, scale), 128);
         assert_eq!(offset_of!(GpuMaterial, energy), 144);
+        assert_eq!(size_of::<GpuMaterialTextures>(), GPU_MATERIAL_TEXTURES_SIZE);
+        assert_eq!(offset_of!(GpuMaterialTextures, emission), 16);
+        assert_eq!(offset_of!(GpuMaterialTextures, flags), 40);
     }
 
     #[test]

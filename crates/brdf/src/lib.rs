@@ -34,6 +34,7 @@ pub mod multiscatter;
 pub mod oren_nayar;
 pub mod plastic;
 pub mod reflection;
+pub mod sample;
 pub mod sampling;
 pub mod special;
 

@@ -16,10 +16,11 @@ use glam::Vec3;
 
 /// Which masking–shadowing term a microfacet lobe uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u32)]
 pub enum Masking {
-    SmithCorrelated,
-    SmithSeparable,
-    VCavity,
+    SmithCorrelated = 0,
+    SmithSeparable = 1,
+    VCavity = 2,
 }
 
 /// G(wo, wi) for microfacet normal `m` (m in the upper hemisphere).

@@ -69,12 +69,13 @@ pub enum MaterialError {
 
 /// The BSDF model a material selects.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u32)]
 pub enum BsdfKind {
-    Diffuse,
-    OrenNayar,
-    Conductor,
-    Dielectric,
-    Plastic,
+    Diffuse = 0,
+    OrenNayar = 1,
+    Conductor = 2,
+    Dielectric = 3,
+    Plastic = 4,
 }
 
 /// A validated material description (the parsed JSON).

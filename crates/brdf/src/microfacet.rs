@@ -43,28 +43,31 @@ pub const MIN_ALPHA: f32 = 1e-4;
 
 /// The microfacet normal distribution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u32)]
 pub enum DistributionKind {
-    Beckmann,
-    Ggx,
-    Blinn,
+    Beckmann = 0,
+    Ggx = 1,
+    Blinn = 2,
 }
 
 /// How Smith's Λ is evaluated for Beckmann and Blinn–Phong.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u32)]
 pub enum LambdaMode {
     /// The exact Smith Λ (erf form for Beckmann, quadrature for Blinn–Phong).
-    Exact,
+    Exact = 0,
     /// Walter et al. 2007 eq. 27 rational approximation (Blinn–Phong via its Beckmann α).
-    Walter,
+    Walter = 1,
 }
 
 /// Which normals a lobe samples.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u32)]
 pub enum SamplingMode {
     /// Distribution of visible normals (default; Blinn–Phong falls back to `Full`).
-    Visible,
+    Visible = 0,
     /// The full NDF, pdf D(m) cos θm.
-    Full,
+    Full = 1,
 }
 
 /// A microfacet distribution with its widths.

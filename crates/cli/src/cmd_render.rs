@@ -2,17 +2,17 @@
 //! and `specula bench render [SCENE]`: Msamples/s and time to 1% relative RMSE.
 //!
 //! - EXR: linear float RGB (the pixel estimates as rendered, 32-bit float).
-//! - PNG: 8-bit sRGB of `clamp(2^EV · linear, 0, 1)` with the sRGB transfer function (no
-//!   tonemapping curve beyond the clamp; `--exposure` sets EV).
+//! - PNG: 8-bit sRGB of `clamp(2^EV · linear, 0, 1)` (`--exposure` sets EV).
 //!
-//! The image is written to a hidden temporary name in the destination directory and renamed
-//! into place, so a failure never leaves a partial file; the destination is checked before the
-//! render starts. The last stdout line gives resolution, spp, seconds, Msamples/s, the peak host
+//! Writing (temporary name renamed into place, destination checked before the render) is
+//! `specula_gpu::output`; the time-to-error estimate is `specula_gpu::estimate`. The last stdout line gives resolution, spp, seconds, Msamples/s, the peak host
 //! RSS (VmHWM) and the GPU buffer bytes.
 
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use specula_gpu::GpuContext;
+use specula_gpu::estimate::{Level, time_to_error};
+use specula_gpu::output::{Display, check_output, write_image};
 use specula_gpu::pathtrace::{
     Budget, GpuScene, PathTracer, Progress, RenderImage, RenderSettings, RenderStats,
 };
@@ -120,102 +120,6 @@ fn mib(bytes: u64) -> f64 {
     bytes as f64 / (1024.0 * 1024.0)
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Format {
-    Exr,
-    Png,
-}
-
-fn output_format(path: &Path) -> anyhow::Result<Format> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("exr") => Ok(Format::Exr),
-        Some("png") => Ok(Format::Png),
-        _ => bail!(
-            "{}: unsupported output extension (expected .exr or .png)",
-            path.display()
-        ),
-    }
-}
-
-/// Hidden temporary sibling of `out`.
-fn temp_path(out: &Path) -> PathBuf {
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "render".into());
-    let tmp = format!(".{name}.{}.tmp", std::process::id());
-    out.with_file_name(tmp)
-}
-
-/// Checks that `out` can be written (its directory exists and accepts a file), before the
-/// render starts.
-fn check_output(out: &Path) -> anyhow::Result<Format> {
-    let format = output_format(out)?;
-    if out.is_dir() {
-        bail!("{}: cannot write the output: is a directory", out.display());
-    }
-    let tmp = temp_path(out);
-    std::fs::File::create(&tmp)
-        .with_context(|| format!("{}: cannot write the output", out.display()))?;
-    let _ = std::fs::remove_file(&tmp);
-    Ok(format)
-}
-
-/// sRGB transfer function of a linear value in [0, 1].
-fn srgb_encode(x: f32) -> f32 {
-    if x <= 0.003_130_8 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-/// 8-bit sRGB of `clamp(2^ev · c, 0, 1)`; non-finite values become 0.
-pub fn to_srgb8(pixels: &[[f32; 3]], ev: f32) -> Vec<u8> {
-    let scale = 2f32.powf(ev);
-    pixels
-        .iter()
-        .flat_map(|p| {
-            p.map(|c| {
-                let v = if c.is_finite() { c * scale } else { 0.0 };
-                (srgb_encode(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8
-            })
-        })
-        .collect()
-}
-
-/// Writes `image` to `out` through a temporary file renamed into place.
-fn write_image(image: &RenderImage, out: &Path, format: Format, ev: f32) -> anyhow::Result<()> {
-    let tmp = temp_path(out);
-    let pixels = image.mean();
-    let (w, h) = (image.width as usize, image.height as usize);
-    let result = match format {
-        Format::Exr => exr::prelude::write_rgb_file(&tmp, w, h, |x, y| {
-            let p = pixels[y * w + x];
-            (p[0], p[1], p[2])
-        })
-        .map_err(anyhow::Error::from),
-        Format::Png => image::save_buffer_with_format(
-            &tmp,
-            &to_srgb8(&pixels, ev),
-            image.width,
-            image.height,
-            image::ExtendedColorType::Rgb8,
-            image::ImageFormat::Png,
-        )
-        .map_err(anyhow::Error::from),
-    }
-    .and_then(|()| std::fs::rename(&tmp, out).map_err(anyhow::Error::from));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.with_context(|| format!("{}: cannot write the output", out.display()))
-}
-
 /// Loads the scene, then applies the `--env` override (parsed first, so a bad value fails
 /// before the scene is read). Errors keep their one-line message, which names the file (the
 /// scene errors already carry their I/O cause in it).
@@ -296,6 +200,10 @@ fn resolution(width: Option<u32>, height: Option<u32>, aspect: Option<f32>) -> (
 pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     let path = scene_path(args.scene.as_deref());
     let format = check_output(&args.out)?;
+    let display = Display {
+        exposure: args.exposure,
+        ..Display::default()
+    };
     let budget = match (args.spp, args.time) {
         (_, Some(t)) if !(t.is_finite() && t > 0.0) => {
             bail!("--time must be a positive number of seconds")
@@ -337,7 +245,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
         })
         .context("rendering")?;
     bar.finish_and_clear();
-    write_image(&image, &args.out, format, args.exposure)?;
+    write_image(&image, &args.out, format, display)?;
     println!("wrote {}", args.out.display());
     println!("{}", summary(&image, &stats));
     Ok(true)
@@ -345,12 +253,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
 
 /// `specula bench render`: throughput, then time to 1% relative RMSE.
 ///
-/// Time to 1%: the reference is rendered first at `--ref-spp` with another seed; the luminance
-/// RMSE is measured at each `--levels` spp. For independent renders
-/// E[RMSE²(n)] = σ²/n + σ²/n_ref, so σ² = mean over levels of RMSE²/(1/n + 1/n_ref) (this
-/// removes the reference's own noise), and the spp reaching 1% of the reference's mean
-/// luminance is n₁ = σ²/(0.01 · mean)²; its time is n₁ × (seconds per spp of the throughput
-/// run). That is an extrapolation along RMSE ∝ 1/√spp from the measured points.
+/// Time to 1%: the reference is rendered first at `--ref-spp` with another seed, the relative
+/// luminance RMSE is measured at each `--levels` spp, and `specula_gpu::estimate` extrapolates
+/// (its module doc derives the estimate).
 pub fn run_bench(args: &BenchRenderArgs) -> anyhow::Result<bool> {
     let (name, scene) = match args.grid {
         Some(n) => (
@@ -415,8 +320,7 @@ pub fn run_bench(args: &BenchRenderArgs) -> anyhow::Result<bool> {
             reference.spp,
             rstats.elapsed.as_secs_f64()
         );
-        let n_ref = f64::from(reference.spp);
-        let mut sigma2 = 0.0;
+        let mut levels = Vec::with_capacity(args.levels.len());
         for &n in &args.levels {
             let (img, _) = tracer.render(
                 &ctx,
@@ -429,13 +333,15 @@ pub fn run_bench(args: &BenchRenderArgs) -> anyhow::Result<bool> {
             )?;
             let rel = img.relative_rmse(&reference);
             println!("  {n:>5} spp: relative RMSE {:.4}", rel);
-            sigma2 += rel * rel / (1.0 / f64::from(n.max(1)) + 1.0 / n_ref);
+            levels.push(Level {
+                spp: n.max(1),
+                relative_rmse: rel,
+            });
         }
-        sigma2 /= args.levels.len().max(1) as f64;
-        let spp1 = sigma2 / 1e-4;
+        let t = time_to_error(&levels, reference.spp, sec_per_spp, 0.01);
         println!(
-            "time to 1% relative RMSE: {:.1} s ({spp1:.0} spp extrapolated along RMSE ∝ 1/√spp)",
-            spp1 * sec_per_spp
+            "time to 1% relative RMSE: {:.1} s ({:.0} spp extrapolated along RMSE ∝ 1/√spp)",
+            t.seconds, t.spp
         );
     }
     let rss = peak_rss().unwrap_or(0);
@@ -461,17 +367,4 @@ mod tests {
         assert_eq!(resolution(Some(7), Some(9), Some(2.0)), (7, 9));
     }
 
-    #[test]
-    fn srgb_clamps_and_encodes() {
-        assert_eq!(to_srgb8(&[[0.0, 1.0, 4.0]], 0.0), vec![0, 255, 255]);
-        assert_eq!(to_srgb8(&[[0.25, f32::NAN, -1.0]], 1.0), vec![188, 0, 0]);
-    }
-
-    #[test]
-    fn output_extension_is_checked() {
-        assert!(output_format(Path::new("a.exr")).is_ok());
-        assert!(output_format(Path::new("a.PNG")).is_ok());
-        let msg = output_format(Path::new("a.jpg")).unwrap_err().to_string();
-        assert!(msg.contains("a.jpg"), "{msg}");
-    }
 }

@@ -1,16 +1,35 @@
-//! The conformance compute pipeline: one dispatch over a batch of records.
+//! The conformance compute pipeline: one dispatch over a batch of records, through the one
+//! BSDF dispatch compiled with a [`Specialization`] exactly as the renderers compile it.
+//!
+//! The result buffer starts filled with [`SENTINEL`] words, so a record the kernel never
+//! wrote reads as `s_valid = 0xffffffff` (and NaN values) and fails the comparison instead of
+//! reading as f = 0, pdf = 0.
 
-use crate::buffer::{PassTimer, TimingSource, read_buffer, storage_buffer, uniform_buffer, wait};
+use crate::buffer::{TimingSource, read_buffer, storage_buffer, uniform_buffer};
 use crate::device::GpuContext;
 use crate::error::GpuError;
-use crate::shader::{
-    CONFORMANCE_ENTRY, CONFORMANCE_KERNEL, CONFORMANCE_WORKGROUP, Specialization, compose,
-};
+use crate::pipeline::{BindingDecl, ComputeKernel};
+use crate::shader::{CONFORMANCE, CONFORMANCE_ENTRY, CONFORMANCE_WORKGROUP, Specialization};
 use bytemuck::{Pod, Zeroable};
 use specula_brdf::gpu_layout::GpuMaterial;
 use std::time::Duration;
 
-/// One conformance input. Keep in sync with `struct Record` in `shaders/conformance.wgsl`.
+/// The fill word of the result buffer before the dispatch.
+pub const SENTINEL: u32 = 0xffff_ffff;
+
+/// The conformance kernel's bindings, group 0 (`shaders/conformance.wgsl`).
+pub const CONFORMANCE_BINDINGS: [BindingDecl; 4] = [
+    BindingDecl::storage("materials", 0, 0),
+    BindingDecl::storage("records", 0, 1),
+    BindingDecl::storage_rw("results", 0, 2),
+    BindingDecl::uniform("params", 0, 3),
+];
+
+/// The conformance kernel's bind groups.
+pub const CONFORMANCE_GROUPS: [&[BindingDecl]; 1] = [&CONFORMANCE_BINDINGS];
+
+/// One conformance input (`struct Record` of `shaders/conformance.wgsl`; offsets checked by
+/// `records_match_naga_layout`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct Record {
@@ -23,8 +42,8 @@ pub struct Record {
     pub pad: [f32; 2],
 }
 
-/// One conformance output. Keep in sync with `struct ResultRecord` in
-/// `shaders/conformance.wgsl`.
+/// One conformance output (`struct ResultRecord` of `shaders/conformance.wgsl`; offsets checked
+/// by `records_match_naga_layout`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct GpuResult {
@@ -38,61 +57,38 @@ pub struct GpuResult {
     pub s_valid: u32,
 }
 
+/// The conformance uniform (`struct Params` of `shaders/conformance.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
-struct Params {
-    count: u32,
-    row_stride: u32,
-    pad: [u32; 2],
+pub struct Params {
+    pub count: u32,
+    pub row_stride: u32,
+    pub pad: [u32; 2],
 }
 
 /// The compiled conformance pipeline.
 pub struct ConformanceKernel {
-    pipeline: wgpu::ComputePipeline,
-}
-
-fn scope_error(
-    ctx: &GpuContext,
-    guard: wgpu::ErrorScopeGuard,
-    operation: &'static str,
-) -> Result<(), GpuError> {
-    let _ = ctx;
-    match pollster::block_on(guard.pop()) {
-        Some(e) => Err(GpuError::Wgpu {
-            operation,
-            message: e.to_string(),
-        }),
-        None => Ok(()),
-    }
+    kernel: ComputeKernel,
+    spec: Specialization,
 }
 
 impl ConformanceKernel {
-    /// Compiles `shaders/conformance.wgsl` with the BRDF library and the given specialisation.
+    /// Compiles `shaders/conformance.wgsl` with the given specialisation.
     pub fn new(ctx: &GpuContext, spec: Specialization) -> Result<Self, GpuError> {
-        let source = compose(CONFORMANCE_KERNEL);
-        let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = ctx
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("conformance"),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            });
-        let constants = spec.constants();
-        let pipeline = ctx
-            .device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("conformance"),
-                layout: None,
-                module: &module,
-                entry_point: Some(CONFORMANCE_ENTRY),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &constants,
-                    ..Default::default()
-                },
-                cache: None,
-            });
-        scope_error(ctx, guard, "creating the conformance pipeline")?;
-        Ok(Self { pipeline })
+        let kernel = ComputeKernel::new(
+            ctx,
+            "conformance",
+            &CONFORMANCE,
+            CONFORMANCE_ENTRY,
+            &CONFORMANCE_GROUPS,
+            &spec.constants(),
+        )?;
+        Ok(Self { kernel, spec })
+    }
+
+    /// The specialisation this kernel was compiled with.
+    pub fn spec(&self) -> Specialization {
+        self.spec
     }
 
     /// Runs the kernel over `records`; returns the results and the pass duration.
@@ -136,60 +132,22 @@ impl ConformanceKernel {
             pad: [0; 2],
         };
 
-        let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mat_buf = storage_buffer(ctx, "materials", materials, false);
         let rec_buf = storage_buffer(ctx, "records", records, false);
-        let out_buf = storage_buffer(
-            ctx,
-            "results",
-            &vec![GpuResult::zeroed(); records.len()],
-            true,
-        );
+        let words = std::mem::size_of::<GpuResult>() / 4 * records.len();
+        let out_buf = storage_buffer(ctx, "results", &vec![SENTINEL; words], true);
         let par_buf = uniform_buffer(ctx, "params", &params);
-        let layout = self.pipeline.get_bind_group_layout(0);
-        let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("conformance"),
-            layout: &layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: mat_buf.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: rec_buf.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: out_buf.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: par_buf.as_entire_binding(),
-                },
+        let bind = self.kernel.bind_group(
+            ctx,
+            0,
+            &[
+                ("materials", &mat_buf),
+                ("records", &rec_buf),
+                ("results", &out_buf),
+                ("params", &par_buf),
             ],
-        });
-        let mut timer = PassTimer::new(ctx);
-        let mut enc = ctx
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("conformance"),
-            });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("conformance"),
-                timestamp_writes: timer.writes(),
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind, &[]);
-            pass.dispatch_workgroups(gx, gy, 1);
-        }
-        timer.resolve(&mut enc);
-        scope_error(ctx, guard, "encoding the conformance dispatch")?;
-        timer.mark_submit();
-        ctx.queue.submit([enc.finish()]);
-        wait(ctx)?;
-        let (elapsed, source) = timer.elapsed(ctx)?;
+        )?;
+        let (elapsed, source) = self.kernel.dispatch(ctx, &[&bind], [gx, gy, 1], true)?;
         let results = read_buffer(ctx, &out_buf, records.len())?;
         Ok((results, elapsed, source))
     }

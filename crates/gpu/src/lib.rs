@@ -2,8 +2,10 @@
 //!
 //! - [`device`]: headless device creation (hardware adapter first, then lavapipe on Vulkan, then
 //!   llvmpipe on GL), with `SPECULA_ADAPTER` and `WGPU_BACKEND` overrides.
-//! - [`shader`]: the WGSL library in `shaders/` (the twin of `specula-brdf`), its composition and
-//!   naga validation, and the pipeline-overridable specialisation constants.
+//! - [`shader`]: the WGSL library in `shaders/` (the twin of `specula-brdf`), composed and
+//!   naga-validated at build time by `build.rs` with the [`compose`] preprocessor, and the one
+//!   typed [`shader::Specialization`] of the BSDF dispatch.
+//! - [`pipeline`]: the one compute pipeline / dispatch helper and the binding declarations.
 //! - [`buffer`]: bytemuck buffer helpers, readback and timing (timestamp queries where the
 //!   adapter supports them, the wall clock otherwise).
 //! - [`kernel`]: the conformance compute pipeline (records in, eval/pdf/sample out).
@@ -11,17 +13,25 @@
 //!   and `shaders/conformance.wgsl`), its per-model table and tolerances.
 //! - [`chart`]: the stability heatmaps written to `docs/stability.svg`.
 //! - [`pathtrace`]: the compute-shader path tracer behind `specula render`.
+//! - [`output`]: EXR/PNG output of a render (exposure, tonemap, atomic write).
+//! - [`estimate`]: noise and time-to-error estimates (`specula bench render`).
 //!
 //! This crate never re-implements a formula: everything shading-related comes from
 //! `shaders/brdf`, whose CPU twin is `crates/brdf`.
 
 pub mod buffer;
 pub mod chart;
+pub mod compose;
 pub mod conformance;
 pub mod device;
 pub mod error;
+pub mod estimate;
 pub mod kernel;
+pub mod output;
 pub mod pathtrace;
+pub mod pipeline;
+#[cfg(test)]
+mod reflect_tests;
 pub mod shader;
 
 pub use device::GpuContext;

@@ -8,17 +8,14 @@
 //! roughness × texture(G) → r, α = r². The metallic channel cannot switch the BSDF model per
 //! texel (the BRDF crate has no blend), so the model is chosen from `metallicFactor` alone.
 
-use bytemuck::{Pod, Zeroable};
 use serde_json::json;
 use specula_brdf::MaterialDesc;
 
-/// "No texture" in [`GpuMaterialTextures`].
-pub const NO_TEXTURE: u32 = u32::MAX;
-/// Textures modulate the BSDF parameters (glTF-mapped materials).
-pub const MATERIAL_FLAG_TEXTURED_BSDF: u32 = 1;
-/// The glTF material is double-sided (informative: the BSDFs are two-sided already; emission
-/// stays one-sided).
-pub const MATERIAL_FLAG_DOUBLE_SIDED: u32 = 2;
+/// The GPU record and its flags live with the packed BSDF in `specula_brdf::gpu_layout` (one
+/// owner of the GPU records); re-exported here, where [`SceneMaterial::gpu_textures`] fills it.
+pub use specula_brdf::gpu_layout::{
+    GpuMaterialTextures, MATERIAL_FLAG_DOUBLE_SIDED, MATERIAL_FLAG_TEXTURED_BSDF, NO_TEXTURE,
+};
 
 /// `metallicFactor` at or above which a glTF material becomes a conductor.
 pub const METALLIC_THRESHOLD: f32 = 0.5;
@@ -61,25 +58,6 @@ pub struct SceneMaterial {
     /// sRGB texture multiplying `emission`.
     pub emissive_texture: Option<u32>,
     pub double_sided: bool,
-}
-
-/// The per-material record the GPU reads beside the packed BSDF (64 bytes, `#[repr(C)]`; keep
-/// in sync with the WGSL `MaterialTextures`). Texture slots are [`NO_TEXTURE`] when absent.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct GpuMaterialTextures {
-    pub base_color_factor: [f32; 4],
-    pub emission: [f32; 3],
-    pub normal_scale: f32,
-    pub metallic_factor: f32,
-    pub roughness_factor: f32,
-    /// `MATERIAL_FLAG_*` bits.
-    pub flags: u32,
-    pub base_color_texture: u32,
-    pub metallic_roughness_texture: u32,
-    pub normal_texture: u32,
-    pub emissive_texture: u32,
-    pub _pad: u32,
 }
 
 impl SceneMaterial {

@@ -1,8 +1,10 @@
-//! GPU packing of a [`Scene`]: the buffers `shaders/pathtrace.wgsl` binds, and the
-//! per-dispatch [`Params`] uniform.
+//! GPU packing of a [`Scene`]: the group-0 buffers of `shaders/scene/bindings.wgsl`
+//! ([`SCENE_BINDINGS`], shared by every renderer), the scene-wide [`SceneInfo`] uniform, and the
+//! path tracer's per-dispatch [`Params`] uniform.
 //!
 //! | binding | buffer        | layout                                                        |
 //! |--------:|---------------|---------------------------------------------------------------|
+//! | 0       | scene_info    | [`SceneInfo`] (80 B: counts, environment tables, flags)        |
 //! | 1       | materials     | [`GpuMaterial`] per scene material (272 B)                     |
 //! | 2       | material_ext  | [`GpuMaterialTextures`] per scene material (64 B: emission)    |
 //! | 3       | vertices      | positions (3 f32 per vertex), then normals (3 f32 per vertex)  |
@@ -10,17 +12,17 @@
 //! | 5       | nodes         | the scene's [`specula_scene::BvhNode`]s unchanged (32 B)       |
 //! | 6       | lights        | [`LightRecord`] per emissive triangle (16 B)                   |
 //! | 7       | env_data      | texels (3 f32), then the `Distribution2D` tables               |
-//! | 9       | textures      | [`TextureHeader`] per texture (16 B), then the texels (u32s)   |
+//! | 8       | textures      | [`TextureHeader`] per texture (16 B), then the texels (u32s)   |
 //!
 //! Positions and normals are tightly packed f32 (an `array<vec3<f32>>` would pad to 16 B);
 //! indices and material id share one 16-byte record, the same 16 B per triangle as the scene's
 //! separate arrays. Empty arrays upload one zeroed element (a binding cannot be empty) and the
-//! counts in [`Params`] keep the kernel from reading them.
+//! counts in [`SceneInfo`] keep the kernel from reading them.
 //!
 //! ## Textures
 //! When a material references a texture, the vertex buffer continues with TEXCOORD_0 (2 f32 per
 //! vertex, from 6 · vertex_count) and, when the scene has tangents, the tangents (4 f32 per
-//! vertex, from 8 · vertex_count); [`FLAG_TEXTURES`] / [`FLAG_TANGENTS`] in `Params::flags`
+//! vertex, from 8 · vertex_count); [`FLAG_TEXTURES`] / [`FLAG_TANGENTS`] in `SceneInfo::flags`
 //! say so. Every texture goes into one `array<u32>`: a [`TextureHeader`] per texture, then its
 //! texels row-major from the top row — one packed RGBA8 word (`unpack4x8unorm`) per 8-bit texel,
 //! four f32 bit patterns per float texel. The kernel samples them with nearest filtering and the
@@ -29,12 +31,14 @@
 //! [`MAX_TEXTURE_BYTES`]) are skipped with a warning in [`GpuScene::warnings`] (width 0 in
 //! the header): their materials then use their factors alone.
 
-use crate::buffer::storage_buffer;
+use crate::buffer::{storage_buffer, uniform_buffer};
+use crate::pipeline::BindingDecl;
+use crate::shader::Specialization;
 use crate::device::GpuContext;
 use crate::error::GpuError;
 use bytemuck::{Pod, Zeroable};
 use specula_brdf::gpu_layout::GpuMaterial;
-use specula_scene::material::GpuMaterialTextures;
+use specula_brdf::gpu_layout::GpuMaterialTextures;
 use specula_scene::{BvhNode, EnvironmentKind, Scene};
 
 /// Deepest BVH the kernel's traversal stack (64 entries, `PT_STACK`) can hold: the
@@ -43,9 +47,9 @@ pub const MAX_BVH_DEPTH: usize = 62;
 
 /// `Params::flags` bit: no next-event estimation (BSDF sampling only).
 pub const FLAG_NO_NEE: u32 = 1;
-/// `Params::flags` bit (scene part): the vertex buffer carries UVs and the textures are bound.
+/// `SceneInfo::flags` bit: the vertex buffer carries UVs and the textures are bound.
 pub const FLAG_TEXTURES: u32 = 2;
-/// `Params::flags` bit (scene part): the vertex buffer carries tangents after the UVs.
+/// `SceneInfo::flags` bit: the vertex buffer carries tangents after the UVs.
 pub const FLAG_TANGENTS: u32 = 4;
 /// `TextureHeader::flags` bit: texels are sRGB-encoded.
 pub const TEXTURE_SRGB: u32 = 1;
@@ -53,14 +57,15 @@ pub const TEXTURE_SRGB: u32 = 1;
 pub const TEXTURE_F32: u32 = 2;
 /// Largest texture buffer uploaded (the storage-binding budget of the renderer).
 pub const MAX_TEXTURE_BYTES: u64 = 128 << 20;
-/// `Params::env_kind`: no environment light.
+/// `SceneInfo::env_kind`: no environment light.
 pub const ENV_NONE: u32 = 0;
-/// `Params::env_kind`: constant radiance.
+/// `SceneInfo::env_kind`: constant radiance.
 pub const ENV_CONSTANT: u32 = 1;
-/// `Params::env_kind`: equirectangular map.
+/// `SceneInfo::env_kind`: equirectangular map.
 pub const ENV_MAP: u32 = 2;
 
-/// The per-dispatch uniform. Keep in sync with `struct Params` in `shaders/pathtrace.wgsl`.
+/// The per-dispatch uniform of the path tracer (`struct Params` of `shaders/pathtrace.wgsl`;
+/// the test `records_match_naga_layout` checks every offset).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct Params {
@@ -77,9 +82,17 @@ pub struct Params {
     pub cam_forward: [f32; 3],
     pub aspect: f32,
     pub cam_right: [f32; 3],
+    /// [`FLAG_NO_NEE`].
     pub flags: u32,
     pub cam_up: [f32; 3],
     pub rr_depth: u32,
+}
+
+/// The scene-wide uniform (`struct SceneInfo` of `shaders/scene/records.wgsl`), uploaded once
+/// per scene; the test `records_match_naga_layout` checks every offset.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct SceneInfo {
     pub env_const: [f32; 3],
     /// Probability that NEE samples the environment rather than a triangle.
     pub p_env: f32,
@@ -96,10 +109,28 @@ pub struct Params {
     pub vertex_count: u32,
     /// Entries of the texture header table (0 without textures).
     pub texture_count: u32,
+    /// [`FLAG_TEXTURES`], [`FLAG_TANGENTS`].
+    pub flags: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
 }
 
-/// One texture's place in the texture buffer. Keep in sync with `struct TextureHeader` in
-/// `shaders/pathtrace.wgsl`.
+/// The scene's bindings, group 0 (`shaders/scene/bindings.wgsl`).
+pub const SCENE_BINDINGS: [BindingDecl; 9] = [
+    BindingDecl::uniform("scene_info", 0, 0),
+    BindingDecl::storage("materials", 0, 1),
+    BindingDecl::storage("material_ext", 0, 2),
+    BindingDecl::storage("vertices", 0, 3),
+    BindingDecl::storage("triangles", 0, 4),
+    BindingDecl::storage("nodes", 0, 5),
+    BindingDecl::storage("lights", 0, 6),
+    BindingDecl::storage("env_data", 0, 7),
+    BindingDecl::storage("textures", 0, 8),
+];
+
+/// One texture's place in the texture buffer (`struct TextureHeader` of
+/// `shaders/scene/records.wgsl`, read as four words by `texture_sample`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct TextureHeader {
@@ -113,75 +144,22 @@ pub struct TextureHeader {
     pub flags: u32,
 }
 
-/// One emissive triangle and its alias slot. Keep in sync with `struct LightRecord` in
-/// `shaders/pathtrace.wgsl`.
+/// One emissive triangle and its alias slot (`struct LightRecord` of
+/// `shaders/scene/records.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct LightRecord {
     pub triangle: u32,
     pub pmf: f32,
     pub alias_prob: f32,
-    pub alias: u32,
+    pub alias_index: u32,
 }
 
-/// Pipeline specialisation for one scene: the BSDF kinds present (`PT_KINDS`) and, where every
-/// microfacet material agrees, its distribution, masking and Fresnel tags (the `DISTRIBUTION`,
-/// `MASKING`, `FRESNEL_MODE` overrides of `shaders/brdf/bsdf.wgsl`). lavapipe predicates
-/// divergent branches, so code that a scene cannot reach still costs time unless compiled out.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct KernelSpec {
-    /// Bit k: a material of `KIND_*` k exists.
-    pub kinds: u32,
-    pub distribution: Option<u32>,
-    pub masking: Option<u32>,
-    pub fresnel: Option<u32>,
-}
+/// The pipeline specialisation of a scene: [`Specialization`] (one typed struct for the path
+/// tracer and the conformance kernel), under the name this module has always used.
+pub type KernelSpec = Specialization;
 
-impl KernelSpec {
-    /// Every kind, nothing specialised.
-    pub const GENERIC: Self = Self {
-        kinds: 0x1f,
-        distribution: None,
-        masking: None,
-        fresnel: None,
-    };
-
-    /// The specialisation that serves exactly `materials`.
-    pub fn for_materials(materials: &[GpuMaterial]) -> Self {
-        use specula_brdf::gpu_layout::{KIND_CONDUCTOR, KIND_DIELECTRIC, KIND_PLASTIC};
-        let kinds = materials.iter().fold(0, |m, g| m | (1 << g.kind.min(31)));
-        let micro: Vec<&GpuMaterial> = materials
-            .iter()
-            .filter(|g| [KIND_CONDUCTOR, KIND_DIELECTRIC, KIND_PLASTIC].contains(&g.kind))
-            .collect();
-        // One value shared by all microfacet materials (any fixed value when there are none:
-        // the code is unreachable then).
-        let common = |f: fn(&GpuMaterial) -> u32, fallback: u32| match micro.first() {
-            None => Some(fallback),
-            Some(first) => micro.iter().all(|g| f(g) == f(first)).then(|| f(first)),
-        };
-        Self {
-            kinds,
-            distribution: common(|g| g.distribution, 1),
-            masking: common(|g| g.masking, 0),
-            fresnel: common(|g| g.fresnel, 0),
-        }
-    }
-
-    /// Values for `PipelineCompilationOptions::constants`.
-    pub fn constants(&self) -> Vec<(&'static str, f64)> {
-        let dynamic = f64::from(crate::shader::DYNAMIC);
-        let tag = |t: Option<u32>| t.map_or(dynamic, f64::from);
-        vec![
-            ("PT_KINDS", f64::from(self.kinds)),
-            ("DISTRIBUTION", tag(self.distribution)),
-            ("MASKING", tag(self.masking)),
-            ("FRESNEL_MODE", tag(self.fresnel)),
-        ]
-    }
-}
-
-/// The scene's buffers on the device, and the scene-dependent part of [`Params`].
+/// The scene's buffers on the device (the group-0 bindings of every renderer).
 pub struct GpuScene {
     pub(crate) materials: wgpu::Buffer,
     pub(crate) material_ext: wgpu::Buffer,
@@ -191,8 +169,9 @@ pub struct GpuScene {
     pub(crate) lights: wgpu::Buffer,
     pub(crate) env_data: wgpu::Buffer,
     pub(crate) textures: wgpu::Buffer,
-    /// Scene fields of the uniform (camera and per-dispatch fields are filled by the renderer).
-    pub(crate) base: Params,
+    pub(crate) scene_info: wgpu::Buffer,
+    /// The scene-wide uniform's contents.
+    pub info: SceneInfo,
     /// The scene's camera.
     pub camera: specula_scene::Camera,
     /// The pipeline specialisation this scene needs.
@@ -313,8 +292,8 @@ pub fn pack_textures(scene: &Scene, limit: u64) -> (Vec<u32>, Vec<String>) {
     (words, warnings)
 }
 
-/// The environment's flat array and its part of [`Params`].
-fn pack_environment(scene: &Scene, p: &mut Params) -> Result<Vec<f32>, GpuError> {
+/// The environment's flat array and its part of [`SceneInfo`].
+fn pack_environment(scene: &Scene, p: &mut SceneInfo) -> Result<Vec<f32>, GpuError> {
     let too_big = |n: usize| GpuError::InvalidInput(format!("environment table of {n} floats"));
     match &scene.environment.kind {
         EnvironmentKind::Constant(c) => {
@@ -368,10 +347,10 @@ impl GpuScene {
                 "BVH depth {depth} exceeds the traversal stack ({MAX_BVH_DEPTH})"
             )));
         }
-        let mut base = Params {
+        let mut base = SceneInfo {
             triangle_count: scene.indices.len() as u32,
             vertex_count: scene.positions.len() as u32,
-            ..Params::default()
+            ..SceneInfo::default()
         };
         let (mats, ext) = pack_materials(scene);
         let mut vertices: Vec<f32> = Vec::with_capacity(6 * scene.positions.len());
@@ -421,7 +400,7 @@ impl GpuScene {
                 triangle: e.triangle,
                 pmf: e.pmf,
                 alias_prob: a.prob,
-                alias: a.alias,
+                alias_index: a.alias,
             })
             .collect();
         base.emitter_count = lights.len() as u32;
@@ -442,9 +421,10 @@ impl GpuScene {
             lights: checked(ctx, "emitters", &lights)?,
             env_data: checked(ctx, "environment", &env)?,
             textures: checked(ctx, "textures", &tex)?,
-            base,
+            scene_info: uniform_buffer(ctx, "scene info", &base),
+            info: base,
             camera: scene.camera,
-            spec: KernelSpec::for_materials(&mats),
+            spec: Specialization::for_materials(&mats),
             bytes: 0,
             warnings,
         };
@@ -463,6 +443,7 @@ impl GpuScene {
             &s.lights,
             &s.env_data,
             &s.textures,
+            &s.scene_info,
         ]
         .iter()
         .map(|b| b.size())
@@ -477,17 +458,10 @@ mod tests {
     use std::mem::{offset_of, size_of};
 
     #[test]
-    fn params_layout_matches_wgsl() {
-        assert_eq!(size_of::<Params>(), 160);
-        assert_eq!(offset_of!(Params, cam_pos), 32);
-        assert_eq!(offset_of!(Params, tan_half_fov), 44);
-        assert_eq!(offset_of!(Params, cam_right), 64);
-        assert_eq!(offset_of!(Params, flags), 76);
-        assert_eq!(offset_of!(Params, env_const), 96);
-        assert_eq!(offset_of!(Params, p_env), 108);
-        assert_eq!(offset_of!(Params, env_kind), 112);
-        assert_eq!(offset_of!(Params, off_func), 128);
-        assert_eq!(offset_of!(Params, env_integral), 144);
+    fn record_sizes() {
+        assert_eq!(size_of::<Params>(), 96);
+        assert_eq!(size_of::<SceneInfo>(), 80);
+        assert_eq!(offset_of!(SceneInfo, env_kind), 16);
         assert_eq!(size_of::<LightRecord>(), 16);
         assert_eq!(size_of::<GpuMaterialTextures>(), 64);
         assert_eq!(size_of::<TextureHeader>(), 16);

@@ -11,13 +11,23 @@
 //! sample's random numbers depend only on (pixel, sample index, seed), the image is the same
 //! bit for bit however the timing turned out.
 
-use super::gpu_scene::{FLAG_NO_NEE, GpuScene, KernelSpec, Params};
+use super::gpu_scene::{FLAG_NO_NEE, GpuScene, KernelSpec, Params, SCENE_BINDINGS};
 use super::image::RenderImage;
-use crate::buffer::{read_buffer, storage_buffer, uniform_buffer, wait};
+use crate::buffer::{read_buffer, storage_buffer, uniform_buffer};
 use crate::device::GpuContext;
 use crate::error::GpuError;
-use crate::shader::{PATHTRACE_ENTRY, PATHTRACE_KERNEL, compose};
+use crate::pipeline::{BindingDecl, ComputeKernel};
+use crate::shader::{PATHTRACE, PATHTRACE_ENTRY};
 use std::time::{Duration, Instant};
+
+/// The path tracer's own bindings, group 1 (`shaders/pathtrace.wgsl`).
+pub const PATHTRACE_BINDINGS: [BindingDecl; 2] = [
+    BindingDecl::uniform("params", 1, 0),
+    BindingDecl::storage_rw("accum", 1, 1),
+];
+
+/// The path tracer's bind groups: the scene (group 0), then its own (group 1).
+pub const PATHTRACE_GROUPS: [&[BindingDecl]; 2] = [&SCENE_BINDINGS, &PATHTRACE_BINDINGS];
 
 /// Workgroup size of `pathtrace_main` (`@workgroup_size(8, 8)`).
 pub const WORKGROUP: u32 = 8;
@@ -97,47 +107,28 @@ impl RenderStats {
 
 /// The compiled path-tracing pipeline (specialised to a [`KernelSpec`]).
 pub struct PathTracer {
-    pipeline: wgpu::ComputePipeline,
+    kernel: ComputeKernel,
     spec: KernelSpec,
 }
 
-fn scope(guard: wgpu::ErrorScopeGuard, operation: &'static str) -> Result<(), GpuError> {
-    match pollster::block_on(guard.pop()) {
-        Some(e) => Err(GpuError::Wgpu {
-            operation,
-            message: e.to_string(),
-        }),
-        None => Ok(()),
-    }
-}
-
 impl PathTracer {
-    /// Compiles `shaders/pathtrace.wgsl` with the BSDF library, specialised to `spec` (use the
-    /// scene's [`GpuScene::spec`]; [`KernelSpec::GENERIC`] serves every scene).
+    /// Compiles `shaders/pathtrace.wgsl` specialised to `spec` (use the scene's
+    /// [`GpuScene::spec`]; [`KernelSpec::GENERIC`] serves every scene).
     pub fn new(ctx: &GpuContext, spec: KernelSpec) -> Result<Self, GpuError> {
-        let source = compose(PATHTRACE_KERNEL);
-        let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = ctx
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("pathtrace"),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            });
-        let pipeline = ctx
-            .device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("pathtrace"),
-                layout: None,
-                module: &module,
-                entry_point: Some(PATHTRACE_ENTRY),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &spec.constants(),
-                    ..Default::default()
-                },
-                cache: None,
-            });
-        scope(guard, "creating the path-tracing pipeline")?;
-        Ok(Self { pipeline, spec })
+        let kernel = ComputeKernel::new(
+            ctx,
+            "pathtrace",
+            &PATHTRACE,
+            PATHTRACE_ENTRY,
+            &PATHTRACE_GROUPS,
+            &spec.constants(),
+        )?;
+        Ok(Self { kernel, spec })
+    }
+
+    /// The specialisation this pipeline was compiled with.
+    pub fn spec(&self) -> KernelSpec {
+        self.spec
     }
 
     /// Renders `scene`; `progress` is called after every dispatch.
@@ -149,19 +140,10 @@ impl PathTracer {
         mut progress: impl FnMut(&Progress),
     ) -> Result<(RenderImage, RenderStats), GpuError> {
         let (w, h) = (settings.width, settings.height);
-        let s = scene.spec;
-        let serves = s.kinds & !self.spec.kinds == 0
-            && [
-                (s.distribution, self.spec.distribution),
-                (s.masking, self.spec.masking),
-                (s.fresnel, self.spec.fresnel),
-            ]
-            .iter()
-            .all(|(need, have)| have.is_none() || have == need);
-        if !serves {
+        if !self.spec.serves(&scene.spec) {
             return Err(GpuError::InvalidInput(format!(
-                "pipeline specialised to {:?} cannot render a scene needing {s:?}",
-                self.spec
+                "pipeline specialised to {:?} cannot render a scene needing {:?}",
+                self.spec, scene.spec
             )));
         }
         if w == 0 || h == 0 {
@@ -210,11 +192,10 @@ impl PathTracer {
             aspect: w as f32 / h as f32,
             cam_right: cam.right().to_array(),
             cam_up: cam.up.to_array(),
-            flags: scene.base.flags | if settings.nee { 0 } else { FLAG_NO_NEE },
-            ..scene.base
+            flags: if settings.nee { 0 } else { FLAG_NO_NEE },
+            ..Params::default()
         };
 
-        let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let accum = storage_buffer(
             ctx,
             "accumulator",
@@ -222,33 +203,25 @@ impl PathTracer {
             true,
         );
         let uniform = uniform_buffer(ctx, "pathtrace params", &params);
-        let layout = self.pipeline.get_bind_group_layout(0);
-        let buffers = [
-            &uniform,
-            &scene.materials,
-            &scene.material_ext,
-            &scene.vertices,
-            &scene.triangles,
-            &scene.nodes,
-            &scene.lights,
-            &scene.env_data,
-            &accum,
-            &scene.textures,
-        ];
-        let entries: Vec<wgpu::BindGroupEntry> = buffers
-            .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: b.as_entire_binding(),
-            })
-            .collect();
-        let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("pathtrace"),
-            layout: &layout,
-            entries: &entries,
-        });
-        scope(guard, "binding the path-tracing buffers")?;
+        let scene_group = self.kernel.bind_group(
+            ctx,
+            0,
+            &[
+                ("scene_info", &scene.scene_info),
+                ("materials", &scene.materials),
+                ("material_ext", &scene.material_ext),
+                ("vertices", &scene.vertices),
+                ("triangles", &scene.triangles),
+                ("nodes", &scene.nodes),
+                ("lights", &scene.lights),
+                ("env_data", &scene.env_data),
+                ("textures", &scene.textures),
+            ],
+        )?;
+        let own_group =
+            self.kernel
+                .bind_group(ctx, 1, &[("params", &uniform), ("accum", &accum)])?;
+        let groups = [&scene_group, &own_group];
         let gpu_bytes = scene.bytes + accum.size() + uniform.size();
 
         // lavapipe compiles the pipeline at its first dispatch: run an empty one (no samples)
@@ -257,22 +230,7 @@ impl PathTracer {
         params.tile_rows = 1;
         ctx.queue
             .write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
-        let mut enc = ctx
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("pathtrace warm-up"),
-            });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("pathtrace warm-up"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind, &[]);
-            pass.dispatch_workgroups(1, 1, 1);
-        }
-        ctx.queue.submit([enc.finish()]);
-        wait(ctx)?;
+        self.kernel.dispatch(ctx, &groups, [1, 1, 1], false)?;
 
         let start = Instant::now();
         let target = settings.dispatch_target.as_secs_f64().max(1e-3);
@@ -311,24 +269,12 @@ impl PathTracer {
                 params.samples = k;
                 ctx.queue
                     .write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
-                let mut enc = ctx
-                    .device
-                    .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                        label: Some("pathtrace"),
-                    });
-                {
-                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                        label: Some("pathtrace"),
-                        timestamp_writes: None,
-                    });
-                    pass.set_pipeline(&self.pipeline);
-                    pass.set_bind_group(0, &bind, &[]);
-                    pass.dispatch_workgroups(w.div_ceil(WORKGROUP), rows.div_ceil(WORKGROUP), 1);
-                }
-                let t0 = Instant::now();
-                ctx.queue.submit([enc.finish()]);
-                wait(ctx)?;
-                let dt = t0.elapsed();
+                let (dt, _) = self.kernel.dispatch(
+                    ctx,
+                    &groups,
+                    [w.div_ceil(WORKGROUP), rows.div_ceil(WORKGROUP), 1],
+                    false,
+                )?;
                 longest = longest.max(dt);
                 dispatches += 1;
                 let paths = f64::from(w) * f64::from(rows) * f64::from(k);

@@ -1,0 +1,179 @@
+//! Image output of a render, for the CLI and the editor: EXR (linear float RGB, the pixel
+//! estimates as rendered) or PNG (8-bit sRGB of the exposed, tonemapped value), written to a
+//! hidden temporary name beside the destination and renamed into place, so a failure never
+//! leaves a partial file.
+//!
+//! Tonemap: [`Tonemap::Clamp`] is `clamp(2^EV · c, 0, 1)` per channel, then the sRGB transfer
+//! function (IEC 61966-2-1); non-finite values become 0. Twin of the WGSL `srgb_decode` in
+//! `shaders/common/color.wgsl` (the inverse direction).
+
+use crate::pathtrace::RenderImage;
+use std::path::{Path, PathBuf};
+
+/// Why an image could not be written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum OutputError {
+    /// The extension is neither `.exr` nor `.png`.
+    #[error("{path}: unsupported output extension (expected .exr or .png)")]
+    Extension { path: String },
+    /// The destination is a directory.
+    #[error("{path}: cannot write the output: is a directory")]
+    IsDirectory { path: String },
+    /// Creating, encoding or renaming the file failed.
+    #[error("{path}: cannot write the output: {message}")]
+    Write { path: String, message: String },
+}
+
+/// The file format, from the extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Exr,
+    Png,
+}
+
+impl Format {
+    /// `.exr` or `.png` (case-insensitive).
+    pub fn from_path(path: &Path) -> Result<Self, OutputError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("exr") => Ok(Self::Exr),
+            Some("png") => Ok(Self::Png),
+            _ => Err(OutputError::Extension {
+                path: path.display().to_string(),
+            }),
+        }
+    }
+}
+
+/// How linear radiance becomes a display value in [0, 1] (8-bit outputs only).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Tonemap {
+    /// `clamp(2^EV · c, 0, 1)`.
+    #[default]
+    Clamp,
+}
+
+/// Display settings of an 8-bit output.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Display {
+    /// Exposure in stops (the value is scaled by 2^EV).
+    pub exposure: f32,
+    pub tonemap: Tonemap,
+}
+
+/// sRGB transfer function of a linear value in [0, 1].
+pub fn srgb_encode(x: f32) -> f32 {
+    if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// 8-bit sRGB of the exposed, tonemapped pixels (RGB interleaved); non-finite values become 0.
+pub fn to_srgb8(pixels: &[[f32; 3]], display: Display) -> Vec<u8> {
+    let scale = 2f32.powf(display.exposure);
+    pixels
+        .iter()
+        .flat_map(|p| {
+            p.map(|c| {
+                let v = if c.is_finite() { c * scale } else { 0.0 };
+                let t = match display.tonemap {
+                    Tonemap::Clamp => v.clamp(0.0, 1.0),
+                };
+                (srgb_encode(t) * 255.0 + 0.5) as u8
+            })
+        })
+        .collect()
+}
+
+/// Hidden temporary sibling of `out` (same directory, so the rename is atomic).
+pub fn temp_path(out: &Path) -> PathBuf {
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "render".into());
+    out.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+fn write_error(out: &Path, e: impl std::fmt::Display) -> OutputError {
+    OutputError::Write {
+        path: out.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Checks, before a render starts, that `out` has a known format and that its directory
+/// accepts a file.
+pub fn check_output(out: &Path) -> Result<Format, OutputError> {
+    let format = Format::from_path(out)?;
+    if out.is_dir() {
+        return Err(OutputError::IsDirectory {
+            path: out.display().to_string(),
+        });
+    }
+    let tmp = temp_path(out);
+    std::fs::File::create(&tmp).map_err(|e| write_error(out, e))?;
+    let _ = std::fs::remove_file(&tmp);
+    Ok(format)
+}
+
+/// Writes `image` (its per-pixel means) to `out` through a temporary file renamed into place.
+pub fn write_image(
+    image: &RenderImage,
+    out: &Path,
+    format: Format,
+    display: Display,
+) -> Result<(), OutputError> {
+    let tmp = temp_path(out);
+    let pixels = image.mean();
+    let (w, h) = (image.width as usize, image.height as usize);
+    let result = match format {
+        Format::Exr => exr::prelude::write_rgb_file(&tmp, w, h, |x, y| {
+            let p = pixels[y * w + x];
+            (p[0], p[1], p[2])
+        })
+        .map_err(|e| write_error(out, e)),
+        Format::Png => image::save_buffer_with_format(
+            &tmp,
+            &to_srgb8(&pixels, display),
+            image.width,
+            image.height,
+            image::ExtendedColorType::Rgb8,
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| write_error(out, e)),
+    }
+    .and_then(|()| std::fs::rename(&tmp, out).map_err(|e| write_error(out, e)));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_clamps_and_encodes() {
+        let d = |ev| Display {
+            exposure: ev,
+            tonemap: Tonemap::Clamp,
+        };
+        assert_eq!(to_srgb8(&[[0.0, 1.0, 4.0]], d(0.0)), vec![0, 255, 255]);
+        assert_eq!(to_srgb8(&[[0.25, f32::NAN, -1.0]], d(1.0)), vec![188, 0, 0]);
+    }
+
+    #[test]
+    fn output_extension_is_checked() {
+        assert_eq!(Format::from_path(Path::new("a.exr")).unwrap(), Format::Exr);
+        assert_eq!(Format::from_path(Path::new("a.PNG")).unwrap(), Format::Png);
+        let msg = Format::from_path(Path::new("a.jpg")).unwrap_err().to_string();
+        assert!(msg.contains("a.jpg"), "{msg}");
+    }
+}

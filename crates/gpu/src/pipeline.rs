@@ -1,0 +1,303 @@
+//! The one compute pipeline / dispatch helper: bind-group layouts from the Rust binding
+//! declarations, pipeline creation under an error scope, bind groups by binding name, and a
+//! dispatch that reports its duration. Used by the conformance kernel and the path tracer.
+//!
+//! Bindings are declared once in Rust ([`BindingDecl`] slices beside the code that fills them:
+//! `SCENE_BINDINGS` in `pathtrace::gpu_scene`, the path tracer's and the conformance kernel's
+//! own); the test `bindings_match_naga_reflection` checks every declaration against the
+//! composed shader's global variables as naga reflects them (name, group, binding, address
+//! space), so no binding is matched by position anywhere.
+
+use crate::buffer::{PassTimer, TimingSource, wait};
+use crate::device::GpuContext;
+use crate::error::GpuError;
+use crate::shader::ComposedShader;
+use std::time::{Duration, Instant};
+
+/// What a binding holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BindingKind {
+    /// `var<uniform>`.
+    Uniform,
+    /// `var<storage, read>` (`read_only`) or `var<storage, read_write>`.
+    Storage { read_only: bool },
+}
+
+/// One binding of a shader, by the name of its WGSL variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BindingDecl {
+    pub name: &'static str,
+    pub group: u32,
+    pub binding: u32,
+    pub kind: BindingKind,
+}
+
+impl BindingDecl {
+    /// A uniform buffer.
+    pub const fn uniform(name: &'static str, group: u32, binding: u32) -> Self {
+        Self {
+            name,
+            group,
+            binding,
+            kind: BindingKind::Uniform,
+        }
+    }
+
+    /// A read-only storage buffer.
+    pub const fn storage(name: &'static str, group: u32, binding: u32) -> Self {
+        Self {
+            name,
+            group,
+            binding,
+            kind: BindingKind::Storage { read_only: true },
+        }
+    }
+
+    /// A read-write storage buffer.
+    pub const fn storage_rw(name: &'static str, group: u32, binding: u32) -> Self {
+        Self {
+            name,
+            group,
+            binding,
+            kind: BindingKind::Storage { read_only: false },
+        }
+    }
+
+    fn layout_entry(&self) -> wgpu::BindGroupLayoutEntry {
+        let ty = match self.kind {
+            BindingKind::Uniform => wgpu::BufferBindingType::Uniform,
+            BindingKind::Storage { read_only } => wgpu::BufferBindingType::Storage { read_only },
+        };
+        wgpu::BindGroupLayoutEntry {
+            binding: self.binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }
+    }
+}
+
+/// Pops an error scope into a [`GpuError::Wgpu`].
+pub fn pop_scope(guard: wgpu::ErrorScopeGuard, operation: &'static str) -> Result<(), GpuError> {
+    match pollster::block_on(guard.pop()) {
+        Some(e) => Err(GpuError::Wgpu {
+            operation,
+            message: e.to_string(),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// A compiled compute pipeline with its bind-group layouts.
+pub struct ComputeKernel {
+    label: &'static str,
+    pipeline: wgpu::ComputePipeline,
+    /// One layout per group, groups 0, 1, … in order.
+    layouts: Vec<wgpu::BindGroupLayout>,
+    bindings: Vec<BindingDecl>,
+}
+
+impl ComputeKernel {
+    /// Compiles `entry` of `shader` with the override `constants`; `groups[g]` declares the
+    /// bindings of group g.
+    pub fn new(
+        ctx: &GpuContext,
+        label: &'static str,
+        shader: &ComposedShader,
+        entry: &str,
+        groups: &[&[BindingDecl]],
+        constants: &[(&str, f64)],
+    ) -> Result<Self, GpuError> {
+        let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = ctx
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(shader.text.into()),
+            });
+        let layouts: Vec<wgpu::BindGroupLayout> = groups
+            .iter()
+            .map(|decls| {
+                let entries: Vec<_> = decls.iter().map(BindingDecl::layout_entry).collect();
+                ctx.device
+                    .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                        label: Some(label),
+                        entries: &entries,
+                    })
+            })
+            .collect();
+        let layout_refs: Vec<Option<&wgpu::BindGroupLayout>> = layouts.iter().map(Some).collect();
+        let pipeline_layout = ctx
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &layout_refs,
+                immediate_size: 0,
+            });
+        let pipeline = ctx
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pipeline_layout),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants,
+                    ..Default::default()
+                },
+                cache: None,
+            });
+        pop_scope(guard, "creating a compute pipeline")?;
+        Ok(Self {
+            label,
+            pipeline,
+            layouts,
+            bindings: groups.iter().flat_map(|g| g.iter().copied()).collect(),
+        })
+    }
+
+    /// A bind group of `group` from (binding name, buffer) pairs; every declared binding of
+    /// the group must be given, and only those.
+    pub fn bind_group(
+        &self,
+        ctx: &GpuContext,
+        group: u32,
+        buffers: &[(&str, &wgpu::Buffer)],
+    ) -> Result<wgpu::BindGroup, GpuError> {
+        let decls: Vec<&BindingDecl> = self.bindings.iter().filter(|b| b.group == group).collect();
+        let layout = self.layouts.get(group as usize).ok_or_else(|| {
+            GpuError::InvalidInput(format!("{}: no bind group {group}", self.label))
+        })?;
+        let mut entries = Vec::with_capacity(decls.len());
+        for (name, buffer) in buffers {
+            let decl = decls.iter().find(|d| d.name == *name).ok_or_else(|| {
+                GpuError::InvalidInput(format!(
+                    "{}: group {group} declares no binding `{name}`",
+                    self.label
+                ))
+            })?;
+            entries.push(wgpu::BindGroupEntry {
+                binding: decl.binding,
+                resource: buffer.as_entire_binding(),
+            });
+        }
+        if let Some(missing) = decls.iter().find(|d| !buffers.iter().any(|(n, _)| *n == d.name)) {
+            return Err(GpuError::InvalidInput(format!(
+                "{}: binding `{}` of group {group} not given",
+                self.label, missing.name
+            )));
+        }
+        let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(self.label),
+            layout,
+            entries: &entries,
+        });
+        pop_scope(guard, "creating a bind group")?;
+        Ok(bind)
+    }
+
+    /// Encodes one dispatch of `workgroups` with the bind groups 0, 1, … and waits for it.
+    /// Returns its duration: GPU timestamps around the pass when `timestamps` is set and the
+    /// device has them, else the host wall clock from submit to completion.
+    pub fn dispatch(
+        &self,
+        ctx: &GpuContext,
+        groups: &[&wgpu::BindGroup],
+        workgroups: [u32; 3],
+        timestamps: bool,
+    ) -> Result<(Duration, TimingSource), GpuError> {
+        let mut timer = timestamps.then(|| PassTimer::new(ctx));
+        let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some(self.label),
+            });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(self.label),
+                timestamp_writes: timer.as_ref().and_then(PassTimer::writes),
+            });
+            pass.set_pipeline(&self.pipeline);
+            for (i, g) in groups.iter().enumerate() {
+                pass.set_bind_group(i as u32, *g, &[]);
+            }
+            pass.dispatch_workgroups(workgroups[0], workgroups[1], workgroups[2]);
+        }
+        if let Some(t) = &timer {
+            t.resolve(&mut enc);
+        }
+        pop_scope(guard, "encoding a dispatch")?;
+        if let Some(t) = &mut timer {
+            t.mark_submit();
+        }
+        let t0 = Instant::now();
+        ctx.queue.submit([enc.finish()]);
+        wait(ctx)?;
+        let wall = t0.elapsed();
+        match &timer {
+            Some(t) => t.elapsed(ctx),
+            None => Ok((wall, TimingSource::WallClock)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shader::{CONFORMANCE, PATHTRACE, validate};
+
+    /// Every binding naga reflects from `shader`, as declarations.
+    fn reflected(shader: &ComposedShader) -> Vec<BindingDecl> {
+        let module = validate(shader).unwrap_or_else(|e| panic!("{e}"));
+        let mut out: Vec<BindingDecl> = module
+            .global_variables
+            .iter()
+            .filter_map(|(_, v)| {
+                let b = v.binding.as_ref()?;
+                let kind = match v.space {
+                    naga::AddressSpace::Uniform => BindingKind::Uniform,
+                    naga::AddressSpace::Storage { access } => BindingKind::Storage {
+                        read_only: !access.contains(naga::StorageAccess::STORE),
+                    },
+                    other => panic!("{}: unexpected address space {other:?}", shader.name),
+                };
+                let name: &'static str = Box::leak(v.name.clone()?.into_boxed_str());
+                Some(BindingDecl {
+                    name,
+                    group: b.group,
+                    binding: b.binding,
+                    kind,
+                })
+            })
+            .collect();
+        out.sort_by_key(|d| (d.group, d.binding));
+        out
+    }
+
+    fn declared(groups: &[&[BindingDecl]]) -> Vec<BindingDecl> {
+        let mut out: Vec<BindingDecl> = groups.iter().flat_map(|g| g.iter().copied()).collect();
+        for (g, decls) in groups.iter().enumerate() {
+            assert!(decls.iter().all(|d| d.group == g as u32), "group {g} slice");
+        }
+        out.sort_by_key(|d| (d.group, d.binding));
+        out
+    }
+
+    #[test]
+    fn bindings_match_naga_reflection() {
+        assert_eq!(
+            declared(&crate::pathtrace::renderer::PATHTRACE_GROUPS),
+            reflected(&PATHTRACE)
+        );
+        assert_eq!(
+            declared(&crate::kernel::CONFORMANCE_GROUPS),
+            reflected(&CONFORMANCE)
+        );
+    }
+}

@@ -1,0 +1,267 @@
+//! The Rust definitions checked against the composed WGSL as naga reflects it: every shared
+//! enum tag and flag (defined once in Rust, `#[repr(u32)]`), and every GPU record's size and
+//! field offsets. A WGSL constant or struct field that drifts from its Rust owner fails here.
+
+use crate::shader::{CONFORMANCE, ComposedShader, PATHTRACE, validate};
+use specula_brdf::fresnel::FresnelMode;
+use specula_brdf::masking::Masking;
+use specula_brdf::material::BsdfKind;
+use specula_brdf::microfacet::{DistributionKind, LambdaMode, SamplingMode};
+use std::collections::HashMap;
+
+/// Every module-scope `const NAME: u32` of a composed shader, by name.
+fn u32_constants(module: &naga::Module) -> HashMap<String, u32> {
+    module
+        .constants
+        .iter()
+        .filter_map(|(_, c)| {
+            let name = c.name.clone()?;
+            match module.global_expressions[c.init] {
+                naga::Expression::Literal(naga::Literal::U32(v)) => Some((name, v)),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
+/// (size, [(member name, offset)]) of the WGSL struct `name`.
+fn struct_layout(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
+    let ty = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no WGSL struct {name}"))
+        .1;
+    match &ty.inner {
+        naga::TypeInner::Struct { members, span } => (
+            *span,
+            members
+                .iter()
+                .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+                .collect(),
+        ),
+        other => panic!("{name} is not a struct: {other:?}"),
+    }
+}
+
+fn module(shader: &ComposedShader) -> naga::Module {
+    validate(shader).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn enum_tags_match_wgsl_constants() {
+    use specula_brdf::bsdf::{BSDF_TRANSMISSION, BSDF_TWO_SIDED};
+    use specula_brdf::gpu_layout::{MATERIAL_FLAG_DOUBLE_SIDED, MATERIAL_FLAG_TEXTURED_BSDF};
+    use specula_brdf::{FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION};
+    let mut expected: Vec<(String, u32)> = Vec::new();
+    let mut tags = |prefix: &str, names: &[&str], values: Vec<u32>| {
+        assert_eq!(names.len(), values.len(), "{prefix}: one WGSL name per Rust value");
+        for (n, v) in names.iter().zip(values) {
+            expected.push((format!("{prefix}{n}"), v));
+        }
+    };
+    tags(
+        "KIND_",
+        &["DIFFUSE", "OREN_NAYAR", "CONDUCTOR", "DIELECTRIC", "PLASTIC"],
+        BsdfKind::ALL.iter().map(|k| k.tag()).collect(),
+    );
+    tags(
+        "DIST_",
+        &["BECKMANN", "GGX", "BLINN"],
+        DistributionKind::ALL.iter().map(|k| k.tag()).collect(),
+    );
+    tags(
+        "MASKING_",
+        &["SMITH_CORRELATED", "SMITH_SEPARABLE", "V_CAVITY"],
+        Masking::ALL.iter().map(|k| k.tag()).collect(),
+    );
+    tags(
+        "FRESNEL_",
+        &["EXACT", "SCHLICK", "NONE"],
+        FresnelMode::ALL.iter().map(|k| k.tag()).collect(),
+    );
+    tags(
+        "LAMBDA_",
+        &["EXACT", "WALTER"],
+        LambdaMode::ALL.iter().map(|k| k.tag()).collect(),
+    );
+    tags(
+        "SAMPLING_",
+        &["VISIBLE", "FULL"],
+        SamplingMode::ALL.iter().map(|k| k.tag()).collect(),
+    );
+    tags(
+        "FLAG_",
+        &["REFLECTION", "TRANSMISSION", "DELTA"],
+        vec![FLAG_REFLECTION, FLAG_TRANSMISSION, FLAG_DELTA],
+    );
+    tags(
+        "BSDF_",
+        &["TWO_SIDED", "TRANSMISSION"],
+        vec![BSDF_TWO_SIDED, BSDF_TRANSMISSION],
+    );
+    tags(
+        "MATERIAL_FLAG_",
+        &["TEXTURED_BSDF", "DOUBLE_SIDED"],
+        vec![MATERIAL_FLAG_TEXTURED_BSDF, MATERIAL_FLAG_DOUBLE_SIDED],
+    );
+    {
+        use crate::pathtrace::gpu_scene as g;
+        expected.extend(
+            [
+                ("NO_TEXTURE", specula_brdf::gpu_layout::NO_TEXTURE),
+                ("DYNAMIC", crate::shader::DYNAMIC),
+                ("ENERGY_NODES", specula_brdf::multiscatter::ENERGY_NODES as u32),
+                ("ENV_NONE", g::ENV_NONE),
+                ("ENV_CONSTANT", g::ENV_CONSTANT),
+                ("ENV_MAP", g::ENV_MAP),
+                ("SCENE_TEXTURES", g::FLAG_TEXTURES),
+                ("SCENE_TANGENTS", g::FLAG_TANGENTS),
+                ("TEXTURE_SRGB", g::TEXTURE_SRGB),
+                ("TEXTURE_F32", g::TEXTURE_F32),
+                ("PT_FLAG_NO_NEE", g::FLAG_NO_NEE),
+                ("PT_STACK", g::MAX_BVH_DEPTH as u32 + 2),
+            ]
+            .map(|(n, v)| (n.to_string(), v)),
+        );
+    }
+    let shared_prefixes = [
+        "KIND_", "DIST_", "MASKING_", "FRESNEL_", "LAMBDA_", "SAMPLING_", "FLAG_", "BSDF_",
+        "MATERIAL_FLAG_",
+    ];
+    let mut checked = 0;
+    for shader in [PATHTRACE, CONFORMANCE] {
+        let consts = u32_constants(&module(&shader));
+        for (name, value) in &expected {
+            let Some(&wgsl) = consts.get(name) else {
+                // The conformance kernel does not import the scene modules.
+                assert!(shader.name != PATHTRACE.name, "{}: no WGSL const {name}", shader.name);
+                continue;
+            };
+            assert_eq!(wgsl, *value, "{}: WGSL {name} vs Rust", shader.name);
+            checked += 1;
+        }
+        // Every WGSL tag of a shared family is one the Rust side defines.
+        for name in consts.keys() {
+            if shared_prefixes.iter().any(|p| name.starts_with(p)) {
+                assert!(
+                    expected.iter().any(|(n, _)| n == name),
+                    "{}: WGSL const {name} has no Rust owner in this test",
+                    shader.name
+                );
+            }
+        }
+    }
+    assert!(checked > expected.len(), "{checked} checks");
+}
+
+/// Size and offsets of a Rust `#[repr(C)]` struct, for the listed fields (all of them).
+macro_rules! rust_layout {
+    ($t:ty, [$($f:ident),+ $(,)?]) => {
+        (
+            std::mem::size_of::<$t>() as u32,
+            vec![$((stringify!($f).trim_start_matches('_').to_string(), std::mem::offset_of!($t, $f) as u32)),+],
+        )
+    };
+}
+
+#[test]
+fn records_match_naga_layout() {
+    use crate::kernel::{GpuResult, Params as ConformanceParams, Record};
+    use crate::pathtrace::gpu_scene::{LightRecord, Params, SceneInfo, TextureHeader};
+    use specula_brdf::gpu_layout::{GpuMaterial, GpuMaterialTextures};
+    use specula_scene::BvhNode;
+    let pt = module(&PATHTRACE);
+    let cf = module(&CONFORMANCE);
+    let cases: Vec<(&naga::Module, &str, (u32, Vec<(String, u32)>))> = vec![
+        (
+            &pt,
+            "GpuMaterial",
+            rust_layout!(
+                GpuMaterial,
+                [
+                    kind, distribution, masking, fresnel, lambda_mode, sampling, multiscatter,
+                    pad0, alpha_x, alpha_y, eta, sigma, reflectance, e_avg, cond_eta, pad1,
+                    cond_k, pad2, f0, pad3, fms, pad4, scale, pad5, energy
+                ]
+            ),
+        ),
+        (
+            &pt,
+            "GpuMaterialTextures",
+            rust_layout!(
+                GpuMaterialTextures,
+                [
+                    base_color_factor, emission, normal_scale, metallic_factor,
+                    roughness_factor, flags, base_color_texture, metallic_roughness_texture,
+                    normal_texture, emissive_texture, _pad
+                ]
+            ),
+        ),
+        (
+            &pt,
+            "SceneInfo",
+            rust_layout!(
+                SceneInfo,
+                [
+                    env_const, p_env, env_kind, env_width, env_height, emitter_count, off_func,
+                    off_cond, off_row, off_marg, env_integral, triangle_count, vertex_count,
+                    texture_count, flags, pad0, pad1, pad2
+                ]
+            ),
+        ),
+        (
+            &pt,
+            "Params",
+            rust_layout!(
+                Params,
+                [
+                    width, height, tile_y0, tile_rows, sample0, samples, seed, max_depth,
+                    cam_pos, tan_half_fov, cam_forward, aspect, cam_right, flags, cam_up,
+                    rr_depth
+                ]
+            ),
+        ),
+        (
+            &pt,
+            "LightRecord",
+            rust_layout!(LightRecord, [triangle, pmf, alias_prob, alias_index]),
+        ),
+        (
+            &pt,
+            "TextureHeader",
+            rust_layout!(TextureHeader, [offset, width, height, flags]),
+        ),
+        (
+            &pt,
+            "BvhNode",
+            rust_layout!(BvhNode, [min, left_or_first, max, count]),
+        ),
+        (
+            &cf,
+            "Record",
+            rust_layout!(Record, [wo, material, wi, uc, u, pad]),
+        ),
+        (
+            &cf,
+            "ResultRecord",
+            rust_layout!(
+                GpuResult,
+                [f, pdf, s_wi, s_pdf, s_f, s_flags, s_weight, s_valid]
+            ),
+        ),
+        (
+            &cf,
+            "Params",
+            rust_layout!(ConformanceParams, [count, row_stride, pad]),
+        ),
+    ];
+    for (m, name, (rust_size, rust_fields)) in cases {
+        let (size, members) = struct_layout(m, name);
+        assert_eq!(size, rust_size, "{name}: size WGSL {size} vs Rust {rust_size}");
+        assert_eq!(
+            members, rust_fields,
+            "{name}: (field, offset) WGSL vs Rust"
+        );
+    }
+}

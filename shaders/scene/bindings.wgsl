@@ -1,0 +1,22 @@
+// The scene on the GPU: bind group 0, shared by every renderer that draws a packed scene.
+// Rust: crates/gpu/src/pathtrace/gpu_scene.rs packs the buffers and declares these bindings
+// (SCENE_BINDINGS; the test `bindings_match_naga_reflection` checks them against this file).
+
+#import brdf/gpu_layout
+#import scene/records
+
+@group(0) @binding(0) var<uniform> scene_info: SceneInfo;
+@group(0) @binding(1) var<storage, read> materials: array<GpuMaterial>;
+@group(0) @binding(2) var<storage, read> material_ext: array<GpuMaterialTextures>;
+// Positions (3 floats per vertex), normals (3 floats per vertex, from 3 · vertex_count), then
+// with textures UVs (2 floats, from 6 · vertex_count) and tangents (4 floats, from 8 · vertex_count).
+@group(0) @binding(3) var<storage, read> vertices: array<f32>;
+// (i0, i1, i2, material id) per triangle, in BVH leaf order.
+@group(0) @binding(4) var<storage, read> triangles: array<vec4<u32>>;
+@group(0) @binding(5) var<storage, read> nodes: array<BvhNode>;
+@group(0) @binding(6) var<storage, read> lights: array<LightRecord>;
+// Environment texels (3 floats each) then its sampling tables at the scene_info offsets.
+@group(0) @binding(7) var<storage, read> env_data: array<f32>;
+// Per texture (offset, width, height, flags) then the texels: one packed RGBA8 word or four f32
+// bit patterns each.
+@group(0) @binding(8) var<storage, read> textures: array<u32>;

@@ -1,0 +1,113 @@
+// Triangle geometry of the packed scene: vertex attributes, barycentric interpolation, ray–
+// triangle intersection and the shading point. Rust: crates/scene/src/bvh.rs
+// (intersect_triangle, the same arithmetic), crates/gpu/src/pathtrace/gpu_scene.rs (packing).
+
+#import common/math
+#import scene/bindings
+
+// "No limit" for a ray's t_max.
+const PT_INF: f32 = 3.0e38;
+
+fn vertex_position(i: u32) -> vec3<f32> {
+    return vec3<f32>(vertices[3u * i], vertices[3u * i + 1u], vertices[3u * i + 2u]);
+}
+
+fn vertex_normal(i: u32) -> vec3<f32> {
+    let b = 3u * scene_info.vertex_count + 3u * i;
+    return vec3<f32>(vertices[b], vertices[b + 1u], vertices[b + 2u]);
+}
+
+fn vertex_uv(i: u32) -> vec2<f32> {
+    let b = 6u * scene_info.vertex_count + 2u * i;
+    return vec2<f32>(vertices[b], vertices[b + 1u]);
+}
+
+fn vertex_tangent(i: u32) -> vec4<f32> {
+    let b = 8u * scene_info.vertex_count + 4u * i;
+    return vec4<f32>(vertices[b], vertices[b + 1u], vertices[b + 2u], vertices[b + 3u]);
+}
+
+
+// UV at barycentrics (b1, b2) of triangle tri.
+fn triangle_uv(tri: vec4<u32>, b1: f32, b2: f32) -> vec2<f32> {
+    return (1.0 - b1 - b2) * vertex_uv(tri.x) + b1 * vertex_uv(tri.y) + b2 * vertex_uv(tri.z);
+}
+
+
+// Winding normal (unnormalized; length = 2 · area) of triangle t.
+fn triangle_cross(t: u32) -> vec3<f32> {
+    let tri = triangles[t];
+    let p0 = vertex_position(tri.x);
+    return cross(vertex_position(tri.y) - p0, vertex_position(tri.z) - p0);
+}
+
+// Interpolated tangent (xyz, handedness w) at barycentrics (b1, b2) of triangle tri.
+fn triangle_tangent(tri: vec4<u32>, b1: f32, b2: f32) -> vec4<f32> {
+    let b0 = 1.0 - b1 - b2;
+    return b0 * vertex_tangent(tri.x) + b1 * vertex_tangent(tri.y) + b2 * vertex_tangent(tri.z);
+}
+
+// Möller–Trumbore, the same arithmetic as crates/scene bvh::intersect_triangle.
+fn intersect_triangle(o: vec3<f32>, d: vec3<f32>, p0: vec3<f32>, p1: vec3<f32>, p2: vec3<f32>, t_max: f32) -> vec3<f32> {
+    let miss = vec3<f32>(-1.0, 0.0, 0.0);
+    let e1 = p1 - p0;
+    let e2 = p2 - p0;
+    let pv = cross(d, e2);
+    let det = dot(e1, pv);
+    if det == 0.0 || !is_finite_f32(det) {
+        return miss;
+    }
+    let inv = 1.0 / det;
+    let tv = o - p0;
+    let b1 = dot(tv, pv) * inv;
+    if b1 < 0.0 || b1 > 1.0 {
+        return miss;
+    }
+    let qv = cross(tv, e1);
+    let b2 = dot(d, qv) * inv;
+    if b2 < 0.0 || b1 + b2 > 1.0 {
+        return miss;
+    }
+    let t = dot(e2, qv) * inv;
+    if t > 0.0 && t < t_max {
+        return vec3<f32>(t, b1, b2);
+    }
+    return miss;
+}
+
+
+// Origin offset off the surface along the geometric normal, to the side of `dir`.
+fn offset_origin(p: vec3<f32>, ng: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
+    let scale = 2e-5 * (1.0 + max(max(abs(p.x), abs(p.y)), abs(p.z)));
+    return p + ng * select(-scale, scale, dot(dir, ng) > 0.0);
+}
+
+// A surface point: position, geometric normal ng turned to the side of the interpolated
+// shading normal ns.
+struct Vertex {
+    p: vec3<f32>,
+    ng: vec3<f32>,
+    ns: vec3<f32>,
+}
+
+// The shading point at barycentrics (b1, b2) of triangle t.
+fn surface_point(t: u32, b1: f32, b2: f32) -> Vertex {
+    let tri = triangles[t];
+    let p0 = vertex_position(tri.x);
+    let p1 = vertex_position(tri.y);
+    let p2 = vertex_position(tri.z);
+    let b0 = 1.0 - b1 - b2;
+    let p = b0 * p0 + b1 * p1 + b2 * p2;
+    var ng = normalize(cross(p1 - p0, p2 - p0));
+    var ns = b0 * vertex_normal(tri.x) + b1 * vertex_normal(tri.y) + b2 * vertex_normal(tri.z);
+    let ls = dot(ns, ns);
+    if ls > 0.0 && is_finite_f32(ls) {
+        ns = ns * inverseSqrt(ls);
+    } else {
+        ns = ng;
+    }
+    if dot(ng, ns) < 0.0 {
+        ng = -ng;
+    }
+    return Vertex(p, ng, ns);
+}

@@ -1,0 +1,55 @@
+// Texture fetch from the packed texture buffer (crates/gpu/src/pathtrace/gpu_scene.rs
+// pack_textures): nearest texel, the glTF sampler's wrap mode, sRGB decoded per texel.
+
+#import common/color
+#import scene/bindings
+#import scene/records
+
+// TextureHeader.flags (Rust TEXTURE_SRGB, TEXTURE_F32).
+const TEXTURE_SRGB: u32 = 1u;
+const TEXTURE_F32: u32 = 2u;
+
+// Does the scene bind textures and carry UVs?
+fn textures_on() -> bool {
+    return (scene_info.flags & SCENE_TEXTURES) != 0u;
+}
+
+// Texel index along one axis of n texels (mode 0 repeat, 1 clamp to edge, 2 mirrored repeat).
+fn wrap_texel(x: f32, n: u32, mode: u32) -> u32 {
+    var f = x - floor(x);
+    if mode == 1u {
+        f = clamp(x, 0.0, 1.0);
+    } else if mode == 2u {
+        let t = x - 2.0 * floor(0.5 * x);
+        f = select(t, 2.0 - t, t >= 1.0);
+    }
+    let i = i32(floor(f * f32(n)));
+    return u32(clamp(i, 0, i32(n) - 1));
+}
+
+// Linear RGBA of texture id at uv (nearest texel); 1 when absent or skipped.
+fn texture_sample(id: u32, uv: vec2<f32>) -> vec4<f32> {
+    if id >= scene_info.texture_count {
+        return vec4<f32>(1.0);
+    }
+    let header = TextureHeader(textures[4u * id], textures[4u * id + 1u], textures[4u * id + 2u], textures[4u * id + 3u]);
+    let off = header.offset;
+    let w = header.width;
+    let h = header.height;
+    let flags = header.flags;
+    if w == 0u || h == 0u {
+        return vec4<f32>(1.0);
+    }
+    let k = wrap_texel(uv.y, h, (flags >> 10u) & 3u) * w + wrap_texel(uv.x, w, (flags >> 8u) & 3u);
+    var c: vec4<f32>;
+    if (flags & TEXTURE_F32) != 0u {
+        let b = off + 4u * k;
+        c = bitcast<vec4<f32>>(vec4<u32>(textures[b], textures[b + 1u], textures[b + 2u], textures[b + 3u]));
+    } else {
+        c = unpack4x8unorm(textures[off + k]);
+    }
+    if (flags & TEXTURE_SRGB) != 0u {
+        c = vec4<f32>(srgb_decode(c.rgb), c.a);
+    }
+    return c;
+}
