@@ -106,67 +106,113 @@ fn bsdf_flags(mat: GpuMaterial) -> u32 {
     }
 }
 
-// BSDF value f(wo, wi) without the cosine; 0 for delta lobes.
-fn bsdf_eval(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+// ## Two-sidedness (written once; Rust: the blanket `impl<T: UpperBxdf> Bxdf for T`)
+// For a BSDF_TWO_SIDED kind both directions must be on one side; a configuration below the
+// surface is mirrored to the upper hemisphere, the model's *_upper form is evaluated there, and
+// a sampled direction is mirrored back (Mitsuba 3's `twosided`).
+
+// f of a two-sided kind at an upper-hemisphere pair.
+fn two_sided_eval_upper(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     var f = vec3<f32>(0.0);
     if has_kind(KIND_DIFFUSE) && mat.kind == KIND_DIFFUSE {
-        f = lambert_eval(material_lambert(mat), wo, wi);
+        f = lambert_eval_upper(material_lambert(mat), wo, wi);
     }
     if has_kind(KIND_OREN_NAYAR) && mat.kind == KIND_OREN_NAYAR {
-        f = oren_nayar_eval(material_oren_nayar(mat), wo, wi);
+        f = oren_nayar_eval_upper(material_oren_nayar(mat), wo, wi);
     }
     if has_kind(KIND_CONDUCTOR) && mat.kind == KIND_CONDUCTOR {
-        f = conductor_eval(material_conductor(mat), wo, wi);
-    }
-    if has_kind(KIND_DIELECTRIC) && mat.kind == KIND_DIELECTRIC {
-        f = dielectric_eval(material_dielectric(mat), wo, wi);
+        f = conductor_eval_upper(material_conductor(mat), wo, wi);
     }
     if has_kind(KIND_PLASTIC) && mat.kind == KIND_PLASTIC {
-        f = plastic_eval(material_plastic(mat), wo, wi);
+        f = plastic_eval_upper(material_plastic(mat), wo, wi);
     }
     return f;
 }
 
-// Draws wi given wo from uc (lobe choice) and u (direction).
-fn bsdf_sample(mat: GpuMaterial, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
-    var s = sample_none();
+// pdf of a two-sided kind at an upper-hemisphere pair.
+fn two_sided_pdf_upper(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+    var p = 0.0;
     if has_kind(KIND_DIFFUSE) && mat.kind == KIND_DIFFUSE {
-        s = lambert_sample(material_lambert(mat), wo, uc, u);
+        p = lambert_pdf_upper(material_lambert(mat), wo, wi);
     }
     if has_kind(KIND_OREN_NAYAR) && mat.kind == KIND_OREN_NAYAR {
-        s = oren_nayar_sample(material_oren_nayar(mat), wo, uc, u);
+        p = oren_nayar_pdf_upper(material_oren_nayar(mat), wo, wi);
     }
     if has_kind(KIND_CONDUCTOR) && mat.kind == KIND_CONDUCTOR {
-        s = conductor_sample(material_conductor(mat), wo, uc, u);
-    }
-    if has_kind(KIND_DIELECTRIC) && mat.kind == KIND_DIELECTRIC {
-        s = dielectric_sample(material_dielectric(mat), wo, uc, u);
+        p = conductor_pdf_upper(material_conductor(mat), wo, wi);
     }
     if has_kind(KIND_PLASTIC) && mat.kind == KIND_PLASTIC {
-        s = plastic_sample(material_plastic(mat), wo, uc, u);
+        p = plastic_pdf_upper(material_plastic(mat), wo, wi);
+    }
+    return p;
+}
+
+// A sample of a two-sided kind for an upper-hemisphere wo.
+fn two_sided_sample_upper(mat: GpuMaterial, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
+    var s = sample_none();
+    if has_kind(KIND_DIFFUSE) && mat.kind == KIND_DIFFUSE {
+        s = lambert_sample_upper(material_lambert(mat), wo, uc, u);
+    }
+    if has_kind(KIND_OREN_NAYAR) && mat.kind == KIND_OREN_NAYAR {
+        s = oren_nayar_sample_upper(material_oren_nayar(mat), wo, uc, u);
+    }
+    if has_kind(KIND_CONDUCTOR) && mat.kind == KIND_CONDUCTOR {
+        s = conductor_sample_upper(material_conductor(mat), wo, uc, u);
+    }
+    if has_kind(KIND_PLASTIC) && mat.kind == KIND_PLASTIC {
+        s = plastic_sample_upper(material_plastic(mat), wo, uc, u);
+    }
+    return s;
+}
+
+// Is the material's model two-sided (reflection only)?
+fn is_two_sided(mat: GpuMaterial) -> bool {
+    return (bsdf_flags(mat) & BSDF_TWO_SIDED) != 0u;
+}
+
+// Is the material a dielectric compiled in?
+fn is_dielectric(mat: GpuMaterial) -> bool {
+    return has_kind(KIND_DIELECTRIC) && mat.kind == KIND_DIELECTRIC;
+}
+
+// BSDF value f(wo, wi) without the cosine; 0 for delta lobes.
+fn bsdf_eval(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+    if is_dielectric(mat) {
+        return dielectric_eval(material_dielectric(mat), wo, wi);
+    }
+    let up = to_upper(wo, wi);
+    if is_two_sided(mat) && up.valid {
+        return two_sided_eval_upper(mat, up.wo, up.wi);
+    }
+    return vec3<f32>(0.0);
+}
+
+// Draws wi given wo from uc (lobe choice) and u (direction).
+fn bsdf_sample(mat: GpuMaterial, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
+    if is_dielectric(mat) {
+        return dielectric_sample(material_dielectric(mat), wo, uc, u);
+    }
+    if !is_two_sided(mat) || wo.z == 0.0 {
+        return sample_none();
+    }
+    let below = wo.z < 0.0;
+    var s = two_sided_sample_upper(mat, select(wo, flip_z(wo), below), uc, u);
+    if below {
+        s.wi = flip_z(s.wi);
     }
     return s;
 }
 
 // Solid-angle pdf of bsdf_sample producing wi; 0 for delta lobes.
 fn bsdf_pdf(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
-    var p = 0.0;
-    if has_kind(KIND_DIFFUSE) && mat.kind == KIND_DIFFUSE {
-        p = lambert_pdf(material_lambert(mat), wo, wi);
+    if is_dielectric(mat) {
+        return dielectric_pdf(material_dielectric(mat), wo, wi);
     }
-    if has_kind(KIND_OREN_NAYAR) && mat.kind == KIND_OREN_NAYAR {
-        p = oren_nayar_pdf(material_oren_nayar(mat), wo, wi);
+    let up = to_upper(wo, wi);
+    if is_two_sided(mat) && up.valid {
+        return two_sided_pdf_upper(mat, up.wo, up.wi);
     }
-    if has_kind(KIND_CONDUCTOR) && mat.kind == KIND_CONDUCTOR {
-        p = conductor_pdf(material_conductor(mat), wo, wi);
-    }
-    if has_kind(KIND_DIELECTRIC) && mat.kind == KIND_DIELECTRIC {
-        p = dielectric_pdf(material_dielectric(mat), wo, wi);
-    }
-    if has_kind(KIND_PLASTIC) && mat.kind == KIND_PLASTIC {
-        p = plastic_pdf(material_plastic(mat), wo, wi);
-    }
-    return p;
+    return 0.0;
 }
 
 // f(wo, wi) and the pdf of sampling wi, together (Rust Bsdf::eval_pdf).
@@ -175,28 +221,15 @@ struct BsdfEval {
     pdf: f32,
 }
 
-// bsdf_eval and bsdf_pdf at one direction pair in one dispatch.
+// bsdf_eval and bsdf_pdf at one direction pair, the mirroring and the dispatch done once.
 fn bsdf_eval_pdf(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> BsdfEval {
-    var r = BsdfEval(vec3<f32>(0.0), 0.0);
-    if has_kind(KIND_DIFFUSE) && mat.kind == KIND_DIFFUSE {
-        let b = material_lambert(mat);
-        r = BsdfEval(lambert_eval(b, wo, wi), lambert_pdf(b, wo, wi));
-    }
-    if has_kind(KIND_OREN_NAYAR) && mat.kind == KIND_OREN_NAYAR {
-        let b = material_oren_nayar(mat);
-        r = BsdfEval(oren_nayar_eval(b, wo, wi), oren_nayar_pdf(b, wo, wi));
-    }
-    if has_kind(KIND_CONDUCTOR) && mat.kind == KIND_CONDUCTOR {
-        let b = material_conductor(mat);
-        r = BsdfEval(conductor_eval(b, wo, wi), conductor_pdf(b, wo, wi));
-    }
-    if has_kind(KIND_DIELECTRIC) && mat.kind == KIND_DIELECTRIC {
+    if is_dielectric(mat) {
         let b = material_dielectric(mat);
-        r = BsdfEval(dielectric_eval(b, wo, wi), dielectric_pdf(b, wo, wi));
+        return BsdfEval(dielectric_eval(b, wo, wi), dielectric_pdf(b, wo, wi));
     }
-    if has_kind(KIND_PLASTIC) && mat.kind == KIND_PLASTIC {
-        let b = material_plastic(mat);
-        r = BsdfEval(plastic_eval(b, wo, wi), plastic_pdf(b, wo, wi));
+    let up = to_upper(wo, wi);
+    if is_two_sided(mat) && up.valid {
+        return BsdfEval(two_sided_eval_upper(mat, up.wo, up.wi), two_sided_pdf_upper(mat, up.wo, up.wi));
     }
-    return r;
+    return BsdfEval(vec3<f32>(0.0), 0.0);
 }

@@ -59,7 +59,8 @@ fn conductor_ms_prob(b: Conductor, mu_o: f32) -> f32 {
     return 0.0;
 }
 
-fn conductor_eval_upper(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+// The rough lobes (specular + compensation) for upper-hemisphere directions.
+fn conductor_eval_lobes(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     let r = reflection_dg(b.mf, b.masking, wo, wi);
     if !r.valid {
         return vec3<f32>(0.0);
@@ -71,7 +72,8 @@ fn conductor_eval_upper(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32>
     return f;
 }
 
-fn conductor_pdf_upper(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+// The rough lobes' pdf for upper-hemisphere directions.
+fn conductor_pdf_lobes(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     let p = conductor_ms_prob(b, wo.z);
     let spec = reflection_pdf(b.mf, wo, wi);
     if p > 0.0 {
@@ -80,32 +82,18 @@ fn conductor_pdf_upper(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     return spec;
 }
 
-fn conductor_eval(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+// Upper-hemisphere forms; bsdf.wgsl makes them two-sided (Rust UpperBxdf).
+fn conductor_eval_upper(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     if microfacet_effectively_smooth(b.mf) {
         return vec3<f32>(0.0);
     }
-    let up = to_upper(wo, wi);
-    if up.valid {
-        return conductor_eval_upper(b, up.wo, up.wi);
-    }
-    return vec3<f32>(0.0);
+    return conductor_eval_lobes(b, wo, wi);
 }
 
-fn conductor_sample(b: Conductor, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
-    if wo.z == 0.0 {
-        return sample_none();
-    }
-    let below = wo.z < 0.0;
-    var wo_up = wo;
-    if below {
-        wo_up = flip_z(wo);
-    }
+fn conductor_sample_upper(b: Conductor, wo_up: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
     if microfacet_effectively_smooth(b.mf) {
-        var wi = vec3<f32>(-wo_up.x, -wo_up.y, wo_up.z);
+        let wi = vec3<f32>(-wo_up.x, -wo_up.y, wo_up.z);
         let fr = conductor_fresnel_eval(b.fresnel, wo_up.z);
-        if below {
-            wi = flip_z(wi);
-        }
         return BsdfSample(wi, fr / wo_up.z, 1.0, fr, FLAG_REFLECTION | FLAG_DELTA, true);
     }
     let p = conductor_ms_prob(b, wo_up.z);
@@ -122,21 +110,14 @@ fn conductor_sample(b: Conductor, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfS
     if wi.z <= 0.0 {
         return sample_none();
     }
-    let f = conductor_eval_upper(b, wo_up, wi);
-    let pdf = conductor_pdf_upper(b, wo_up, wi);
-    if below {
-        wi = flip_z(wi);
-    }
+    let f = conductor_eval_lobes(b, wo_up, wi);
+    let pdf = conductor_pdf_lobes(b, wo_up, wi);
     return sample_new(wi, f, pdf, FLAG_REFLECTION);
 }
 
-fn conductor_pdf(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+fn conductor_pdf_upper(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     if microfacet_effectively_smooth(b.mf) {
         return 0.0;
     }
-    let up = to_upper(wo, wi);
-    if up.valid {
-        return conductor_pdf_upper(b, up.wo, up.wi);
-    }
-    return 0.0;
+    return conductor_pdf_lobes(b, wo, wi);
 }

@@ -26,7 +26,7 @@ struct OrenNayar {
 const COS_FLOOR: f32 = 1e-7;
 
 // f for both directions in the upper hemisphere.
-fn oren_nayar_eval_upper(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+fn oren_nayar_eval_lobes(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     let s2 = b.sigma * b.sigma;
     let c1 = 1.0 - 0.5 * s2 / (s2 + 0.33);
     let k2 = 0.45 * s2 / (s2 + 0.09);
@@ -85,39 +85,22 @@ fn oren_nayar_eval_upper(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32
     return (rho * max(l1, 0.0) + rho * rho * max(l2, 0.0)) * b.scale * FRAC_1_PI;
 }
 
-fn oren_nayar_eval(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
-    let up = to_upper(wo, wi);
-    if up.valid {
-        return oren_nayar_eval_upper(b, up.wo, up.wi);
-    }
-    return vec3<f32>(0.0);
+// Upper-hemisphere forms; bsdf.wgsl makes them two-sided (Rust UpperBxdf).
+fn oren_nayar_eval_upper(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+    return oren_nayar_eval_lobes(b, wo, wi);
 }
 
-fn oren_nayar_sample(b: OrenNayar, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
-    if wo.z == 0.0 {
-        return sample_none();
-    }
-    var wi = square_to_cosine_hemisphere(u);
+fn oren_nayar_sample_upper(b: OrenNayar, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
+    let wi = square_to_cosine_hemisphere(u);
     if wi.z == 0.0 {
         return sample_none();
     }
-    var wo_up = wo;
-    if wo.z < 0.0 {
-        wo_up = flip_z(wo);
-    }
-    let f = oren_nayar_eval_upper(b, wo_up, wi);
+    let f = oren_nayar_eval_lobes(b, wo, wi);
     let pdf = cosine_hemisphere_pdf(wi.z);
-    if wo.z < 0.0 {
-        wi = flip_z(wi);
-    }
     // weight = f |cos| / (|cos|/π) = π f.
     return BsdfSample(wi, f, pdf, f * PI, FLAG_REFLECTION, true);
 }
 
-fn oren_nayar_pdf(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
-    let up = to_upper(wo, wi);
-    if up.valid {
-        return cosine_hemisphere_pdf(up.wi.z);
-    }
-    return 0.0;
+fn oren_nayar_pdf_upper(b: OrenNayar, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+    return cosine_hemisphere_pdf(wi.z);
 }

@@ -61,7 +61,8 @@ fn plastic_spec_prob(b: Plastic, mu_o: f32) -> f32 {
     return 1.0;
 }
 
-fn plastic_pdf_upper(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+// The mixture's pdf for upper-hemisphere directions.
+fn plastic_pdf_lobes(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     let ps = plastic_spec_prob(b, wo.z);
     var spec = 0.0;
     if !microfacet_effectively_smooth(b.mf) {
@@ -70,36 +71,22 @@ fn plastic_pdf_upper(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     return spec + (1.0 - ps) * cosine_hemisphere_pdf(wi.z);
 }
 
-fn plastic_eval(b: Plastic, wo_in: vec3<f32>, wi_in: vec3<f32>) -> vec3<f32> {
-    let up = to_upper(wo_in, wi_in);
-    if !up.valid {
-        return vec3<f32>(0.0);
-    }
+// Upper-hemisphere forms; bsdf.wgsl makes them two-sided (Rust UpperBxdf).
+fn plastic_eval_upper(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     var spec = 0.0;
     if !microfacet_effectively_smooth(b.mf) {
-        spec = plastic_spec(b, up.wo, up.wi);
+        spec = plastic_spec(b, wo, wi);
     }
-    return vec3<f32>(spec) + plastic_diffuse(b, up.wo, up.wi);
+    return vec3<f32>(spec) + plastic_diffuse(b, wo, wi);
 }
 
-fn plastic_sample(b: Plastic, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
-    if wo.z == 0.0 {
-        return sample_none();
-    }
-    let below = wo.z < 0.0;
-    var wo_up = wo;
-    if below {
-        wo_up = flip_z(wo);
-    }
+fn plastic_sample_upper(b: Plastic, wo_up: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
     let ps = plastic_spec_prob(b, wo_up.z);
     let is_smooth = microfacet_effectively_smooth(b.mf);
     if uc < ps && is_smooth {
         let fr = plastic_fresnel_at(b, wo_up.z);
-        var wi = vec3<f32>(-wo_up.x, -wo_up.y, wo_up.z);
+        let wi = vec3<f32>(-wo_up.x, -wo_up.y, wo_up.z);
         let f = vec3<f32>(fr / wi.z);
-        if below {
-            wi = flip_z(wi);
-        }
         return BsdfSample(wi, f, ps, vec3<f32>(fr / ps), FLAG_REFLECTION | FLAG_DELTA, true);
     }
     var wi: vec3<f32>;
@@ -120,17 +107,10 @@ fn plastic_sample(b: Plastic, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSampl
         spec = plastic_spec(b, wo_up, wi);
     }
     let f = vec3<f32>(spec) + plastic_diffuse(b, wo_up, wi);
-    let pdf = plastic_pdf_upper(b, wo_up, wi);
-    if below {
-        wi = flip_z(wi);
-    }
+    let pdf = plastic_pdf_lobes(b, wo_up, wi);
     return sample_new(wi, f, pdf, FLAG_REFLECTION);
 }
 
-fn plastic_pdf(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
-    let up = to_upper(wo, wi);
-    if up.valid {
-        return plastic_pdf_upper(b, up.wo, up.wi);
-    }
-    return 0.0;
+fn plastic_pdf_upper(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+    return plastic_pdf_lobes(b, wo, wi);
 }

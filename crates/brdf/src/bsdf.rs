@@ -29,6 +29,50 @@ pub trait Bxdf {
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32;
 }
 
+/// A reflection-only model written for the upper hemisphere only; the blanket [`Bxdf`] impl
+/// below makes it two-sided (Mitsuba 3's `twosided`, pbrt-v4's reflection models): both
+/// directions must be on one side, a configuration below the surface is mirrored up, and a
+/// sampled direction is mirrored back. Written once here and once in the WGSL dispatch
+/// (`bsdf_eval` / `bsdf_sample` / `bsdf_pdf` of `shaders/brdf/bsdf.wgsl` mirror for every kind
+/// whose `bsdf_flags` has `BSDF_TWO_SIDED`).
+pub trait UpperBxdf {
+    /// f for wo.z > 0 and wi.z > 0.
+    fn eval_upper(&self, wo: Vec3, wi: Vec3) -> Vec3;
+    /// A sample for wo.z > 0 (wi in the upper hemisphere).
+    fn sample_upper(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<Sample>;
+    /// The pdf for wo.z > 0 and wi.z > 0.
+    fn pdf_upper(&self, wo: Vec3, wi: Vec3) -> f32;
+}
+
+impl<T: UpperBxdf> Bxdf for T {
+    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        match to_upper(wo, wi) {
+            Some((wo, wi)) => self.eval_upper(wo, wi),
+            None => Vec3::ZERO,
+        }
+    }
+
+    fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<Sample> {
+        if wo.z == 0.0 {
+            return None;
+        }
+        let below = wo.z < 0.0;
+        let wo_up = if below { flip_z(wo) } else { wo };
+        let mut s = self.sample_upper(wo_up, uc, u)?;
+        if below {
+            s.wi = flip_z(s.wi);
+        }
+        Some(s)
+    }
+
+    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        match to_upper(wo, wi) {
+            Some((wo, wi)) => self.pdf_upper(wo, wi),
+            None => 0.0,
+        }
+    }
+}
+
 /// The closed set of BSDF models, dispatched by `match` (the WGSL twin switches on the same
 /// tag).
 #[derive(Clone, Debug, PartialEq)]

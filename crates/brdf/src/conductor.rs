@@ -13,7 +13,7 @@
 //! method from Johnson & Christy 1974, "Optical constants of transition metals", Phys. Rev. B 9,
 //! 5056 (via the refractiveindex.info database).
 
-use crate::bsdf::{Bxdf, FLAG_DELTA, FLAG_REFLECTION, Sample, flip_z, to_upper};
+use crate::bsdf::{FLAG_DELTA, FLAG_REFLECTION, Sample, UpperBxdf};
 use crate::fresnel::{FresnelMode, f0_conductor, fresnel_conductor, fresnel_schlick};
 use crate::masking::Masking;
 use crate::microfacet::Microfacet;
@@ -171,7 +171,8 @@ impl Conductor {
             .map_or(0.0, |c| (1.0 - c.curve.eval(mu_o)).clamp(0.0, 1.0))
     }
 
-    fn eval_upper(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+    /// The rough lobes (specular + compensation) for upper-hemisphere directions.
+    fn eval_lobes(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         let mut f = match reflection_dg(&self.mf, self.masking, wo, wi) {
             Some((dg, m)) => self.fresnel.eval(wo.dot(m)) * dg,
             None => return Vec3::ZERO,
@@ -182,7 +183,8 @@ impl Conductor {
         f
     }
 
-    fn pdf_upper(&self, wo: Vec3, wi: Vec3) -> f32 {
+    /// The rough lobes' pdf for upper-hemisphere directions.
+    fn pdf_lobes(&self, wo: Vec3, wi: Vec3) -> f32 {
         let p = self.ms_prob(wo.z);
         let spec = reflection_pdf(&self.mf, wo, wi);
         if p > 0.0 {
@@ -193,27 +195,18 @@ impl Conductor {
     }
 }
 
-impl Bxdf for Conductor {
-    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+impl UpperBxdf for Conductor {
+    fn eval_upper(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         if self.mf.effectively_smooth() {
             return Vec3::ZERO;
         }
-        match to_upper(wo, wi) {
-            Some((wo, wi)) => self.eval_upper(wo, wi),
-            None => Vec3::ZERO,
-        }
+        self.eval_lobes(wo, wi)
     }
 
-    fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<Sample> {
-        if wo.z == 0.0 {
-            return None;
-        }
-        let below = wo.z < 0.0;
-        let wo_up = if below { flip_z(wo) } else { wo };
+    fn sample_upper(&self, wo_up: Vec3, uc: f32, u: Vec2) -> Option<Sample> {
         if self.mf.effectively_smooth() {
             let wi = Vec3::new(-wo_up.x, -wo_up.y, wo_up.z);
             let fr = self.fresnel.eval(wo_up.z);
-            let wi = if below { flip_z(wi) } else { wi };
             return Some(Sample {
                 wi,
                 f: fr / wo_up.z,
@@ -231,19 +224,15 @@ impl Bxdf for Conductor {
         if wi.z <= 0.0 {
             return None;
         }
-        let f = self.eval_upper(wo_up, wi);
-        let pdf = self.pdf_upper(wo_up, wi);
-        let wi = if below { flip_z(wi) } else { wi };
+        let f = self.eval_lobes(wo_up, wi);
+        let pdf = self.pdf_lobes(wo_up, wi);
         Sample::new(wi, f, pdf, FLAG_REFLECTION)
     }
 
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+    fn pdf_upper(&self, wo: Vec3, wi: Vec3) -> f32 {
         if self.mf.effectively_smooth() {
             return 0.0;
         }
-        match to_upper(wo, wi) {
-            Some((wo, wi)) => self.pdf_upper(wo, wi),
-            None => 0.0,
-        }
+        self.pdf_lobes(wo, wi)
     }
 }

@@ -1,7 +1,7 @@
 //! Lambertian reflection f = ρ/π (Lambert 1760), cosine-weighted sampling.
 //! Twin: `shaders/brdf/lambert.wgsl`.
 
-use crate::bsdf::{Bxdf, FLAG_REFLECTION, Sample, flip_z, to_upper};
+use crate::bsdf::{FLAG_REFLECTION, Sample, UpperBxdf};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use glam::{Vec2, Vec3};
 use std::f32::consts::FRAC_1_PI;
@@ -12,22 +12,13 @@ pub struct Lambert {
     pub reflectance: Vec3,
 }
 
-impl Bxdf for Lambert {
-    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        match to_upper(wo, wi) {
-            Some(_) => self.reflectance * FRAC_1_PI,
-            None => Vec3::ZERO,
-        }
+impl UpperBxdf for Lambert {
+    fn eval_upper(&self, _wo: Vec3, _wi: Vec3) -> Vec3 {
+        self.reflectance * FRAC_1_PI
     }
 
-    fn sample(&self, wo: Vec3, _uc: f32, u: Vec2) -> Option<Sample> {
-        if wo.z == 0.0 {
-            return None;
-        }
-        let mut wi = square_to_cosine_hemisphere(u);
-        if wo.z < 0.0 {
-            wi = flip_z(wi);
-        }
+    fn sample_upper(&self, _wo: Vec3, _uc: f32, u: Vec2) -> Option<Sample> {
+        let wi = square_to_cosine_hemisphere(u);
         if wi.z == 0.0 {
             return None;
         }
@@ -42,10 +33,7 @@ impl Bxdf for Lambert {
         })
     }
 
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        match to_upper(wo, wi) {
-            Some((_, wi)) => cosine_hemisphere_pdf(wi.z),
-            None => 0.0,
-        }
+    fn pdf_upper(&self, _wo: Vec3, wi: Vec3) -> f32 {
+        cosine_hemisphere_pdf(wi.z)
     }
 }

@@ -34,7 +34,7 @@
 //! 1 / max(1, max albedo) — a constant, so reciprocity is kept, and exactly 1 (the published
 //! model) whenever the model conserves energy, which is every case with ρ ≲ 0.95.
 
-use crate::bsdf::{Bxdf, FLAG_REFLECTION, Sample, flip_z, to_upper};
+use crate::bsdf::{FLAG_REFLECTION, Sample, UpperBxdf};
 use crate::frame::sin2_theta;
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use glam::{Vec2, Vec3};
@@ -88,7 +88,7 @@ impl OrenNayar {
                 for k in 0..PHI {
                     let phi = PI * (k as f32 + 0.5) / PHI as f32;
                     let wi = Vec3::new(st * phi.cos(), st * phi.sin(), ct);
-                    ring += self.eval_upper(wo, wi).as_dvec3();
+                    ring += self.eval_lobes(wo, wi).as_dvec3();
                 }
                 let jac = (w * FRAC_PI_8 * ct * st) as f64 * 2.0 * (PI as f64) / PHI as f64;
                 sum += ring * jac;
@@ -97,8 +97,8 @@ impl OrenNayar {
         sum.as_vec3()
     }
 
-    /// f for both directions in the upper hemisphere.
-    fn eval_upper(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+    /// f for both directions in the upper hemisphere (the 1994 model's lobes).
+    fn eval_lobes(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         let s2 = self.sigma * self.sigma;
         let c1 = 1.0 - 0.5 * s2 / (s2 + 0.33);
         let k2 = 0.45 * s2 / (s2 + 0.09);
@@ -154,28 +154,18 @@ impl OrenNayar {
     }
 }
 
-impl Bxdf for OrenNayar {
-    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        match to_upper(wo, wi) {
-            Some((wo, wi)) => self.eval_upper(wo, wi),
-            None => Vec3::ZERO,
-        }
+impl UpperBxdf for OrenNayar {
+    fn eval_upper(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        self.eval_lobes(wo, wi)
     }
 
-    fn sample(&self, wo: Vec3, _uc: f32, u: Vec2) -> Option<Sample> {
-        if wo.z == 0.0 {
-            return None;
-        }
-        let mut wi = square_to_cosine_hemisphere(u);
+    fn sample_upper(&self, wo: Vec3, _uc: f32, u: Vec2) -> Option<Sample> {
+        let wi = square_to_cosine_hemisphere(u);
         if wi.z == 0.0 {
             return None;
         }
-        let wo_up = if wo.z < 0.0 { flip_z(wo) } else { wo };
-        let f = self.eval_upper(wo_up, wi);
+        let f = self.eval_lobes(wo, wi);
         let pdf = cosine_hemisphere_pdf(wi.z);
-        if wo.z < 0.0 {
-            wi = flip_z(wi);
-        }
         // weight = f |cos| / (|cos|/π) = π f.
         Some(Sample {
             wi,
@@ -186,10 +176,7 @@ impl Bxdf for OrenNayar {
         })
     }
 
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        match to_upper(wo, wi) {
-            Some((_, wi)) => cosine_hemisphere_pdf(wi.z),
-            None => 0.0,
-        }
+    fn pdf_upper(&self, _wo: Vec3, wi: Vec3) -> f32 {
+        cosine_hemisphere_pdf(wi.z)
     }
 }

@@ -22,7 +22,7 @@
 //! Sampling picks the coating with probability E(μo) / (E(μo) + (1 − E(μo)) ρ̄), ρ̄ the mean of
 //! ρ, else the cosine-weighted hemisphere; the pdf is the mixture.
 
-use crate::bsdf::{Bxdf, FLAG_DELTA, FLAG_REFLECTION, Sample, flip_z, to_upper};
+use crate::bsdf::{FLAG_DELTA, FLAG_REFLECTION, Sample, UpperBxdf};
 use crate::fresnel::{FresnelMode, fresnel_dielectric_mode};
 use crate::masking::Masking;
 use crate::microfacet::Microfacet;
@@ -109,7 +109,8 @@ impl Plastic {
         if e + d > 0.0 { e / (e + d) } else { 1.0 }
     }
 
-    fn pdf_upper(&self, wo: Vec3, wi: Vec3) -> f32 {
+    /// The mixture's pdf for upper-hemisphere directions.
+    fn pdf_lobes(&self, wo: Vec3, wi: Vec3) -> f32 {
         let ps = self.spec_prob(wo.z);
         let spec = if self.mf.effectively_smooth() {
             0.0
@@ -120,11 +121,8 @@ impl Plastic {
     }
 }
 
-impl Bxdf for Plastic {
-    fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        let Some((wo, wi)) = to_upper(wo, wi) else {
-            return Vec3::ZERO;
-        };
+impl UpperBxdf for Plastic {
+    fn eval_upper(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         let spec = if self.mf.effectively_smooth() {
             0.0
         } else {
@@ -133,19 +131,13 @@ impl Bxdf for Plastic {
         Vec3::splat(spec) + self.diffuse(wo, wi)
     }
 
-    fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<Sample> {
-        if wo.z == 0.0 {
-            return None;
-        }
-        let below = wo.z < 0.0;
-        let back = |w: Vec3| if below { flip_z(w) } else { w };
-        let wo_up = if below { flip_z(wo) } else { wo };
+    fn sample_upper(&self, wo_up: Vec3, uc: f32, u: Vec2) -> Option<Sample> {
         let ps = self.spec_prob(wo_up.z);
         if uc < ps && self.mf.effectively_smooth() {
             let fr = self.fresnel_at(wo_up.z);
             let wi = Vec3::new(-wo_up.x, -wo_up.y, wo_up.z);
             return Some(Sample {
-                wi: back(wi),
+                wi,
                 f: Vec3::splat(fr / wi.z),
                 pdf: ps,
                 weight: Vec3::splat(fr / ps),
@@ -166,13 +158,10 @@ impl Bxdf for Plastic {
             self.spec(wo_up, wi)
         };
         let f = Vec3::splat(spec) + self.diffuse(wo_up, wi);
-        Sample::new(back(wi), f, self.pdf_upper(wo_up, wi), FLAG_REFLECTION)
+        Sample::new(wi, f, self.pdf_lobes(wo_up, wi), FLAG_REFLECTION)
     }
 
-    fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        match to_upper(wo, wi) {
-            Some((wo, wi)) => self.pdf_upper(wo, wi),
-            None => 0.0,
-        }
+    fn pdf_upper(&self, wo: Vec3, wi: Vec3) -> f32 {
+        self.pdf_lobes(wo, wi)
     }
 }
