@@ -46,14 +46,14 @@ impl Composed {
 
     /// The same as [`Self::source_line`] for a byte offset into the text.
     pub fn source_of_offset(&self, offset: usize) -> Option<(&str, usize)> {
-        let end = offset.min(self.text.len());
-        let line = self.text.as_bytes()[..end]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1;
-        self.source_line(line)
+        self.source_line(line_of_offset(&self.text, offset))
     }
+}
+
+/// The 1-based line of a byte offset into `text` (clamped to its end).
+pub fn line_of_offset(text: &str, offset: usize) -> usize {
+    let end = offset.min(text.len());
+    text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
 }
 
 /// Why a composition failed.

@@ -47,12 +47,7 @@ impl ComposedShader {
 
     /// `shaders/<file>:<line>` of a byte offset into [`Self::text`].
     fn location(&self, offset: usize) -> String {
-        let end = offset.min(self.text.len());
-        let line = self.text.as_bytes()[..end]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1;
+        let line = crate::compose::line_of_offset(self.text, offset);
         match self.source_line(line) {
             Some((path, l)) => format!("shaders/{path}:{l}"),
             None => format!("{} (composed) line {line}", self.name),
@@ -85,32 +80,29 @@ pub const ALL_KINDS: u32 = (1 << BsdfKind::ALL.len()) - 1;
 /// Parses and validates a composed shader with naga (build.rs did it already; this is for
 /// tests and tools). Diagnostics name the source file and line.
 pub fn validate(shader: &ComposedShader) -> Result<naga::Module, GpuError> {
-    let module = naga::front::wgsl::parse_str(shader.text).map_err(|e| {
-        let mut message = e.message().to_string();
-        for (span, label) in e.labels() {
+    // The message followed by one `shaders/<file>:<line>: label` line per span.
+    let located = |message: String, spans: Vec<(naga::Span, String)>| {
+        spans.into_iter().fold(message, |mut m, (span, label)| {
             let at = shader.location(span.to_range().map_or(0, |r| r.start));
-            message.push_str(&format!("\n  {at}: {label}"));
-        }
-        GpuError::ShaderParse {
-            name: shader.name.to_string(),
-            message,
-        }
+            m.push_str(&format!("\n  {at}: {label}"));
+            m
+        })
+    };
+    let module = naga::front::wgsl::parse_str(shader.text).map_err(|e| GpuError::ShaderParse {
+        name: shader.name.to_string(),
+        message: located(
+            e.message().to_string(),
+            e.labels().map(|(s, l)| (s, l.to_string())).collect(),
+        ),
     })?;
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::all(),
     )
     .validate(&module)
-    .map_err(|e| {
-        let mut message = e.as_inner().to_string();
-        for (span, label) in e.spans() {
-            let at = shader.location(span.to_range().map_or(0, |r| r.start));
-            message.push_str(&format!("\n  {at}: {label}"));
-        }
-        GpuError::ShaderValidation {
-            name: shader.name.to_string(),
-            message,
-        }
+    .map_err(|e| GpuError::ShaderValidation {
+        name: shader.name.to_string(),
+        message: located(e.as_inner().to_string(), e.spans().cloned().collect()),
     })?;
     Ok(module)
 }
