@@ -4,8 +4,8 @@
 //   f = f_spec + f_diff
 //   f_spec = F(wo·m) D G / (4 cos θo cos θi)
 //   f_diff = ρ (1 − E(μo)) (1 − E(μi)) / (π η² (1 − ρ (1 − T_int))),  T_int = (1 − E_avg) / η²
-// E(μ) is the coating's single-scattering albedo, integrated per material on the CPU
-// (Plastic::new) and packed into GpuMaterial. Sampling picks the coating with probability
+// E(μ) is the coating's single-scattering albedo: F(μ) for a smooth coat, else integrated per
+// material on the CPU (Plastic::new) and packed into GpuMaterial (E_avg too). Sampling picks the coating with probability
 // E(μo) / (E(μo) + (1 − E(μo)) ρ̄), else the cosine-weighted hemisphere. Two-sided.
 
 struct Plastic {
@@ -19,6 +19,14 @@ struct Plastic {
 
 fn plastic_fresnel_at(b: Plastic, c: f32) -> f32 {
     return fresnel_dielectric_mode(b.fresnel, c, b.eta);
+}
+
+// E(μ), the coating's reflection albedo: exactly F(μ) for a smooth coat, else the curve.
+fn plastic_coat_albedo(b: Plastic, mu: f32) -> f32 {
+    if microfacet_effectively_smooth(b.mf) {
+        return plastic_fresnel_at(b, mu);
+    }
+    return energy_curve_eval(b.curve, mu);
 }
 
 // Coating reflection for upper-hemisphere directions.
@@ -38,13 +46,13 @@ fn plastic_diffuse(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     let eta2 = b.eta * b.eta;
     let t_int = (1.0 - b.curve.e_avg) / eta2;
     let rho = b.reflectance;
-    let k = (1.0 - energy_curve_eval(b.curve, wo.z)) * (1.0 - energy_curve_eval(b.curve, wi.z)) * FRAC_1_PI / eta2;
+    let k = (1.0 - plastic_coat_albedo(b, wo.z)) * (1.0 - plastic_coat_albedo(b, wi.z)) * FRAC_1_PI / eta2;
     return rho * k / (vec3<f32>(1.0) - rho * (1.0 - t_int));
 }
 
 // Probability of sampling the coating at μo.
 fn plastic_spec_prob(b: Plastic, mu_o: f32) -> f32 {
-    let e = energy_curve_eval(b.curve, mu_o);
+    let e = plastic_coat_albedo(b, mu_o);
     let d = (1.0 - e) * (b.reflectance.x + b.reflectance.y + b.reflectance.z) / 3.0;
     if e + d > 0.0 {
         return e / (e + d);

@@ -10,7 +10,7 @@
 //! ```
 //!
 //! Energy handling: E(μ) is the coating's own single-scattering reflection albedo (Fresnel
-//! included), integrated per material at 32 μ nodes (μ = x², x uniform; see `multiscatter::lobe_albedo`),
+//! included): exactly F(μ) for a smooth coat, else integrated per material at 32 μ nodes (μ = x², x uniform; see `multiscatter::lobe_albedo`),
 //! and E_avg its cosine-weighted mean. Light enters with probability 1 − E(μi), bounces between
 //! the base (albedo ρ) and the coating, escaping with the hemispherical transmittance T_int
 //! each time (the geometric series ρT_int / (1 − ρ(1 − T_int))), and leaves distributed as
@@ -73,7 +73,24 @@ impl Plastic {
             .clamp(0.0, 1.0);
         }
         p.curve = EnergyCurve::from_nodes(e);
+        if mf.effectively_smooth() {
+            // A smooth coat's E_avg is F̄ = 2∫₀¹ F(μ) μ dμ, by the same quadrature as the
+            // conductor's F_avg (the interpolant of 32 nodes of F is ~1e-4 off).
+            p.curve.e_avg =
+                crate::multiscatter::fresnel_average(|c| Vec3::splat(p.fresnel_at(c))).x;
+        }
         p
+    }
+
+    /// E(μ), the coating's reflection albedo: exactly F(μ) for a smooth coat (the 32-node
+    /// interpolant of F was 12–25% off for μ < 0.01), else the integrated curve.
+    #[inline]
+    fn coat_albedo(&self, mu: f32) -> f32 {
+        if self.mf.effectively_smooth() {
+            self.fresnel_at(mu)
+        } else {
+            self.curve.eval(mu)
+        }
     }
 
     #[inline]
@@ -97,14 +114,14 @@ impl Plastic {
         let eta2 = self.eta * self.eta;
         let t_int = (1.0 - self.curve.e_avg) / eta2;
         let rho = self.reflectance;
-        let k = (1.0 - self.curve.eval(wo.z)) * (1.0 - self.curve.eval(wi.z)) * FRAC_1_PI / eta2;
+        let k = (1.0 - self.coat_albedo(wo.z)) * (1.0 - self.coat_albedo(wi.z)) * FRAC_1_PI / eta2;
         rho * k / (Vec3::ONE - rho * (1.0 - t_int))
     }
 
     /// Probability of sampling the coating at μo.
     #[inline]
     fn spec_prob(&self, mu_o: f32) -> f32 {
-        let e = self.curve.eval(mu_o);
+        let e = self.coat_albedo(mu_o);
         let d = (1.0 - e) * self.reflectance.element_sum() / 3.0;
         if e + d > 0.0 { e / (e + d) } else { 1.0 }
     }
@@ -174,5 +191,94 @@ impl Bxdf for Plastic {
             Some((wo, wi)) => self.pdf_upper(wo, wi),
             None => 0.0,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The smooth coat against its closed form in f64, written here from the physics rather
+    //! than from the code above (Fresnel from Born & Wolf; F̄ by direct quadrature).
+    use super::*;
+    use crate::microfacet::DistributionKind;
+
+    /// Unpolarised dielectric Fresnel reflectance at cosine `c` for relative IOR `eta`
+    /// (transmitted-side / incident-side), 1 under total internal reflection.
+    fn fresnel_f64(c: f64, eta: f64) -> f64 {
+        let st2 = (1.0 - c * c) / (eta * eta);
+        if st2 >= 1.0 {
+            return 1.0;
+        }
+        let ct = (1.0 - st2).sqrt();
+        let rs = (c - eta * ct) / (c + eta * ct);
+        let rp = (eta * c - ct) / (eta * c + ct);
+        0.5 * (rs * rs + rp * rp)
+    }
+
+    /// F̄_dr,int = 2∫₀¹ F(μ, 1/η) μ dμ seen from inside the coat: μc² from the TIR range
+    /// [0, μc], μc = √(1 − 1/η²), plus Simpson (4000 panels) on [μc, 1] in μ = μc + (1 − μc)t²,
+    /// which removes the √(μ − μc) edge of F at the critical angle (error ≪ 1e-10).
+    fn fdr_internal(eta: f64) -> f64 {
+        let mu_c = (1.0 - 1.0 / (eta * eta)).max(0.0).sqrt();
+        let n = 4000;
+        let h = 1.0 / n as f64;
+        let g = |t: f64| {
+            let mu = mu_c + (1.0 - mu_c) * t * t;
+            2.0 * fresnel_f64(mu, 1.0 / eta) * mu * 2.0 * (1.0 - mu_c) * t
+        };
+        let mut s = g(0.0) + g(1.0);
+        for i in 1..n {
+            s += g(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        mu_c * mu_c + s * h / 3.0
+    }
+
+    fn dir(mu: f64, phi: f64) -> Vec3 {
+        let s = (1.0 - mu * mu).sqrt();
+        Vec3::new((s * phi.cos()) as f32, (s * phi.sin()) as f32, mu as f32)
+    }
+
+    /// Smooth-coat plastic diffuse lobe = ρ(1 − F(μo))(1 − F(μi)) / (π η² (1 − ρ F̄_dr,int))
+    /// (the classic smooth plastic; Mitsuba 3 `plastic`), both sides, every cosine down to 1e-3.
+    ///
+    /// Tolerance: relative 1e-4 (the crate's f32 target) plus the f32 cancellation in each
+    /// 1 − F: F is ~20 f32 operations of ½ ulp each, so |δF| ≤ 20·2⁻²⁴ ≈ 1.2e-6 absolute,
+    /// i.e. a relative 1.2e-6/(1 − F) per factor (≈ 2.5e-4 at μ = 1e-3, η = 1.5 where
+    /// 1 − F ≈ 5e-3). The 32-node table this replaced was 12–25% off at μ < 0.01.
+    #[test]
+    fn smooth_coat_matches_the_closed_form() {
+        let mut worst = 0.0_f64;
+        for eta in [1.33_f64, 1.5, 2.0] {
+            let fdr = fdr_internal(eta);
+            for rho in [0.2_f64, 0.8, 1.0] {
+                let p = Plastic::new(
+                    Microfacet::new(DistributionKind::Ggx, 0.0, 0.0),
+                    Masking::SmithCorrelated,
+                    FresnelMode::Exact,
+                    eta as f32,
+                    Vec3::splat(rho as f32),
+                );
+                for mo in [1e-3_f64, 3e-3, 0.01, 0.05, 0.1, 0.3, 0.7, 1.0] {
+                    for mi in [1e-3_f64, 4e-3, 0.02, 0.2, 0.5, 0.9, 1.0] {
+                        let (wo, wi) = (dir(mo, 0.3), dir(mi, 2.0));
+                        let (mo, mi) = (f64::from(wo.z), f64::from(wi.z));
+                        let (fo, fi) = (fresnel_f64(mo, eta), fresnel_f64(mi, eta));
+                        let exact = rho * (1.0 - fo) * (1.0 - fi)
+                            / (std::f64::consts::PI * eta * eta * (1.0 - rho * fdr));
+                        let tol = 1e-4 + 1.2e-6 / (1.0 - fo) + 1.2e-6 / (1.0 - fi);
+                        for (a, b) in [(wo, wi), (-wo, -wi)] {
+                            let got = f64::from(p.eval(a, b).x);
+                            let rel = (got - exact).abs() / exact;
+                            worst = worst.max(rel);
+                            assert!(
+                                rel <= tol,
+                                "η {eta} ρ {rho} μo {mo} μi {mi} wo.z {}: {got} vs {exact} (rel {rel:.2e}, tol {tol:.2e})",
+                                a.z
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        println!("smooth plastic: worst relative error {worst:.2e}");
     }
 }

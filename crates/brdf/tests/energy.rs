@@ -129,3 +129,43 @@ fn multiscatter_white_furnace_is_one() {
         }
     }
 }
+
+/// Two-sided white furnace of plastic: with ρ = 1 no energy is absorbed, so the albedo is
+/// E(μo) + (1 − E(μo))·T_int/(1 − (1 − T_int)) = 1 up to the difference between the coating's
+/// true single-scatter albedo and its integrated 32-node curve E(μo) (the same construction as
+/// the multiscatter table, whose stated error is 1%; for a smooth coat E = F exactly and the
+/// bias is 0). Bound: |albedo − 1| ≤ 1% + 4.5 SE (4.5σ two-sided over the ~500 cases below: a
+/// family-wise false alarm ≤ 500 · 6.8e-6 ≈ 0.3%). Unlike the one-sided `≤ 1` bound above,
+/// this catches a diffuse lobe too dark (or bright) by a constant factor of ≳ 2%, e.g. a lost
+/// 1/η² or a wrong T_int: at θo ≤ 60° the diffuse share of the albedo is ≥ 0.9 and SE < 2e-3
+/// (seen: SE reaches 1.3e-2 only at θo ≥ 88° under V-cavity masking, where the coat's weights
+/// are heavy-tailed).
+#[test]
+fn plastic_white_furnace_is_one() {
+    let coats = [
+        r#"{"bsdf":"plastic","distribution":"ggx","alpha":{a},"reflectance":1}"#,
+        r#"{"bsdf":"plastic","distribution":"beckmann","alpha":{a},"reflectance":1,"masking":"v_cavity"}"#,
+        r#"{"bsdf":"plastic","distribution":"blinn","alpha":{a},"reflectance":1,"int_ior":2.0}"#,
+        r#"{"bsdf":"plastic","distribution":"ggx","alpha":{a},"reflectance":1,"int_ior":1.33,"masking":"smith_separable"}"#,
+    ];
+    let (mut worst, mut worst_se) = (0.0_f64, 0.0_f64);
+    for (k, t) in coats.iter().enumerate() {
+        for &a in &[0.0_f32, 0.002, 0.02, 0.1, 0.3, 0.6, 1.0] {
+            let json = with_alpha(t, a);
+            let b = material(&json);
+            for &th in &[0.0_f32, 30.0, 60.0, 80.0, 88.0, 89.5] {
+                for wo in [dir_deg(th, 20.0), -dir_deg(th, 20.0)] {
+                    let (m, se) = albedo(&b, wo, 5000 + k as u64, 0);
+                    worst = worst.max((m - 1.0).abs());
+                    worst_se = worst_se.max(se);
+                    assert!(
+                        (m - 1.0).abs() <= 0.01 + 4.5 * se,
+                        "{json} θo={th} wo.z={}: furnace {m} ± {se}",
+                        wo.z
+                    );
+                }
+            }
+        }
+    }
+    println!("plastic furnace: worst |albedo − 1| {worst:.2e}, largest SE {worst_se:.2e}");
+}

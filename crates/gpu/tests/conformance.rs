@@ -1,22 +1,10 @@
-//! CPU–GPU conformance on the available adapter (lavapipe here). Skips with a message when no
-//! adapter exists, except under `CI=true`, where a missing adapter fails.
+//! CPU–GPU conformance on the available adapter (lavapipe here). Without an adapter the test
+//! fails when a GPU is expected (`SPECULA_REQUIRE_GPU` or `CI` set; see `adapter/mod.rs`),
+//! else it prints a `SKIPPED` line and returns.
+
+mod adapter;
 
 use specula_gpu::conformance::{Options, run_on};
-use specula_gpu::{GpuContext, GpuError};
-
-fn context() -> Option<GpuContext> {
-    match GpuContext::new() {
-        Ok(ctx) => Some(ctx),
-        Err(e @ GpuError::NoAdapter { .. }) => {
-            if std::env::var("CI").is_ok_and(|v| v == "true") {
-                panic!("CI=true but no GPU adapter: {e}");
-            }
-            eprintln!("skipping GPU conformance: {e}");
-            None
-        }
-        Err(e) => panic!("{e}"),
-    }
-}
 
 fn cases() -> usize {
     std::env::var("SPECULA_CONFORMANCE_CASES")
@@ -29,7 +17,9 @@ fn cases() -> usize {
 /// lists the formulation fixes that made them conform).
 #[test]
 fn conformance_all_models() {
-    let Some(ctx) = context() else { return };
+    let Some(ctx) = adapter::context_for("conformance_all_models") else {
+        return;
+    };
     let opts = Options {
         cases: cases(),
         ..Options::default()

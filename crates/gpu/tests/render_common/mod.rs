@@ -1,27 +1,27 @@
-//! Shared pieces of the render tests: the device (skip without an adapter unless `CI=true`, as
-//! `tests/conformance.rs`), small analytic scenes, and per-pixel statistics.
+//! Shared pieces of the render tests: the device (`../adapter/mod.rs`: a missing adapter fails
+//! when a GPU is expected, else the test prints `SKIPPED` and returns), small analytic scenes,
+//! and per-pixel statistics.
 
 #![allow(dead_code, reason = "each test binary uses a subset")]
 
 use glam::Vec3;
 use specula_brdf::MaterialDesc;
+use specula_gpu::GpuContext;
 use specula_gpu::pathtrace::{Budget, GpuScene, PathTracer, RenderImage, RenderSettings};
-use specula_gpu::{GpuContext, GpuError};
 use specula_scene::material::{MaterialSource, SceneMaterial};
 use specula_scene::{Camera, Environment, MeshInput, Scene, SceneBuilder};
 
+#[path = "../adapter/mod.rs"]
+mod adapter;
+
+/// The device, or `None` after a `SKIPPED` line (see `../adapter/mod.rs`). The caller's test
+/// name is taken from the test thread's name (libtest names each thread after its test).
 pub fn context() -> Option<GpuContext> {
-    match GpuContext::new() {
-        Ok(ctx) => Some(ctx),
-        Err(e @ GpuError::NoAdapter { .. }) => {
-            if std::env::var("CI").is_ok_and(|v| v == "true") {
-                panic!("CI=true but no GPU adapter: {e}");
-            }
-            eprintln!("skipping GPU render test: {e}");
-            None
-        }
-        Err(e) => panic!("{e}"),
-    }
+    let name = std::thread::current()
+        .name()
+        .unwrap_or("GPU render test")
+        .to_string();
+    adapter::context_for(&name)
 }
 
 pub fn material(json: &str) -> SceneMaterial {
