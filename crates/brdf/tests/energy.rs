@@ -169,3 +169,158 @@ fn plastic_white_furnace_is_one() {
     }
     println!("plastic furnace: worst |albedo − 1| {worst:.2e}, largest SE {worst_se:.2e}");
 }
+
+/// Conductor Fresnel reflectance in f64, real-valued form (pbrt-v3 `FrConductor`, after
+/// Born & Wolf): independent of the crate's complex-number evaluation.
+fn fresnel_conductor_f64(c: f64, eta: f64, k: f64) -> f64 {
+    let c2 = c * c;
+    let s2 = 1.0 - c2;
+    let t0 = eta * eta - k * k - s2;
+    let a2b2 = (t0 * t0 + 4.0 * eta * eta * k * k).sqrt();
+    let a = (0.5 * (a2b2 + t0)).max(0.0).sqrt();
+    let rs = (a2b2 + c2 - 2.0 * a * c) / (a2b2 + c2 + 2.0 * a * c);
+    let t1 = c2 * a2b2 + s2 * s2;
+    let t2 = 2.0 * a * c * s2;
+    let rp = rs * (t1 - t2) / (t1 + t2);
+    0.5 * (rs + rp)
+}
+
+/// Single-scattering albedo of isotropic GGX with height-correlated Smith masking at μo, per
+/// channel, with Fresnel `fr` (f64, written from Walter et al. 2007 / Heitz 2014, not from the
+/// crate): E(μo) = ∫ F(wo·m) G2 (wo·m)/(μo cos θm) · D(m) cos θm dωm over m whose mirror
+/// direction is above the horizon (dωi = 4 (wo·m) dωm). The measure D cos θm dωm is uniform in
+/// u = tan²θm/(α² + tan²θm) and φ/2π, so a midpoint rule in u (1024 nodes) and a trapezoid in
+/// φ (periodic, 128 nodes) integrate a bounded integrand; doubling both moved E(0.5) by
+/// ≤ 1.4e-5 (seen at α = 0.2, 0.5, 1).
+fn ggx_albedo_f64(alpha: f64, mu_o: f64, fr: &dyn Fn(f64) -> [f64; 3]) -> [f64; 3] {
+    let a2 = alpha * alpha;
+    let lambda = |z: f64| {
+        let t2 = (1.0 - z * z).max(0.0) / (z * z);
+        0.5 * ((1.0 + a2 * t2).sqrt() - 1.0)
+    };
+    let wo = [(1.0 - mu_o * mu_o).max(0.0).sqrt(), 0.0, mu_o];
+    let (nu, nphi) = (1024, 128);
+    let mut s = [0.0_f64; 3];
+    for i in 0..nu {
+        let u = (i as f64 + 0.5) / nu as f64;
+        let t2 = a2 * u / (1.0 - u);
+        let cm = 1.0 / (1.0 + t2).sqrt();
+        let sm = (1.0 - cm * cm).max(0.0).sqrt();
+        for j in 0..nphi {
+            let phi = std::f64::consts::TAU * j as f64 / nphi as f64;
+            let m = [sm * phi.cos(), sm * phi.sin(), cm];
+            let om = wo[0] * m[0] + wo[2] * m[2];
+            let wi_z = 2.0 * om * m[2] - wo[2];
+            if om <= 0.0 || wi_z <= 0.0 {
+                continue;
+            }
+            let g2 = 1.0 / (1.0 + lambda(mu_o) + lambda(wi_z));
+            let w = g2 * om / (mu_o * cm);
+            let f = fr(om);
+            for c in 0..3 {
+                s[c] += f[c] * w;
+            }
+        }
+    }
+    s.map(|x| x / (nu * nphi) as f64)
+}
+
+/// 2∫₀¹ g(μ) μ dμ by a 48-node midpoint rule in x = √μ (2μ dμ = 4x³ dx): g is smooth in x
+/// and the weight vanishes at 0. Doubling the nodes here and in `ggx_albedo_f64` moved Ē by
+/// ≤ 1.5e-4 (seen at α = 0.2, 0.5, 1).
+fn cosine_average(g: impl Fn(f64) -> [f64; 3]) -> [f64; 3] {
+    let n = 48;
+    let mut s = [0.0; 3];
+    for i in 0..n {
+        let x = (i as f64 + 0.5) / n as f64;
+        let v = g(x * x);
+        for c in 0..3 {
+            s[c] += v[c] * 4.0 * x.powi(3) / n as f64;
+        }
+    }
+    s
+}
+
+/// The coloured Kulla–Conty compensation against an independent f64 evaluation (the F = 1
+/// white furnace above cannot see the colour term: with F = 1 it is 1 whatever the formula).
+/// For a gold-like (η, k), per channel:
+/// 1. E_avg of the crate's table vs Ē = 2∫E(μ)μ dμ by the f64 quadrature above: within 3e-3
+///    (the table is deterministic; seen ≤ 1.2e-3 at α = 0.2 plus ≤ 1.5e-4 of quadrature error,
+///    a margin of 2×; the stated table error is 1%).
+/// 2. F_ms = F̄²E_avg/(1 − F̄(1 − E_avg)) with F̄ = 2∫F(μ)μ dμ of the f64 Fresnel (Simpson,
+///    2000 panels) and the crate's own E_avg, so only F̄ and the formula are tested: within
+///    1e-4 relative (f32 rounding and the crate's 16-point Gauss–Legendre F̄, both ≪ 1e-5;
+///    a formula with F̄ instead of F̄², or without E_avg, is off by > 5%).
+/// 3. The directional albedo of the compensated conductor (MC, 16k samples) vs the f64
+///    E_F(μo) + F_ms (1 − E(μo)) (E_F: single scattering with F; E: with F = 1): within
+///    1% + 4.5 SE — the lobe's own albedo is F_ms (1 − E_table(μo)), and the table's E is
+///    within 1% of the true E.
+#[test]
+fn multiscatter_colour_matches_independent_quadrature() {
+    let eta = [0.143_f64, 0.375, 1.442];
+    let k = [3.983_f64, 2.386, 1.603];
+    let fr = |c: f64| [0, 1, 2].map(|i| fresnel_conductor_f64(c, eta[i], k[i]));
+    let one = |_: f64| [1.0; 3];
+    let f_avg = {
+        let n = 2000;
+        let h = 1.0 / n as f64;
+        let mut s = [0.0; 3];
+        for i in 0..=n {
+            let mu = i as f64 * h;
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            let f = fr(mu);
+            for c in 0..3 {
+                s[c] += w * 2.0 * f[c] * mu * h / 3.0;
+            }
+        }
+        s
+    };
+    for alpha in [0.2_f64, 0.5, 1.0] {
+        let json = format!(
+            r#"{{"bsdf":"conductor","distribution":"ggx","masking":"smith_correlated","alpha":{alpha},"eta":[{},{},{}],"k":[{},{},{}],"multiscatter":true}}"#,
+            eta[0], eta[1], eta[2], k[0], k[1], k[2]
+        );
+        let b = material(&json);
+        let Bsdf::Conductor(cond) = &b else {
+            panic!("{json} is not a conductor")
+        };
+        let ms = cond.ms.expect("compensation on");
+        let e_avg = cosine_average(|mu| ggx_albedo_f64(alpha, mu, &one))[0];
+        let e_avg_c = f64::from(ms.curve.e_avg);
+        assert!(
+            (e_avg_c - e_avg).abs() <= 3e-3,
+            "α {alpha}: table E_avg {e_avg_c} vs quadrature {e_avg}"
+        );
+        for c in 0..3 {
+            let want = f_avg[c] * f_avg[c] * e_avg_c / (1.0 - f_avg[c] * (1.0 - e_avg_c));
+            let got = f64::from(ms.fms[c]);
+            assert!(
+                (got - want).abs() <= 1e-4 * want,
+                "α {alpha} ch {c}: F_ms {got} vs F̄²Ē/(1 − F̄(1 − Ē)) = {want}"
+            );
+        }
+        for th in [0.0_f32, 45.0, 75.0, 85.0] {
+            let wo = dir_deg(th, 0.0);
+            let mu = f64::from(wo.z);
+            let (ef, e1) = (
+                ggx_albedo_f64(alpha, mu, &fr),
+                ggx_albedo_f64(alpha, mu, &one)[0],
+            );
+            for c in 0..3 {
+                let fms = f_avg[c] * f_avg[c] * e_avg / (1.0 - f_avg[c] * (1.0 - e_avg));
+                let want = ef[c] + fms * (1.0 - e1);
+                let (m, se) = albedo(&b, wo, 6000 + c as u64, c);
+                assert!(
+                    (m - want).abs() <= 0.01 + 4.5 * se,
+                    "α {alpha} θo {th} ch {c}: albedo {m} ± {se} vs {want}"
+                );
+            }
+        }
+    }
+}
