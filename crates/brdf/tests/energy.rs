@@ -88,9 +88,34 @@ fn diffuse_models_conserve_energy() {
     for (k, json) in DIFFUSE_MATERIALS.iter().enumerate() {
         check_bound(json, &material(json), 3000 + k as u64);
     }
-    // Lambert with ρ = 1 is exactly 1 (every weight is ρ).
-    let (m, _) = albedo(&material(DIFFUSE_MATERIALS[0]), dir_deg(40.0, 0.0), 1, 0);
-    assert!((m - 1.0).abs() < 1e-6);
+}
+
+/// Lambert's albedo is ρ, estimated from `eval` with uniform hemisphere directions (pdf 1/2π),
+/// so neither the cosine sampler nor the sample weight is involved: the mean of
+/// 2π f(wo, wi) cos θi over N = 16k samples has SE = ρ·√(Var[2 cos θ])/√N = ρ·√(1/3)/√N
+/// (E[(2 cos θ)²] = 4/3 under uniform directions, mean 1). Bound 4.5 SE two-sided (9 cases,
+/// false alarm ≤ 6e-5). A ρ/π written as ρ/2π or ρ is off by ≥ 50%, far beyond 4.5 SE ≈ 2%.
+#[test]
+fn lambert_albedo_from_eval_is_rho() {
+    for rho in [0.3_f64, 0.6, 0.9] {
+        let b = material(&format!(r#"{{"bsdf":"diffuse","reflectance":{rho}}}"#));
+        for (t, th) in [0.0_f32, 50.0, 85.0].iter().enumerate() {
+            let wo = dir_deg(*th, 10.0);
+            let mut r = rng(7000 + t as u64);
+            let mut s = 0.0_f64;
+            for _ in 0..N {
+                let mut wi = uniform_sphere(&mut r);
+                wi.z = wi.z.abs();
+                s += f64::from(b.eval(wo, wi).x) * f64::from(wi.z) * std::f64::consts::TAU;
+            }
+            let m = s / N as f64;
+            let se = rho * (1.0_f64 / 3.0).sqrt() / (N as f64).sqrt();
+            assert!(
+                (m - rho).abs() <= 4.5 * se,
+                "ρ {rho} θo {th}: albedo {m} (SE {se})"
+            );
+        }
+    }
 }
 
 #[test]
@@ -101,10 +126,97 @@ fn dielectrics_conserve_energy() {
             check_bound(&json, &material(&json), 4000 + k as u64);
         }
     }
-    // smooth: R + T = 1 exactly in importance mode
-    let smooth = material(&with_alpha(DIELECTRIC_TEMPLATES[0], 0.0));
-    let (m, _) = albedo(&smooth, dir_deg(50.0, 0.0), 9, 0);
-    assert!((m - 1.0).abs() < 1e-5, "{m}");
+}
+
+/// Unpolarised dielectric Fresnel in f64 (Born & Wolf), `eta` = η(far side)/η(near side).
+fn fresnel_dielectric_f64(c: f64, eta: f64) -> f64 {
+    let st2 = (1.0 - c * c) / (eta * eta);
+    if st2 >= 1.0 {
+        return 1.0;
+    }
+    let ct = (1.0 - st2).sqrt();
+    let rs = (c - eta * ct) / (c + eta * ct);
+    let rp = (eta * c - ct) / (eta * c + ct);
+    0.5 * (rs * rs + rp * rp)
+}
+
+/// A smooth dielectric reflects with probability F(cos θo): the count K of reflections among
+/// N = 16k samples is binomial(N, F), so |K/N − F| ≤ 4.5·√(F(1 − F)/N) + 1/N (4.5σ two-sided
+/// over 16 cases: false alarm ≤ 1e-4; 1/N for the discreteness of K). F from f64 Fresnel; under
+/// TIR (inside, θo past the critical angle) F = 1 and every sample must reflect. A lobe choice
+/// using 1 − F for F, Schlick for exact, or the wrong side's η is off by ≫ 4.5σ (σ ≤ 4e-3).
+/// Each sample's weight must be 1 for reflection (F/F) and 1/η'² in radiance mode for
+/// transmission (η' = η(wi side)/η(wo side)), to f32 rounding.
+#[test]
+fn smooth_dielectric_reflects_with_fresnel_probability() {
+    for (eta_int, eta_ext) in [(1.5_f64, 1.0_f64), (1.33, 1.0)] {
+        let b = material(&format!(
+            r#"{{"bsdf":"dielectric","alpha":0,"int_ior":{eta_int},"ext_ior":{eta_ext}}}"#
+        ));
+        let eta = eta_int / eta_ext;
+        for (t, th) in [0.0_f32, 40.0, 70.0, 85.0].iter().enumerate() {
+            for wo in [dir_deg(*th, 30.0), -dir_deg(*th, 30.0)] {
+                let (rel_eta, mu) = if wo.z > 0.0 {
+                    (eta, f64::from(wo.z))
+                } else {
+                    (1.0 / eta, f64::from(-wo.z))
+                };
+                let f = fresnel_dielectric_f64(mu, rel_eta);
+                let mut r = rng(8000 + t as u64);
+                let mut k = 0usize;
+                for _ in 0..N {
+                    let smp = b.sample(wo, u1(&mut r), u2(&mut r)).expect("smooth sample");
+                    assert!(smp.is_delta());
+                    let w = f64::from(smp.weight.x);
+                    if smp.is_transmission() {
+                        let want = rel_eta.powi(-2);
+                        assert!((w - want).abs() <= 1e-5 * want, "T weight {w} vs {want}");
+                    } else {
+                        k += 1;
+                        assert!((w - 1.0).abs() <= 1e-5, "R weight {w}");
+                    }
+                }
+                let frac = k as f64 / N as f64;
+                let bound = 4.5 * (f * (1.0 - f) / N as f64).sqrt() + 1.0 / N as f64;
+                assert!(
+                    (frac - f).abs() <= bound,
+                    "η {eta} wo.z {}: reflected fraction {frac} vs F {f} (±{bound})",
+                    wo.z
+                );
+            }
+        }
+    }
+}
+
+/// The smooth conductor's sample weight is F(cos θo) per channel (a mirror: wi = (−x, −y, z)),
+/// against the f64 real-valued conductor Fresnel; 1e-5 relative covers f32 rounding of the
+/// crate's ~30-operation complex Fresnel (30 · 2⁻²⁴ ≈ 2e-6).
+#[test]
+fn smooth_conductor_weight_is_fresnel() {
+    let eta = [0.143_f64, 0.375, 1.442];
+    let k = [3.983_f64, 2.386, 1.603];
+    let b = material(&format!(
+        r#"{{"bsdf":"conductor","alpha":0,"eta":[{},{},{}],"k":[{},{},{}]}}"#,
+        eta[0], eta[1], eta[2], k[0], k[1], k[2]
+    ));
+    for th in [0.0_f32, 30.0, 60.0, 80.0, 89.0] {
+        for wo in [dir_deg(th, 40.0), -dir_deg(th, 40.0)] {
+            let smp = b
+                .sample(wo, 0.3, glam::Vec2::new(0.2, 0.7))
+                .expect("mirror sample");
+            assert!(smp.is_delta());
+            assert!((smp.wi - Vec3::new(-wo.x, -wo.y, wo.z)).length() <= 1e-6);
+            for c in 0..3 {
+                let want = fresnel_conductor_f64(f64::from(wo.z.abs()), eta[c], k[c]);
+                let got = f64::from(smp.weight[c]);
+                assert!(
+                    (got - want).abs() <= 1e-5 * want,
+                    "θo {th} wo.z {} ch {c}: weight {got} vs F {want}",
+                    wo.z
+                );
+            }
+        }
+    }
 }
 
 /// White furnace: conductor with F = 1 and multiscatter on closes to 1 within 1% for every
