@@ -176,7 +176,10 @@ pub fn compare(
         if !written(g) {
             acc.stats.unwritten += 1;
             acc.error(f64::INFINITY, cell, || {
-                format!("record {i}: never written by the kernel (s_valid {:#x})", g.s_valid)
+                format!(
+                    "record {i}: never written by the kernel (s_valid {:#x})",
+                    g.s_valid
+                )
             });
             continue;
         }
@@ -267,7 +270,6 @@ pub fn compare(
         acc.value(g.s_pdf, rpdf, "sample pdf", i, cell);
     }
 }
-
 
 /// Checks that a pipeline without the record's kind compiled in returned exactly nothing:
 /// f = 0, pdf = 0, no sample (and wrote the record).

@@ -185,7 +185,10 @@ pub fn run_on(ctx: &GpuContext, opts: &Options) -> Result<Report, GpuError> {
                 let kind = batch.packed[0].kind;
                 let take = |v: Vec<usize>| -> Vec<usize> {
                     let step = (v.len() / RECORDS_PER_SPECIALIZATION).max(1);
-                    v.into_iter().step_by(step).take(RECORDS_PER_SPECIALIZATION).collect()
+                    v.into_iter()
+                        .step_by(step)
+                        .take(RECORDS_PER_SPECIALIZATION)
+                        .collect()
                 };
                 let served = take(served);
                 // Records whose kind is compiled out must come back empty; a kind compiled in
