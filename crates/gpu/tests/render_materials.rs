@@ -1,0 +1,384 @@
+//! Furnace tests of the path tracer's other paths: smooth and rough glass (transmission, TIR,
+//! delta lobes without NEE), white plastic, and a closed emitting box that only Russian
+//! roulette can finish; and NEE + MIS against BSDF-only sampling under a non-constant
+//! environment map, per colour channel.
+//!
+//! ## Tolerances
+//! As in `render_furnace.rs`: a pixel passes when |m − E| ≤ 5 s/√n + b (s from the kernel's
+//! Σ Y, Σ Y², n samples, b the bias the model is allowed), 99% of the tested pixels must pass
+//! (s is itself estimated, so z has t-like tails), and the image mean must lie within 5 of its
+//! standard errors √(Σ s²/n)/N (+ b) of the expectation. A pixel whose samples all agree must
+//! equal E to 1e-5 relative (f32 rounding of a sum of 64 equal values).
+
+mod render_common;
+
+use glam::Vec3;
+use render_common::{Renderer, context, coverage, furnace_scene, material, quad, settings};
+use specula_gpu::pathtrace::{RenderImage, RenderSettings, luminance};
+use specula_scene::{Camera, Environment, Scene, SceneBuilder};
+
+const L: f32 = 0.5;
+const W: u32 = 32;
+const H: u32 = 32;
+const SPP: u32 = 64;
+
+/// (tested, passed, image mean, its SE) over pixels with `Some(expected)`, luminance.
+fn check(img: &RenderImage, expected: &[Option<f32>], bias: f32) -> (usize, usize, f64, f64, f64) {
+    let mean = img.mean();
+    let var = img.luminance_variance();
+    let n = img.spp as f32;
+    let (mut tested, mut passed) = (0, 0);
+    let (mut sum, mut sum_e, mut sum_var) = (0.0f64, 0.0f64, 0.0f64);
+    for i in 0..mean.len() {
+        let Some(e) = expected[i] else { continue };
+        let m = luminance(mean[i]);
+        let se = (var[i] / n).sqrt();
+        tested += 1;
+        let ok = if var[i] == 0.0 {
+            (m - e).abs() <= 1e-5 * e.max(1e-3) + bias
+        } else {
+            (m - e).abs() <= 5.0 * se + bias
+        };
+        passed += usize::from(ok);
+        sum += f64::from(m);
+        sum_e += f64::from(e);
+        sum_var += f64::from(var[i] / n);
+    }
+    let t = tested.max(1) as f64;
+    (tested, passed, sum / t, sum_e / t, sum_var.sqrt() / t)
+}
+
+fn assert_furnace(name: &str, img: &RenderImage, expected: &[Option<f32>], bias: f32) {
+    let (tested, passed, mean, exp, se) = check(img, expected, bias);
+    println!(
+        "{name}: {passed}/{tested} pixels pass, mean {mean:.5} expected {exp:.5} (SE {se:.2e})"
+    );
+    assert!(tested > 100, "{name}: too few pixels tested");
+    assert!(
+        passed as f64 >= 0.99 * tested as f64,
+        "{name}: only {passed}/{tested} pixels within tolerance"
+    );
+    assert!(
+        (mean - exp).abs() <= 5.0 * se + f64::from(bias) + 1e-6,
+        "{name}: image mean {mean} vs {exp} (SE {se})"
+    );
+}
+
+/// A smooth glass sphere (η = 1.5) under a constant environment L: a lossless dielectric in
+/// radiance mode returns exactly L along every path (the 1/η² on entering and η² on leaving
+/// cancel), through refraction, internal reflection and TIR, all delta lobes (no NEE).
+/// Truncation: paths still inside after 64 segments lose their energy; with Fresnel
+/// reflectance ≤ 0.2 inside except within a few degrees of grazing, P(> 64 segments) is
+/// ≪ 1e-6 for all but the rim pixels, which the 99% rule covers. Roulette after segment 5
+/// must be unbiased (a missing 1/q darkens every glass pixel by ≫ 5 SE).
+#[test]
+fn smooth_glass_furnace_is_l() {
+    let Some(ctx) = context() else { return };
+    let scene = furnace_scene(r#"{"bsdf":"dielectric","alpha":0,"int_ior":1.5}"#, L);
+    let r = Renderer::new(ctx, &scene);
+    let img = r.render(&settings(W, H, SPP, 64, 21));
+    let all: Vec<Option<f32>> = (0..W * H).map(|_| Some(L)).collect();
+    assert_furnace("smooth glass", &img, &all, 0.0);
+}
+
+/// Rough glass (GGX α = 0.3) has no closed form: single-scattering microfacet transmission
+/// loses energy (never gains it). Asserted: no pixel brighter than L beyond noise (the 99%
+/// rule on the one-sided test m ≤ L + 5 SE), and the image mean between L·a⁴ and L, where a is
+/// the material's lowest directional albedo over θo (importance mode, from the CPU crate,
+/// 4k samples per θo, minus 5 SE) and 4 interactions bound the typical path through a sphere
+/// (enter, leave, one internal bounce each way) — a generous lower bound that still catches
+/// a lost transmission lobe or a missing 1/q (either halves the mean).
+#[test]
+fn rough_glass_furnace_never_gains_energy() {
+    let Some(ctx) = context() else { return };
+    let json = r#"{"bsdf":"dielectric","distribution":"ggx","alpha":0.3,"int_ior":1.5}"#;
+    let bsdf = specula_brdf::MaterialDesc::from_json_str(json)
+        .expect("material")
+        .build();
+    let a_min = lowest_albedo(&bsdf, 1.5);
+    let scene = furnace_scene(json, L);
+    let cover = coverage(&scene, W, H);
+    let r = Renderer::new(ctx, &scene);
+    let img = r.render(&settings(W, H, SPP, 64, 22));
+    let mean = img.mean();
+    let var = img.luminance_variance();
+    let n = img.spp as f32;
+    let (mut tested, mut high) = (0usize, 0usize);
+    let (mut sum, mut sum_var) = (0.0f64, 0.0f64);
+    for i in 0..mean.len() {
+        if cover[i] != Some(true) {
+            continue;
+        }
+        let m = luminance(mean[i]);
+        tested += 1;
+        if m > L + 5.0 * (var[i] / n).sqrt() + 1e-5 {
+            high += 1;
+        }
+        sum += f64::from(m);
+        sum_var += f64::from(var[i] / n);
+    }
+    let (m, se) = (sum / tested as f64, sum_var.sqrt() / tested as f64);
+    let lo = f64::from(L) * a_min.powi(4);
+    println!(
+        "rough glass: {high}/{tested} pixels above L, mean {m:.5} in [{lo:.4}, {L}] (SE {se:.1e}), a_min {a_min:.4}"
+    );
+    assert!(tested > 100);
+    assert!(
+        high as f64 <= 0.01 * tested as f64,
+        "{high}/{tested} pixels gain energy"
+    );
+    assert!(m <= f64::from(L) + 5.0 * se, "mean {m} > L");
+    assert!(m >= lo - 5.0 * se, "mean {m} below L·a⁴ = {lo}");
+}
+
+/// Lowest directional albedo over θo ∈ {0°, 15°, …, 85°} on both sides, importance mode
+/// (radiance weight × η'² for transmission), minus 5 SE.
+fn lowest_albedo(b: &specula_brdf::Bsdf, eta: f32) -> f64 {
+    use rand::{Rng, SeedableRng};
+    use specula_brdf::Bxdf;
+    let mut r = rand_pcg::Pcg64::seed_from_u64(5);
+    let mut lowest = 1.0_f64;
+    for k in 0..18 {
+        let t = (5.0 * k as f32).to_radians();
+        for side in [1.0_f32, -1.0] {
+            let wo = Vec3::new(t.sin(), 0.0, side * t.cos());
+            let (mut s, mut s2) = (0.0_f64, 0.0_f64);
+            let n = 4000;
+            for _ in 0..n {
+                let u = glam::Vec2::new(r.r#gen(), r.r#gen());
+                let w = b.sample(wo, r.r#gen(), u).map_or(0.0, |smp| {
+                    let etap = if !smp.is_transmission() {
+                        1.0
+                    } else if side > 0.0 {
+                        eta
+                    } else {
+                        1.0 / eta
+                    };
+                    f64::from(smp.weight.x * etap * etap)
+                });
+                s += w;
+                s2 += w * w;
+            }
+            let m = s / n as f64;
+            let se = ((s2 / n as f64 - m * m).max(0.0) / n as f64).sqrt();
+            lowest = lowest.min(m - 5.0 * se);
+        }
+    }
+    lowest.clamp(0.0, 1.0)
+}
+
+/// White plastic (ρ = 1) absorbs nothing: a smooth coat returns exactly L (its E = F), a
+/// rough coat (GGX α = 0.3) L within the coat table's stated 1% per interaction (b = 1%·L,
+/// the accuracy the brdf crate's two-sided plastic furnace grants it; convex sphere, so a
+/// path meets the sphere once).
+#[test]
+fn white_plastic_furnace_is_l() {
+    let Some(mut ctx) = context() else { return };
+    for (json, bias, seed) in [
+        (r#"{"bsdf":"plastic","alpha":0,"reflectance":1}"#, 0.0, 23),
+        (
+            r#"{"bsdf":"plastic","distribution":"ggx","alpha":0.3,"reflectance":1}"#,
+            0.01 * L,
+            24,
+        ),
+    ] {
+        let scene = furnace_scene(json, L);
+        let r = Renderer::new(ctx, &scene);
+        let img = r.render(&settings(W, H, SPP, 16, seed));
+        let all: Vec<Option<f32>> = (0..W * H).map(|_| Some(L)).collect();
+        assert_furnace(json, &img, &all, bias);
+        ctx = r.ctx;
+    }
+}
+
+/// A closed box, camera inside, every wall Lambertian ρ = 0.8 emitting E = 0.1: the radiance
+/// everywhere solves L = E + ρL, so every pixel is E/(1 − ρ) = 0.5 exactly. Paths never
+/// escape: only Russian roulette ends them before max_depth (here 200: truncation leaves
+/// ρ^199 ≈ 5e-20 of L). A roulette without its 1/q, or one that starts too early and drops
+/// energy, moves every pixel by ≫ 5 SE.
+#[test]
+fn closed_white_box_needs_roulette() {
+    let Some(ctx) = context() else { return };
+    let scene = closed_box(0.8, 0.1);
+    let r = Renderer::new(ctx, &scene);
+    let img = r.render(&settings(W, H, SPP, 200, 25));
+    let all: Vec<Option<f32>> = (0..W * H).map(|_| Some(0.5)).collect();
+    assert_furnace("closed box ρ 0.8, E 0.1", &img, &all, 0.0);
+}
+
+/// An axis-aligned box [−1, 1]³ whose six walls face inward, camera at the centre.
+fn closed_box(rho: f32, e: f32) -> Scene {
+    let mut b = SceneBuilder::new("closed box");
+    let mut m = material(&format!(r#"{{"bsdf":"diffuse","reflectance":{rho}}}"#));
+    m.emission = [e; 3];
+    let m = b.add_material(m);
+    let c = |x: f32, y: f32, z: f32| [x, y, z];
+    // Each quad counter-clockwise seen from inside (the origin).
+    let walls = [
+        [
+            c(-1., -1., -1.),
+            c(1., -1., -1.),
+            c(1., 1., -1.),
+            c(-1., 1., -1.),
+        ], // z = −1
+        [
+            c(-1., -1., 1.),
+            c(-1., 1., 1.),
+            c(1., 1., 1.),
+            c(1., -1., 1.),
+        ], // z = +1
+        [
+            c(-1., -1., -1.),
+            c(-1., 1., -1.),
+            c(-1., 1., 1.),
+            c(-1., -1., 1.),
+        ], // x = −1
+        [
+            c(1., -1., -1.),
+            c(1., -1., 1.),
+            c(1., 1., 1.),
+            c(1., 1., -1.),
+        ], // x = +1
+        [
+            c(-1., -1., -1.),
+            c(-1., -1., 1.),
+            c(1., -1., 1.),
+            c(1., -1., -1.),
+        ], // y = −1
+        [
+            c(-1., 1., -1.),
+            c(1., 1., -1.),
+            c(1., 1., 1.),
+            c(-1., 1., 1.),
+        ], // y = +1
+    ];
+    for [p0, p1, p2, p3] in walls {
+        b.add_mesh(quad(p0, p1, p2, p3, m)).expect("wall");
+    }
+    b.environment = Environment::constant([0.0; 3]);
+    b.camera = Some(Camera::look_at(
+        Vec3::new(0.0, 0.0, 0.3),
+        Vec3::new(0.2, 0.1, -1.0),
+        Vec3::Y,
+        1.2,
+    ));
+    b.build()
+}
+
+/// A floor, a diffuse ball and a rough conductor ball under a coloured, non-constant
+/// environment map (a blue upper sky, a bright orange sun patch, a green ground): NEE + MIS
+/// (environment importance sampling) and BSDF-only sampling must agree per channel.
+/// The kernel gives per-pixel variance of luminance only, so each channel's uncertainty comes
+/// from R = 6 independent renders per estimator: per 8×8 block and channel, the Welch
+/// statistic t = (m̄A − m̄B)/√(sA²/R + sB²/R) of the R block means has ≈ 10 degrees of freedom;
+/// |t| < 7 has a false-alarm rate of 3.7e-5 per test, so 48 tests (16 blocks × 3 channels)
+/// stay below 2e-3 family-wise. A wrong environment pdf (e.g. without the sin θ of the
+/// lat-long map), a MIS weight that double counts, or a channel swapped in the map lookup
+/// shifts blocks by many standard errors.
+#[test]
+fn nee_matches_bsdf_sampling_per_channel_under_an_env_map() {
+    let Some(ctx) = context() else { return };
+    let scene = env_map_scene();
+    let r = Renderer::new(ctx, &scene);
+    const R: usize = 6;
+    let blocks = |nee: bool, spp: u32, seed0: u32| -> Vec<Vec<[f64; 3]>> {
+        (0..R)
+            .map(|k| {
+                let img = r.render(&RenderSettings {
+                    nee,
+                    ..settings(W, H, spp, 4, seed0 + k as u32)
+                });
+                block_means(&img)
+            })
+            .collect()
+    };
+    let a = blocks(true, 32, 100);
+    let b = blocks(false, 128, 200);
+    let mut worst = 0.0_f64;
+    for blk in 0..a[0].len() {
+        for ch in 0..3 {
+            let stats = |runs: &Vec<Vec<[f64; 3]>>| {
+                let v: Vec<f64> = runs.iter().map(|r| r[blk][ch]).collect();
+                let m = v.iter().sum::<f64>() / R as f64;
+                let s2 = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (R - 1) as f64;
+                (m, s2 / R as f64)
+            };
+            let ((ma, va), (mb, vb)) = (stats(&a), stats(&b));
+            let t = (ma - mb) / (va + vb).sqrt().max(1e-9);
+            worst = worst.max(t.abs());
+            assert!(
+                t.abs() < 7.0,
+                "block {blk} channel {ch}: NEE {ma:.5} vs BSDF {mb:.5}, t = {t:.2}"
+            );
+        }
+    }
+    println!(
+        "NEE vs BSDF-only under an env map: worst |t| {worst:.2} over {} blocks × 3",
+        a[0].len()
+    );
+}
+
+fn block_means(img: &RenderImage) -> Vec<[f64; 3]> {
+    let mean = img.mean();
+    let mut out = Vec::new();
+    for by in 0..img.height / 8 {
+        for bx in 0..img.width / 8 {
+            let mut m = [0.0; 3];
+            for y in 0..8 {
+                for x in 0..8 {
+                    let p = mean[((by * 8 + y) * img.width + bx * 8 + x) as usize];
+                    for c in 0..3 {
+                        m[c] += f64::from(p[c]) / 64.0;
+                    }
+                }
+            }
+            out.push(m);
+        }
+    }
+    out
+}
+
+fn env_map_scene() -> Scene {
+    let (w, h) = (32usize, 16usize);
+    let mut texels = Vec::with_capacity(w * h);
+    for y in 0..h {
+        for x in 0..w {
+            let t = if (4..7).contains(&x) && (3..5).contains(&y) {
+                [20.0, 8.0, 1.0] // the sun patch
+            } else if y < h / 2 {
+                [0.2, 0.35, 0.8]
+            } else {
+                [0.1, 0.3, 0.05]
+            };
+            texels.push(t);
+        }
+    }
+    let mut b = SceneBuilder::new("env map test");
+    let floor = b.add_material(material(r#"{"bsdf":"diffuse","reflectance":0.5}"#));
+    let ball = b.add_material(material(
+        r#"{"bsdf":"diffuse","reflectance":[0.8,0.4,0.2]}"#,
+    ));
+    let metal = b.add_material(material(r#"{"bsdf":"conductor","alpha":0.3,"metal":"Au"}"#));
+    b.add_mesh(quad(
+        [-3.0, 0.0, 3.0],
+        [3.0, 0.0, 3.0],
+        [3.0, 0.0, -3.0],
+        [-3.0, 0.0, -3.0],
+        floor,
+    ))
+    .expect("floor");
+    let mut s = render_common::faceted_sphere(Vec3::new(-0.6, 0.5, 0.0), 0.5, 12, 24);
+    s.material = ball;
+    b.add_mesh(s).expect("ball");
+    let mut s = render_common::faceted_sphere(Vec3::new(0.6, 0.5, 0.0), 0.5, 12, 24);
+    s.material = metal;
+    b.add_mesh(s).expect("metal ball");
+    b.environment = Environment::from_texels("test sky", w, h, texels).expect("env map");
+    b.camera = Some(Camera::look_at(
+        Vec3::new(0.0, 1.2, 4.0),
+        Vec3::new(0.0, 0.5, 0.0),
+        Vec3::Y,
+        0.7,
+    ));
+    b.build()
+}
