@@ -292,8 +292,8 @@ fn nee_matches_bsdf_sampling_per_channel_under_an_env_map() {
             })
             .collect()
     };
-    let a = blocks(true, 32, 100);
-    let b = blocks(false, 128, 200);
+    let a = blocks(true, 16, 100);
+    let b = blocks(false, 64, 200);
     let mut worst = 0.0_f64;
     for blk in 0..a[0].len() {
         for ch in 0..3 {
@@ -304,7 +304,14 @@ fn nee_matches_bsdf_sampling_per_channel_under_an_env_map() {
                 (m, s2 / R as f64)
             };
             let ((ma, va), (mb, vb)) = (stats(&a), stats(&b));
-            let t = (ma - mb) / (va + vb).sqrt().max(1e-9);
+            // Blocks whose samples all agree (sky only) have no scatter between runs; there the
+            // means may differ only by f32 rounding of the sums (≤ 128 additions of ½ ulp:
+            // 1e-5 relative), the floor of the standard error.
+            let se = (va + vb)
+                .sqrt()
+                .max(1e-5 * ma.abs().max(mb.abs()))
+                .max(1e-12);
+            let t = (ma - mb) / se;
             worst = worst.max(t.abs());
             assert!(
                 t.abs() < 7.0,

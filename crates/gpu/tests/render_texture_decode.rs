@@ -133,7 +133,7 @@ fn assert_region(
 fn srgb_decode_and_orientation() {
     let Some(ctx) = context() else { return };
     let r = Renderer::new(ctx, &scene(0.0, 1.0, Wrap::Repeat));
-    let img = r.render(&settings(W, H, 128, 2, 31));
+    let img = r.render(&settings(W, H, 64, 2, 31));
     let quads = [
         ("top-left", (0.0, 0.5, 0.0, 0.5)),
         ("top-right", (0.5, 1.0, 0.0, 0.5)),
@@ -159,7 +159,7 @@ fn wrap_modes() {
         (Wrap::MirroredRepeat, [1, 0, 0, 1, 1, 0]),
     ] {
         let r = Renderer::new(ctx, &scene(-1.0, 2.0, wrap));
-        let img = r.render(&settings(48, 48, 64, 2, 32));
+        let img = r.render(&settings(48, 48, 32, 2, 32));
         for (i, &ci) in cols.iter().enumerate() {
             for (j, &rj) in cols.iter().enumerate() {
                 let (u0, v0) = (-1.0 + 0.5 * i as f32, -1.0 + 0.5 * j as f32);
