@@ -16,76 +16,12 @@
 
 mod render_common;
 
-use render_common::{Renderer, context, coverage, furnace_scene, settings};
-use specula_gpu::pathtrace::{RenderImage, luminance};
+use render_common::{Renderer, assert_check, check, context, coverage, furnace_scene, settings};
 
 const L: f32 = 0.5;
 const W: u32 = 48;
 const H: u32 = 48;
 const SPP: u32 = 64;
-
-struct Check {
-    tested: usize,
-    passed: usize,
-    mean: f64,
-    expected: f64,
-    se: f64,
-}
-
-/// Checks every pixel with `Some(expected)`; returns the counts and the whole-image figures.
-fn check(img: &RenderImage, expected: &[Option<f32>], bias: f32) -> Check {
-    let mean = img.mean();
-    let var = img.luminance_variance();
-    let n = img.spp as f32;
-    let (mut tested, mut passed) = (0, 0);
-    let (mut sum, mut sum_e, mut sum_var) = (0.0f64, 0.0f64, 0.0f64);
-    for i in 0..mean.len() {
-        let Some(e) = expected[i] else { continue };
-        let m = luminance(mean[i]);
-        let se = (var[i] / n).sqrt();
-        tested += 1;
-        let ok = if var[i] == 0.0 {
-            (m - e).abs() <= 1e-5 * e.max(1e-3)
-        } else {
-            (m - e).abs() <= 5.0 * se + bias
-        };
-        if ok {
-            passed += 1;
-        }
-        sum += f64::from(m);
-        sum_e += f64::from(e);
-        sum_var += f64::from(var[i] / n);
-    }
-    let t = tested.max(1) as f64;
-    Check {
-        tested,
-        passed,
-        mean: sum / t,
-        expected: sum_e / t,
-        se: sum_var.sqrt() / t,
-    }
-}
-
-fn assert_check(name: &str, c: &Check, bias: f64) {
-    println!(
-        "{name}: {}/{} pixels pass, mean {:.5} expected {:.5} (SE {:.2e})",
-        c.passed, c.tested, c.mean, c.expected, c.se
-    );
-    assert!(c.tested > 100, "{name}: too few pixels tested");
-    assert!(
-        c.passed as f64 >= 0.99 * c.tested as f64,
-        "{name}: only {}/{} pixels within tolerance",
-        c.passed,
-        c.tested
-    );
-    assert!(
-        (c.mean - c.expected).abs() <= 5.0 * c.se + bias + 1e-6,
-        "{name}: image mean {} vs {} (SE {})",
-        c.mean,
-        c.expected,
-        c.se
-    );
-}
 
 #[test]
 fn lambert_furnace() {

@@ -13,7 +13,9 @@
 mod render_common;
 
 use glam::Vec3;
-use render_common::{Renderer, context, coverage, furnace_scene, material, quad, settings};
+use render_common::{
+    Renderer, assert_check, check, context, coverage, furnace_scene, material, quad, settings,
+};
 use specula_gpu::pathtrace::{RenderImage, RenderSettings, luminance};
 use specula_scene::{Camera, Environment, Scene, SceneBuilder};
 
@@ -21,48 +23,6 @@ const L: f32 = 0.5;
 const W: u32 = 32;
 const H: u32 = 32;
 const SPP: u32 = 64;
-
-/// (tested, passed, image mean, its SE) over pixels with `Some(expected)`, luminance.
-fn check(img: &RenderImage, expected: &[Option<f32>], bias: f32) -> (usize, usize, f64, f64, f64) {
-    let mean = img.mean();
-    let var = img.luminance_variance();
-    let n = img.spp as f32;
-    let (mut tested, mut passed) = (0, 0);
-    let (mut sum, mut sum_e, mut sum_var) = (0.0f64, 0.0f64, 0.0f64);
-    for i in 0..mean.len() {
-        let Some(e) = expected[i] else { continue };
-        let m = luminance(mean[i]);
-        let se = (var[i] / n).sqrt();
-        tested += 1;
-        let ok = if var[i] == 0.0 {
-            (m - e).abs() <= 1e-5 * e.max(1e-3) + bias
-        } else {
-            (m - e).abs() <= 5.0 * se + bias
-        };
-        passed += usize::from(ok);
-        sum += f64::from(m);
-        sum_e += f64::from(e);
-        sum_var += f64::from(var[i] / n);
-    }
-    let t = tested.max(1) as f64;
-    (tested, passed, sum / t, sum_e / t, sum_var.sqrt() / t)
-}
-
-fn assert_furnace(name: &str, img: &RenderImage, expected: &[Option<f32>], bias: f32) {
-    let (tested, passed, mean, exp, se) = check(img, expected, bias);
-    println!(
-        "{name}: {passed}/{tested} pixels pass, mean {mean:.5} expected {exp:.5} (SE {se:.2e})"
-    );
-    assert!(tested > 100, "{name}: too few pixels tested");
-    assert!(
-        passed as f64 >= 0.99 * tested as f64,
-        "{name}: only {passed}/{tested} pixels within tolerance"
-    );
-    assert!(
-        (mean - exp).abs() <= 5.0 * se + f64::from(bias) + 1e-6,
-        "{name}: image mean {mean} vs {exp} (SE {se})"
-    );
-}
 
 /// A smooth glass sphere (η = 1.5) under a constant environment L: a lossless dielectric in
 /// radiance mode returns exactly L along every path (the 1/η² on entering and η² on leaving
@@ -78,7 +38,7 @@ fn smooth_glass_furnace_is_l() {
     let r = Renderer::new(ctx, &scene);
     let img = r.render(&settings(W, H, SPP, 64, 21));
     let all: Vec<Option<f32>> = (0..W * H).map(|_| Some(L)).collect();
-    assert_furnace("smooth glass", &img, &all, 0.0);
+    assert_check("smooth glass", &check(&img, &all, 0.0), 0.0);
 }
 
 /// Rough glass (GGX α = 0.3) has no closed form: single-scattering microfacet transmission
@@ -186,7 +146,7 @@ fn white_plastic_furnace_is_l() {
         let r = Renderer::new(ctx, &scene);
         let img = r.render(&settings(W, H, SPP, 16, seed));
         let all: Vec<Option<f32>> = (0..W * H).map(|_| Some(L)).collect();
-        assert_furnace(json, &img, &all, bias);
+        assert_check(json, &check(&img, &all, bias), f64::from(bias));
         ctx = r.ctx;
     }
 }
@@ -203,7 +163,11 @@ fn closed_white_box_needs_roulette() {
     let r = Renderer::new(ctx, &scene);
     let img = r.render(&settings(W, H, SPP, 200, 25));
     let all: Vec<Option<f32>> = (0..W * H).map(|_| Some(0.5)).collect();
-    assert_furnace("closed box ρ 0.8, E 0.1", &img, &all, 0.0);
+    assert_check(
+        "closed box ρ 0.8, E 0.1",
+        &check(&img, &all, 0.0),
+        f64::from(0.0),
+    );
 }
 
 /// An axis-aligned box [−1, 1]³ whose six walls face inward, camera at the centre.
@@ -361,31 +325,7 @@ fn env_map_scene() -> Scene {
         }
     }
     let mut b = SceneBuilder::new("env map test");
-    let floor = b.add_material(material(r#"{"bsdf":"diffuse","reflectance":0.5}"#));
-    let ball = b.add_material(material(
-        r#"{"bsdf":"diffuse","reflectance":[0.8,0.4,0.2]}"#,
-    ));
-    let metal = b.add_material(material(r#"{"bsdf":"conductor","alpha":0.3,"metal":"Au"}"#));
-    b.add_mesh(quad(
-        [-3.0, 0.0, 3.0],
-        [3.0, 0.0, 3.0],
-        [3.0, 0.0, -3.0],
-        [-3.0, 0.0, -3.0],
-        floor,
-    ))
-    .expect("floor");
-    let mut s = render_common::faceted_sphere(Vec3::new(-0.6, 0.5, 0.0), 0.5, 12, 24);
-    s.material = ball;
-    b.add_mesh(s).expect("ball");
-    let mut s = render_common::faceted_sphere(Vec3::new(0.6, 0.5, 0.0), 0.5, 12, 24);
-    s.material = metal;
-    b.add_mesh(s).expect("metal ball");
+    render_common::add_floor_and_balls(&mut b, r#"{"bsdf":"conductor","alpha":0.3,"metal":"Au"}"#);
     b.environment = Environment::from_texels("test sky", w, h, texels).expect("env map");
-    b.camera = Some(Camera::look_at(
-        Vec3::new(0.0, 1.2, 4.0),
-        Vec3::new(0.0, 0.5, 0.0),
-        Vec3::Y,
-        0.7,
-    ));
     b.build()
 }

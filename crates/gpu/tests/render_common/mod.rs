@@ -7,7 +7,9 @@
 use glam::Vec3;
 use specula_brdf::MaterialDesc;
 use specula_gpu::GpuContext;
-use specula_gpu::pathtrace::{Budget, GpuScene, PathTracer, RenderImage, RenderSettings};
+use specula_gpu::pathtrace::{
+    Budget, GpuScene, PathTracer, RenderImage, RenderSettings, luminance,
+};
 use specula_scene::material::{MaterialSource, SceneMaterial};
 use specula_scene::{Camera, Environment, MeshInput, Scene, SceneBuilder};
 
@@ -94,16 +96,34 @@ pub fn quad(a: [f32; 3], b: [f32; 3], c: [f32; 3], d: [f32; 3], material: u32) -
 /// and a dim constant environment: both kinds of emitter, diffuse and glossy MIS.
 pub fn lit_scene() -> Scene {
     let mut b = SceneBuilder::new("lit test");
+    add_floor_and_balls(
+        &mut b,
+        r#"{"bsdf":"conductor","alpha":0.3,"fresnel":"none"}"#,
+    );
+    let mut light = material(r#"{"bsdf":"diffuse","reflectance":0.0}"#);
+    light.emission = [8.0, 8.0, 8.0];
+    let light = b.add_material(light);
+    // Seen from below (−Y) the corners run counter-clockwise: the light faces down.
+    b.add_mesh(quad(
+        [-0.5, 2.0, -0.5],
+        [0.5, 2.0, -0.5],
+        [0.5, 2.0, 0.5],
+        [-0.5, 2.0, 0.5],
+        light,
+    ))
+    .expect("light");
+    b.environment = Environment::constant([0.2, 0.25, 0.3]);
+    b.build()
+}
+
+/// A 6 × 6 diffuse floor (ρ = 0.5) at y = 0, a diffuse ball (ρ = (0.8, 0.4, 0.2)) and a ball of
+/// `metal_json`, and the camera that frames them.
+pub fn add_floor_and_balls(b: &mut SceneBuilder, metal_json: &str) {
     let floor = b.add_material(material(r#"{"bsdf":"diffuse","reflectance":0.5}"#));
     let ball = b.add_material(material(
         r#"{"bsdf":"diffuse","reflectance":[0.8,0.4,0.2]}"#,
     ));
-    let metal = b.add_material(material(
-        r#"{"bsdf":"conductor","alpha":0.3,"fresnel":"none"}"#,
-    ));
-    let mut light = material(r#"{"bsdf":"diffuse","reflectance":0.0}"#);
-    light.emission = [8.0, 8.0, 8.0];
-    let light = b.add_material(light);
+    let metal = b.add_material(material(metal_json));
     b.add_mesh(quad(
         [-3.0, 0.0, 3.0],
         [3.0, 0.0, 3.0],
@@ -118,23 +138,12 @@ pub fn lit_scene() -> Scene {
     let mut s = faceted_sphere(Vec3::new(0.6, 0.5, 0.0), 0.5, 12, 24);
     s.material = metal;
     b.add_mesh(s).expect("metal ball");
-    // Seen from below (−Y) the corners run counter-clockwise: the light faces down.
-    b.add_mesh(quad(
-        [-0.5, 2.0, -0.5],
-        [0.5, 2.0, -0.5],
-        [0.5, 2.0, 0.5],
-        [-0.5, 2.0, 0.5],
-        light,
-    ))
-    .expect("light");
-    b.environment = Environment::constant([0.2, 0.25, 0.3]);
     b.camera = Some(Camera::look_at(
         Vec3::new(0.0, 1.2, 4.0),
         Vec3::new(0.0, 0.5, 0.0),
         Vec3::Y,
         0.7,
     ));
-    b.build()
 }
 
 pub struct Renderer {
@@ -196,4 +205,68 @@ pub fn coverage(scene: &Scene, w: u32, h: u32) -> Vec<Option<bool>> {
         }
     }
     out
+}
+
+/// Per-pixel furnace statistics (the tolerance rule is in `render_furnace.rs`'s module doc).
+pub struct Check {
+    pub tested: usize,
+    pub passed: usize,
+    pub mean: f64,
+    pub expected: f64,
+    pub se: f64,
+}
+
+/// Checks every pixel with `Some(expected)`; returns the counts and the whole-image figures.
+pub fn check(img: &RenderImage, expected: &[Option<f32>], bias: f32) -> Check {
+    let mean = img.mean();
+    let var = img.luminance_variance();
+    let n = img.spp as f32;
+    let (mut tested, mut passed) = (0, 0);
+    let (mut sum, mut sum_e, mut sum_var) = (0.0f64, 0.0f64, 0.0f64);
+    for i in 0..mean.len() {
+        let Some(e) = expected[i] else { continue };
+        let m = luminance(mean[i]);
+        let se = (var[i] / n).sqrt();
+        tested += 1;
+        let ok = if var[i] == 0.0 {
+            (m - e).abs() <= 1e-5 * e.max(1e-3)
+        } else {
+            (m - e).abs() <= 5.0 * se + bias
+        };
+        if ok {
+            passed += 1;
+        }
+        sum += f64::from(m);
+        sum_e += f64::from(e);
+        sum_var += f64::from(var[i] / n);
+    }
+    let t = tested.max(1) as f64;
+    Check {
+        tested,
+        passed,
+        mean: sum / t,
+        expected: sum_e / t,
+        se: sum_var.sqrt() / t,
+    }
+}
+
+pub fn assert_check(name: &str, c: &Check, bias: f64) {
+    println!(
+        "{name}: {}/{} pixels pass, mean {:.5} expected {:.5} (SE {:.2e})",
+        c.passed, c.tested, c.mean, c.expected, c.se
+    );
+    assert!(c.tested > 100, "{name}: too few pixels tested");
+    assert!(
+        c.passed as f64 >= 0.99 * c.tested as f64,
+        "{name}: only {}/{} pixels within tolerance",
+        c.passed,
+        c.tested
+    );
+    assert!(
+        (c.mean - c.expected).abs() <= 5.0 * c.se + bias + 1e-6,
+        "{name}: image mean {} vs {} (SE {})",
+        c.mean,
+        c.expected,
+        c.se
+    );
 }
