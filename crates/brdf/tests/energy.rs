@@ -409,8 +409,8 @@ fn multiscatter_colour_matches_independent_quadrature() {
             (e_avg_c - e_avg).abs() <= 3e-3,
             "α {alpha}: table E_avg {e_avg_c} vs quadrature {e_avg}"
         );
-        for c in 0..3 {
-            let want = f_avg[c] * f_avg[c] * e_avg_c / (1.0 - f_avg[c] * (1.0 - e_avg_c));
+        for (c, fa) in f_avg.iter().enumerate() {
+            let want = fa * fa * e_avg_c / (1.0 - fa * (1.0 - e_avg_c));
             let got = f64::from(ms.fms[c]);
             assert!(
                 (got - want).abs() <= 1e-4 * want,

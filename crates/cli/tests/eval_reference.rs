@@ -8,13 +8,16 @@
 //!   target), or 1e-3 when a direction is grazing (|cos θ| < 0.02) or α ≤ 0.01 (1/cos and
 //!   1/α² amplify the rounding of the inputs ~50×), or for Blinn–Phong (its Λ is a 16-point
 //!   quadrature in the crate and a Simpson rule in the reference, ~1e-3 apart; README).
+//!
 //! Not compared here: rough plastic and multiscatter (their tabulated E(μ) needs a quadrature
 //! the pure-Python reference cannot afford to the table's accuracy; `crates/brdf/tests/energy.rs`
 //! checks both against Rust f64 quadratures and white furnaces).
+//!
 //! Known f32 limit: decisions at a boundary (a back-facing facet test, the TIR edge, Walter's
 //! a = 1.6 cut) can fall on opposite sides in f32 and f64. Such a zero/non-zero disagreement
 //! is accepted only when the reference's own decision flips within 1e-4 rad of the inputs
 //! (checked by perturbing them), and at most 0.5% of the cases.
+//!
 //! Covered: every metal preset, explicit η/k, ext_ior, Fresnel exact/Schlick/none, Walter Λ,
 //! full-NDF and visible-normal sampling, every masking for conductors and dielectrics, α up
 //! to 1.5, Oren–Nayar with ρ up to 1 (energy scale < 1), smooth plastic.

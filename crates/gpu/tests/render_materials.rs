@@ -163,11 +163,7 @@ fn closed_white_box_needs_roulette() {
     let r = Renderer::new(ctx, &scene);
     let img = r.render(&settings(W, H, SPP, 200, 25));
     let all: Vec<Option<f32>> = (0..W * H).map(|_| Some(0.5)).collect();
-    assert_check(
-        "closed box ρ 0.8, E 0.1",
-        &check(&img, &all, 0.0),
-        f64::from(0.0),
-    );
+    assert_check("closed box ρ 0.8, E 0.1", &check(&img, &all, 0.0), 0.0);
 }
 
 /// An axis-aligned box [−1, 1]³ whose six walls face inward, camera at the centre.
