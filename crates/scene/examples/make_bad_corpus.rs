@@ -186,21 +186,26 @@ pub fn write_corpus(dir: &Path) {
     d["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
     write_json(&dir, "required_extension.gltf", &d);
 
-    let mut d = triangle_doc(&good, None);
-    d["accessors"][0]["sparse"] = json!({
-        "count": 1,
-        "indices": {"bufferView": 1, "componentType": 5123},
-        "values": {"bufferView": 0}
-    });
-    write_json(&dir, "sparse_accessor.gltf", &d);
-
-    let mut d = triangle_doc(&good, None);
-    d["meshes"][0]["primitives"][0]["material"] = json!(0);
-    d["materials"] =
-        json!([{"name": "textured", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]);
-    d["textures"] = json!([{"source": 0}]);
-    d["images"] = json!([{"uri": format!("data:image/png;base64,{}", base64(b"\x89PNG\r\n\x1a\nnot really a png"))}]);
-    write_json(&dir, "corrupt_texture.gltf", &d);
+    let textured = |png: &[u8]| {
+        let mut d = with_uvs(triangle_doc(&good, None));
+        d["meshes"][0]["primitives"][0]["material"] = json!(0);
+        d["materials"] = json!([{"name": "textured", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]);
+        d["textures"] = json!([{"source": 0}]);
+        d["images"] = json!([{"uri": format!("data:image/png;base64,{}", base64(png))}]);
+        d
+    };
+    write_json(
+        &dir,
+        "corrupt_texture.gltf",
+        &textured(b"\x89PNG\r\n\x1a\nnot really a png"),
+    );
+    write_json(&dir, "texture_0x0.gltf", &textured(&png_header(0, 0)));
+    write_json(
+        &dir,
+        "texture_65536x65536.gltf",
+        &textured(&png_header(65536, 65536)),
+    );
+    write_rule_cases(&dir, &good);
 
     let mut d = triangle_doc(&good, None);
     d["extras"] = json!({"environment": "missing_sky.hdr"});
@@ -238,15 +243,242 @@ pub fn write_corpus(dir: &Path) {
     );
     write(&dir, "not_an_image.hdr", b"this is not an HDR image at all");
     write(&dir, "truncated.exr", &truncated_exr());
+    write(&dir, "huge_header.exr", &huge_exr());
     write(&dir, "sky.png", b"\x89PNG\r\n\x1a\n");
 }
 
-/// The first 200 bytes of a valid 16 × 8 RGB EXR (the header survives, the pixels do not).
-fn truncated_exr() -> Vec<u8> {
+/// TEXCOORD_0 (accessor 2, reading the first 24 bytes of the positions as UVs) on the
+/// triangle of [`triangle_doc`].
+fn with_uvs(mut d: Value) -> Value {
+    d["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = json!(2);
+    d["accessors"]
+        .as_array_mut()
+        .expect("accessors")
+        .push(json!({"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC2"}));
+    d
+}
+
+/// CRC-32 (ISO 3309, as PNG §5.5 uses), bitwise.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut c = 0xffff_ffffu32;
+    for &b in bytes {
+        c ^= u32::from(b);
+        for _ in 0..8 {
+            c = if c & 1 != 0 {
+                0xedb8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+/// A PNG signature, a valid IHDR chunk claiming `w` × `h` RGBA8, a 2-byte IDAT (a zlib header
+/// only) and IEND: a decoder learns the size without any pixel data.
+fn png_header(w: u32, h: u32) -> Vec<u8> {
+    let mut out = b"\x89PNG\r\n\x1a\n".to_vec();
+    let mut chunk = |kind: &[u8], data: &[u8]| {
+        out.extend((data.len() as u32).to_be_bytes());
+        let mut body = kind.to_vec();
+        body.extend(data);
+        out.extend(&body);
+        out.extend(crc32(&body).to_be_bytes());
+    };
+    let mut ihdr = w.to_be_bytes().to_vec();
+    ihdr.extend(h.to_be_bytes());
+    ihdr.extend([8, 6, 0, 0, 0]);
+    chunk(b"IHDR", &ihdr);
+    chunk(b"IDAT", &[0x78, 0x9c]);
+    chunk(b"IEND", &[]);
+    out
+}
+
+/// One file per glTF 2.0 rule the loader checks (`gltf_rules`, and the data-dependent rules in
+/// `gltf_load`), each otherwise valid.
+fn write_rule_cases(dir: &Path, good: &[u8]) {
+    let base = || triangle_doc(good, None);
+    let mut cases: Vec<(&str, Value)> = Vec::new();
+    let mut with = |name: &'static str, f: &dyn Fn(&mut Value)| {
+        let mut d = base();
+        f(&mut d);
+        cases.push((name, d));
+    };
+    let material = |m: Value| {
+        move |d: &mut Value| {
+            d["meshes"][0]["primitives"][0]["material"] = json!(0);
+            d["materials"] = json!([m.clone()]);
+        }
+    };
+    with(
+        "rule_base_color_factor.gltf",
+        &material(json!({"pbrMetallicRoughness": {"baseColorFactor": [1.5, 0.5, 0.5, 1.0]}})),
+    );
+    with(
+        "rule_metallic_factor.gltf",
+        &material(json!({"pbrMetallicRoughness": {"metallicFactor": 2.0}})),
+    );
+    with(
+        "rule_roughness_factor.gltf",
+        &material(json!({"pbrMetallicRoughness": {"roughnessFactor": -0.25}})),
+    );
+    with(
+        "rule_emissive_factor.gltf",
+        &material(json!({"emissiveFactor": [4.0, 0.0, 0.0]})),
+    );
+    with(
+        "rule_alpha_cutoff.gltf",
+        &material(json!({"alphaCutoff": -1.0})),
+    );
+    with(
+        "rule_ior.gltf",
+        &material(json!({"extensions": {"KHR_materials_ior": {"ior": 0.5}}})),
+    );
+    with(
+        "rule_emissive_strength.gltf",
+        &material(
+            json!({"extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": -2.0}}}),
+        ),
+    );
+    with(
+        "rule_transmission_factor.gltf",
+        &material(
+            json!({"extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.5}}}),
+        ),
+    );
+    with("rule_missing_texcoord.gltf", &|d: &mut Value| {
+        *d = with_uvs(d.clone());
+        d["meshes"][0]["primitives"][0]["material"] = json!(0);
+        d["materials"] =
+            json!([{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "texCoord": 1}}}]);
+        d["textures"] = json!([{"source": 0}]);
+        d["images"] = json!([{"uri": "unused.png"}]);
+    });
+    with("rule_sampler_wrap.gltf", &|d: &mut Value| {
+        d["samplers"] = json!([{"wrapS": 1234}])
+    });
+    with("rule_normal_ubyte.gltf", &|d: &mut Value| {
+        d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(2);
+        d["accessors"].as_array_mut().unwrap().push(json!({"bufferView": 0, "componentType": 5121, "normalized": true, "count": 3, "type": "VEC3"}));
+    });
+    with("rule_position_short.gltf", &|d: &mut Value| {
+        d["accessors"][0]["componentType"] = json!(5122);
+        d["bufferViews"][0]["byteStride"] = json!(8);
+    });
+    with("rule_float_normalized.gltf", &|d: &mut Value| {
+        d["accessors"][0]["normalized"] = json!(true)
+    });
+    with("rule_indices_float.gltf", &|d: &mut Value| {
+        d["accessors"][1]["componentType"] = json!(5126)
+    });
+    with("rule_unequal_count.gltf", &|d: &mut Value| {
+        d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(2);
+        d["accessors"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"bufferView": 0, "componentType": 5126, "count": 2, "type": "VEC3"}));
+    });
+    with("rule_position_without_bounds.gltf", &|d: &mut Value| {
+        d["accessors"][0].as_object_mut().unwrap().remove("min");
+        d["accessors"][0].as_object_mut().unwrap().remove("max");
+    });
+    with("rule_position_max_mismatch.gltf", &|d: &mut Value| {
+        d["accessors"][0]["max"] = json!([0.5, 1.0, 0.0])
+    });
+    with("rule_byte_stride.gltf", &|d: &mut Value| {
+        d["bufferViews"][0]["byteStride"] = json!(6)
+    });
+    with("rule_offset_alignment.gltf", &|d: &mut Value| {
+        d["accessors"][0]["byteOffset"] = json!(2);
+        d["accessors"][0]["count"] = json!(2);
+    });
+    with("rule_mode.gltf", &|d: &mut Value| {
+        d["meshes"][0]["primitives"][0]["mode"] = json!(9)
+    });
+    with("rule_weights_count.gltf", &|d: &mut Value| {
+        d["meshes"][0]["weights"] = json!([0.5])
+    });
+    with("rule_matrix_and_trs.gltf", &|d: &mut Value| {
+        d["nodes"][0]["matrix"] = json!([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
+        d["nodes"][0]["scale"] = json!([2, 2, 2]);
+    });
+    with("rule_camera_znear.gltf", &|d: &mut Value| {
+        d["cameras"] = json!([{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.0}}]);
+        d["nodes"][0]["camera"] = json!(0);
+    });
+    with("rule_light_intensity.gltf", &|d: &mut Value| {
+        d["extensionsUsed"] = json!(["KHR_lights_punctual"]);
+        d["extensions"] =
+            json!({"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": -1.0}]}});
+    });
+    with("rule_primitive_restart.gltf", &|d: &mut Value| {
+        let bin = triangle_bin(TRI, [0, 1, 0xffff]);
+        d["buffers"][0]["uri"] = json!(data_uri(&bin));
+    });
+    with("rule_sparse_index_out_of_range.gltf", &|d: &mut Value| {
+        let bin = triangle_bin(TRI, [7, 1, 2]);
+        d["buffers"][0]["uri"] = json!(data_uri(&bin));
+        d["meshes"][0]["primitives"][0]
+            .as_object_mut()
+            .unwrap()
+            .remove("indices");
+        d["accessors"][0]["sparse"] = json!({
+            "count": 1,
+            "indices": {"bufferView": 1, "componentType": 5123},
+            "values": {"bufferView": 0}
+        });
+    });
+    with("rule_sparse_non_increasing.gltf", &|d: &mut Value| {
+        let bin = triangle_bin(TRI, [1, 1, 2]);
+        d["buffers"][0]["uri"] = json!(data_uri(&bin));
+        d["meshes"][0]["primitives"][0]
+            .as_object_mut()
+            .unwrap()
+            .remove("indices");
+        d["accessors"][0]["sparse"] = json!({
+            "count": 2,
+            "indices": {"bufferView": 1, "componentType": 5123},
+            "values": {"bufferView": 0}
+        });
+    });
+    with("absurd_count_no_view.gltf", &|d: &mut Value| {
+        d["accessors"][0] = json!({"componentType": 5126, "count": 2_147_483_648u64, "type": "VEC3",
+            "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0],
+            "sparse": {"count": 1, "indices": {"bufferView": 1, "componentType": 5123}, "values": {"bufferView": 0}}});
+    });
+    drop(with);
+    for (name, d) in cases {
+        write_json(dir, name, &d);
+    }
+}
+
+/// A valid 16 × 8 EXR whose header's `dataWindow` is patched to claim 2³⁰ × 2³⁰ pixels.
+fn huge_exr() -> Vec<u8> {
+    let mut b = small_exr();
+    let key = b"dataWindow\0box2i\0";
+    let at = b
+        .windows(key.len())
+        .position(|w| w == key)
+        .expect("dataWindow attribute")
+        + key.len()
+        + 4;
+    let max = (1i32 << 30) - 1;
+    b[at + 8..at + 12].copy_from_slice(&max.to_le_bytes());
+    b[at + 12..at + 16].copy_from_slice(&max.to_le_bytes());
+    b
+}
+
+fn small_exr() -> Vec<u8> {
     use exr::prelude::*;
     let tmp = std::env::temp_dir().join(format!("specula-corpus-{}.exr", std::process::id()));
     write_rgb_file(&tmp, 16, 8, |x, y| (x as f32, y as f32, 1.0f32)).expect("write exr");
     let bytes = std::fs::read(&tmp).expect("read exr");
     std::fs::remove_file(&tmp).ok();
+    bytes
+}
+
+/// The first 200 bytes of a valid 16 × 8 RGB EXR (the header survives, the pixels do not).
+fn truncated_exr() -> Vec<u8> {
+    let bytes = small_exr();
     bytes[..bytes.len().min(400) - 60].to_vec()
 }

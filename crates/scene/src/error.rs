@@ -18,6 +18,15 @@ pub enum SceneError {
     /// The glTF container or JSON is malformed or fails glTF validation.
     #[error("{}: invalid glTF: {message}", .path.display())]
     Gltf { path: PathBuf, message: String },
+    /// A glTF 2.0 specification rule is broken (checked as the Khronos glTF-Validator does;
+    /// `rule` ends with the validator's issue code in parentheses).
+    #[error("{}: {item}: {rule}", .path.display())]
+    Rule {
+        path: PathBuf,
+        /// JSON path of the offending item, e.g. `meshes[2].primitives[0].attributes.NORMAL`.
+        item: String,
+        rule: String,
+    },
     /// A glTF feature this loader does not implement (sparse accessors, required extensions…).
     #[error("{}: unsupported glTF feature: {message}", .path.display())]
     Unsupported { path: PathBuf, message: String },

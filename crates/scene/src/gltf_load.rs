@@ -11,10 +11,18 @@
 //!   triangle strips and fans are converted to triangle lists;
 //! - zero-area triangles (repeated index or collinear vertices, tested in f64) are dropped and
 //!   counted (`LoadReport::degenerate_triangles`);
-//! - sparse accessors, morph targets and skins are not applied (sparse → error, the others are
-//!   ignored with a warning); extensions listed in `extensionsRequired` that are not supported
-//!   are an error;
-//! - a texture using `TEXCOORD_1` is sampled with `TEXCOORD_0` (warning).
+//! - the specification's rules that matter for rendering are checked first by
+//!   [`crate::gltf_rules`] (ranges, accessor formats per attribute, alignment, counts), as the
+//!   Khronos glTF-Validator does; integer vertex attributes are read only under
+//!   KHR_mesh_quantization (normalized per §3.11, unnormalized as their integer values);
+//! - sparse accessors (with or without a bufferView) are applied; index values, sparse indices
+//!   and POSITION against its `min`/`max` are checked as they are read;
+//! - the default morph `weights` (node, else mesh) are applied to positions, normals and
+//!   tangents; skins and animations are ignored with a warning (rest pose); extensions listed
+//!   in `extensionsRequired` that are not supported are an error;
+//! - `COLOR_0` goes to `Scene::colors`, `TEXCOORD_1` to `Scene::uvs1`, each texture slot's UV set
+//!   and KHR_texture_transform to `SceneMaterial::*_uv`; the renderers do not use these yet,
+//!   which the load report says (warning) when a material needs them.
 //!
 //! Root `extras.environment` may name an `.exr`/`.hdr` file (relative to the glTF file) or give a
 //! constant `[r, g, b]`: the scene's default environment, which a renderer may override.
@@ -23,7 +31,7 @@ use crate::camera::Camera;
 use crate::environment::Environment;
 use crate::error::SceneError;
 use crate::light::{LightKind, PunctualLight};
-use crate::material::{MaterialSource, PbrParams, SceneMaterial, desc_from_pbr};
+use crate::material::{MaterialSource, PbrParams, SceneMaterial, UvTransform, desc_from_pbr};
 use crate::scene::{MeshInput, Scene, SceneBuilder};
 use crate::texture::{Texture, Wrap};
 use crate::uri::{UriData, resolve};
@@ -43,6 +51,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_emissive_strength",
     "KHR_materials_specular",
     "KHR_mesh_quantization",
+    "KHR_texture_transform",
 ];
 
 struct Loader<'a> {
@@ -55,6 +64,10 @@ struct Loader<'a> {
     decoded: HashMap<usize, Texture>,
     builder: SceneBuilder,
     default_material: Option<u32>,
+    /// The document as JSON, for what `gltf` does not expose (KHR_texture_transform on every
+    /// textureInfo, sparse index component types).
+    json: serde_json::Value,
+    warned_colors: bool,
 }
 
 impl Scene {
@@ -88,6 +101,9 @@ fn load(path: &Path) -> Result<Scene, SceneError> {
             ));
         }
     }
+    let value: serde_json::Value =
+        serde_json::from_slice(json).map_err(|e| SceneError::gltf(path, format!("JSON: {e}")))?;
+    crate::gltf_rules::check(path, &value)?;
     precheck(path, &root)?;
     let doc = gltf::Document::from_json(root)
         .map_err(|e| SceneError::gltf(path, format!("validation: {e}")))?;
@@ -105,6 +121,8 @@ fn load(path: &Path) -> Result<Scene, SceneError> {
         decoded: HashMap::new(),
         builder: SceneBuilder::new(name),
         default_material: None,
+        json: value,
+        warned_colors: false,
     };
     loader.load_buffers(blob)?;
     loader.load_materials()?;
@@ -274,6 +292,34 @@ fn component(b: &[u8], t: DataType, normalized: bool) -> f32 {
     }
 }
 
+/// An accessor's elements: borrowed with a stride, or owned and packed (sparse, no bufferView).
+enum Elements<'b> {
+    Strided { bytes: &'b [u8], stride: usize },
+    Owned { bytes: Vec<u8>, elem: usize },
+}
+
+/// `count` zero elements of `elem` bytes (an accessor without bufferView), refusing absurd
+/// counts before allocating.
+fn zeros(count: usize, elem: usize) -> Result<Vec<u8>, String> {
+    let limit = crate::scene::MAX_VERTICES as usize;
+    if count > limit {
+        return Err(format!(
+            "count {count} without a bufferView exceeds the limit of {limit} elements"
+        ));
+    }
+    Ok(vec![0; count * elem])
+}
+
+impl Elements<'_> {
+    /// Bytes of element `i` (at least one element long).
+    fn get(&self, i: usize) -> &[u8] {
+        match self {
+            Elements::Strided { bytes, stride } => &bytes[i * stride..],
+            Elements::Owned { bytes, elem } => &bytes[i * elem..(i + 1) * elem],
+        }
+    }
+}
+
 fn uri_name(uri: &str) -> String {
     if uri.starts_with("data:") {
         "data URI".into()
@@ -334,7 +380,10 @@ impl Loader<'_> {
         })
     }
 
-    /// Reads a float accessor with `n` components per element.
+    /// Reads a float (or, under KHR_mesh_quantization, integer) vertex accessor with `N`
+    /// components per element, sparse substitution applied; the format was checked against the
+    /// attribute's semantic by [`crate::gltf_rules`]. Non-finite values are an error
+    /// (glTF-Validator ACCESSOR_INVALID_FLOAT).
     fn read_floats<const N: usize>(
         &self,
         acc: &gltf::Accessor,
@@ -359,47 +408,140 @@ impl Loader<'_> {
                 "component type UNSIGNED_INT is not allowed for a vertex attribute".into(),
             ));
         }
-        let (bytes, stride, elem) = self.accessor_layout(acc).map_err(err)?;
+        let data = self.elements(acc).map_err(err)?;
         let cs = component_size(t);
         let normalized = acc.normalized();
         let mut out = Vec::with_capacity(acc.count());
         for i in 0..acc.count() {
-            let e = &bytes[i * stride..i * stride + elem];
+            let e = data.get(i);
             let mut v = [0.0f32; N];
             for (k, x) in v.iter_mut().enumerate() {
                 *x = component(&e[k * cs..], t, normalized);
+            }
+            if v.iter().any(|x| !x.is_finite()) && semantic != "POSITION" {
+                return Err(err(format!(
+                    "element {i} is {v:?}: not finite (ACCESSOR_INVALID_FLOAT)"
+                )));
             }
             out.push(v);
         }
         Ok(out)
     }
 
-    /// (bytes from the accessor's first element, stride, element size), bounds-checked.
-    fn accessor_layout(&self, acc: &gltf::Accessor) -> Result<(&[u8], usize, usize), String> {
-        if acc.sparse().is_some() {
-            return Err("sparse accessors are not supported".into());
-        }
-        let view = acc
-            .view()
-            .ok_or("accessor has no bufferView (not supported)")?;
+    /// The elements of `acc`: its buffer view (or zeros when it has none) with the sparse
+    /// substitution applied (glTF 2.0 §3.6.2.3), bounds-checked before anything is allocated.
+    fn elements(&self, acc: &gltf::Accessor) -> Result<Elements<'_>, String> {
         let elem = component_size(acc.data_type()) * dims_count(acc.dimensions());
+        let count = acc.count();
+        let base = match acc.view() {
+            Some(view) => Some(self.accessor_layout(acc, &view, elem)?),
+            None => None,
+        };
+        let Some(sparse) = acc.sparse() else {
+            return match base {
+                Some((bytes, stride)) => Ok(Elements::Strided { bytes, stride }),
+                None => Ok(Elements::Owned {
+                    bytes: zeros(count, elem)?,
+                    elem,
+                }),
+            };
+        };
+        let n = sparse.count();
+        if n == 0 || n > count {
+            return Err(format!(
+                "sparse.count {n} must be in [1, count {count}] (VALUE_NOT_IN_RANGE)"
+            ));
+        }
+        let sparse_json = &self.json["accessors"][acc.index()]["sparse"];
+        let index_size = match sparse_json["indices"]["componentType"].as_u64() {
+            Some(5121) => 1,
+            Some(5123) => 2,
+            Some(5125) => 4,
+            other => {
+                return Err(format!(
+                    "sparse.indices.componentType {other:?} must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT (VALUE_NOT_IN_LIST)"
+                ));
+            }
+        };
+        let slice = |view: gltf::buffer::View, offset: usize, len: usize, what: &str| {
+            let bytes = self.view_bytes(&view)?;
+            offset
+                .checked_add(len)
+                .and_then(|end| bytes.get(offset..end))
+                .ok_or_else(|| {
+                    format!(
+                        "sparse.{what}: {len} bytes at byteOffset {offset} exceed bufferView {} of {} bytes (ACCESSOR_SPARSE_INDICES_OOB)",
+                        view.index(),
+                        bytes.len()
+                    )
+                })
+        };
+        let idx = sparse.indices();
+        let idx_bytes = slice(idx.view(), idx.offset(), n * index_size, "indices")?;
+        let vals = sparse.values();
+        let val_bytes = slice(vals.view(), vals.offset(), n * elem, "values")?;
+        let mut subs = Vec::with_capacity(n);
+        let mut prev: Option<usize> = None;
+        for k in 0..n {
+            let b = &idx_bytes[k * index_size..];
+            let i = match index_size {
+                1 => usize::from(b[0]),
+                2 => usize::from(u16::from_le_bytes([b[0], b[1]])),
+                _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize,
+            };
+            if i >= count {
+                return Err(format!(
+                    "sparse index {k} is {i}, but count is {count} (ACCESSOR_SPARSE_INDEX_OOB)"
+                ));
+            }
+            if prev.is_some_and(|p| i <= p) {
+                return Err(format!(
+                    "sparse index {k} is {i}, not greater than the previous one (ACCESSOR_SPARSE_INDICES_NON_INCREASING)"
+                ));
+            }
+            prev = Some(i);
+            subs.push((i, &val_bytes[k * elem..(k + 1) * elem]));
+        }
+        let mut out = match base {
+            Some((bytes, stride)) => {
+                let mut v = Vec::with_capacity(count * elem);
+                for i in 0..count {
+                    v.extend_from_slice(&bytes[i * stride..i * stride + elem]);
+                }
+                v
+            }
+            None => zeros(count, elem)?,
+        };
+        for (i, v) in subs {
+            out[i * elem..(i + 1) * elem].copy_from_slice(v);
+        }
+        Ok(Elements::Owned { bytes: out, elem })
+    }
+
+    /// (bytes from the accessor's first element, stride), bounds-checked.
+    fn accessor_layout(
+        &self,
+        acc: &gltf::Accessor,
+        view: &gltf::buffer::View,
+        elem: usize,
+    ) -> Result<(&[u8], usize), String> {
         let stride = view.stride().unwrap_or(elem);
         if stride < elem {
             return Err(format!(
                 "byteStride {stride} is smaller than the element size {elem}"
             ));
         }
-        let bytes = self.view_bytes(&view)?;
+        let bytes = self.view_bytes(view)?;
         let count = acc.count();
         if count == 0 {
-            return Ok((&[], stride, elem));
+            return Ok((&[], stride));
         }
         let need = (count - 1)
             .checked_mul(stride)
             .and_then(|x| x.checked_add(elem))
             .and_then(|x| x.checked_add(acc.offset()));
         match need {
-            Some(n) if n <= bytes.len() => Ok((&bytes[acc.offset()..], stride, elem)),
+            Some(n) if n <= bytes.len() => Ok((&bytes[acc.offset()..], stride)),
             _ => Err(format!(
                 "count {count} × stride {stride} at byteOffset {} needs more than the {} bytes of bufferView {}",
                 acc.offset(),
@@ -428,33 +570,32 @@ impl Loader<'_> {
                 "component type {t:?} is not an unsigned integer"
             )));
         }
-        let (bytes, stride, _) = self.accessor_layout(acc).map_err(err)?;
-        Ok((0..acc.count())
-            .map(|i| {
-                let e = &bytes[i * stride..];
-                match t {
-                    DataType::U8 => u32::from(e[0]),
-                    DataType::U16 => u32::from(u16::from_le_bytes([e[0], e[1]])),
-                    _ => u32::from_le_bytes([e[0], e[1], e[2], e[3]]),
-                }
-            })
-            .collect())
+        let data = self.elements(acc).map_err(err)?;
+        let restart = match t {
+            DataType::U8 => 0xff,
+            DataType::U16 => 0xffff,
+            _ => u32::MAX,
+        };
+        let mut out = Vec::with_capacity(acc.count());
+        for i in 0..acc.count() {
+            let e = data.get(i);
+            let v = match t {
+                DataType::U8 => u32::from(e[0]),
+                DataType::U16 => u32::from(u16::from_le_bytes([e[0], e[1]])),
+                _ => u32::from_le_bytes([e[0], e[1], e[2], e[3]]),
+            };
+            if v == restart {
+                return Err(err(format!(
+                    "index {i} is the primitive restart value {v}, which glTF forbids (ACCESSOR_INDEX_PRIMITIVE_RESTART)"
+                )));
+            }
+            out.push(v);
+        }
+        Ok(out)
     }
 
     /// Scene texture id of glTF texture `tex` with the given colour encoding (decoded once).
-    fn texture(
-        &mut self,
-        tex: gltf::Texture,
-        srgb: bool,
-        tex_coord: u32,
-        material: &str,
-    ) -> Result<u32, SceneError> {
-        if tex_coord != 0 {
-            self.builder.report.warnings.push(format!(
-                "material \"{material}\": texture {} uses TEXCOORD_{tex_coord}; sampled with TEXCOORD_0",
-                tex.index()
-            ));
-        }
+    fn texture(&mut self, tex: gltf::Texture, srgb: bool) -> Result<u32, SceneError> {
         let image = tex.source();
         let index = image.index();
         if let Some(&id) = self.texture_ids.get(&(index, srgb)) {
@@ -570,24 +711,69 @@ impl Loader<'_> {
             sm.emission = emission;
             sm.double_sided = m.double_sided();
             if let Some(t) = pbr.base_color_texture() {
-                sm.base_color_texture =
-                    Some(self.texture(t.texture(), true, t.tex_coord(), &name)?);
+                sm.base_color_texture = Some(self.texture(t.texture(), true)?);
+                sm.base_color_uv =
+                    self.uv_transform(index, &["pbrMetallicRoughness", "baseColorTexture"]);
             }
             if let Some(t) = pbr.metallic_roughness_texture() {
-                sm.metallic_roughness_texture =
-                    Some(self.texture(t.texture(), false, t.tex_coord(), &name)?);
+                sm.metallic_roughness_texture = Some(self.texture(t.texture(), false)?);
+                sm.metallic_roughness_uv =
+                    self.uv_transform(index, &["pbrMetallicRoughness", "metallicRoughnessTexture"]);
             }
             if let Some(t) = m.normal_texture() {
                 sm.normal_scale = t.scale();
-                sm.normal_texture = Some(self.texture(t.texture(), false, t.tex_coord(), &name)?);
+                sm.normal_texture = Some(self.texture(t.texture(), false)?);
+                sm.normal_uv = self.uv_transform(index, &["normalTexture"]);
             }
             if let Some(t) = m.emissive_texture() {
-                sm.emissive_texture =
-                    Some(self.texture(t.texture(), true, t.tex_coord(), &name)?);
+                sm.emissive_texture = Some(self.texture(t.texture(), true)?);
+                sm.emissive_uv = self.uv_transform(index, &["emissiveTexture"]);
+            }
+            let uvs = [
+                ("baseColorTexture", sm.base_color_texture, sm.base_color_uv),
+                (
+                    "metallicRoughnessTexture",
+                    sm.metallic_roughness_texture,
+                    sm.metallic_roughness_uv,
+                ),
+                ("normalTexture", sm.normal_texture, sm.normal_uv),
+                ("emissiveTexture", sm.emissive_texture, sm.emissive_uv),
+            ];
+            for (slot, _, uv) in uvs
+                .iter()
+                .filter(|(_, t, uv)| t.is_some() && (uv.tex_coord != 0 || !uv.is_identity()))
+            {
+                self.builder.report.warnings.push(format!(
+                    "material {index} \"{name}\": {slot} uses TEXCOORD_{}{}: read into the scene, but the renderers sample TEXCOORD_0 untransformed",
+                    uv.tex_coord,
+                    if uv.is_identity() { "" } else { " with KHR_texture_transform" }
+                ));
             }
             self.builder.add_material(sm);
         }
         Ok(())
+    }
+
+    /// UV set and KHR_texture_transform of the textureInfo at `materials[m].<slot path>`
+    /// (values checked finite by [`crate::gltf_rules`]).
+    fn uv_transform(&self, m: usize, slot: &[&str]) -> UvTransform {
+        let mut info = &self.json["materials"][m];
+        for k in slot {
+            info = &info[*k];
+        }
+        let f = |v: &serde_json::Value, d: f32| v.as_f64().map_or(d, |x| x as f32);
+        let pair = |v: &serde_json::Value, d: f32| [f(&v[0], d), f(&v[1], d)];
+        let tt = &info["extensions"]["KHR_texture_transform"];
+        let tex_coord = tt["texCoord"]
+            .as_u64()
+            .or_else(|| info["texCoord"].as_u64())
+            .unwrap_or(0);
+        UvTransform {
+            tex_coord: u32::try_from(tex_coord).unwrap_or(u32::MAX),
+            offset: pair(&tt["offset"], 0.0),
+            rotation: f(&tt["rotation"], 0.0),
+            scale: pair(&tt["scale"], 1.0),
+        }
     }
 
     fn material_id(&mut self, m: Option<usize>) -> u32 {
@@ -672,15 +858,16 @@ impl Loader<'_> {
                     message: "world transform overflows".into(),
                 });
             }
-            if (node.skin().is_some() || node.weights().is_some()) && !warned_skin {
+            if node.skin().is_some() && !warned_skin {
                 warned_skin = true;
                 self.builder
                     .report
                     .warnings
-                    .push("skins and morph weights are ignored (rest pose)".into());
+                    .push("skins and animations are ignored (rest pose)".into());
             }
             if let Some(mesh) = node.mesh() {
-                self.load_mesh(&mesh, world)?;
+                let weights = node.weights().or_else(|| mesh.weights()).unwrap_or(&[]);
+                self.load_mesh(&mesh, world, weights)?;
             }
             let perspective =
                 node.camera()
@@ -752,7 +939,15 @@ impl Loader<'_> {
         });
     }
 
-    fn load_mesh(&mut self, mesh: &gltf::Mesh, world: Mat4) -> Result<(), SceneError> {
+    /// Loads every triangle primitive of `mesh` in world space, with the morph `weights` (the
+    /// node's, else the mesh's defaults) applied: `p = p₀ + Σₖ wₖ Δpₖ`, likewise normals and
+    /// tangents (glTF 2.0 §3.7.2.2).
+    fn load_mesh(
+        &mut self,
+        mesh: &gltf::Mesh,
+        world: Mat4,
+        weights: &[f32],
+    ) -> Result<(), SceneError> {
         let mesh_name = mesh.name().map_or_else(
             || format!("{}", mesh.index()),
             |n| format!("{} \"{n}\"", mesh.index()),
@@ -789,9 +984,10 @@ impl Loader<'_> {
             let pos_acc = prim
                 .get(&gltf::Semantic::Positions)
                 .ok_or_else(|| perr("no POSITION attribute".into()))?;
-            let positions: Vec<[f32; 3]> =
+            let mut positions: Vec<[f32; 3]> =
                 self.read_floats::<3>(&pos_acc, "POSITION", Dimensions::Vec3)?;
-            let normals = match prim.get(&gltf::Semantic::Normals) {
+            self.check_bounds(&pos_acc, &positions)?;
+            let mut normals = match prim.get(&gltf::Semantic::Normals) {
                 Some(a) => Some(self.read_floats::<3>(&a, "NORMAL", Dimensions::Vec3)?),
                 None => None,
             };
@@ -799,10 +995,52 @@ impl Loader<'_> {
                 Some(a) => Some(self.read_floats::<2>(&a, "TEXCOORD_0", Dimensions::Vec2)?),
                 None => None,
             };
-            let tangents = match prim.get(&gltf::Semantic::Tangents) {
+            let uvs1 = match prim.get(&gltf::Semantic::TexCoords(1)) {
+                Some(a) => Some(self.read_floats::<2>(&a, "TEXCOORD_1", Dimensions::Vec2)?),
+                None => None,
+            };
+            let colors = match prim.get(&gltf::Semantic::Colors(0)) {
+                Some(a) if a.dimensions() == Dimensions::Vec3 => Some(
+                    self.read_floats::<3>(&a, "COLOR_0", Dimensions::Vec3)?
+                        .into_iter()
+                        .map(|c| [c[0], c[1], c[2], 1.0])
+                        .collect(),
+                ),
+                Some(a) => Some(self.read_floats::<4>(&a, "COLOR_0", Dimensions::Vec4)?),
+                None => None,
+            };
+            if colors.is_some() && !std::mem::replace(&mut self.warned_colors, true) {
+                self.builder.report.warnings.push(
+                    "COLOR_0 vertex colours are read into the scene, but the renderers do not multiply them yet".into(),
+                );
+            }
+            let mut tangents = match prim.get(&gltf::Semantic::Tangents) {
                 Some(a) => Some(self.read_floats::<4>(&a, "TANGENT", Dimensions::Vec4)?),
                 None => None,
             };
+            for (k, target) in prim.morph_targets().enumerate() {
+                let w = weights.get(k).copied().unwrap_or(0.0);
+                if w == 0.0 {
+                    continue;
+                }
+                let add = |base: &mut [f32], d: [f32; 3]| {
+                    for (b, d) in base.iter_mut().zip(d) {
+                        *b += w * d;
+                    }
+                };
+                if let Some(a) = target.positions() {
+                    let d = self.read_floats::<3>(&a, "morph target POSITION", Dimensions::Vec3)?;
+                    positions.iter_mut().zip(d).for_each(|(p, d)| add(p, d));
+                }
+                if let (Some(a), Some(ns)) = (target.normals(), normals.as_mut()) {
+                    let d = self.read_floats::<3>(&a, "morph target NORMAL", Dimensions::Vec3)?;
+                    ns.iter_mut().zip(d).for_each(|(n, d)| add(n, d));
+                }
+                if let (Some(a), Some(ts)) = (target.tangents(), tangents.as_mut()) {
+                    let d = self.read_floats::<3>(&a, "morph target TANGENT", Dimensions::Vec3)?;
+                    ts.iter_mut().zip(d).for_each(|(t, d)| add(&mut t[..3], d));
+                }
+            }
             let nv = positions.len();
             if let Some((i, p)) = positions
                 .iter()
@@ -875,11 +1113,57 @@ impl Loader<'_> {
                     positions,
                     normals,
                     uvs,
+                    uvs1,
+                    colors,
                     tangents,
                     indices: tris,
                     material,
                 })
                 .map_err(perr)?;
+        }
+        Ok(())
+    }
+
+    /// POSITION values within the accessor's `min`/`max` (glTF-Validator ACCESSOR_MIN_MISMATCH /
+    /// ACCESSOR_MAX_MISMATCH; compared in f32, as stored, before morphing). Integer
+    /// (quantized) accessors are compared on their dequantized values only when not normalized.
+    fn check_bounds(&self, acc: &gltf::Accessor, positions: &[[f32; 3]]) -> Result<(), SceneError> {
+        if acc.normalized() {
+            return Ok(());
+        }
+        let bound = |v: Option<serde_json::Value>| -> Option<[f32; 3]> {
+            let a = v?;
+            let a = a.as_array()?;
+            Some([
+                a.first()?.as_f64()? as f32,
+                a.get(1)?.as_f64()? as f32,
+                a.get(2)?.as_f64()? as f32,
+            ])
+        };
+        let (Some(lo), Some(hi)) = (bound(acc.min()), bound(acc.max())) else {
+            return Ok(());
+        };
+        for (i, p) in positions.iter().enumerate() {
+            for k in (0..3).filter(|&k| p[k].is_finite()) {
+                let (code, ok, b) = if p[k] < lo[k] {
+                    ("ACCESSOR_MIN_MISMATCH", false, lo[k])
+                } else if p[k] > hi[k] {
+                    ("ACCESSOR_MAX_MISMATCH", false, hi[k])
+                } else {
+                    ("", true, 0.0)
+                };
+                if !ok {
+                    return Err(SceneError::Accessor {
+                        path: self.path.to_path_buf(),
+                        index: acc.index(),
+                        semantic: "POSITION".into(),
+                        message: format!(
+                            "element {i} component {k} is {}, outside the declared bound {b} ({code})",
+                            p[k]
+                        ),
+                    });
+                }
+            }
         }
         Ok(())
     }

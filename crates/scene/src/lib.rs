@@ -25,6 +25,7 @@ pub mod environment;
 mod error;
 pub mod geometry;
 pub mod gltf_load;
+pub mod gltf_rules;
 pub mod light;
 pub mod material;
 pub mod scene;
@@ -38,6 +39,8 @@ pub use emitter::{AliasSlot, Emitter, Emitters};
 pub use environment::{EnvMap, EnvSample, Environment, EnvironmentKind};
 pub use error::SceneError;
 pub use light::{LightKind, PunctualLight};
-pub use material::{GpuMaterialTextures, MaterialSource, PbrParams, SceneMaterial, desc_from_pbr};
+pub use material::{
+    GpuMaterialTextures, MaterialSource, PbrParams, SceneMaterial, UvTransform, desc_from_pbr,
+};
 pub use scene::{GpuBytes, LoadReport, MeshInput, Scene, SceneBuilder};
 pub use texture::{Texture, TextureData, Wrap};

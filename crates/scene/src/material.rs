@@ -61,6 +61,53 @@ pub struct SceneMaterial {
     /// sRGB texture multiplying `emission`.
     pub emissive_texture: Option<u32>,
     pub double_sided: bool,
+    /// UV set and KHR_texture_transform of each texture slot.
+    pub base_color_uv: UvTransform,
+    pub metallic_roughness_uv: UvTransform,
+    pub normal_uv: UvTransform,
+    pub emissive_uv: UvTransform,
+}
+
+/// Which UV set a texture samples and its KHR_texture_transform (identity when absent).
+///
+/// KHR_texture_transform: `uv' = T · R · S · (u, v, 1)` with T the translation by `offset`,
+/// R = [[cos r, sin r], [−sin r, cos r]] for `rotation` r (radians, counter-clockwise in UV
+/// space), S the scale by `scale`; `texCoord` in the extension overrides the textureInfo's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvTransform {
+    /// 0 → `Scene::uvs` (TEXCOORD_0), 1 → `Scene::uvs1` (TEXCOORD_1).
+    pub tex_coord: u32,
+    pub offset: [f32; 2],
+    pub rotation: f32,
+    pub scale: [f32; 2],
+}
+
+impl Default for UvTransform {
+    fn default() -> Self {
+        Self {
+            tex_coord: 0,
+            offset: [0.0; 2],
+            rotation: 0.0,
+            scale: [1.0; 2],
+        }
+    }
+}
+
+impl UvTransform {
+    /// No offset, rotation or scale (whatever the UV set).
+    pub fn is_identity(&self) -> bool {
+        self.offset == [0.0; 2] && self.rotation == 0.0 && self.scale == [1.0; 2]
+    }
+
+    /// The transformed UV.
+    pub fn apply(&self, uv: [f32; 2]) -> [f32; 2] {
+        let (s, c) = self.rotation.sin_cos();
+        let (u, v) = (uv[0] * self.scale[0], uv[1] * self.scale[1]);
+        [
+            self.offset[0] + c * u + s * v,
+            self.offset[1] - s * u + c * v,
+        ]
+    }
 }
 
 /// The per-material record the GPU reads beside the packed BSDF (64 bytes, `#[repr(C)]`; keep
@@ -108,6 +155,10 @@ impl SceneMaterial {
             emission: [0.0; 3],
             emissive_texture: None,
             double_sided: false,
+            base_color_uv: UvTransform::default(),
+            metallic_roughness_uv: UvTransform::default(),
+            normal_uv: UvTransform::default(),
+            emissive_uv: UvTransform::default(),
         }
     }
 
@@ -269,6 +320,25 @@ mod tests {
             ..pbr(0.0, 0.3)
         });
         assert_eq!(d.int_ior, 1.0);
+    }
+
+    /// The KHR_texture_transform README example: rotation π/2 maps (1, 0) to (0, −1) (the
+    /// matrix's second row is (−sin r, cos r)), then scale and offset.
+    #[test]
+    fn uv_transform_matches_the_extension_matrix() {
+        let t = UvTransform {
+            rotation: std::f32::consts::FRAC_PI_2,
+            ..UvTransform::default()
+        };
+        let [u, v] = t.apply([1.0, 0.0]);
+        assert!(u.abs() < 1e-6 && (v + 1.0).abs() < 1e-6, "{u} {v}");
+        let t = UvTransform {
+            offset: [0.5, 0.25],
+            scale: [2.0, 3.0],
+            ..UvTransform::default()
+        };
+        assert_eq!(t.apply([1.0, 1.0]), [2.5, 3.25]);
+        assert!(UvTransform::default().is_identity() && !t.is_identity());
     }
 
     #[test]

@@ -97,6 +97,12 @@ pub struct Scene {
     pub normals: Vec<[f32; 3]>,
     /// TEXCOORD_0 (zeros when the file has none).
     pub uvs: Vec<[f32; 2]>,
+    /// TEXCOORD_1, per vertex; empty unless some mesh has it (zeros for meshes without it).
+    /// `SceneMaterial::*_uv.tex_coord` says which set each texture samples.
+    pub uvs1: Vec<[f32; 2]>,
+    /// Linear RGBA vertex colour (glTF `COLOR_0`, multiplies the base colour factor and
+    /// texture); empty unless some mesh has it (opaque white for meshes without it).
+    pub colors: Vec<[f32; 4]>,
     /// World-space tangents with handedness in `w`; empty unless a material has a normal map.
     pub tangents: Vec<[f32; 4]>,
     /// Triangles, counter-clockwise seen from the front, in BVH leaf order.
@@ -127,6 +133,8 @@ pub struct SceneBuilder {
     positions: Vec<[f32; 3]>,
     normals: Vec<[f32; 3]>,
     uvs: Vec<[f32; 2]>,
+    uvs1: Vec<[f32; 2]>,
+    colors: Vec<[f32; 4]>,
     tangents: Vec<[f32; 4]>,
     tangent_missing: Vec<MeshRange>,
     any_tangents: bool,
@@ -146,6 +154,10 @@ pub struct MeshInput {
     pub positions: Vec<[f32; 3]>,
     pub normals: Option<Vec<[f32; 3]>>,
     pub uvs: Option<Vec<[f32; 2]>>,
+    /// TEXCOORD_1.
+    pub uvs1: Option<Vec<[f32; 2]>>,
+    /// Linear RGBA vertex colours (COLOR_0; RGB inputs get alpha 1).
+    pub colors: Option<Vec<[f32; 4]>>,
     pub tangents: Option<Vec<[f32; 4]>>,
     pub indices: Vec<[u32; 3]>,
     pub material: u32,
@@ -159,6 +171,8 @@ impl SceneBuilder {
             positions: Vec::new(),
             normals: Vec::new(),
             uvs: Vec::new(),
+            uvs1: Vec::new(),
+            colors: Vec::new(),
             tangents: Vec::new(),
             tangent_missing: Vec::new(),
             any_tangents: false,
@@ -230,6 +244,12 @@ impl SceneBuilder {
         if let Some(t) = &mesh.tangents {
             check_len("TANGENT", t.len())?;
         }
+        if let Some(u) = &mesh.uvs1 {
+            check_len("TEXCOORD_1", u.len())?;
+        }
+        if let Some(c) = &mesh.colors {
+            check_len("COLOR_0", c.len())?;
+        }
         let mut tris = Vec::with_capacity(mesh.indices.len());
         for (t, tri) in mesh.indices.iter().enumerate() {
             if let Some(&bad) = tri.iter().find(|&&i| i as usize >= nv) {
@@ -277,6 +297,32 @@ impl SceneBuilder {
                 }
             })),
             None => self.uvs.resize(self.positions.len(), [0.0; 2]),
+        }
+        let finite_or = |v: &mut [f32], d: f32| {
+            if v.iter().any(|x| !x.is_finite()) {
+                v.fill(d);
+            }
+        };
+        match mesh.uvs1 {
+            Some(mut u) => {
+                self.uvs1.resize(range.first_vertex, [0.0; 2]);
+                u.iter_mut().for_each(|u| finite_or(u, 0.0));
+                self.uvs1.extend(u);
+            }
+            None if !self.uvs1.is_empty() => self.uvs1.resize(range.end_vertex, [0.0; 2]),
+            None => {}
+        }
+        match mesh.colors {
+            Some(mut c) => {
+                self.colors.resize(range.first_vertex, [1.0; 4]);
+                c.iter_mut().for_each(|c| {
+                    finite_or(c, 1.0);
+                    c.iter_mut().for_each(|x| *x = x.clamp(0.0, 1.0));
+                });
+                self.colors.extend(c);
+            }
+            None if !self.colors.is_empty() => self.colors.resize(range.end_vertex, [1.0; 4]),
+            None => {}
         }
         let needs = self.materials[mesh.material as usize]
             .normal_texture
@@ -369,6 +415,8 @@ impl SceneBuilder {
             positions: self.positions,
             normals: self.normals,
             uvs: self.uvs,
+            uvs1: self.uvs1,
+            colors: self.colors,
             tangents: self.tangents,
             indices,
             material_ids,
