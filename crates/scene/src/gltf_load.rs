@@ -88,7 +88,7 @@ fn load(path: &Path) -> Result<Scene, SceneError> {
     } else {
         (&bytes[..], None)
     };
-    let root: gltf::json::Root = gltf::json::deserialize::from_slice(json)
+    let mut root: gltf::json::Root = gltf::json::deserialize::from_slice(json)
         .map_err(|e| SceneError::gltf(path, format!("JSON: {e}")))?;
     for ext in &root.extensions_required {
         if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
@@ -105,6 +105,13 @@ fn load(path: &Path) -> Result<Scene, SceneError> {
         serde_json::from_slice(json).map_err(|e| SceneError::gltf(path, format!("JSON: {e}")))?;
     crate::gltf_rules::check(path, &value)?;
     precheck(path, &root)?;
+    // Supported here but unknown to `gltf`'s validation, which refuses them when required.
+    root.extensions_required.retain(|e| {
+        !matches!(
+            e.as_str(),
+            "KHR_mesh_quantization" | "KHR_texture_transform"
+        )
+    });
     let doc = gltf::Document::from_json(root)
         .map_err(|e| SceneError::gltf(path, format!("validation: {e}")))?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
