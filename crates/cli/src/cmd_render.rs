@@ -141,16 +141,6 @@ fn output_format(path: &Path) -> anyhow::Result<Format> {
     }
 }
 
-/// Hidden temporary sibling of `out`.
-fn temp_path(out: &Path) -> PathBuf {
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "render".into());
-    let tmp = format!(".{name}.{}.tmp", std::process::id());
-    out.with_file_name(tmp)
-}
-
 /// Checks that `out` can be written (its directory exists and accepts a file), before the
 /// render starts.
 fn check_output(out: &Path) -> anyhow::Result<Format> {
@@ -158,7 +148,7 @@ fn check_output(out: &Path) -> anyhow::Result<Format> {
     if out.is_dir() {
         bail!("{}: cannot write the output: is a directory", out.display());
     }
-    let tmp = temp_path(out);
+    let tmp = specula_scene::atomic::temp_path(out);
     std::fs::File::create(&tmp)
         .with_context(|| format!("{}: cannot write the output", out.display()))?;
     let _ = std::fs::remove_file(&tmp);
@@ -188,32 +178,27 @@ pub fn to_srgb8(pixels: &[[f32; 3]], ev: f32) -> Vec<u8> {
         .collect()
 }
 
-/// Writes `image` to `out` through a temporary file renamed into place.
+/// Writes `image` to `out` atomically (`specula_scene::atomic`: temporary file, fsync, rename).
 fn write_image(image: &RenderImage, out: &Path, format: Format, ev: f32) -> anyhow::Result<()> {
-    let tmp = temp_path(out);
     let pixels = image.mean();
     let (w, h) = (image.width as usize, image.height as usize);
-    let result = match format {
-        Format::Exr => exr::prelude::write_rgb_file(&tmp, w, h, |x, y| {
+    specula_scene::atomic::write_atomic(out, |tmp| match format {
+        Format::Exr => exr::prelude::write_rgb_file(tmp, w, h, |x, y| {
             let p = pixels[y * w + x];
             (p[0], p[1], p[2])
         })
-        .map_err(anyhow::Error::from),
+        .map_err(|e| std::io::Error::other(e.to_string())),
         Format::Png => image::save_buffer_with_format(
-            &tmp,
+            tmp,
             &to_srgb8(&pixels, ev),
             image.width,
             image.height,
             image::ExtendedColorType::Rgb8,
             image::ImageFormat::Png,
         )
-        .map_err(anyhow::Error::from),
-    }
-    .and_then(|()| std::fs::rename(&tmp, out).map_err(anyhow::Error::from));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.with_context(|| format!("{}: cannot write the output", out.display()))
+        .map_err(|e| std::io::Error::other(e.to_string())),
+    })
+    .with_context(|| format!("{}: cannot write the output", out.display()))
 }
 
 /// Loads the scene, then applies the `--env` override (parsed first, so a bad value fails

@@ -17,6 +17,7 @@
 //! W·sr⁻¹·m⁻² per linear RGB channel; glTF perceptual roughness r ↦ α = r².
 //! Every error is a [`SceneError`] whose message names the file and the problem.
 
+pub mod atomic;
 pub mod bvh;
 pub mod camera;
 pub mod distribution;
