@@ -55,7 +55,10 @@ fn atomic_write_survives_sigkill() {
         std::thread::sleep(Duration::from_millis(ms));
         child.kill().expect("SIGKILL");
         let status = child.wait().unwrap();
-        assert!(!status.success(), "the child must have been killed, not finished");
+        assert!(
+            !status.success(),
+            "the child must have been killed, not finished"
+        );
         check(&target, round);
     }
     // Killed writers may leave their hidden temporaries; the target is never one of them.
@@ -74,7 +77,10 @@ fn failed_writer_leaves_the_old_file_and_no_temporary() {
     });
     assert!(r.unwrap_err().to_string().contains("disk full"));
     assert_eq!(std::fs::read(&target).unwrap(), b"old");
-    let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(names.len(), 1, "{names:?}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -162,3 +162,151 @@ fn mutated_environment_maps_never_panic() {
     run(&dir, "map.exr", &std::fs::read(&exr_path).unwrap(), 1000, 4);
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// Seconds for each time-bounded fuzz target: `SPECULA_FUZZ_SECS` (default 5).
+fn budget() -> std::time::Duration {
+    let secs = std::env::var("SPECULA_FUZZ_SECS")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+        .unwrap_or(5.0);
+    std::time::Duration::from_secs_f64(secs)
+}
+
+/// Every number, string, array and object position in `v`, as JSON pointers.
+fn pointers(v: &serde_json::Value, at: String, out: &mut Vec<String>) {
+    out.push(at.clone());
+    match v {
+        serde_json::Value::Object(m) => {
+            for (k, x) in m {
+                pointers(
+                    x,
+                    format!("{at}/{}", k.replace('~', "~0").replace('/', "~1")),
+                    out,
+                );
+            }
+        }
+        serde_json::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                pointers(x, format!("{at}/{i}"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// One structural mutation of a glTF document: a value replaced by an extreme number, another
+/// type, or a copy of a sibling; a key removed; an array element duplicated or dropped.
+fn mutate_json(rng: &mut Pcg64, doc: &serde_json::Value) -> serde_json::Value {
+    use serde_json::{Value, json};
+    let mut d = doc.clone();
+    let mut ptrs = Vec::new();
+    pointers(&d, String::new(), &mut ptrs);
+    for _ in 0..rng.gen_range(1..4) {
+        let p = &ptrs[rng.gen_range(1..ptrs.len())];
+        let extremes = [
+            json!(-1),
+            json!(0),
+            json!(1),
+            json!(2),
+            json!(3),
+            json!(255),
+            json!(65535),
+            json!(2_147_483_648u64),
+            json!(4_294_967_295u64),
+            json!(1e39),
+            json!(-1e39),
+            json!(0.5),
+            json!(-0.0),
+            json!(5126),
+            json!(5121),
+            json!(5120),
+            json!("VEC4"),
+            json!("SCALAR"),
+            json!("MAT4"),
+            json!(""),
+            json!(null),
+            json!([]),
+            json!({}),
+            json!([0, 0, 0]),
+            json!(true),
+        ];
+        let (parent, key) = p.rsplit_once('/').expect("a child pointer");
+        let choice = rng.gen_range(0..10);
+        let Some(parent_v) = d.pointer_mut(parent) else {
+            continue;
+        };
+        match (parent_v, choice) {
+            (Value::Object(m), 0) => {
+                m.remove(&key.replace("~1", "/").replace("~0", "~"));
+            }
+            (Value::Array(a), 1) => {
+                if let Ok(i) = key.parse::<usize>() {
+                    if i < a.len() {
+                        let x = a[i].clone();
+                        a.insert(i, x);
+                    }
+                }
+            }
+            (Value::Array(a), 2) => {
+                if let Ok(i) = key.parse::<usize>() {
+                    if i < a.len() {
+                        a.remove(i);
+                    }
+                }
+            }
+            _ => {
+                if let Some(x) = d.pointer_mut(p) {
+                    *x = extremes[rng.gen_range(0..extremes.len())].clone();
+                }
+            }
+        }
+    }
+    d
+}
+
+/// Structure-aware fuzzing of glTF → Scene: the good corpus (sparse, colours, morph targets,
+/// UV sets, quantization) and the bundled scenes, mutated at the JSON level so most mutants
+/// get past the parser and into validation and the loader. Each must load or fail with a
+/// message naming the file; never panic. Time-bounded (`SPECULA_FUZZ_SECS`), seeded per
+/// iteration; a panic keeps the input and names it.
+#[test]
+fn mutated_gltf_json_never_panics() {
+    let dir = scratch("mutations-json");
+    let good = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/good");
+    let mut seeds: Vec<serde_json::Value> = std::fs::read_dir(&good)
+        .unwrap()
+        .map(|e| serde_json::from_slice(&std::fs::read(e.unwrap().path()).unwrap()).unwrap())
+        .collect();
+    seeds.push(
+        serde_json::from_slice(&std::fs::read(assets().join("furnace.gltf")).unwrap()).unwrap(),
+    );
+    seeds.sort_by_key(|v| v.to_string());
+    let start = std::time::Instant::now();
+    let path = dir.join("mutant.gltf");
+    let (mut n, mut loaded) = (0u64, 0u64);
+    while start.elapsed() < budget() || n < 500 {
+        let mut rng = Pcg64::seed_from_u64(1_000_000 + n);
+        let doc = mutate_json(&mut rng, &seeds[n as usize % seeds.len()]);
+        let bytes = serde_json::to_vec(&doc).unwrap();
+        std::fs::write(&path, &bytes).unwrap();
+        match std::panic::catch_unwind(|| Scene::load(&path).map(drop).map_err(|e| e.to_string())) {
+            Ok(Ok(())) => loaded += 1,
+            Ok(Err(msg)) => assert!(msg.contains("mutant.gltf"), "mutant {n}: {msg}"),
+            Err(_) => {
+                let keep = dir.join(format!("panic-json-{n}.gltf"));
+                std::fs::write(&keep, &bytes).unwrap();
+                panic!("JSON mutant {n} panicked; input kept at {}", keep.display());
+            }
+        }
+        n += 1;
+    }
+    eprintln!(
+        "glTF JSON fuzz: {n} mutants, {loaded} loaded, {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
+    assert!(
+        loaded > 0 && loaded < n,
+        "the mutator must reach both outcomes ({loaded}/{n})"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
