@@ -10,7 +10,8 @@ pub struct ConformanceArgs {
     /// Random records per model (the stability sweep is added on top).
     #[arg(long, default_value_t = 100_000)]
     pub cases: usize,
-    /// Write the stability heatmaps (SVG) to this path, e.g. docs/stability.svg.
+    /// Write the stability heatmaps to this path (SVG, and PNG beside it), e.g.
+    /// docs/stability.svg.
     #[arg(long)]
     pub report: Option<PathBuf>,
     /// Seed of the random records and materials.
@@ -32,9 +33,17 @@ pub fn run(args: &ConformanceArgs) -> anyhow::Result<bool> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         }
-        specula_gpu::chart::write_stability_svg(&report, path)
+        let foot = format!(
+            "Measured {} · regenerate: specula conformance --cases {} --report {}",
+            specula_charts::figure::utc_now(),
+            args.cases,
+            path.display()
+        );
+        let files = specula_charts::stability::write_stability(&report, path, &foot)
             .with_context(|| format!("writing the stability chart {}", path.display()))?;
-        eprintln!("wrote {}", path.display());
+        for f in files {
+            eprintln!("wrote {}", f.display());
+        }
     }
     Ok(report.passed())
 }

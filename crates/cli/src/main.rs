@@ -1,7 +1,8 @@
-//! `specula` — the command-line front end: render, eval, bench, conformance.
+//! `specula` — the command-line front end: render, eval, bench, conformance, chart.
 //! Thin by design: argument parsing and printing; the logic lives in the library crates.
 
 mod cmd_bench;
+mod cmd_chart;
 mod cmd_conformance;
 mod cmd_eval;
 mod cmd_render;
@@ -31,6 +32,8 @@ enum Command {
     Bench(cmd_bench::BenchCommand),
     /// CPU–GPU conformance of every BSDF model.
     Conformance(cmd_conformance::ConformanceArgs),
+    /// Speed against accuracy: measure and write every chart (SVG, PNG, CSV) to docs/charts/.
+    Chart(cmd_chart::ChartArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => cmd_eval::run(a),
         Command::Bench(b) => cmd_bench::run(b),
         Command::Conformance(a) => cmd_conformance::run(a),
+        Command::Chart(a) => cmd_chart::run(a),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -9,14 +9,12 @@
 //! - [`kernel`]: the conformance compute pipeline (records in, eval/pdf/sample out).
 //! - [`conformance`]: the CPU–GPU conformance harness (the same records through `specula-brdf`
 //!   and `shaders/conformance.wgsl`), its per-model table and tolerances.
-//! - [`chart`]: the stability heatmaps written to `docs/stability.svg`.
 //! - [`pathtrace`]: the compute-shader path tracer behind `specula render`.
 //!
 //! This crate never re-implements a formula: everything shading-related comes from
 //! `shaders/brdf`, whose CPU twin is `crates/brdf`.
 
 pub mod buffer;
-pub mod chart;
 pub mod conformance;
 pub mod device;
 pub mod error;

@@ -36,8 +36,6 @@ fn conformance_all_models() {
     };
     let report = run_on(&ctx, &opts).expect("conformance run");
     println!("{}", report.table());
-    let svg = std::env::temp_dir().join("specula-stability-test.svg");
-    specula_gpu::chart::write_stability_svg(&report, &svg).expect("stability chart");
     assert_eq!(
         report.models.len(),
         specula_gpu::conformance::MODELS.len(),

@@ -1,0 +1,417 @@
+//! Chart 1, BRDF approximations: what each cheaper model costs and what it loses.
+//!
+//! Six families, each an approximation (or alternative) against the most complete model of
+//! the family, one point per α (σ for Oren–Nayar):
+//! exact vs Schlick Fresnel; Smith height-correlated vs separable vs V-cavity masking; GGX vs
+//! Beckmann vs Blinn–Phong at matched α (GGX as the reference: a different model, not an
+//! approximation, so the "error" is the model difference); Oren–Nayar vs Lambert; Kulla–Conty
+//! multiscatter on vs off; exact Beckmann Λ vs Walter's rational fit (Walter et al. 2007 eq. 27).
+//!
+//! - Cost: CPU nanoseconds per `eval` (single thread, minimum of several passes over the same
+//!   direction pairs).
+//! - Relative L2 of f·cos: √(Σₖ ∫ Σ_c (f_a − f_r)² cos²θi dωi / Σₖ ∫ Σ_c f_r² cos²θi dωi)
+//!   over 8 view directions μo,k = (k + ½)/8 (uniform in μo), each integral estimated from the
+//!   same stratified samples of the defensive mixture ½ p_ref + ½ cos θi/π (the reference's
+//!   own sampler keeps the estimate good at small α; the cosine half covers the approximant's
+//!   tails), in f64.
+//! - Albedo error: maxₖ |E_a(μo,k) − E_r(μo,k)| of the directional albedo E = ∫ f cos θi dωi
+//!   (channel mean), same samples.
+
+use crate::figure::{DrawResult, FONT, Field, Figure, Csv, de, frame, series_colour};
+use crate::measure::{avg, dir_from_mu, log_space, ns_per_call, stratified};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use specula_brdf::fresnel::FresnelMode;
+use specula_brdf::masking::Masking;
+use specula_brdf::material::{BsdfKind, MaterialDesc};
+use specula_brdf::microfacet::{DistributionKind, LambdaMode};
+use specula_brdf::sampling::cosine_hemisphere_pdf;
+use specula_brdf::{Bsdf, Bxdf};
+use glam::Vec3;
+
+/// Measured figures of one variant at one parameter value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Point {
+    pub param: f64,
+    pub ns_per_eval: f64,
+    pub rel_l2: f64,
+    pub albedo_err: f64,
+}
+
+/// One model of a family with its points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    pub name: String,
+    pub points: Vec<Point>,
+}
+
+/// One family: the reference and the variants measured against it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Family {
+    pub title: String,
+    pub param: &'static str,
+    pub reference: Series,
+    pub variants: Vec<Series>,
+}
+
+type Build = fn(f64) -> MaterialDesc;
+
+fn conductor(alpha: f64) -> MaterialDesc {
+    MaterialDesc {
+        bsdf: BsdfKind::Conductor,
+        alpha: [alpha as f32; 2],
+        metal: Some("Au".into()),
+        ..MaterialDesc::default()
+    }
+}
+
+fn families() -> Vec<(&'static str, &'static str, Vec<(&'static str, Build)>)> {
+    vec![
+        (
+            "Fresnel (Au conductor, GGX)",
+            "α",
+            vec![
+                ("exact (ref.)", conductor as Build),
+                ("Schlick", |a| MaterialDesc {
+                    fresnel: FresnelMode::Schlick,
+                    ..conductor(a)
+                }),
+            ],
+        ),
+        (
+            "Masking–shadowing (Au, GGX)",
+            "α",
+            vec![
+                ("Smith correlated (ref.)", conductor as Build),
+                ("Smith separable", |a| MaterialDesc {
+                    masking: Masking::SmithSeparable,
+                    ..conductor(a)
+                }),
+                ("V-cavity", |a| MaterialDesc {
+                    masking: Masking::VCavity,
+                    ..conductor(a)
+                }),
+            ],
+        ),
+        (
+            "Distribution at matched α (Au; vs GGX)",
+            "α",
+            vec![
+                ("GGX (ref.)", conductor as Build),
+                ("Beckmann", |a| MaterialDesc {
+                    distribution: DistributionKind::Beckmann,
+                    ..conductor(a)
+                }),
+                ("Blinn–Phong", |a| MaterialDesc {
+                    distribution: DistributionKind::Blinn,
+                    ..conductor(a)
+                }),
+            ],
+        ),
+        (
+            "Oren–Nayar vs Lambert (ρ = 0.8)",
+            "σ",
+            vec![
+                ("Oren–Nayar (ref.)", |s| MaterialDesc {
+                    bsdf: BsdfKind::OrenNayar,
+                    reflectance: Some([0.8; 3]),
+                    sigma: s as f32,
+                    ..MaterialDesc::default()
+                }),
+                ("Lambert", |_| MaterialDesc {
+                    bsdf: BsdfKind::Diffuse,
+                    reflectance: Some([0.8; 3]),
+                    ..MaterialDesc::default()
+                }),
+            ],
+        ),
+        (
+            "Multiple scattering (Au, GGX, Kulla–Conty)",
+            "α",
+            vec![
+                ("multiscatter on (ref.)", |a| MaterialDesc {
+                    multiscatter: true,
+                    ..conductor(a)
+                }),
+                ("single scattering", conductor as Build),
+            ],
+        ),
+        (
+            "Beckmann Smith Λ (Au)",
+            "α",
+            vec![
+                ("exact Λ (ref.)", |a| MaterialDesc {
+                    distribution: DistributionKind::Beckmann,
+                    ..conductor(a)
+                }),
+                ("Walter fit", |a| MaterialDesc {
+                    distribution: DistributionKind::Beckmann,
+                    lambda: LambdaMode::Walter,
+                    ..conductor(a)
+                }),
+            ],
+        ),
+    ]
+}
+
+/// How much to measure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Parameter values per family.
+    pub params: usize,
+    /// Strata per axis of each hemisphere integral.
+    pub strata: usize,
+    /// Timing passes.
+    pub reps: usize,
+}
+
+const MU_NODES: usize = 8;
+
+/// (relative L2 of f·cos, worst albedo difference) of `approx` against `reference`.
+fn compare(reference: &Bsdf, approx: &Bsdf, strata: usize) -> (f64, f64) {
+    let (mut num, mut den, mut worst_albedo) = (0.0, 0.0, 0.0_f64);
+    for k in 0..MU_NODES {
+        let wo = dir_from_mu((k as f64 + 0.5) / MU_NODES as f64);
+        let samples = stratified(strata, 17 + k as u64);
+        let n = samples.len() as f64;
+        let (mut sn, mut sd, mut ea, mut er) = (0.0, 0.0, 0.0, 0.0);
+        for (uc, u) in &samples {
+            // Defensive mixture: strata with uc < ½ use the reference's sampler (its uc
+            // rescaled), the others the cosine hemisphere.
+            let wi = if *uc < 0.5 {
+                match reference.sample(wo, 2.0 * uc, *u) {
+                    Some(s) if !s.is_delta() => s.wi,
+                    _ => continue,
+                }
+            } else {
+                specula_brdf::sampling::square_to_cosine_hemisphere(*u)
+            };
+            if wi.z <= 0.0 {
+                continue;
+            }
+            let p = 0.5 * f64::from(reference.pdf(wo, wi))
+                + 0.5 * f64::from(cosine_hemisphere_pdf(wi.z));
+            if p <= 0.0 || !p.is_finite() {
+                continue;
+            }
+            let c = f64::from(wi.z);
+            let fr = reference.eval(wo, wi);
+            let fa = approx.eval(wo, wi);
+            let d = fa - fr;
+            let sq = |v: Vec3| f64::from(v.x).powi(2) + f64::from(v.y).powi(2) + f64::from(v.z).powi(2);
+            sn += sq(d) * c * c / p;
+            sd += sq(fr) * c * c / p;
+            ea += avg(fa) * c / p;
+            er += avg(fr) * c / p;
+        }
+        num += sn / n;
+        den += sd / n;
+        worst_albedo = worst_albedo.max(((ea - er) / n).abs());
+    }
+    ((num / den.max(f64::MIN_POSITIVE)).sqrt(), worst_albedo)
+}
+
+fn eval_cost(bsdf: &Bsdf, reps: usize) -> f64 {
+    let pairs: Vec<(Vec3, Vec3)> = stratified(48, 5)
+        .iter()
+        .enumerate()
+        .map(|(i, (_, u))| {
+            let wo = dir_from_mu(((i % 97) as f64 + 0.5) / 97.0);
+            (wo, specula_brdf::sampling::square_to_cosine_hemisphere(*u))
+        })
+        .collect();
+    ns_per_call(&pairs, reps, |(wo, wi)| bsdf.eval(*wo, *wi))
+}
+
+/// Measures every family.
+pub fn measure(s: &Settings) -> Vec<Family> {
+    families()
+        .into_iter()
+        .map(|(title, param, models)| {
+            let values = if param == "σ" {
+                log_space(0.05, 1.2, s.params)
+            } else {
+                log_space(0.02, 1.0, s.params)
+            };
+            let mut series: Vec<Series> = models
+                .iter()
+                .map(|(name, _)| Series {
+                    name: (*name).to_string(),
+                    points: Vec::new(),
+                })
+                .collect();
+            for &v in &values {
+                let bsdfs: Vec<Bsdf> = models.iter().map(|(_, b)| b(v).build()).collect();
+                for (i, b) in bsdfs.iter().enumerate() {
+                    let (rel_l2, albedo_err) = if i == 0 {
+                        (0.0, 0.0)
+                    } else {
+                        compare(&bsdfs[0], b, s.strata)
+                    };
+                    series[i].points.push(Point {
+                        param: v,
+                        ns_per_eval: eval_cost(b, s.reps),
+                        rel_l2,
+                        albedo_err,
+                    });
+                }
+            }
+            let reference = series.remove(0);
+            Family {
+                title: title.to_string(),
+                param,
+                reference,
+                variants: series,
+            }
+        })
+        .collect()
+}
+
+/// The CSV of [`measure`]'s result.
+pub fn csv(families: &[Family]) -> Csv {
+    let mut t = Csv::new(&[
+        "family",
+        "model",
+        "param",
+        "value",
+        "ns_per_eval",
+        "rel_l2_fcos",
+        "albedo_error",
+    ]);
+    for f in families {
+        for s in std::iter::once(&f.reference).chain(&f.variants) {
+            for p in &s.points {
+                t.row(&[
+                    Field::S(f.title.replace(',', ";")),
+                    Field::S(s.name.clone()),
+                    Field::S(f.param.into()),
+                    Field::F(p.param),
+                    Field::F(p.ns_per_eval),
+                    Field::F(p.rel_l2),
+                    Field::F(p.albedo_err),
+                ]);
+            }
+        }
+    }
+    t
+}
+
+/// Errors below this are drawn on the floor of the log axis.
+const FLOOR: f64 = 1e-6;
+
+/// The figure: one panel per family, error against cost.
+pub struct ApproxFigure<'a> {
+    pub families: &'a [Family],
+    pub foot: String,
+    pub subtitle: String,
+}
+
+impl Figure for ApproxFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1500, 52 + 22 + 2 * 430)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let body = frame(
+            root,
+            "BRDF approximations: error against CPU cost, one point per α (σ)",
+            &self.subtitle,
+            &self.foot,
+        )?;
+        let areas = body.split_evenly((2, 3));
+        for (area, fam) in areas.iter().zip(self.families) {
+            draw_family(area, fam)?;
+        }
+        Ok(())
+    }
+}
+
+fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) -> DrawResult {
+    let all = || std::iter::once(&f.reference).chain(&f.variants).flat_map(|s| &s.points);
+    let xmin = all().map(|p| p.ns_per_eval).fold(f64::INFINITY, f64::min);
+    let xmax = all().map(|p| p.ns_per_eval).fold(0.0, f64::max);
+    let errs = || {
+        f.variants
+            .iter()
+            .flat_map(|s| &s.points)
+            .flat_map(|p| [p.rel_l2, p.albedo_err])
+            .map(|e| e.max(FLOOR))
+    };
+    let ymin = errs().fold(f64::INFINITY, f64::min) / 2.0;
+    let ymax = errs().fold(0.0, f64::max) * 2.0;
+    let mut chart = ChartBuilder::on(area)
+        .caption(&f.title, (FONT, 14))
+        .margin(8)
+        .x_label_area_size(36)
+        .y_label_area_size(56)
+        .build_cartesian_2d(
+            ((xmin / 1.25)..(xmax * 1.25)).log_scale(),
+            (ymin..ymax).log_scale(),
+        )
+        .map_err(de)?;
+    chart
+        .configure_mesh()
+        .x_desc("CPU cost of eval (ns, 1 thread)")
+        .y_desc("error vs reference (log)")
+        .x_labels(6)
+        .y_labels(6)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .label_style((FONT, 10))
+        .axis_desc_style((FONT, 11))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(de)?;
+    // The reference's cost range as a grey band (its error is zero by definition).
+    let rmin = f.reference.points.iter().map(|p| p.ns_per_eval).fold(f64::INFINITY, f64::min);
+    let rmax = f.reference.points.iter().map(|p| p.ns_per_eval).fold(0.0, f64::max);
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(rmin, ymin), (rmax.max(rmin * 1.01), ymax)],
+            RGBColor(200, 200, 200).mix(0.5).filled(),
+        )))
+        .map_err(de)?
+        .label(format!("{} cost range", f.reference.name))
+        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], RGBColor(200, 200, 200).filled()));
+    for (i, s) in f.variants.iter().enumerate() {
+        let c = series_colour(i);
+        let l2: Vec<(f64, f64)> = s.points.iter().map(|p| (p.ns_per_eval, p.rel_l2.max(FLOOR))).collect();
+        let alb: Vec<(f64, f64)> =
+            s.points.iter().map(|p| (p.ns_per_eval, p.albedo_err.max(FLOOR))).collect();
+        chart
+            .draw_series(LineSeries::new(l2.clone(), c.stroke_width(1)))
+            .map_err(de)?;
+        chart
+            .draw_series(l2.iter().map(|&p| Circle::new(p, 3, c.filled())))
+            .map_err(de)?
+            .label(format!("{}: rel. L2 of f·cos", s.name))
+            .legend(move |(x, y)| Circle::new((x + 7, y), 3, c.filled()));
+        chart
+            .draw_series(DashedLineSeries::new(alb.clone(), 4, 3, c.stroke_width(1)))
+            .map_err(de)?;
+        chart
+            .draw_series(alb.iter().map(|&p| TriangleMarker::new(p, 4, c.stroke_width(1))))
+            .map_err(de)?
+            .label(format!("{}: albedo error (abs.)", s.name))
+            .legend(move |(x, y)| TriangleMarker::new((x + 7, y), 4, c.stroke_width(1)));
+        // Label the first and last parameter values on the L2 curve.
+        for p in [s.points.first(), s.points.last()].into_iter().flatten() {
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("{}={:.2}", f.param, p.param),
+                    (p.ns_per_eval, p.rel_l2.max(FLOOR)),
+                    (FONT, 9).into_font().color(&c),
+                )))
+                .map_err(de)?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.3))
+        .label_font((FONT, 10))
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(de)?;
+    Ok(())
+}
