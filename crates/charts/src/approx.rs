@@ -397,11 +397,14 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
         // Label the first and last parameter values on the L2 curve.
         for p in [s.points.first(), s.points.last()].into_iter().flatten() {
             chart
-                .draw_series(std::iter::once(Text::new(
-                    format!("{}={:.2}", f.param, p.param),
-                    (p.ns_per_eval, p.rel_l2.max(FLOOR)),
-                    (FONT, 9).into_font().color(&c),
-                )))
+                .draw_series(std::iter::once(
+                    EmptyElement::at((p.ns_per_eval, p.rel_l2.max(FLOOR)))
+                        + Text::new(
+                            format!("{} = {:.2}", f.param, p.param),
+                            (6, -12),
+                            (FONT, 10).into_font().color(&c),
+                        ),
+                ))
                 .map_err(de)?;
         }
     }

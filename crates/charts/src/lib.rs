@@ -85,7 +85,7 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
         families: &fams,
         foot: prov.line(false),
         subtitle: format!(
-            "Relative L2 of f·cos over the hemisphere (●, solid) and worst directional-albedo difference (▲, dashed) against the family's reference, over 8 view directions μo = (k+½)/8; {}² stratified samples each",
+            "Relative L2 of f·cos over the hemisphere (circles, solid) and worst directional-albedo difference (triangles, dashed) against the family's reference, over 8 view directions μo = (k+½)/8; {}² stratified samples each",
             settings.strata
         ),
     };
@@ -97,14 +97,14 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
     let settings = if opts.quick {
         samplers::Settings { alphas: 3, strata: 24, reps: 1 }
     } else {
-        samplers::Settings { alphas: 12, strata: 256, reps: 3 }
+        samplers::Settings { alphas: 12, strata: 128, reps: 3 }
     };
     let pts = samplers::measure(&settings);
     let fig = samplers::SamplerFigure {
         points: &pts,
         foot: prov.line(false),
         subtitle: format!(
-            "Conductor lobe, F = 1, Smith correlated masking, cos θo = {}; {} independent samples per point; time per sample includes eval (1 thread)",
+            "Conductor lobe, F = 1, Smith correlated masking, cos θo = {}; {} independent samples per point; time per sample includes eval (1 thread); points whose estimate misses the best sampler's by > 4 SE (the lobe never hit) are not drawn",
             samplers::MU_O,
             settings.strata * settings.strata
         ),
@@ -117,7 +117,7 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
     let settings = if opts.quick {
         failure::Settings { cells: 12, strata: 6, probes: 2, f64_reference: false }
     } else {
-        failure::Settings { cells: 48, strata: 16, probes: 6, f64_reference: true }
+        failure::Settings { cells: 48, strata: 12, probes: 6, f64_reference: true }
     };
     let grids = failure::measure(&settings, gpu.as_ref().map_err(Clone::clone));
     let foot = prov.line(false);
@@ -134,10 +134,10 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
 
     let t = Instant::now();
     let render_settings = renderers::Settings {
-        width: 160,
-        height: 120,
-        spps: vec![1, 2, 4, 8, 16, 32, 64],
-        reference_spp: 2048,
+        width: 64,
+        height: 48,
+        spps: vec![1, 2, 4, 8, 16, 32],
+        reference_spp: 256,
     };
     let curves = match &gpu {
         Ok(ctx) => renderers::measure(ctx, &render_settings, &mut log).map_err(|e| e.to_string()),
@@ -150,7 +150,7 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
         curves: curves.as_deref().map_err(Clone::clone),
         foot: prov.line(true),
         subtitle: format!(
-            "GPU path tracer, {}×{}, max depth 8; reference: MIS at {} spp (another seed); points at {:?} spp",
+            "GPU path tracer, {}×{}, max depth 8; reference: MIS at {} spp (another seed; its noise adds ≈ √(1 + spp/ref spp) to each error); points at {:?} spp",
             render_settings.width,
             render_settings.height,
             render_settings.reference_spp,

@@ -247,11 +247,10 @@ fn draw_curves<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, scene: &str, c
         if let (Some(first), Some(last)) = (c.points.first(), c.points.last()) {
             for p in [first, last] {
                 chart
-                    .draw_series(std::iter::once(Text::new(
-                        format!("{} spp", p.spp),
-                        (p.seconds, p.rel_rmse),
-                        (FONT, 9).into_font().color(&col),
-                    )))
+                    .draw_series(std::iter::once(
+                        EmptyElement::at((p.seconds, p.rel_rmse))
+                            + Text::new(format!("{} spp", p.spp), (6, -12), (FONT, 10).into_font().color(&col)),
+                    ))
                     .map_err(de)?;
             }
         }

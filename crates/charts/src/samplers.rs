@@ -46,6 +46,10 @@ pub struct Point {
     pub mean: f64,
     pub variance: f64,
     pub ns_per_sample: f64,
+    /// The estimate agrees with the best NDF-based sampler's within 4 standard errors. A
+    /// sampler that never hits a sharp lobe reports a tiny mean and a tiny sample variance:
+    /// its "efficiency" would be meaningless, so such points are flagged and not drawn.
+    pub reliable: bool,
 }
 
 impl Point {
@@ -135,11 +139,32 @@ pub fn measure(s: &Settings) -> Vec<Point> {
                     mean,
                     variance,
                     ns_per_sample: best * 1e9 / n as f64,
+                    reliable: true,
                 });
             }
+            flag_unreliable(&mut out, dname, alpha, s.strata * s.strata);
         }
     }
     out
+}
+
+/// Marks the points of (distribution, α) whose mean is off the lowest-variance NDF-based
+/// estimate (full NDF or visible normals: they always reach the lobe) by more than 4 combined
+/// standard errors √(var_a/N + var_b/N).
+fn flag_unreliable(points: &mut [Point], dname: &str, alpha: f64, n: usize) {
+    let group = |p: &Point| p.distribution == dname && p.alpha == alpha;
+    let Some(best) = points
+        .iter()
+        .filter(|p| group(p) && p.mean > 0.0 && (p.sampler == SAMPLERS[2] || p.sampler == SAMPLERS[3]))
+        .min_by(|a, b| a.variance.total_cmp(&b.variance))
+        .cloned()
+    else {
+        return;
+    };
+    for p in points.iter_mut().filter(|p| group(p)) {
+        let se = ((p.variance + best.variance) / n as f64).sqrt();
+        p.reliable = (p.mean - best.mean).abs() <= 4.0 * se + 1e-6;
+    }
 }
 
 /// The CSV of [`measure`]'s result.
@@ -152,6 +177,7 @@ pub fn csv(points: &[Point]) -> Csv {
         "variance",
         "ns_per_sample",
         "efficiency_per_s",
+        "reliable",
     ]);
     for p in points {
         t.row(&[
@@ -162,6 +188,7 @@ pub fn csv(points: &[Point]) -> Csv {
             Field::F(p.variance),
             Field::F(p.ns_per_sample),
             Field::F(p.efficiency()),
+            Field::U(u64::from(p.reliable)),
         ]);
     }
     t
@@ -192,7 +219,7 @@ impl Figure for SamplerFigure<'_> {
                 let pts: Vec<&Point> = self
                     .points
                     .iter()
-                    .filter(|p| p.distribution == dname && p.variance > 0.0)
+                    .filter(|p| p.distribution == dname && p.variance > 0.0 && p.reliable)
                     .collect();
                 draw_panel(&areas[row * 3 + col], dname, &pts, row == 0)?;
             }

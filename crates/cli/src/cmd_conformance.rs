@@ -11,7 +11,7 @@ pub struct ConformanceArgs {
     #[arg(long, default_value_t = 100_000)]
     pub cases: usize,
     /// Write the stability heatmaps to this path (SVG, and PNG beside it), e.g.
-    /// docs/stability.svg.
+    /// docs/charts/stability.svg.
     #[arg(long)]
     pub report: Option<PathBuf>,
     /// Seed of the random records and materials.

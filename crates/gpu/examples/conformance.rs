@@ -1,7 +1,7 @@
 //! Runs the conformance suite and prints its table:
 //! `cargo run -p specula-gpu --release --example conformance -- [cases] [filter]`
 //! (`filter` keeps the models whose name contains it). The stability chart is drawn by
-//! `specula conformance --report docs/stability.svg` (crate `specula-charts`).
+//! `specula conformance --report docs/charts/stability.svg` (crate `specula-charts`).
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
