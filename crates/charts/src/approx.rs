@@ -17,8 +17,9 @@
 //! - Albedo error: maxₖ |E_a(μo,k) − E_r(μo,k)| of the directional albedo E = ∫ f cos θi dωi
 //!   (channel mean), same samples.
 
-use crate::figure::{DrawResult, FONT, Field, Figure, Csv, de, frame, series_colour};
+use crate::figure::{Csv, DrawResult, FONT, Field, Figure, de, frame, series_colour};
 use crate::measure::{avg, dir_from_mu, log_space, ns_per_call, stratified};
+use glam::Vec3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use specula_brdf::fresnel::FresnelMode;
@@ -27,7 +28,6 @@ use specula_brdf::material::{BsdfKind, MaterialDesc};
 use specula_brdf::microfacet::{DistributionKind, LambdaMode};
 use specula_brdf::sampling::cosine_hemisphere_pdf;
 use specula_brdf::{Bsdf, Bxdf};
-use glam::Vec3;
 
 /// Measured figures of one variant at one parameter value.
 #[derive(Clone, Debug, PartialEq)]
@@ -55,6 +55,8 @@ pub struct Family {
 }
 
 type Build = fn(f64) -> MaterialDesc;
+/// (title, parameter name, [(model name, builder)]); the first model is the reference.
+type FamilySpec = (&'static str, &'static str, Vec<(&'static str, Build)>);
 
 fn conductor(alpha: f64) -> MaterialDesc {
     MaterialDesc {
@@ -65,7 +67,7 @@ fn conductor(alpha: f64) -> MaterialDesc {
     }
 }
 
-fn families() -> Vec<(&'static str, &'static str, Vec<(&'static str, Build)>)> {
+fn families() -> Vec<FamilySpec> {
     vec![
         (
             "Fresnel (Au conductor, GGX)",
@@ -198,7 +200,8 @@ fn compare(reference: &Bsdf, approx: &Bsdf, strata: usize) -> (f64, f64) {
             let fr = reference.eval(wo, wi);
             let fa = approx.eval(wo, wi);
             let d = fa - fr;
-            let sq = |v: Vec3| f64::from(v.x).powi(2) + f64::from(v.y).powi(2) + f64::from(v.z).powi(2);
+            let sq =
+                |v: Vec3| f64::from(v.x).powi(2) + f64::from(v.y).powi(2) + f64::from(v.z).powi(2);
             sn += sq(d) * c * c / p;
             sd += sq(fr) * c * c / p;
             ea += avg(fa) * c / p;
@@ -327,7 +330,11 @@ impl Figure for ApproxFigure<'_> {
 }
 
 fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) -> DrawResult {
-    let all = || std::iter::once(&f.reference).chain(&f.variants).flat_map(|s| &s.points);
+    let all = || {
+        std::iter::once(&f.reference)
+            .chain(&f.variants)
+            .flat_map(|s| &s.points)
+    };
     let xmin = all().map(|p| p.ns_per_eval).fold(f64::INFINITY, f64::min);
     let xmax = all().map(|p| p.ns_per_eval).fold(0.0, f64::max);
     let errs = || {
@@ -363,8 +370,18 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
         .draw()
         .map_err(de)?;
     // The reference's cost range as a grey band (its error is zero by definition).
-    let rmin = f.reference.points.iter().map(|p| p.ns_per_eval).fold(f64::INFINITY, f64::min);
-    let rmax = f.reference.points.iter().map(|p| p.ns_per_eval).fold(0.0, f64::max);
+    let rmin = f
+        .reference
+        .points
+        .iter()
+        .map(|p| p.ns_per_eval)
+        .fold(f64::INFINITY, f64::min);
+    let rmax = f
+        .reference
+        .points
+        .iter()
+        .map(|p| p.ns_per_eval)
+        .fold(0.0, f64::max);
     chart
         .draw_series(std::iter::once(Rectangle::new(
             [(rmin, ymin), (rmax.max(rmin * 1.01), ymax)],
@@ -372,12 +389,24 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
         )))
         .map_err(de)?
         .label(format!("{} cost range", f.reference.name))
-        .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], RGBColor(200, 200, 200).filled()));
+        .legend(|(x, y)| {
+            Rectangle::new(
+                [(x, y - 5), (x + 14, y + 5)],
+                RGBColor(200, 200, 200).filled(),
+            )
+        });
     for (i, s) in f.variants.iter().enumerate() {
         let c = series_colour(i);
-        let l2: Vec<(f64, f64)> = s.points.iter().map(|p| (p.ns_per_eval, p.rel_l2.max(FLOOR))).collect();
-        let alb: Vec<(f64, f64)> =
-            s.points.iter().map(|p| (p.ns_per_eval, p.albedo_err.max(FLOOR))).collect();
+        let l2: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .map(|p| (p.ns_per_eval, p.rel_l2.max(FLOOR)))
+            .collect();
+        let alb: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .map(|p| (p.ns_per_eval, p.albedo_err.max(FLOOR)))
+            .collect();
         chart
             .draw_series(LineSeries::new(l2.clone(), c.stroke_width(1)))
             .map_err(de)?;
@@ -390,7 +419,10 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
             .draw_series(DashedLineSeries::new(alb.clone(), 4, 3, c.stroke_width(1)))
             .map_err(de)?;
         chart
-            .draw_series(alb.iter().map(|&p| TriangleMarker::new(p, 4, c.stroke_width(1))))
+            .draw_series(
+                alb.iter()
+                    .map(|&p| TriangleMarker::new(p, 4, c.stroke_width(1))),
+            )
             .map_err(de)?
             .label(format!("{}: albedo error (abs.)", s.name))
             .legend(move |(x, y)| TriangleMarker::new((x + 7, y), 4, c.stroke_width(1)));

@@ -122,7 +122,10 @@ impl CellStats {
 fn axis(range: (f64, f64), n: usize) -> (Vec<f64>, Vec<f64>) {
     let (a, b) = (range.0.log10(), range.1.log10());
     let edges: Vec<f64> = (0..=n).map(|i| a + (b - a) * i as f64 / n as f64).collect();
-    let centres = edges.windows(2).map(|w| 10f64.powf(0.5 * (w[0] + w[1]))).collect();
+    let centres = edges
+        .windows(2)
+        .map(|w| 10f64.powf(0.5 * (w[0] + w[1])))
+        .collect();
     (edges, centres)
 }
 
@@ -225,7 +228,10 @@ fn rel(a: f64, reference: f64) -> f64 {
 
 /// The f64 reference script, baked at compile time so the command works from anywhere in the
 /// repository.
-const REFERENCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/reference/brdf_f64.py");
+const REFERENCE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../tests/reference/brdf_f64.py"
+);
 
 /// Runs the f64 reference on (material, wo, wi) lines; `Err` says why it could not.
 fn reference_f64(lines: String) -> Result<Vec<(Vec<f64>, f64)>, String> {
@@ -244,7 +250,10 @@ fn reference_f64(lines: String) -> Result<Vec<(Vec<f64>, f64)>, String> {
     if !out.status.success() {
         return Err(format!(
             "the f64 reference failed: {}",
-            String::from_utf8_lossy(&out.stderr).lines().last().unwrap_or("")
+            String::from_utf8_lossy(&out.stderr)
+                .lines()
+                .last()
+                .unwrap_or("")
         ));
     }
     String::from_utf8_lossy(&out.stdout)
@@ -451,7 +460,14 @@ pub fn csv(grids: &[ModelGrid]) -> Csv {
 pub enum Panel {
     /// Nothing to plot: one line of text instead.
     Text(String),
-    Map(Heatmap, Scale),
+    Map(Box<(Heatmap, Scale)>),
+}
+
+impl Panel {
+    /// A heatmap panel.
+    pub fn map(map: Heatmap, scale: Scale) -> Self {
+        Panel::Map(Box::new((map, scale)))
+    }
 }
 
 /// A family of panels (one per model) with text lines above the heatmaps.
@@ -468,7 +484,11 @@ const MAP_ROW: u32 = 330;
 
 impl FailureFigure {
     fn counts(&self) -> (usize, usize) {
-        let texts = self.panels.iter().filter(|p| matches!(p, Panel::Text(_))).count();
+        let texts = self
+            .panels
+            .iter()
+            .filter(|p| matches!(p, Panel::Text(_)))
+            .count();
         (texts, self.panels.len() - texts)
     }
 }
@@ -477,7 +497,10 @@ impl Figure for FailureFigure {
     fn size(&self) -> (u32, u32) {
         let (texts, maps) = self.counts();
         let rows = maps.div_ceil(COLS) as u32;
-        (1500, 52 + 22 + 10 + TEXT_LINE * texts as u32 + MAP_ROW * rows)
+        (
+            1500,
+            52 + 22 + 10 + TEXT_LINE * texts as u32 + MAP_ROW * rows,
+        )
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
@@ -495,7 +518,8 @@ impl Figure for FailureFigure {
             let areas = grid.split_evenly((maps.div_ceil(COLS), COLS));
             let mut i = 0;
             for p in &self.panels {
-                if let Panel::Map(m, s) = p {
+                if let Panel::Map(b) = p {
+                    let (m, s) = &**b;
                     draw_heatmap(&areas[i], m, s)?;
                     i += 1;
                 }
@@ -525,7 +549,12 @@ fn heatmap(g: &ModelGrid, title: String, value: impl Fn(&CellStats) -> f64) -> H
 }
 
 /// The five failure figures: (file stem, figure).
-pub fn figures(grids: &[ModelGrid], foot: &str, gpu_foot: &str, samples: usize) -> Vec<(&'static str, FailureFigure)> {
+pub fn figures(
+    grids: &[ModelGrid],
+    foot: &str,
+    gpu_foot: &str,
+    samples: usize,
+) -> Vec<(&'static str, FailureFigure)> {
     let mut out = Vec::new();
     // 1. Non-finite or negative outputs.
     let panels = grids
@@ -534,10 +563,15 @@ pub fn figures(grids: &[ModelGrid], foot: &str, gpu_foot: &str, samples: usize) 
             let bad: u64 = g.cells.iter().flatten().map(|c| u64::from(c.bad)).sum();
             let all: u64 = g.cells.iter().flatten().map(|c| u64::from(c.outputs)).sum();
             if bad == 0 {
-                Panel::Text(format!("{}: 0 non-finite or negative values in {all} outputs", g.name))
+                Panel::Text(format!(
+                    "{}: 0 non-finite or negative values in {all} outputs",
+                    g.name
+                ))
             } else {
-                Panel::Map(
-                    heatmap(g, format!("{}: {bad} bad of {all}", g.name), |c| f64::from(c.bad)),
+                Panel::map(
+                    heatmap(g, format!("{}: {bad} bad of {all}", g.name), |c| {
+                        f64::from(c.bad)
+                    }),
                     Scale {
                         lo: 0.0,
                         hi: grids
@@ -577,10 +611,19 @@ pub fn figures(grids: &[ModelGrid], foot: &str, gpu_foot: &str, samples: usize) 
     let panels = grids
         .iter()
         .map(|g| {
-            let gains = g.cells.iter().flatten().filter(|c| c.gains_energy()).count();
-            Panel::Map(
+            let gains = g
+                .cells
+                .iter()
+                .flatten()
+                .filter(|c| c.gains_energy())
+                .count();
+            Panel::map(
                 heatmap(g, format!("{}: {gains} cells gain energy", g.name), |c| {
-                    if c.gains_energy() { c.albedo } else { c.albedo.min(1.0) }
+                    if c.gains_energy() {
+                        c.albedo
+                    } else {
+                        c.albedo.min(1.0)
+                    }
                 }),
                 energy.clone(),
             )
@@ -609,8 +652,13 @@ pub fn figures(grids: &[ModelGrid], foot: &str, gpu_foot: &str, samples: usize) 
     let panels = grids
         .iter()
         .map(|g| {
-            let worst = g.cells.iter().flatten().map(|c| c.weight_var).fold(0.0, f64::max);
-            Panel::Map(
+            let worst = g
+                .cells
+                .iter()
+                .flatten()
+                .map(|c| c.weight_var)
+                .fold(0.0, f64::max);
+            Panel::map(
                 heatmap(g, format!("{}: max {worst:.2e}", g.name), |c| c.weight_var),
                 var.clone(),
             )
@@ -660,7 +708,7 @@ pub fn figures(grids: &[ModelGrid], foot: &str, gpu_foot: &str, samples: usize) 
                 Some(why) => Panel::Text(format!("{}: {why}", g.name)),
                 None => {
                     let worst = g.cells.iter().flatten().map(pick).fold(0.0, f64::max);
-                    Panel::Map(
+                    Panel::map(
                         heatmap(g, format!("{}: worst {worst:.1e}", g.name), pick),
                         err("rel. error"),
                     )

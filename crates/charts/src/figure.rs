@@ -185,7 +185,11 @@ pub fn frame<DB: DrawingBackend>(
     top.draw_text(subtitle, &(FONT, 13).into_font().color(&BLACK), (12, 31))
         .map_err(de)?;
     bottom
-        .draw_text(foot, &(FONT, 11).into_font().color(&RGBColor(90, 90, 90)), (12, 4))
+        .draw_text(
+            foot,
+            &(FONT, 11).into_font().color(&RGBColor(90, 90, 90)),
+            (12, 4),
+        )
         .map_err(de)?;
     Ok(body)
 }

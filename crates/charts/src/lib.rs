@@ -60,7 +60,11 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
         specula_gpu::GpuContext::new().map_err(|e| e.to_string())
     };
     let prov = Provenance {
-        cpu: format!("{} ({} threads)", figure::cpu_name(), rayon::current_num_threads()),
+        cpu: format!(
+            "{} ({} threads)",
+            figure::cpu_name(),
+            rayon::current_num_threads()
+        ),
         gpu: gpu.as_ref().ok().map(|c| {
             format!(
                 "{} ({:?}, driver {} {})",
@@ -76,9 +80,17 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
 
     let t = Instant::now();
     let settings = if opts.quick {
-        approx::Settings { params: 3, strata: 16, reps: 1 }
+        approx::Settings {
+            params: 3,
+            strata: 16,
+            reps: 1,
+        }
     } else {
-        approx::Settings { params: 10, strata: 96, reps: 5 }
+        approx::Settings {
+            params: 10,
+            strata: 96,
+            reps: 5,
+        }
     };
     let fams = approx::measure(&settings);
     let fig = approx::ApproxFigure {
@@ -89,15 +101,30 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
             settings.strata
         ),
     };
-    summary.files.extend(figure::save(&fig, &opts.out, "brdf-approximations")?);
-    summary.files.push(approx::csv(&fams).save(&opts.out, "brdf-approximations")?);
-    log(&format!("BRDF approximations: {:.1} s", t.elapsed().as_secs_f64()));
+    summary
+        .files
+        .extend(figure::save(&fig, &opts.out, "brdf-approximations")?);
+    summary
+        .files
+        .push(approx::csv(&fams).save(&opts.out, "brdf-approximations")?);
+    log(&format!(
+        "BRDF approximations: {:.1} s",
+        t.elapsed().as_secs_f64()
+    ));
 
     let t = Instant::now();
     let settings = if opts.quick {
-        samplers::Settings { alphas: 3, strata: 24, reps: 1 }
+        samplers::Settings {
+            alphas: 3,
+            strata: 24,
+            reps: 1,
+        }
     } else {
-        samplers::Settings { alphas: 12, strata: 128, reps: 3 }
+        samplers::Settings {
+            alphas: 12,
+            strata: 128,
+            reps: 3,
+        }
     };
     let pts = samplers::measure(&settings);
     let fig = samplers::SamplerFigure {
@@ -109,23 +136,40 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
             settings.strata * settings.strata
         ),
     };
-    summary.files.extend(figure::save(&fig, &opts.out, "samplers")?);
-    summary.files.push(samplers::csv(&pts).save(&opts.out, "samplers")?);
+    summary
+        .files
+        .extend(figure::save(&fig, &opts.out, "samplers")?);
+    summary
+        .files
+        .push(samplers::csv(&pts).save(&opts.out, "samplers")?);
     log(&format!("samplers: {:.1} s", t.elapsed().as_secs_f64()));
 
     let t = Instant::now();
     let settings = if opts.quick {
-        failure::Settings { cells: 12, strata: 6, probes: 2, f64_reference: false }
+        failure::Settings {
+            cells: 12,
+            strata: 6,
+            probes: 2,
+            f64_reference: false,
+        }
     } else {
-        failure::Settings { cells: 48, strata: 12, probes: 6, f64_reference: true }
+        failure::Settings {
+            cells: 48,
+            strata: 12,
+            probes: 6,
+            f64_reference: true,
+        }
     };
     let grids = failure::measure(&settings, gpu.as_ref().map_err(Clone::clone));
     let foot = prov.line(false);
     let gpu_foot = prov.line(true);
-    for (stem, fig) in failure::figures(&grids, &foot, &gpu_foot, settings.strata * settings.strata) {
+    for (stem, fig) in failure::figures(&grids, &foot, &gpu_foot, settings.strata * settings.strata)
+    {
         summary.files.extend(figure::save(&fig, &opts.out, stem)?);
     }
-    summary.files.push(failure::csv(&grids).save(&opts.out, "failure")?);
+    summary
+        .files
+        .push(failure::csv(&grids).save(&opts.out, "failure")?);
     log(&format!(
         "failure heatmaps ({0}×{0} cells): {1:.1} s",
         settings.cells,
@@ -157,9 +201,13 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
             render_settings.spps
         ),
     };
-    summary.files.extend(figure::save(&fig, &opts.out, "renderers")?);
+    summary
+        .files
+        .extend(figure::save(&fig, &opts.out, "renderers")?);
     if let Ok(c) = &curves {
-        summary.files.push(renderers::csv(c).save(&opts.out, "renderers")?);
+        summary
+            .files
+            .push(renderers::csv(c).save(&opts.out, "renderers")?);
     }
     log(&format!("renderers: {:.1} s", t.elapsed().as_secs_f64()));
 
@@ -181,8 +229,14 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
             &opts.out.join("stability.svg"),
             &prov.line(true),
         )?);
-        log(&format!("conformance sweep: {:.1} s", t.elapsed().as_secs_f64()));
+        log(&format!(
+            "conformance sweep: {:.1} s",
+            t.elapsed().as_secs_f64()
+        ));
     }
-    log(&format!("all charts: {:.1} s", started.elapsed().as_secs_f64()));
+    log(&format!(
+        "all charts: {:.1} s",
+        started.elapsed().as_secs_f64()
+    ));
     Ok(summary)
 }

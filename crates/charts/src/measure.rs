@@ -34,9 +34,9 @@ pub fn stratified(n: usize, seed: u64) -> Vec<(f32, Vec2)> {
     }
     // uc: a stratified third coordinate, assigned through a multiplicative permutation.
     let step = (total as f64 * 0.618_033_988_75) as usize | 1;
-    for k in 0..total {
+    for (k, point) in out.iter_mut().enumerate() {
         let slot = (k * step) % total;
-        out[k].0 = ((slot as f32 + next()) / total as f32).min(1.0 - f32::EPSILON);
+        point.0 = ((slot as f32 + next()) / total as f32).min(1.0 - f32::EPSILON);
     }
     out
 }

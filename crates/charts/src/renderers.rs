@@ -51,8 +51,14 @@ pub struct Curve {
 
 /// The bundled scenes (name, path), baked at compile time.
 pub const SCENES: [(&str, &str); 2] = [
-    ("showcase", concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/showcase.gltf")),
-    ("furnace", concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/furnace.gltf")),
+    (
+        "showcase",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/showcase.gltf"),
+    ),
+    (
+        "furnace",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/furnace.gltf"),
+    ),
 ];
 
 /// The methods: (label, NEE on).
@@ -63,7 +69,11 @@ fn gpu_err(what: &'static str) -> impl Fn(specula_gpu::GpuError) -> ChartError {
 }
 
 /// Renders every scene and method.
-pub fn measure(ctx: &GpuContext, s: &Settings, mut log: impl FnMut(&str)) -> Result<Vec<Curve>, ChartError> {
+pub fn measure(
+    ctx: &GpuContext,
+    s: &Settings,
+    mut log: impl FnMut(&str),
+) -> Result<Vec<Curve>, ChartError> {
     let mut out = Vec::new();
     for (name, path) in SCENES {
         let scene = Scene::load(path).map_err(|e| ChartError::Scene {
@@ -71,7 +81,8 @@ pub fn measure(ctx: &GpuContext, s: &Settings, mut log: impl FnMut(&str)) -> Res
             message: e.to_string(),
         })?;
         let gpu = GpuScene::new(ctx, &scene).map_err(gpu_err("uploading a scene"))?;
-        let tracer = PathTracer::new(ctx, gpu.spec).map_err(gpu_err("compiling the path tracer"))?;
+        let tracer =
+            PathTracer::new(ctx, gpu.spec).map_err(gpu_err("compiling the path tracer"))?;
         let base = RenderSettings {
             width: s.width,
             height: s.height,
@@ -128,7 +139,14 @@ pub fn measure(ctx: &GpuContext, s: &Settings, mut log: impl FnMut(&str)) -> Res
 
 /// The CSV of [`measure`]'s result.
 pub fn csv(curves: &[Curve]) -> Csv {
-    let mut t = Csv::new(&["scene", "method", "spp", "seconds", "rel_rmse", "msamples_per_s"]);
+    let mut t = Csv::new(&[
+        "scene",
+        "method",
+        "spp",
+        "seconds",
+        "rel_rmse",
+        "msamples_per_s",
+    ]);
     for c in curves {
         for p in &c.points {
             t.row(&[
@@ -197,8 +215,16 @@ impl Figure for RendererFigure<'_> {
     }
 }
 
-fn draw_curves<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, scene: &str, cs: &[&Curve]) -> DrawResult {
-    let pts = || cs.iter().flat_map(|c| &c.points).filter(|p| p.seconds > 0.0 && p.rel_rmse > 0.0);
+fn draw_curves<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    scene: &str,
+    cs: &[&Curve],
+) -> DrawResult {
+    let pts = || {
+        cs.iter()
+            .flat_map(|c| &c.points)
+            .filter(|p| p.seconds > 0.0 && p.rel_rmse > 0.0)
+    };
     if pts().next().is_none() {
         return text_panel(area, &format!("{scene}: no measurement"));
     }
@@ -249,7 +275,11 @@ fn draw_curves<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, scene: &str, c
                 chart
                     .draw_series(std::iter::once(
                         EmptyElement::at((p.seconds, p.rel_rmse))
-                            + Text::new(format!("{} spp", p.spp), (6, -12), (FONT, 10).into_font().color(&col)),
+                            + Text::new(
+                                format!("{} spp", p.spp),
+                                (6, -12),
+                                (FONT, 10).into_font().color(&col),
+                            ),
                     ))
                     .map_err(de)?;
             }
@@ -286,7 +316,10 @@ fn draw_ratio<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, curves: &[Curve
     }
     let all = || series.iter().flat_map(|(_, p)| p.iter());
     if all().next().is_none() {
-        return text_panel(area, "Equal-time ratio: the two methods' time ranges do not overlap");
+        return text_panel(
+            area,
+            "Equal-time ratio: the two methods' time ranges do not overlap",
+        );
     }
     let (x0, x1) = (
         all().map(|p| p.0).fold(f64::INFINITY, f64::min) / 1.5,

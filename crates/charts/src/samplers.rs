@@ -123,7 +123,8 @@ pub fn measure(s: &Settings) -> Vec<Point> {
                     m2 += w * w;
                 }
                 let mean = m1 / n as f64;
-                let variance = ((m2 / n as f64 - mean * mean) * n as f64 / (n as f64 - 1.0)).max(0.0);
+                let variance =
+                    ((m2 / n as f64 - mean * mean) * n as f64 / (n as f64 - 1.0)).max(0.0);
                 let mut best = f64::INFINITY;
                 for _ in 0..s.reps.max(1) {
                     let t = Instant::now();
@@ -155,7 +156,9 @@ fn flag_unreliable(points: &mut [Point], dname: &str, alpha: f64, n: usize) {
     let group = |p: &Point| p.distribution == dname && p.alpha == alpha;
     let Some(best) = points
         .iter()
-        .filter(|p| group(p) && p.mean > 0.0 && (p.sampler == SAMPLERS[2] || p.sampler == SAMPLERS[3]))
+        .filter(|p| {
+            group(p) && p.mean > 0.0 && (p.sampler == SAMPLERS[2] || p.sampler == SAMPLERS[3])
+        })
         .min_by(|a, b| a.variance.total_cmp(&b.variance))
         .cloned()
     else {
@@ -234,11 +237,20 @@ fn draw_panel<DB: DrawingBackend>(
     pts: &[&Point],
     efficiency: bool,
 ) -> DrawResult {
-    let y = |p: &Point| if efficiency { p.efficiency() } else { p.variance };
+    let y = |p: &Point| {
+        if efficiency {
+            p.efficiency()
+        } else {
+            p.variance
+        }
+    };
     let ymin = pts.iter().map(|p| y(p)).fold(f64::INFINITY, f64::min) / 2.0;
     let ymax = pts.iter().map(|p| y(p)).fold(0.0, f64::max) * 2.0;
     if pts.is_empty() || !(ymin > 0.0 && ymax > ymin) {
-        return crate::figure::text_panel(area, &format!("{dname}: no sampler with non-zero variance"));
+        return crate::figure::text_panel(
+            area,
+            &format!("{dname}: no sampler with non-zero variance"),
+        );
     }
     let xmin = pts.iter().map(|p| p.alpha).fold(f64::INFINITY, f64::min);
     let xmax = pts.iter().map(|p| p.alpha).fold(0.0, f64::max);
@@ -254,7 +266,10 @@ fn draw_panel<DB: DrawingBackend>(
         .margin(8)
         .x_label_area_size(36)
         .y_label_area_size(60)
-        .build_cartesian_2d(((xmin / 1.1)..(xmax * 1.1)).log_scale(), (ymin..ymax).log_scale())
+        .build_cartesian_2d(
+            ((xmin / 1.1)..(xmax * 1.1)).log_scale(),
+            (ymin..ymax).log_scale(),
+        )
         .map_err(de)?;
     chart
         .configure_mesh()
@@ -282,7 +297,11 @@ fn draw_panel<DB: DrawingBackend>(
         }
         let c = series_colour(i);
         // The label carries the mean time per sample (a property of the sampler).
-        let ns: Vec<f64> = pts.iter().filter(|p| p.sampler == sname).map(|p| p.ns_per_sample).collect();
+        let ns: Vec<f64> = pts
+            .iter()
+            .filter(|p| p.sampler == sname)
+            .map(|p| p.ns_per_sample)
+            .collect();
         let mean_ns = ns.iter().sum::<f64>() / ns.len() as f64;
         chart
             .draw_series(LineSeries::new(line.clone(), c.stroke_width(2)))

@@ -39,7 +39,12 @@ impl StabilityFigure<'_> {
                     .collect()
             })
             .collect();
-        let worst = stats.cells.iter().flatten().map(|c| c.worst).fold(0.0, f64::max);
+        let worst = stats
+            .cells
+            .iter()
+            .flatten()
+            .map(|c| c.worst)
+            .fold(0.0, f64::max);
         let edges = |n: usize| (0..=n).map(|i| i as f64 - 0.5).collect();
         Heatmap {
             title: if nonfinite {
@@ -61,7 +66,13 @@ impl StabilityFigure<'_> {
 
     fn nonfinite_models(&self) -> Vec<usize> {
         (0..self.report.models.len())
-            .filter(|&m| self.report.models[m].cells.iter().flatten().any(|c| c.nonfinite > 0))
+            .filter(|&m| {
+                self.report.models[m]
+                    .cells
+                    .iter()
+                    .flatten()
+                    .any(|c| c.nonfinite > 0)
+            })
             .collect()
     }
 }
@@ -102,9 +113,13 @@ impl Figure for StabilityFigure<'_> {
                 ),
             )?;
         } else {
-            text_panel(&line, "Non-finite GPU outputs: see the count heatmaps after the error heatmaps.")?;
+            text_panel(
+                &line,
+                "Non-finite GPU outputs: see the count heatmaps after the error heatmaps.",
+            )?;
         }
-        let mut panels: Vec<(usize, bool)> = (0..self.report.models.len()).map(|m| (m, false)).collect();
+        let mut panels: Vec<(usize, bool)> =
+            (0..self.report.models.len()).map(|m| (m, false)).collect();
         panels.extend(bad.iter().map(|&m| (m, true)));
         let rows = panels.len().div_ceil(COLS).max(1);
         let areas = grid.split_evenly((rows, COLS));
@@ -134,11 +149,19 @@ impl Figure for StabilityFigure<'_> {
 
 /// Writes the stability chart of `report` to `path` (SVG) and beside it as PNG; `foot` says
 /// where and when it was measured.
-pub fn write_stability(report: &Report, path: &Path, foot: &str) -> Result<Vec<PathBuf>, ChartError> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let stem = path
-        .file_stem()
-        .map_or_else(|| "stability".to_string(), |s| s.to_string_lossy().into_owned());
+pub fn write_stability(
+    report: &Report,
+    path: &Path,
+    foot: &str,
+) -> Result<Vec<PathBuf>, ChartError> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let stem = path.file_stem().map_or_else(
+        || "stability".to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    );
     save(
         &StabilityFigure {
             report,

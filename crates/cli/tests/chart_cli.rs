@@ -14,7 +14,15 @@ fn scratch() -> PathBuf {
 
 /// Columns that hold text; every other column must parse as f64 (NaN allowed: a comparison
 /// that was not run in --quick).
-const TEXT_COLUMNS: &[&str] = &["family", "model", "param", "distribution", "sampler", "scene", "method"];
+const TEXT_COLUMNS: &[&str] = &[
+    "family",
+    "model",
+    "param",
+    "distribution",
+    "sampler",
+    "scene",
+    "method",
+];
 
 #[test]
 fn quick_chart_run_writes_every_file() {
@@ -25,7 +33,10 @@ fn quick_chart_run_writes_every_file() {
         .output()
         .expect("run specula");
     let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "specula chart --quick failed:\n{stderr}");
+    assert!(
+        o.status.success(),
+        "specula chart --quick failed:\n{stderr}"
+    );
     for stem in [
         "brdf-approximations",
         "samplers",
@@ -37,9 +48,15 @@ fn quick_chart_run_writes_every_file() {
         "renderers",
     ] {
         let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).expect(stem);
-        assert!(svg.contains("<svg") && svg.len() > 1000, "{stem}.svg is empty");
+        assert!(
+            svg.contains("<svg") && svg.len() > 1000,
+            "{stem}.svg is empty"
+        );
         let png = std::fs::read(out.join(format!("{stem}.png"))).expect(stem);
-        assert!(png.starts_with(b"\x89PNG") && png.len() > 1000, "{stem}.png is not a PNG");
+        assert!(
+            png.starts_with(b"\x89PNG") && png.len() > 1000,
+            "{stem}.png is not a PNG"
+        );
     }
     for stem in ["brdf-approximations", "samplers", "failure"] {
         let text = std::fs::read_to_string(out.join(format!("{stem}.csv"))).expect(stem);
