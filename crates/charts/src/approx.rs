@@ -17,7 +17,9 @@
 //! - Albedo error: maxₖ |E_a(μo,k) − E_r(μo,k)| of the directional albedo E = ∫ f cos θi dωi
 //!   (channel mean), same samples.
 
-use crate::figure::{Csv, DrawResult, FONT, Field, Figure, de, frame, series_colour};
+use crate::figure::{
+    Csv, DrawResult, FONT, Field, Figure, de, frame, legend, log_log, series_colour,
+};
 use crate::measure::{avg, dir_from_mu, log_space, ns_per_call, stratified};
 use glam::Vec3;
 use plotters::coord::Shift;
@@ -346,29 +348,17 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
     };
     let ymin = errs().fold(f64::INFINITY, f64::min) / 2.0;
     let ymax = errs().fold(0.0, f64::max) * 2.0;
-    let mut chart = ChartBuilder::on(area)
-        .caption(&f.title, (FONT, 14))
-        .margin(8)
-        .x_label_area_size(36)
-        .y_label_area_size(56)
-        .build_cartesian_2d(
-            ((xmin / 1.25)..(xmax * 1.25)).log_scale(),
-            (ymin..ymax).log_scale(),
-        )
-        .map_err(de)?;
-    chart
-        .configure_mesh()
-        .x_desc("CPU cost of eval (ns, 1 thread)")
-        .y_desc("error vs reference (log)")
-        .x_labels(6)
-        .y_labels(6)
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0e}"))
-        .label_style((FONT, 10))
-        .axis_desc_style((FONT, 11))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(de)?;
+    let mut chart = log_log(
+        area,
+        &f.title,
+        (xmin / 1.25)..(xmax * 1.25),
+        ymin..ymax,
+        (
+            "CPU cost of eval (ns, 1 thread)",
+            "error vs reference (log)",
+        ),
+        (&|v| format!("{v:.0}"), &|v| format!("{v:.0e}")),
+    )?;
     // The reference's cost range as a grey band (its error is zero by definition).
     let rmin = f
         .reference
@@ -440,13 +430,6 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
                 .map_err(de)?;
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .label_font((FONT, 10))
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(de)?;
+    legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     Ok(())
 }

@@ -9,9 +9,11 @@
 
 use crate::error::ChartError;
 use plotters::coord::Shift;
+use plotters::coord::combinators::LogCoord;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 use std::fmt::Write as _;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
@@ -453,4 +455,56 @@ pub enum Field {
     S(String),
     F(f64),
     U(u64),
+}
+
+/// Log–log axes.
+pub type LogLog = Cartesian2d<LogCoord<f64>, LogCoord<f64>>;
+
+/// An axis label format.
+pub type LabelFormat<'f> = &'f dyn Fn(&f64) -> String;
+
+/// A log–log chart in `area` with its caption, axis titles and label formats (the grid of
+/// light lines off).
+pub fn log_log<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    x: Range<f64>,
+    y: Range<f64>,
+    desc: (&str, &str),
+    fmt: (LabelFormat<'_>, LabelFormat<'_>),
+) -> Result<ChartContext<'a, DB, LogLog>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FONT, 14))
+        .margin(8)
+        .x_label_area_size(36)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x.log_scale(), y.log_scale())
+        .map_err(de)?;
+    chart
+        .configure_mesh()
+        .x_desc(desc.0)
+        .y_desc(desc.1)
+        .x_label_formatter(fmt.0)
+        .y_label_formatter(fmt.1)
+        .label_style((FONT, 10))
+        .axis_desc_style((FONT, 11))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(de)?;
+    Ok(chart)
+}
+
+/// Draws the series legend of `chart` at `position`.
+pub fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, LogLog>,
+    position: SeriesLabelPosition,
+) -> DrawResult {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.3))
+        .label_font((FONT, 10))
+        .position(position)
+        .draw()
+        .map_err(de)
 }

@@ -13,7 +13,9 @@
 //! the rasterizer is not in this tree yet: the chart says so in a line.
 
 use crate::error::ChartError;
-use crate::figure::{Csv, DrawResult, FONT, Field, Figure, de, frame, series_colour, text_panel};
+use crate::figure::{
+    Csv, DrawResult, FONT, Field, Figure, de, frame, legend, log_log, series_colour, text_panel,
+};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use specula_gpu::GpuContext;
@@ -236,24 +238,17 @@ fn draw_curves<DB: DrawingBackend>(
         pts().map(|p| p.rel_rmse).fold(f64::INFINITY, f64::min) / 1.5,
         pts().map(|p| p.rel_rmse).fold(0.0, f64::max) * 1.5,
     );
-    let mut chart = ChartBuilder::on(area)
-        .caption(format!("{scene}: relative RMSE vs time"), (FONT, 14))
-        .margin(8)
-        .x_label_area_size(36)
-        .y_label_area_size(56)
-        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-        .map_err(de)?;
-    chart
-        .configure_mesh()
-        .x_desc("wall time of the sampling (s)")
-        .y_desc("relative RMSE of luminance")
-        .x_label_formatter(&|v| format!("{v:.2}"))
-        .y_label_formatter(&|v| format!("{v:.3}"))
-        .label_style((FONT, 10))
-        .axis_desc_style((FONT, 11))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(de)?;
+    let mut chart = log_log(
+        area,
+        &format!("{scene}: relative RMSE vs time"),
+        x0..x1,
+        y0..y1,
+        (
+            "wall time of the sampling (s)",
+            "relative RMSE of luminance",
+        ),
+        (&|v| format!("{v:.2}"), &|v| format!("{v:.3}")),
+    )?;
     for (i, c) in cs.iter().enumerate() {
         let col = series_colour(i);
         let line: Vec<(f64, f64)> = c
@@ -285,14 +280,7 @@ fn draw_curves<DB: DrawingBackend>(
             }
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .label_font((FONT, 10))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(de)?;
+    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 
@@ -327,24 +315,14 @@ fn draw_ratio<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, curves: &[Curve
     );
     let y0 = all().map(|p| p.1).fold(1.0, f64::min) / 1.3;
     let y1 = all().map(|p| p.1).fold(1.0, f64::max) * 1.3;
-    let mut chart = ChartBuilder::on(area)
-        .caption("Equal-time error ratio (BSDF-only / MIS)", (FONT, 14))
-        .margin(8)
-        .x_label_area_size(36)
-        .y_label_area_size(56)
-        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-        .map_err(de)?;
-    chart
-        .configure_mesh()
-        .x_desc("wall time (s)")
-        .y_desc("error ratio (> 1: MIS better)")
-        .x_label_formatter(&|v| format!("{v:.2}"))
-        .y_label_formatter(&|v| format!("{v:.2}"))
-        .label_style((FONT, 10))
-        .axis_desc_style((FONT, 11))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(de)?;
+    let mut chart = log_log(
+        area,
+        "Equal-time error ratio (BSDF-only / MIS)",
+        x0..x1,
+        y0..y1,
+        ("wall time (s)", "error ratio (> 1: MIS better)"),
+        (&|v| format!("{v:.2}"), &|v| format!("{v:.2}")),
+    )?;
     chart
         .draw_series(LineSeries::new(vec![(x0, 1.0), (x1, 1.0)], BLACK.mix(0.4)))
         .map_err(de)?;
@@ -359,12 +337,6 @@ fn draw_ratio<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, curves: &[Curve
             .draw_series(pts.iter().map(|&p| Circle::new(p, 3, col.filled())))
             .map_err(de)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .label_font((FONT, 10))
-        .draw()
-        .map_err(de)?;
+    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }

@@ -13,7 +13,9 @@
 //! sample covers drawing the direction, evaluating f and forming w, single thread (minimum of
 //! a few passes).
 
-use crate::figure::{Csv, DrawResult, FONT, Field, Figure, de, frame, series_colour};
+use crate::figure::{
+    Csv, DrawResult, Field, Figure, de, frame, legend, log_log, series_colour,
+};
 use crate::measure::{avg, dir_from_mu, log_space, square_to_uniform_hemisphere, stratified};
 use glam::{Vec2, Vec3};
 use plotters::coord::Shift;
@@ -254,38 +256,25 @@ fn draw_panel<DB: DrawingBackend>(
     }
     let xmin = pts.iter().map(|p| p.alpha).fold(f64::INFINITY, f64::min);
     let xmax = pts.iter().map(|p| p.alpha).fold(0.0, f64::max);
-    let mut chart = ChartBuilder::on(area)
-        .caption(
-            if efficiency {
-                format!("{dname}: efficiency")
-            } else {
-                format!("{dname}: variance of the weight")
-            },
-            (FONT, 14),
-        )
-        .margin(8)
-        .x_label_area_size(36)
-        .y_label_area_size(60)
-        .build_cartesian_2d(
-            ((xmin / 1.1)..(xmax * 1.1)).log_scale(),
-            (ymin..ymax).log_scale(),
-        )
-        .map_err(de)?;
-    chart
-        .configure_mesh()
-        .x_desc("α (log)")
-        .y_desc(if efficiency {
-            "1 / (variance × s per sample)"
+    let mut chart = log_log(
+        area,
+        &if efficiency {
+            format!("{dname}: efficiency")
         } else {
-            "variance per sample"
-        })
-        .x_label_formatter(&|v| format!("{v:.2}"))
-        .y_label_formatter(&|v| format!("{v:.0e}"))
-        .label_style((FONT, 10))
-        .axis_desc_style((FONT, 11))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(de)?;
+            format!("{dname}: variance of the weight")
+        },
+        (xmin / 1.1)..(xmax * 1.1),
+        ymin..ymax,
+        (
+            "α (log)",
+            if efficiency {
+                "1 / (variance × s per sample)"
+            } else {
+                "variance per sample"
+            },
+        ),
+        (&|v| format!("{v:.2}"), &|v| format!("{v:.0e}")),
+    )?;
     for (i, &sname) in SAMPLERS.iter().enumerate() {
         let line: Vec<(f64, f64)> = pts
             .iter()
@@ -312,17 +301,13 @@ fn draw_panel<DB: DrawingBackend>(
             .draw_series(line.iter().map(|&p| Circle::new(p, 3, c.filled())))
             .map_err(de)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .label_font((FONT, 10))
-        .position(if efficiency {
+    legend(
+        &mut chart,
+        if efficiency {
             SeriesLabelPosition::LowerRight
         } else {
             SeriesLabelPosition::UpperLeft
-        })
-        .draw()
-        .map_err(de)?;
+        },
+    )?;
     Ok(())
 }
