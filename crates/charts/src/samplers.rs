@@ -13,9 +13,7 @@
 //! sample covers drawing the direction, evaluating f and forming w, single thread (minimum of
 //! a few passes).
 
-use crate::figure::{
-    Csv, DrawResult, Field, Figure, de, frame, legend, log_log, series_colour,
-};
+use crate::figure::{Csv, DrawResult, Field, Figure, de, frame, legend, log_log, series_colour};
 use crate::measure::{avg, dir_from_mu, log_space, square_to_uniform_hemisphere, stratified};
 use glam::{Vec2, Vec3};
 use plotters::coord::Shift;
