@@ -188,6 +188,7 @@ mod tests {
     //! The smooth coat against its closed form in f64, written here from the physics rather
     //! than from the code above (Fresnel from Born & Wolf; F̄ by direct quadrature).
     use super::*;
+    use crate::bsdf::Bxdf;
     use crate::microfacet::DistributionKind;
 
     /// Unpolarised dielectric Fresnel reflectance at cosine `c` for relative IOR `eta`
