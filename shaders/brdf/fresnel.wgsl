@@ -2,8 +2,9 @@
 //
 // - Exact unpolarized dielectric reflectance from either side, with total internal reflection
 //   (Born & Wolf, Principles of Optics, §1.5.2; pbrt-v4 FrDielectric, §9.3.1).
-// - Exact unpolarized conductor reflectance for a complex relative IOR η + ik (pbrt-v4
-//   FrComplex, §9.3.6), per RGB channel. A complex number is a vec2 (re, im).
+// - Exact unpolarized conductor reflectance for a complex relative IOR η + ik, in Mitsuba 3's
+//   real form (2 sqrt + 2 div per channel; the equations of pbrt-v4 FrComplex, §9.3.6), per
+//   RGB channel.
 // - Schlick 1994, eq. 15: F ≈ F0 + (1 − F0)(1 − cos θ)⁵; from the denser side the transmitted
 //   cosine is used and TIR returns 1.
 
@@ -100,61 +101,42 @@ fn fresnel_dielectric_mode(mode: u32, cos_i: f32, eta: f32) -> f32 {
     }
 }
 
-// Complex arithmetic (Rust's private `Complex`), line for line.
-fn complex_add(a: vec2<f32>, o: vec2<f32>) -> vec2<f32> {
-    return vec2<f32>(a.x + o.x, a.y + o.y);
+// Per-channel constants of fresnel_conductor_real: (η² − k², 4η²k²).
+fn conductor_fresnel_consts(eta: f32, k: f32) -> vec2<f32> {
+    let e2 = eta * eta;
+    let k2 = k * k;
+    return vec2<f32>(e2 - k2, 4.0 * e2 * k2);
 }
 
-fn complex_sub(a: vec2<f32>, o: vec2<f32>) -> vec2<f32> {
-    return vec2<f32>(a.x - o.x, a.y - o.y);
+// Exact unpolarized conductor reflectance in real arithmetic (Mitsuba 3 fresnel_conductor;
+// Lagarde 2013, "Memo on Fresnel equations"): c = cos θi, s² = 1 − c², t = η² − k² − s²,
+// a²+b² = √(t² + 4η²k²), a = √((a²+b² + t)/2),
+// Rs = (a²+b² + c² − 2ac)/(a²+b² + c² + 2ac),
+// Rp = Rs (c²(a²+b²) + s⁴ − 2ac s²)/(c²(a²+b²) + s⁴ + 2ac s²), F = (Rs + Rp)/2.
+// A ratio with a zero denominator (0 + 0i at normal incidence, 1 + 0i at grazing) is 1.
+fn fresnel_conductor_real(cos_i: f32, a_re: f32, b4: f32) -> f32 {
+    let c = clamp(cos_i, 0.0, 1.0);
+    let c2 = c * c;
+    let s2 = 1.0 - c2;
+    let t = a_re - s2;
+    let a2b2 = sqrt(t * t + b4);
+    let a = sqrt(max(0.5 * (a2b2 + t), 0.0));
+    let t1 = a2b2 + c2;
+    let t2 = 2.0 * c * a;
+    let den_s = t1 + t2;
+    let rs = select(1.0, (t1 - t2) / den_s, den_s > 0.0);
+    let t3 = a2b2 * c2 + s2 * s2;
+    let t4 = t2 * s2;
+    let den_p = t3 + t4;
+    let rp = rs * select(1.0, (t3 - t4) / den_p, den_p > 0.0);
+    return clamp(0.5 * (rs + rp), 0.0, 1.0);
 }
 
-fn complex_mul(a: vec2<f32>, o: vec2<f32>) -> vec2<f32> {
-    return vec2<f32>(a.x * o.x - a.y * o.y, a.x * o.y + a.y * o.x);
-}
-
-fn complex_scale(a: vec2<f32>, s: f32) -> vec2<f32> {
-    return vec2<f32>(a.x * s, a.y * s);
-}
-
-fn complex_norm(a: vec2<f32>) -> f32 {
-    return a.x * a.x + a.y * a.y;
-}
-
-fn complex_div(a: vec2<f32>, o: vec2<f32>) -> vec2<f32> {
-    let s = 1.0 / complex_norm(o);
-    return vec2<f32>((a.x * o.x + a.y * o.y) * s, (a.y * o.x - a.x * o.y) * s);
-}
-
-// Principal square root (pbrt-v4 pstd::sqrt(complex)).
-fn complex_sqrt(a: vec2<f32>) -> vec2<f32> {
-    let n = sqrt(complex_norm(a));
-    if n == 0.0 {
-        return vec2<f32>(0.0, 0.0);
-    }
-    let t1 = sqrt(0.5 * (n + abs(a.x)));
-    let t2 = 0.5 * a.y / t1;
-    if a.x >= 0.0 {
-        return vec2<f32>(t1, t2);
-    }
-    return vec2<f32>(abs(t2), copysign(t1, a.y));
-}
-
-// Exact conductor reflectance for one channel (pbrt-v4 FrComplex); 0 + 0i is the ideal
+// Exact conductor reflectance for one channel (fresnel_conductor_real); 0 + 0i is the ideal
 // reflector.
-fn fresnel_complex(cos_i_in: f32, eta: f32, k: f32) -> f32 {
-    let cos_i = clamp(cos_i_in, 0.0, 1.0);
-    let e = vec2<f32>(eta, k);
-    if complex_norm(e) == 0.0 {
-        return 1.0;
-    }
-    let sin2_i = 1.0 - cos_i * cos_i;
-    let sin2_t = complex_div(vec2<f32>(sin2_i, 0.0), complex_mul(e, e));
-    let cos_t = complex_sqrt(complex_sub(vec2<f32>(1.0, 0.0), sin2_t));
-    let ci = vec2<f32>(cos_i, 0.0);
-    let r_parl = complex_div(complex_sub(complex_scale(e, cos_i), cos_t), complex_add(complex_scale(e, cos_i), cos_t));
-    let r_perp = complex_div(complex_sub(ci, complex_mul(e, cos_t)), complex_add(ci, complex_mul(e, cos_t)));
-    return clamp(0.5 * (complex_norm(r_parl) + complex_norm(r_perp)), 0.0, 1.0);
+fn fresnel_complex(cos_i: f32, eta: f32, k: f32) -> f32 {
+    let ab = conductor_fresnel_consts(eta, k);
+    return fresnel_conductor_real(cos_i, ab.x, ab.y);
 }
 
 // Exact conductor reflectance per RGB channel.

@@ -1,4 +1,5 @@
-//! ns per `eval` and per `sample` for every model (criterion). Run: `cargo bench -p specula-brdf`.
+//! ns per `eval`, per fused `eval_pdf` and per `sample` for every model (criterion). Run:
+//! `cargo bench -p specula-brdf`.
 //! Figures are recorded in docs/PERFORMANCE.md.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -48,6 +49,21 @@ fn bench(c: &mut Criterion) {
         });
     }
     eval.finish();
+    let mut eval_pdf = c.benchmark_group("eval_pdf");
+    for (name, json) in MODELS {
+        let b = MaterialDesc::from_json_str(json)
+            .expect("bench material")
+            .build();
+        eval_pdf.bench_with_input(BenchmarkId::from_parameter(name), &b, |bn, b| {
+            let mut i = 0;
+            bn.iter(|| {
+                let (wo, wi, _) = ps[i & 255];
+                i += 1;
+                black_box(b.eval_pdf(black_box(wo), black_box(wi)))
+            })
+        });
+    }
+    eval_pdf.finish();
     let mut sample = c.benchmark_group("sample");
     for (name, json) in MODELS {
         let b = MaterialDesc::from_json_str(json)

@@ -68,6 +68,13 @@ pub trait Bxdf {
     fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<Sample>;
     /// Solid-angle pdf of `sample` producing wi; 0 for delta lobes.
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32;
+    /// `(eval(wo, wi), pdf(wo, wi))` in one call: a model that shares work between the two
+    /// (the half vector, D, Λ(wo)) overrides it; both values are exactly those of `eval` and
+    /// `pdf`.
+    #[inline]
+    fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        (self.eval(wo, wi), self.pdf(wo, wi))
+    }
 }
 
 /// The closed set of BSDF models, dispatched by `match` (the WGSL twin switches on the same
@@ -99,6 +106,17 @@ impl Bxdf for Bsdf {
             Bsdf::Conductor(b) => b.sample(wo, uc, u),
             Bsdf::Dielectric(b) => b.sample(wo, uc, u),
             Bsdf::Plastic(b) => b.sample(wo, uc, u),
+        }
+    }
+
+    #[inline]
+    fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        match self {
+            Bsdf::Diffuse(b) => b.eval_pdf(wo, wi),
+            Bsdf::OrenNayar(b) => b.eval_pdf(wo, wi),
+            Bsdf::Conductor(b) => b.eval_pdf(wo, wi),
+            Bsdf::Dielectric(b) => b.eval_pdf(wo, wi),
+            Bsdf::Plastic(b) => b.eval_pdf(wo, wi),
         }
     }
 

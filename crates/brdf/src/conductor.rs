@@ -14,13 +14,18 @@
 //! 5056 (via the refractiveindex.info database).
 
 use crate::bsdf::{Bxdf, FLAG_DELTA, FLAG_REFLECTION, Sample, flip_z, to_upper};
-use crate::fresnel::{FresnelMode, f0_conductor, fresnel_conductor, fresnel_schlick};
+use crate::fresnel::{
+    FresnelMode, conductor_fresnel_consts, f0_conductor, fresnel_conductor, fresnel_conductor_real,
+    fresnel_schlick,
+};
+use crate::lane::{Lane, V3};
 use crate::masking::Masking;
-use crate::microfacet::Microfacet;
+use crate::microfacet::{DistributionKind, Microfacet, SamplingMode, ggx_d_h, ggx_lambda_len};
 use crate::multiscatter::{EnergyCurve, fresnel_average, multiscatter_eval};
-use crate::reflection::{reflection_dg, reflection_pdf, reflection_sample};
+use crate::reflection::{reflection_dg, reflection_pdf_m, reflection_sample};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use glam::{Vec2, Vec3};
+use std::f32::consts::FRAC_1_PI;
 
 /// A named metal: (symbol, η, k) per linear-sRGB channel.
 pub type MetalPreset = (&'static str, [f32; 3], [f32; 3]);
@@ -123,6 +128,129 @@ impl ConductorFresnel {
     }
 }
 
+/// A conductor Fresnel term as per-material constants, evaluated on lanes: the same
+/// arithmetic as [`ConductorFresnel::eval`] (bit-identical per lane).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FresnelConsts {
+    /// (η² − k², 4η²k²) per channel, see [`conductor_fresnel_consts`].
+    Exact {
+        a_re: [f32; 3],
+        b4: [f32; 3],
+    },
+    Schlick {
+        f0: [f32; 3],
+    },
+    One,
+}
+
+impl FresnelConsts {
+    /// The constants of `f`.
+    pub fn new(f: &ConductorFresnel) -> Self {
+        match *f {
+            ConductorFresnel::Exact { eta, k } => {
+                let c = [0, 1, 2].map(|i| conductor_fresnel_consts(eta[i], k[i]));
+                FresnelConsts::Exact {
+                    a_re: c.map(|x| x.0),
+                    b4: c.map(|x| x.1),
+                }
+            }
+            ConductorFresnel::Schlick { f0 } => FresnelConsts::Schlick { f0: f0.to_array() },
+            ConductorFresnel::None => FresnelConsts::One,
+        }
+    }
+
+    /// F at incidence cosine `c` (lanes).
+    #[inline(always)]
+    pub fn eval<L: Lane>(&self, c: L) -> V3<L> {
+        match *self {
+            FresnelConsts::Exact { a_re, b4 } => V3::new(
+                fresnel_conductor_real(c, a_re[0], b4[0]),
+                fresnel_conductor_real(c, a_re[1], b4[1]),
+                fresnel_conductor_real(c, a_re[2], b4[2]),
+            ),
+            FresnelConsts::Schlick { f0 } => {
+                let m = (L::splat(1.0) - c.abs()).clamp(0.0, 1.0);
+                let m2 = m * m;
+                let w = m2 * m2 * m;
+                let ch = |f: f32| L::splat(f) + L::splat(1.0 - f) * w;
+                V3::new(ch(f0[0]), ch(f0[1]), ch(f0[2]))
+            }
+            FresnelConsts::One => V3::splat([1.0; 3]),
+        }
+    }
+}
+
+/// Per-material constants of the rough GGX conductor with Smith height-correlated masking:
+/// the fused eval + pdf kernel [`GgxConductor::eval_pdf`], one definition for the scalar path
+/// (`f32`) and the batch path (`F32s`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GgxConductor {
+    pub inv_ax: f32,
+    pub inv_ay: f32,
+    pub ax2: f32,
+    pub ay2: f32,
+    /// 1/(π αx αy).
+    pub d_norm: f32,
+    pub fresnel: FresnelConsts,
+}
+
+impl GgxConductor {
+    /// The kernel of a conductor, when it has one (rough GGX, Smith correlated, visible-normal
+    /// sampling).
+    pub fn new(mf: &Microfacet, masking: Masking, fresnel: &ConductorFresnel) -> Option<Self> {
+        if mf.kind != DistributionKind::Ggx
+            || masking != Masking::SmithCorrelated
+            || mf.sampling != SamplingMode::Visible
+            || mf.effectively_smooth()
+        {
+            return None;
+        }
+        let (ax, ay) = (mf.alpha_x, mf.alpha_y);
+        Some(Self {
+            inv_ax: 1.0 / ax,
+            inv_ay: 1.0 / ay,
+            ax2: ax * ax,
+            ay2: ay * ay,
+            d_norm: FRAC_1_PI / (ax * ay),
+            fresnel: FresnelConsts::new(fresnel),
+        })
+    }
+
+    /// Fused f(wo, wi) and the visible-normal pdf, two-sided (each pair is mirrored to the
+    /// upper hemisphere; x, y are unchanged by the mirror). With h = wo + wi (unnormalised),
+    /// c_o = |cos θo|, c_i = |cos θi|, ℓ from [`ggx_lambda_len`]:
+    ///
+    /// ```text
+    /// f   = F(wo·h/|h|) D(h) V,   V = G2/(4 c_o c_i) = 1/(2(ℓo c_i + ℓi c_o))
+    /// pdf = G1(wo) D / (4 c_o) = D / (2(c_o + ℓo))
+    /// ```
+    ///
+    /// (Walter et al. 2007 eqs. 14 and 20; Heitz 2018 eq. 3 for the visible-normal pdf, where
+    /// the |wo·m| of D_wo cancels the Jacobian 1/(4 wo·m)). 0 for pairs on opposite sides, on
+    /// the horizon, or with wo·h ≤ 0.
+    #[inline(always)]
+    pub fn eval_pdf<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (V3<L>, L) {
+        let zero = L::splat(0.0);
+        let co = wo.z.abs();
+        let ci = wi.z.abs();
+        let h = V3::new(wo.x + wi.x, wo.y + wi.y, co + ci);
+        let len2 = h.dot(h);
+        let oh = wo.x * h.x + wo.y * h.y + co * h.z;
+        let valid = (wo.z * wi.z).gt(zero) & oh.gt(zero);
+        let d = ggx_d_h(self.inv_ax, self.inv_ay, self.d_norm, h, len2);
+        let lo = ggx_lambda_len(self.ax2, self.ay2, V3::new(wo.x, wo.y, co));
+        let li = ggx_lambda_len(self.ax2, self.ay2, V3::new(wi.x, wi.y, ci));
+        let dv = d / (L::splat(2.0) * (lo * ci + li * co));
+        let pdf = d / (L::splat(2.0) * (co + lo));
+        let fr = self.fresnel.eval(oh / len2.sqrt());
+        let f = V3::new(fr.x * dv, fr.y * dv, fr.z * dv);
+        (
+            V3::select(valid, f, V3::splat([0.0; 3])),
+            L::select(valid, pdf, zero),
+        )
+    }
+}
+
 /// Energy compensation data of a conductor.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Compensation {
@@ -139,6 +267,9 @@ pub struct Conductor {
     pub fresnel: ConductorFresnel,
     /// Kulla–Conty compensation, when enabled and the lobe is rough.
     pub ms: Option<Compensation>,
+    /// The fused GGX kernel's constants (rough GGX with Smith correlated masking), derived
+    /// from the fields above by [`Conductor::new`].
+    pub ggx: Option<GgxConductor>,
 }
 
 impl Conductor {
@@ -157,6 +288,7 @@ impl Conductor {
             }
         });
         Self {
+            ggx: GgxConductor::new(&mf, masking, &fresnel),
             mf,
             masking,
             fresnel,
@@ -171,36 +303,55 @@ impl Conductor {
             .map_or(0.0, |c| (1.0 - c.curve.eval(mu_o)).clamp(0.0, 1.0))
     }
 
-    fn eval_upper(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        let mut f = match reflection_dg(&self.mf, self.masking, wo, wi) {
-            Some((dg, m)) => self.fresnel.eval(wo.dot(m)) * dg,
-            None => return Vec3::ZERO,
+    /// Fused f and pdf for directions already in the upper hemisphere.
+    fn eval_pdf_upper(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        let (mut f, spec) = match &self.ggx {
+            Some(k) => {
+                let (f, p) = k.eval_pdf(V3::from_vec3(wo), V3::from_vec3(wi));
+                (f.to_vec3(), p)
+            }
+            None => match reflection_dg(&self.mf, self.masking, wo, wi) {
+                Some((dg, m)) => (
+                    self.fresnel.eval(wo.dot(m)) * dg,
+                    reflection_pdf_m(&self.mf, wo, m),
+                ),
+                None => return (Vec3::ZERO, 0.0),
+            },
         };
-        if let Some(c) = &self.ms {
-            f += multiscatter_eval(&c.curve, c.fms, wo.z, wi.z);
-        }
-        f
-    }
-
-    fn pdf_upper(&self, wo: Vec3, wi: Vec3) -> f32 {
+        let Some(c) = &self.ms else {
+            return (f, spec);
+        };
+        f += multiscatter_eval(&c.curve, c.fms, wo.z, wi.z);
         let p = self.ms_prob(wo.z);
-        let spec = reflection_pdf(&self.mf, wo, wi);
-        if p > 0.0 {
+        let pdf = if p > 0.0 {
             (1.0 - p) * spec + p * cosine_hemisphere_pdf(wi.z)
         } else {
             spec
-        }
+        };
+        (f, pdf)
     }
 }
 
 impl Bxdf for Conductor {
     fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        self.eval_pdf(wo, wi).0
+    }
+
+    #[inline]
+    fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
         if self.mf.effectively_smooth() {
-            return Vec3::ZERO;
+            return (Vec3::ZERO, 0.0);
+        }
+        if self.ms.is_none()
+            && let Some(k) = &self.ggx
+        {
+            // The kernel mirrors the pair itself.
+            let (f, p) = k.eval_pdf(V3::from_vec3(wo), V3::from_vec3(wi));
+            return (f.to_vec3(), p);
         }
         match to_upper(wo, wi) {
-            Some((wo, wi)) => self.eval_upper(wo, wi),
-            None => Vec3::ZERO,
+            Some((wo, wi)) => self.eval_pdf_upper(wo, wi),
+            None => (Vec3::ZERO, 0.0),
         }
     }
 
@@ -231,19 +382,12 @@ impl Bxdf for Conductor {
         if wi.z <= 0.0 {
             return None;
         }
-        let f = self.eval_upper(wo_up, wi);
-        let pdf = self.pdf_upper(wo_up, wi);
+        let (f, pdf) = self.eval_pdf_upper(wo_up, wi);
         let wi = if below { flip_z(wi) } else { wi };
         Sample::new(wi, f, pdf, FLAG_REFLECTION)
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        if self.mf.effectively_smooth() {
-            return 0.0;
-        }
-        match to_upper(wo, wi) {
-            Some((wo, wi)) => self.pdf_upper(wo, wi),
-            None => 0.0,
-        }
+        self.eval_pdf(wo, wi).1
     }
 }

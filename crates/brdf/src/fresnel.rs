@@ -3,12 +3,14 @@
 //! - Exact unpolarized dielectric reflectance from either side, with total internal reflection
 //!   (Fresnel equations; Born & Wolf, *Principles of Optics*, §1.5.2; the form of pbrt-v4
 //!   `FrDielectric`, Pharr et al. 2023, §9.3.1).
-//! - Exact unpolarized conductor reflectance for a complex relative IOR η + ik
-//!   (pbrt-v4 `FrComplex`, §9.3.6), evaluated per RGB channel.
+//! - Exact unpolarized conductor reflectance for a complex relative IOR η + ik (the Fresnel
+//!   equations of pbrt-v4 `FrComplex`, §9.3.6), evaluated per RGB channel in Mitsuba 3's real
+//!   form (`fresnel_conductor_real`).
 //! - Schlick 1994, "An Inexpensive BRDF Model for Physically-based Rendering", eq. 15:
 //!   F ≈ F0 + (1 − F0)(1 − cos θ)⁵. For a dielectric seen from the denser side the cosine of the
 //!   transmitted angle is used and TIR returns 1, so the approximation is usable from both sides.
 
+use crate::lane::Lane;
 use glam::Vec3;
 
 /// Which Fresnel term a material uses.
@@ -114,76 +116,57 @@ pub fn fresnel_dielectric_mode(mode: FresnelMode, cos_i: f32, eta: f32) -> f32 {
     }
 }
 
-/// A complex number, only as much as the conductor Fresnel equations need. Written by hand
-/// (rather than taking `num-complex`) so that it reads line for line like its WGSL twin.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Complex {
-    re: f32,
-    im: f32,
+/// Per-channel constants of [`fresnel_conductor_real`] for the relative IOR η + ik:
+/// (η² − k², 4η²k²), computed once per material.
+#[inline]
+pub fn conductor_fresnel_consts(eta: f32, k: f32) -> (f32, f32) {
+    let (e2, k2) = (eta * eta, k * k);
+    (e2 - k2, 4.0 * e2 * k2)
 }
 
-impl Complex {
-    const fn new(re: f32, im: f32) -> Self {
-        Self { re, im }
-    }
-    fn add(self, o: Self) -> Self {
-        Self::new(self.re + o.re, self.im + o.im)
-    }
-    fn sub(self, o: Self) -> Self {
-        Self::new(self.re - o.re, self.im - o.im)
-    }
-    fn mul(self, o: Self) -> Self {
-        Self::new(
-            self.re * o.re - self.im * o.im,
-            self.re * o.im + self.im * o.re,
-        )
-    }
-    fn scale(self, s: f32) -> Self {
-        Self::new(self.re * s, self.im * s)
-    }
-    fn norm(self) -> f32 {
-        self.re * self.re + self.im * self.im
-    }
-    fn div(self, o: Self) -> Self {
-        let s = 1.0 / o.norm();
-        Self::new(
-            (self.re * o.re + self.im * o.im) * s,
-            (self.im * o.re - self.re * o.im) * s,
-        )
-    }
-    /// Principal square root (pbrt-v4 `pstd::sqrt(complex)`).
-    fn sqrt(self) -> Self {
-        let n = self.norm().sqrt();
-        if n == 0.0 {
-            return Self::new(0.0, 0.0);
-        }
-        let t1 = (0.5 * (n + self.re.abs())).sqrt();
-        let t2 = 0.5 * self.im / t1;
-        if self.re >= 0.0 {
-            Self::new(t1, t2)
-        } else {
-            Self::new(t2.abs(), t1.copysign(self.im))
-        }
-    }
+/// Exact unpolarized conductor reflectance in real arithmetic (Mitsuba 3
+/// `fresnel_conductor`, after the derivation of P. Lucas / S. Lagarde, "Memo on Fresnel
+/// equations", 2013): with `a_re` = η² − k², `b4` = 4η²k² (see [`conductor_fresnel_consts`]),
+/// c = cos θi, s² = 1 − c²,
+///
+/// ```text
+/// t  = η² − k² − s²,   a²+b² = √(t² + 4η²k²),   a = √((a²+b² + t)/2)
+/// Rs = (a²+b² + c² − 2ac) / (a²+b² + c² + 2ac)
+/// Rp = Rs (c²(a²+b²) + s⁴ − 2ac s²) / (c²(a²+b²) + s⁴ + 2ac s²),   F = (Rs + Rp)/2
+/// ```
+///
+/// 2 square roots and 2 divisions per channel (the complex form needed 3 complex divisions
+/// and a complex square root). A ratio whose denominator is 0 (the ideal reflector 0 + 0i at
+/// normal incidence, η = 1 + 0i at grazing) is the reflectance 1 of its limit. The cosine is
+/// clamped to [0, 1] and F to [0, 1].
+#[inline(always)]
+pub fn fresnel_conductor_real<L: Lane>(cos_i: L, a_re: f32, b4: f32) -> L {
+    let one = L::splat(1.0);
+    let zero = L::splat(0.0);
+    let c = cos_i.clamp(0.0, 1.0);
+    let c2 = c * c;
+    let s2 = one - c2;
+    let t = L::splat(a_re) - s2;
+    let a2b2 = (t * t + L::splat(b4)).sqrt();
+    let a = (L::splat(0.5) * (a2b2 + t)).max(zero).sqrt();
+    let t1 = a2b2 + c2;
+    let t2 = L::splat(2.0) * c * a;
+    let den_s = t1 + t2;
+    let rs = L::select(den_s.gt(zero), (t1 - t2) / den_s, one);
+    let t3 = a2b2 * c2 + s2 * s2;
+    let t4 = t2 * s2;
+    let den_p = t3 + t4;
+    let rp = rs * L::select(den_p.gt(zero), (t3 - t4) / den_p, one);
+    (L::splat(0.5) * (rs + rp)).clamp(0.0, 1.0)
 }
 
 /// Exact conductor reflectance for one channel: relative complex IOR `eta + i k`, incidence
-/// cosine clamped to [0, 1] (pbrt-v4 `FrComplex`). An IOR of exactly 0 + 0i is the ideal
-/// reflector and returns 1.
+/// cosine clamped to [0, 1] ([`fresnel_conductor_real`]). An IOR of exactly 0 + 0i is the
+/// ideal reflector and returns 1.
 #[inline]
 pub fn fresnel_complex(cos_i: f32, eta: f32, k: f32) -> f32 {
-    let cos_i = cos_i.clamp(0.0, 1.0);
-    let e = Complex::new(eta, k);
-    if e.norm() == 0.0 {
-        return 1.0;
-    }
-    let sin2_i = 1.0 - cos_i * cos_i;
-    let sin2_t = Complex::new(sin2_i, 0.0).div(e.mul(e));
-    let cos_t = Complex::new(1.0, 0.0).sub(sin2_t).sqrt();
-    let ci = Complex::new(cos_i, 0.0);
-    let r_parl = e.scale(cos_i).sub(cos_t).div(e.scale(cos_i).add(cos_t));
-    let r_perp = ci.sub(e.mul(cos_t)).div(ci.add(e.mul(cos_t)));
-    (0.5 * (r_parl.norm() + r_perp.norm())).clamp(0.0, 1.0)
+    let (a_re, b4) = conductor_fresnel_consts(eta, k);
+    fresnel_conductor_real(cos_i, a_re, b4)
 }
 
 /// Exact conductor reflectance per RGB channel.

@@ -1,7 +1,8 @@
 //! Lambertian reflection f = ρ/π (Lambert 1760), cosine-weighted sampling.
 //! Twin: `shaders/brdf/lambert.wgsl`.
 
-use crate::bsdf::{Bxdf, FLAG_REFLECTION, Sample, flip_z, to_upper};
+use crate::bsdf::{Bxdf, FLAG_REFLECTION, Sample, flip_z};
+use crate::lane::{Lane, V3};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use glam::{Vec2, Vec3};
 use std::f32::consts::FRAC_1_PI;
@@ -12,12 +13,30 @@ pub struct Lambert {
     pub reflectance: Vec3,
 }
 
+impl Lambert {
+    /// Fused f = ρ/π and pdf = |cos θi|/π for pairs on one side, else 0 (lanes; the one
+    /// definition behind `eval`, `pdf` and the batch path).
+    #[inline(always)]
+    pub fn eval_pdf_lanes<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (V3<L>, L) {
+        let valid = (wo.z * wi.z).gt(L::splat(0.0));
+        let f = (self.reflectance * FRAC_1_PI).to_array();
+        let pdf = wi.z.abs() * L::splat(FRAC_1_PI);
+        (
+            V3::select(valid, V3::splat(f), V3::splat([0.0; 3])),
+            L::select(valid, pdf, L::splat(0.0)),
+        )
+    }
+}
+
 impl Bxdf for Lambert {
     fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        match to_upper(wo, wi) {
-            Some(_) => self.reflectance * FRAC_1_PI,
-            None => Vec3::ZERO,
-        }
+        self.eval_pdf(wo, wi).0
+    }
+
+    #[inline]
+    fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        let (f, p) = self.eval_pdf_lanes(V3::from_vec3(wo), V3::from_vec3(wi));
+        (f.to_vec3(), p)
     }
 
     fn sample(&self, wo: Vec3, _uc: f32, u: Vec2) -> Option<Sample> {
@@ -43,9 +62,6 @@ impl Bxdf for Lambert {
     }
 
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        match to_upper(wo, wi) {
-            Some((_, wi)) => cosine_hemisphere_pdf(wi.z),
-            None => 0.0,
-        }
+        self.eval_pdf(wo, wi).1
     }
 }

@@ -19,6 +19,7 @@
 //! - `pdf` is the solid-angle density of the material's default sampling strategy: visible
 //!   normals for GGX and Beckmann, the full NDF for Blinn–Phong; mixtures carry their weights.
 
+pub mod batch;
 pub mod bench;
 pub mod bsdf;
 pub mod conductor;
@@ -27,6 +28,7 @@ pub mod frame;
 pub mod fresnel;
 pub mod gpu_layout;
 pub mod lambert;
+pub mod lane;
 pub mod masking;
 pub mod material;
 pub mod microfacet;

@@ -29,6 +29,7 @@
 //!   cos θm = u^{1/(n+2)}).
 
 use crate::frame::{cos_theta, sin2_theta};
+use crate::lane::{Lane, V3};
 use crate::special::{GL16_LN_X, GL16_W, erf_inv, erf_inv_1p, erfc, expm1};
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
@@ -135,12 +136,13 @@ impl Microfacet {
         }
         let (ax, ay) = (self.alpha_x, self.alpha_y);
         match self.kind {
-            DistributionKind::Ggx => {
-                let sx = m.x / ax;
-                let sy = m.y / ay;
-                let t = sx * sx + sy * sy + z2;
-                1.0 / (PI * ax * ay * t * t)
-            }
+            DistributionKind::Ggx => ggx_d_h(
+                1.0 / ax,
+                1.0 / ay,
+                FRAC_1_PI / (ax * ay),
+                V3::from_vec3(m),
+                1.0,
+            ),
             DistributionKind::Beckmann => {
                 let sx = m.x / ax;
                 let sy = m.y / ay;
@@ -251,6 +253,27 @@ impl Microfacet {
             DistributionKind::Blinn => self.sample_full(u),
         }
     }
+}
+
+/// GGX D(m) for m = h/|h| from the unnormalised h and `len2` = |h|² (Heitz 2014, eq. 85, with
+/// the normalisation folded in): D = d_norm (|h|² / t)², t = (hx/αx)² + (hy/αy)² + hz², and
+/// `d_norm` = 1/(π αx αy), `inv_ax` = 1/αx, `inv_ay` = 1/αy precomputed per material. The
+/// half vector is never normalised (one division, no square root).
+#[inline(always)]
+pub fn ggx_d_h<L: Lane>(inv_ax: f32, inv_ay: f32, d_norm: f32, h: V3<L>, len2: L) -> L {
+    let sx = h.x * L::splat(inv_ax);
+    let sy = h.y * L::splat(inv_ay);
+    let r = len2 / (sx * sx + sy * sy + h.z * h.z);
+    L::splat(d_norm) * r * r
+}
+
+/// ℓ(ω) = √(αx²ωx² + αy²ωy² + ωz²) = |ωz| √(1 + α²tan²θ) for `ax2` = αx², `ay2` = αy²: the GGX
+/// Smith terms in product form, 1 + Λ(ω) = (|ωz| + ℓ)/(2|ωz|) (Heitz 2014, eq. 86), so
+/// G1 = 2|ωz|/(|ωz| + ℓ) and the height-correlated G2/(4 cos θo cos θi) =
+/// 1/(2(ℓo |cos θi| + ℓi |cos θo|)) (Heitz 2014, eq. 99) — sums of positive terms only.
+#[inline(always)]
+pub fn ggx_lambda_len<L: Lane>(ax2: f32, ay2: f32, w: V3<L>) -> L {
+    (L::splat(ax2) * w.x * w.x + L::splat(ay2) * w.y * w.y + w.z * w.z).sqrt()
 }
 
 /// Exact Beckmann Λ for |cos θ| = `c` and s2 = αx²ωx² + αy²ωy² (so a = c/√s2).

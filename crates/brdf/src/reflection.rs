@@ -39,7 +39,13 @@ pub fn reflection_pdf(mf: &Microfacet, wo: Vec3, wi: Vec3) -> f32 {
     if len2 == 0.0 {
         return 0.0;
     }
-    let m = h / len2.sqrt();
+    reflection_pdf_m(mf, wo, h / len2.sqrt())
+}
+
+/// [`reflection_pdf`] from the half vector `m` (unit, upper hemisphere) of the pair, for a
+/// caller that computed it already.
+#[inline]
+pub fn reflection_pdf_m(mf: &Microfacet, wo: Vec3, m: Vec3) -> f32 {
     let om = wo.dot(m);
     if om <= 0.0 {
         return 0.0;

@@ -1,13 +1,20 @@
 //! `specula bench brdf [--threads N] [--json]`: evaluates the same batch of 1M random direction
-//! pairs with every model and prints Mevals/s, single-threaded and on N threads (rayon). The
-//! batch is generated once (fixed seed, directions uniform on the sphere, wi mirrored to wo's
-//! side for reflection models so no evaluation is a trivial zero) and the BSDF is built before
-//! the clock starts. `--json` prints one object {"model": Mevals/s on N threads, ...}.
+//! pairs with every model and prints Mevals/s of the fused `eval_pdf` three ways: the scalar
+//! call in a loop (one thread), the structure-of-arrays batch path on one thread
+//! (`batch::eval_pdf_batch`, SIMD lane kernels where the model has one), and the batch path
+//! on N threads (`batch::eval_pdf_batch_par`, rayon). The batch is generated once (fixed
+//! seed, directions uniform on the sphere, wi mirrored to wo's side for reflection models so
+//! no evaluation is a trivial zero), the BSDF is built and the outputs allocated before the
+//! clock starts; each figure is the best of 3 runs. `--json` prints one object
+//! {"threads": N, "simd": "...", "pairs": n, "models": {"model": {"scalar": .., "batch_1t": ..,
+//! "batch_nt": .., "lanes": bool}}}.
 
 use anyhow::Context;
 use glam::Vec3;
 use rand::{Rng, SeedableRng};
-use rayon::prelude::*;
+use specula_brdf::batch::{
+    DirBuf, EvalPdfBuf, eval_pdf_batch, eval_pdf_batch_par, has_lane_kernel, simd_target,
+};
 use specula_brdf::bench::MODELS;
 use specula_brdf::{Bxdf, MaterialDesc};
 use std::time::Instant;
@@ -53,15 +60,27 @@ fn batch(n: usize, reflection_only: bool) -> Vec<(Vec3, Vec3)> {
         .collect()
 }
 
-/// Mevals/s of `f` over the batch, best of 3 runs.
-fn time(pairs: &[(Vec3, Vec3)], run: impl Fn(&[(Vec3, Vec3)]) -> f32) -> f64 {
+/// Mevals/s of `run` over `n` pairs, best of 3 runs.
+fn time(n: usize, mut run: impl FnMut()) -> f64 {
     let mut best = f64::INFINITY;
     for _ in 0..3 {
         let t = Instant::now();
-        std::hint::black_box(run(pairs));
+        run();
         best = best.min(t.elapsed().as_secs_f64());
     }
-    pairs.len() as f64 / best / 1e6
+    n as f64 / best / 1e6
+}
+
+/// The pairs in structure-of-arrays form.
+fn soa(pairs: &[(Vec3, Vec3)]) -> (DirBuf, DirBuf) {
+    (
+        pairs.iter().map(|p| p.0).collect(),
+        pairs.iter().map(|p| p.1).collect(),
+    )
+}
+
+fn round3(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
 }
 
 pub fn run(cmd: &BenchCommand) -> anyhow::Result<bool> {
@@ -78,46 +97,88 @@ pub fn run(cmd: &BenchCommand) -> anyhow::Result<bool> {
         .context("building the thread pool")?;
     let refl = batch(args.pairs, true);
     let any = batch(args.pairs, false);
-    let mut json = serde_json::Map::new();
+    let (refl_o, refl_i) = soa(&refl);
+    let (any_o, any_i) = soa(&any);
+    let mut out = EvalPdfBuf::zeros(args.pairs);
+    let mut models = serde_json::Map::new();
     if !args.json {
         println!(
-            "{:<28} {:>12} {:>14}",
+            "{:<28} {:>10} {:>12} {:>14}  (SIMD: {})",
             "model",
-            "1 thread",
-            format!("{threads} threads")
+            "scalar",
+            "batch 1 thr",
+            format!("batch {threads} thr"),
+            simd_target()
         );
     }
     for (name, mat) in MODELS {
         let bsdf = MaterialDesc::from_json_str(mat)
             .with_context(|| format!("bench material {name}"))?
             .build();
-        let pairs = if name.starts_with("dielectric") {
-            &any
+        let (pairs, wo, wi) = if name.starts_with("dielectric") {
+            (&any, &any_o, &any_i)
         } else {
-            &refl
+            (&refl, &refl_o, &refl_i)
         };
-        let eval_sum = |ps: &[(Vec3, Vec3)]| {
-            ps.iter()
-                .map(|(o, i)| bsdf.eval(*o, *i).x + bsdf.pdf(*o, *i))
-                .sum::<f32>()
-        };
-        let single = time(pairs, eval_sum);
-        let multi =
-            pool.install(|| time(pairs, |ps| ps.par_chunks(4096).map(eval_sum).sum::<f32>()));
+        let scalar = time(pairs.len(), || {
+            let s: f32 = pairs
+                .iter()
+                .map(|(o, i)| {
+                    let (f, p) = bsdf.eval_pdf(*o, *i);
+                    f.x + p
+                })
+                .sum();
+            std::hint::black_box(s);
+        });
+        let mut batch_err = Ok(());
+        let single = time(pairs.len(), || {
+            batch_err = batch_err.clone().and(eval_pdf_batch(
+                &bsdf,
+                wo.as_dirs(),
+                wi.as_dirs(),
+                out.as_out(),
+            ));
+            std::hint::black_box(&out);
+        });
+        let multi = pool.install(|| {
+            time(pairs.len(), || {
+                batch_err = batch_err.clone().and(eval_pdf_batch_par(
+                    &bsdf,
+                    wo.as_dirs(),
+                    wi.as_dirs(),
+                    out.as_out(),
+                ));
+                std::hint::black_box(&out);
+            })
+        });
+        batch_err.with_context(|| format!("batch of model {name}"))?;
+        let lanes = has_lane_kernel(&bsdf);
         if args.json {
-            json.insert(
+            models.insert(
                 (*name).into(),
-                serde_json::json!((multi * 1000.0).round() / 1000.0),
+                serde_json::json!({
+                    "scalar": round3(scalar),
+                    "batch_1t": round3(single),
+                    "batch_nt": round3(multi),
+                    "lanes": lanes,
+                }),
             );
         } else {
-            println!("{name:<28} {single:>10.2} M {multi:>12.2} M");
+            let tag = if lanes { "" } else { " (scalar loop)" };
+            println!("{name:<28} {scalar:>8.2} M {single:>10.2} M {multi:>12.2} M{tag}");
         }
     }
     if args.json {
-        println!("{}", serde_json::Value::Object(json));
+        let doc = serde_json::json!({
+            "threads": threads,
+            "simd": simd_target(),
+            "pairs": args.pairs,
+            "models": serde_json::Value::Object(models),
+        });
+        println!("{doc}");
     } else {
         println!(
-            "(Mevals/s; one eval = f(wo, wi) and pdf(wo, wi); {} pairs per model)",
+            "(Mevals/s; one eval = f(wo, wi) and pdf(wo, wi) fused; {} pairs per model)",
             args.pairs
         );
     }

@@ -3,18 +3,25 @@
 //! are in the local shading frame, any length > 0, normalised here (in f64). Exits non-zero if
 //! any line failed.
 //!
-//! Throughput: input is read in blocks of lines that rayon evaluates in parallel (output order
-//! kept); built materials are cached by their raw JSON text, so a stream with few distinct
-//! materials pays parsing and table integration once per material.
+//! Streaming, in memory that does not grow with the input: stdin is read in chunks of
+//! [`CHUNK`] bytes cut at a line end; each chunk is split into blocks of about [`BLOCK`] bytes
+//! that rayon parses and evaluates in parallel, and the blocks' outputs are written in input
+//! order before the next chunk is read. Within a block, consecutive lines with the same
+//! material text form a run whose directions are gathered in structure-of-arrays form and
+//! evaluated with `batch::eval_pdf_batch` (the SIMD lane kernels where the model has one).
+//! Built materials are cached by their raw JSON text (a material change within a block is one
+//! cache look-up), so a stream with few distinct materials pays parsing and table
+//! integration once per material. Numbers are written as serde_json writes f32 (`zmij`).
 
 use anyhow::Context;
 use glam::Vec3;
 use rayon::prelude::*;
 use serde::Deserialize;
 use serde_json::value::RawValue;
-use specula_brdf::{Bsdf, Bxdf, MaterialDesc};
+use specula_brdf::batch::{DirBuf, EvalPdfBuf, eval_pdf_batch};
+use specula_brdf::{Bsdf, MaterialDesc};
 use std::collections::HashMap;
-use std::io::{BufRead, BufWriter, Write};
+use std::io::{Read, Write};
 use std::sync::{Arc, RwLock};
 
 /// Arguments of `specula eval` (none yet: the input is stdin).
@@ -72,75 +79,223 @@ fn direction(name: &str, v: [f64; 3]) -> Result<Vec3, String> {
     ))
 }
 
-/// Evaluates one input line into one output line; `Err` carries the error line.
-fn eval_line(cache: &Cache, text: &str) -> Result<String, String> {
+/// One parsed input line: the material text and the normalised directions.
+fn parse_line(text: &str) -> Result<(&str, Vec3, Vec3), String> {
     let line: Line = serde_json::from_str(text).map_err(|e| format!("invalid input line: {e}"))?;
     let wo = direction("wo", line.wo)?;
     let wi = direction("wi", line.wi)?;
-    let built = cache.get(line.material.get());
-    let bsdf = built.as_ref().as_ref().map_err(|e| e.clone())?;
-    let f = bsdf.eval(wo, wi);
-    let pdf = bsdf.pdf(wo, wi);
-    if !f.is_finite() || !pdf.is_finite() {
-        return Err(format!(
-            "non-finite result f={f} pdf={pdf} (a bug: please report the line)"
-        ));
-    }
-    #[derive(serde::Serialize)]
-    struct Out {
-        f: [f32; 3],
-        pdf: f32,
-    }
-    serde_json::to_string(&Out {
-        f: f.to_array(),
-        pdf,
-    })
-    .map_err(|e| e.to_string())
+    Ok((line.material.get(), wo, wi))
 }
 
-/// Lines per parallel block.
-const BLOCK: usize = 1 << 15;
+/// A run of consecutive lines with one material, gathered for the batch path.
+struct Run<'a> {
+    material: &'a str,
+    built: Built,
+    wo: DirBuf,
+    wi: DirBuf,
+    out: EvalPdfBuf,
+}
+
+fn write_error(out: &mut Vec<u8>, line_no: usize, e: &str) {
+    let msg = serde_json::json!({ "error": format!("line {line_no}: {e}") });
+    out.extend_from_slice(msg.to_string().as_bytes());
+    out.push(b'\n');
+}
+
+impl Run<'_> {
+    /// Evaluates the gathered lines (first line number `first`) and appends their output.
+    fn flush(&mut self, out: &mut Vec<u8>, first: usize, ok: &mut bool) {
+        let n = self.wo.len();
+        if n == 0 {
+            return;
+        }
+        match self.built.as_ref() {
+            Err(e) => {
+                for j in 0..n {
+                    *ok = false;
+                    write_error(out, first + j, e);
+                }
+            }
+            Ok(bsdf) => {
+                self.out.resize(n);
+                // The lengths agree by construction, so the batch cannot fail; report it as a
+                // line error rather than panic if it ever did.
+                if let Err(e) = eval_pdf_batch(
+                    bsdf,
+                    self.wo.as_dirs(),
+                    self.wi.as_dirs(),
+                    self.out.as_out(),
+                ) {
+                    for j in 0..n {
+                        *ok = false;
+                        write_error(out, first + j, &e.to_string());
+                    }
+                } else {
+                    let mut num = zmij::Buffer::new();
+                    for j in 0..n {
+                        let (f, pdf) = self.out.get(j);
+                        if !f.is_finite() || !pdf.is_finite() {
+                            *ok = false;
+                            write_error(
+                                out,
+                                first + j,
+                                &format!(
+                                    "non-finite result f={f} pdf={pdf} (a bug: please report the line)"
+                                ),
+                            );
+                            continue;
+                        }
+                        out.extend_from_slice(b"{\"f\":[");
+                        out.extend_from_slice(num.format_finite(f.x).as_bytes());
+                        out.push(b',');
+                        out.extend_from_slice(num.format_finite(f.y).as_bytes());
+                        out.push(b',');
+                        out.extend_from_slice(num.format_finite(f.z).as_bytes());
+                        out.extend_from_slice(b"],\"pdf\":");
+                        out.extend_from_slice(num.format_finite(pdf).as_bytes());
+                        out.extend_from_slice(b"}\n");
+                    }
+                }
+            }
+        }
+        self.wo.clear();
+        self.wi.clear();
+    }
+}
+
+/// Evaluates a block of whole lines whose first line is number `first_line`; returns the
+/// output bytes and whether every line succeeded.
+fn eval_block(cache: &Cache, block: &[u8], first_line: usize) -> (Vec<u8>, bool) {
+    let mut out = Vec::with_capacity(block.len());
+    let mut ok = true;
+    let mut run: Option<Run> = None;
+    let mut run_first = first_line;
+    let mut line_no = first_line;
+    for raw in block.split_inclusive(|b| *b == b'\n') {
+        let raw = raw.strip_suffix(b"\n").unwrap_or(raw);
+        let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
+        let parsed = std::str::from_utf8(raw)
+            .map_err(|e| format!("invalid input line: {e}"))
+            .and_then(parse_line);
+        match parsed {
+            Ok((material, wo, wi)) => {
+                if run.as_ref().is_some_and(|r| r.material != material) {
+                    if let Some(r) = run.as_mut() {
+                        r.flush(&mut out, run_first, &mut ok);
+                    }
+                    run = None;
+                }
+                let r = run.get_or_insert_with(|| {
+                    run_first = line_no;
+                    Run {
+                        material,
+                        built: cache.get(material),
+                        wo: DirBuf::default(),
+                        wi: DirBuf::default(),
+                        out: EvalPdfBuf::default(),
+                    }
+                });
+                if r.wo.is_empty() {
+                    run_first = line_no;
+                }
+                r.wo.push(wo);
+                r.wi.push(wi);
+            }
+            Err(e) => {
+                if let Some(r) = run.as_mut() {
+                    r.flush(&mut out, run_first, &mut ok);
+                }
+                ok = false;
+                write_error(&mut out, line_no, &e);
+            }
+        }
+        line_no += 1;
+    }
+    if let Some(r) = run.as_mut() {
+        r.flush(&mut out, run_first, &mut ok);
+    }
+    (out, ok)
+}
+
+/// Bytes read from stdin per chunk (the memory bound, with the chunk's output).
+const CHUNK: usize = 8 << 20;
+
+/// Bytes per parallel block within a chunk.
+const BLOCK: usize = 64 << 10;
+
+/// Splits `chunk` (whole lines) into blocks of about [`BLOCK`] bytes at line ends, with the
+/// number of the first line of each.
+fn blocks(chunk: &[u8], first_line: usize) -> (Vec<(&[u8], usize)>, usize) {
+    let mut out = Vec::with_capacity(chunk.len() / BLOCK + 1);
+    let mut rest = chunk;
+    let mut line = first_line;
+    while !rest.is_empty() {
+        let cut = if rest.len() <= BLOCK {
+            rest.len()
+        } else {
+            rest[BLOCK..]
+                .iter()
+                .position(|b| *b == b'\n')
+                .map_or(rest.len(), |p| BLOCK + p + 1)
+        };
+        let (b, r) = rest.split_at(cut);
+        out.push((b, line));
+        line += b.iter().filter(|c| **c == b'\n').count() + usize::from(!b.ends_with(b"\n"));
+        rest = r;
+    }
+    (out, line)
+}
 
 pub fn run(_args: &EvalArgs) -> anyhow::Result<bool> {
     let cache = Cache::default();
     let stdin = std::io::stdin();
     let mut input = stdin.lock();
     let stdout = std::io::stdout();
-    let mut out = BufWriter::with_capacity(1 << 20, stdout.lock());
+    let mut out = stdout.lock();
     let mut ok = true;
-    let mut lines: Vec<String> = Vec::with_capacity(BLOCK);
-    let mut line_no = 0usize;
+    let mut buf: Vec<u8> = Vec::with_capacity(CHUNK + (64 << 10));
+    let mut line_no = 1usize;
+    let mut eof = false;
+    let mut read_more = |buf: &mut Vec<u8>, eof: &mut bool| -> anyhow::Result<()> {
+        let start = buf.len();
+        buf.resize(start + (64 << 10), 0);
+        let n = input.read(&mut buf[start..]).context("reading stdin")?;
+        buf.truncate(start + n);
+        *eof |= n == 0;
+        Ok(())
+    };
     loop {
-        lines.clear();
-        for _ in 0..BLOCK {
-            let mut s = String::new();
-            if input.read_line(&mut s).context("reading stdin")? == 0 {
-                break;
-            }
-            lines.push(s);
+        // Fill the chunk up to CHUNK bytes, then cut after its last newline; the partial line
+        // moves to the next chunk.
+        while buf.len() < CHUNK && !eof {
+            read_more(&mut buf, &mut eof)?;
         }
-        if lines.is_empty() {
-            break;
-        }
-        let results: Vec<Result<String, String>> = lines
-            .par_iter()
-            .map(|l| eval_line(&cache, l.trim_end_matches(['\n', '\r'])))
-            .collect();
-        for r in results {
-            line_no += 1;
-            match r {
-                Ok(s) => writeln!(out, "{s}"),
-                Err(e) => {
-                    ok = false;
-                    let msg = serde_json::json!({ "error": format!("line {line_no}: {e}") });
-                    writeln!(out, "{msg}")
+        let cut = if eof {
+            buf.len()
+        } else {
+            match buf.iter().rposition(|b| *b == b'\n') {
+                Some(p) => p + 1,
+                None => {
+                    // A line longer than the chunk: keep reading into it.
+                    read_more(&mut buf, &mut eof)?;
+                    continue;
                 }
             }
-            .context("writing stdout")?;
-        }
-        if lines.len() < BLOCK {
+        };
+        if cut == 0 {
             break;
         }
+        let (parts, next_line) = blocks(&buf[..cut], line_no);
+        let results: Vec<(Vec<u8>, bool)> = parts
+            .par_iter()
+            .map(|(b, first)| eval_block(&cache, b, *first))
+            .collect();
+        for (bytes, good) in &results {
+            ok &= good;
+            out.write_all(bytes).context("writing stdout")?;
+        }
+        line_no = next_line;
+        buf.drain(..cut);
     }
     out.flush().context("writing stdout")?;
     Ok(ok)

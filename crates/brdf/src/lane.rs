@@ -1,0 +1,262 @@
+//! The lane abstraction that lets one definition of a formula run on one value (`f32`) or on
+//! [`LANES`] values at once ([`F32s`]). CPU only (no WGSL twin: the GPU is SIMT already).
+//!
+//! [`F32s`] is a plain `[f32; LANES]` with element-wise operators, written so that LLVM turns
+//! each operation into one vector instruction once the caller is inlined into a kernel compiled
+//! for a wide target (see `batch`): compares produce all-ones/all-zeros `u32` masks and `select`
+//! is a bit blend, so there is no per-lane branch. Every operation is a single IEEE-754
+//! correctly rounded operation (+, −, ×, ÷, √, compare, select) and nothing is fused or
+//! reordered (Rust never contracts a·b + c into an FMA), so a formula written once over
+//! [`Lane`] gives bit-identical results on `f32` and on every lane of [`F32s`], whatever
+//! instruction set the kernel was compiled for.
+
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+/// Lanes per SIMD value: 8 × f32 fills an AVX2 register (and half an AVX-512 one; two
+/// independent chains per AVX-512 kernel iteration come from the loop unrolling).
+pub const LANES: usize = 8;
+
+/// A value that is one or several f32 lanes.
+pub trait Lane:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// The result of a comparison, one flag per lane.
+    type Mask: Copy
+        + BitAnd<Output = Self::Mask>
+        + BitOr<Output = Self::Mask>
+        + Not<Output = Self::Mask>;
+    fn splat(x: f32) -> Self;
+    fn sqrt(self) -> Self;
+    fn abs(self) -> Self;
+    /// `if self < o { self } else { o }` per lane (the same NaN rule on every type).
+    fn min(self, o: Self) -> Self;
+    /// `if self > o { self } else { o }` per lane.
+    fn max(self, o: Self) -> Self;
+    fn lt(self, o: Self) -> Self::Mask;
+    fn le(self, o: Self) -> Self::Mask;
+    fn gt(self, o: Self) -> Self::Mask;
+    /// Per lane: `a` where `m` is set, else `b`.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+
+    /// Clamped to [lo, hi] (`max` first, so NaN maps to `lo`).
+    #[inline(always)]
+    fn clamp(self, lo: f32, hi: f32) -> Self {
+        self.max(Self::splat(lo)).min(Self::splat(hi))
+    }
+}
+
+impl Lane for f32 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f32::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f32::abs(self)
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        if self < o { self } else { o }
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        if self > o { self } else { o }
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> bool {
+        self < o
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> bool {
+        self <= o
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> bool {
+        self > o
+    }
+    #[inline(always)]
+    fn select(m: bool, a: Self, b: Self) -> Self {
+        if m { a } else { b }
+    }
+}
+
+/// [`LANES`] f32 values (structure of arrays).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(transparent)]
+pub struct F32s(pub [f32; LANES]);
+
+/// [`LANES`] comparison flags, each all ones (true) or all zeros.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(transparent)]
+pub struct Mask32(pub [u32; LANES]);
+
+macro_rules! lanewise {
+    ($t:ident, $tr:ident, $f:ident, $op:tt) => {
+        impl $tr for $t {
+            type Output = $t;
+            #[inline(always)]
+            fn $f(self, o: $t) -> $t {
+                $t(std::array::from_fn(|i| self.0[i] $op o.0[i]))
+            }
+        }
+    };
+}
+lanewise!(F32s, Add, add, +);
+lanewise!(F32s, Sub, sub, -);
+lanewise!(F32s, Mul, mul, *);
+lanewise!(F32s, Div, div, /);
+lanewise!(Mask32, BitAnd, bitand, &);
+lanewise!(Mask32, BitOr, bitor, |);
+
+impl Neg for F32s {
+    type Output = F32s;
+    #[inline(always)]
+    fn neg(self) -> F32s {
+        F32s(self.0.map(|x| -x))
+    }
+}
+
+impl Not for Mask32 {
+    type Output = Mask32;
+    #[inline(always)]
+    fn not(self) -> Mask32 {
+        Mask32(self.0.map(|x| !x))
+    }
+}
+
+#[inline(always)]
+fn flag(b: bool) -> u32 {
+    if b { u32::MAX } else { 0 }
+}
+
+impl Lane for F32s {
+    type Mask = Mask32;
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        F32s([x; LANES])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        F32s(self.0.map(f32::sqrt))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        F32s(self.0.map(|x| f32::from_bits(x.to_bits() & 0x7fff_ffff)))
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        F32s(std::array::from_fn(|i| {
+            if self.0[i] < o.0[i] {
+                self.0[i]
+            } else {
+                o.0[i]
+            }
+        }))
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        F32s(std::array::from_fn(|i| {
+            if self.0[i] > o.0[i] {
+                self.0[i]
+            } else {
+                o.0[i]
+            }
+        }))
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> Mask32 {
+        Mask32(std::array::from_fn(|i| flag(self.0[i] < o.0[i])))
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> Mask32 {
+        Mask32(std::array::from_fn(|i| flag(self.0[i] <= o.0[i])))
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> Mask32 {
+        Mask32(std::array::from_fn(|i| flag(self.0[i] > o.0[i])))
+    }
+    #[inline(always)]
+    fn select(m: Mask32, a: Self, b: Self) -> Self {
+        F32s(std::array::from_fn(|i| {
+            f32::from_bits((m.0[i] & a.0[i].to_bits()) | (!m.0[i] & b.0[i].to_bits()))
+        }))
+    }
+}
+
+/// A 3-vector of lanes (x, y, z each a [`Lane`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct V3<L> {
+    pub x: L,
+    pub y: L,
+    pub z: L,
+}
+
+impl<L: Lane> V3<L> {
+    #[inline(always)]
+    pub fn new(x: L, y: L, z: L) -> Self {
+        Self { x, y, z }
+    }
+    #[inline(always)]
+    pub fn splat(v: [f32; 3]) -> Self {
+        Self::new(L::splat(v[0]), L::splat(v[1]), L::splat(v[2]))
+    }
+    #[inline(always)]
+    pub fn dot(self, o: Self) -> L {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+    #[inline(always)]
+    pub fn add(self, o: Self) -> Self {
+        Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+    #[inline(always)]
+    pub fn scale(self, s: L) -> Self {
+        Self::new(self.x * s, self.y * s, self.z * s)
+    }
+    #[inline(always)]
+    pub fn select(m: L::Mask, a: Self, b: Self) -> Self {
+        Self::new(
+            L::select(m, a.x, b.x),
+            L::select(m, a.y, b.y),
+            L::select(m, a.z, b.z),
+        )
+    }
+}
+
+impl V3<f32> {
+    #[inline(always)]
+    pub fn from_vec3(v: glam::Vec3) -> Self {
+        Self::new(v.x, v.y, v.z)
+    }
+    #[inline(always)]
+    pub fn to_vec3(self) -> glam::Vec3 {
+        glam::Vec3::new(self.x, self.y, self.z)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn select_and_compare_agree_with_scalar() {
+        let a = F32s(std::array::from_fn(|i| i as f32 - 3.5));
+        let b = F32s::splat(0.25);
+        let s = F32s::select(a.lt(b), a, b);
+        for i in 0..LANES {
+            let want = f32::select(a.0[i].lt(b.0[i]), a.0[i], b.0[i]);
+            assert_eq!(s.0[i], want);
+            assert_eq!(a.min(b).0[i], a.0[i].min(b.0[i]));
+            assert_eq!(a.abs().0[i], a.0[i].abs());
+        }
+    }
+}
