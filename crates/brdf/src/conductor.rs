@@ -226,8 +226,8 @@ impl GgxConductor {
     /// ```
     ///
     /// (Walter et al. 2007 eqs. 14 and 20; Heitz 2018 eq. 3 for the visible-normal pdf, where
-    /// the |wo·m| of D_wo cancels the Jacobian 1/(4 wo·m)). 0 for pairs on opposite sides, on
-    /// the horizon, or with wo·h ≤ 0.
+    /// the |wo·m| of D_wo cancels the Jacobian 1/(4 wo·m)). Both 0 for pairs on opposite sides
+    /// or on the horizon; the pdf also 0 where wo·h ≤ 0.
     #[inline(always)]
     pub fn eval_pdf<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (V3<L>, L) {
         let zero = L::splat(0.0);
@@ -236,7 +236,10 @@ impl GgxConductor {
         let h = V3::new(wo.x + wi.x, wo.y + wi.y, co + ci);
         let len2 = h.dot(h);
         let oh = wo.x * h.x + wo.y * h.y + co * h.z;
-        let valid = (wo.z * wi.z).gt(zero) & oh.gt(zero);
+        // f needs both directions on one side (then h_z > 0, so |h|² > 0); the pdf also needs
+        // a front-facing facet, wo·h > 0 (it is 1 + wo·wi ≥ 0 for unit vectors).
+        let valid = (wo.z * wi.z).gt(zero);
+        let valid_pdf = valid & oh.gt(zero);
         let d = ggx_d_h(self.inv_ax, self.inv_ay, self.d_norm, h, len2);
         let lo = ggx_lambda_len(self.ax2, self.ay2, V3::new(wo.x, wo.y, co));
         let li = ggx_lambda_len(self.ax2, self.ay2, V3::new(wi.x, wi.y, ci));
@@ -246,7 +249,7 @@ impl GgxConductor {
         let f = V3::new(fr.x * dv, fr.y * dv, fr.z * dv);
         (
             V3::select(valid, f, V3::splat([0.0; 3])),
-            L::select(valid, pdf, zero),
+            L::select(valid_pdf, pdf, zero),
         )
     }
 }

@@ -171,7 +171,11 @@ fn eval_block(cache: &Cache, block: &[u8], first_line: usize) -> (Vec<u8>, bool)
     let mut run: Option<Run> = None;
     let mut run_first = first_line;
     let mut line_no = first_line;
-    for raw in block.split_inclusive(|b| *b == b'\n') {
+    let mut rest = block;
+    while !rest.is_empty() {
+        let end = memchr::memchr(b'\n', rest).map_or(rest.len(), |p| p + 1);
+        let (raw, r) = rest.split_at(end);
+        rest = r;
         let raw = raw.strip_suffix(b"\n").unwrap_or(raw);
         let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
         let parsed = std::str::from_utf8(raw)
@@ -233,14 +237,11 @@ fn blocks(chunk: &[u8], first_line: usize) -> (Vec<(&[u8], usize)>, usize) {
         let cut = if rest.len() <= BLOCK {
             rest.len()
         } else {
-            rest[BLOCK..]
-                .iter()
-                .position(|b| *b == b'\n')
-                .map_or(rest.len(), |p| BLOCK + p + 1)
+            memchr::memchr(b'\n', &rest[BLOCK..]).map_or(rest.len(), |p| BLOCK + p + 1)
         };
         let (b, r) = rest.split_at(cut);
         out.push((b, line));
-        line += b.iter().filter(|c| **c == b'\n').count() + usize::from(!b.ends_with(b"\n"));
+        line += memchr::memchr_iter(b'\n', b).count() + usize::from(!b.ends_with(b"\n"));
         rest = r;
     }
     (out, line)
@@ -273,7 +274,7 @@ pub fn run(_args: &EvalArgs) -> anyhow::Result<bool> {
         let cut = if eof {
             buf.len()
         } else {
-            match buf.iter().rposition(|b| *b == b'\n') {
+            match memchr::memrchr(b'\n', &buf) {
                 Some(p) => p + 1,
                 None => {
                     // A line longer than the chunk: keep reading into it.
