@@ -1,16 +1,14 @@
 //! The closed set of BSDFs and the one dispatch over it. Twin: `shaders/brdf/bsdf.wgsl`
 //! (`bsdf_flags`, `bsdf_eval`, `bsdf_pdf`, `bsdf_eval_pdf`, `bsdf_sample`).
 
+use crate::material::BsdfKind;
 use crate::{
     conductor::Conductor, dielectric::Dielectric, lambert::Lambert, oren_nayar::OrenNayar,
     plastic::Plastic,
 };
-use crate::material::BsdfKind;
 use glam::{Vec2, Vec3};
 
-pub use crate::sample::{
-    FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION, Sample, flip_z, to_upper,
-};
+pub use crate::sample::{FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION, Sample, flip_z, to_upper};
 
 /// [`Bsdf::flags`]: reflection only, the same on both sides (wo and wi are mirrored to the
 /// upper hemisphere together). WGSL `BSDF_TWO_SIDED`.
@@ -121,7 +119,9 @@ impl Bsdf {
 
     /// f(wo, wi) and the pdf of sampling wi together (WGSL `bsdf_eval_pdf`), as a renderer
     /// needs both at each next-event vertex (Mitsuba 3's `eval_pdf`).
+    /// The models' fused `Bxdf::eval_pdf` (the same values as `eval` and `pdf`).
+    #[inline]
     pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
-        (self.eval(wo, wi), self.pdf(wo, wi))
+        <Self as Bxdf>::eval_pdf(self, wo, wi)
     }
 }

@@ -12,11 +12,11 @@
 use anyhow::Context;
 use glam::Vec3;
 use rand::{Rng, SeedableRng};
+use specula_brdf::MaterialDesc;
 use specula_brdf::batch::{
     DirBuf, EvalPdfBuf, eval_pdf_batch, eval_pdf_batch_par, has_lane_kernel, simd_target,
 };
 use specula_brdf::bench::MODELS;
-use specula_brdf::{Bxdf, MaterialDesc};
 use std::time::Instant;
 
 #[derive(Debug, clap::Subcommand)]

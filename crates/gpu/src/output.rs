@@ -173,7 +173,9 @@ mod tests {
     fn output_extension_is_checked() {
         assert_eq!(Format::from_path(Path::new("a.exr")).unwrap(), Format::Exr);
         assert_eq!(Format::from_path(Path::new("a.PNG")).unwrap(), Format::Png);
-        let msg = Format::from_path(Path::new("a.jpg")).unwrap_err().to_string();
+        let msg = Format::from_path(Path::new("a.jpg"))
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains("a.jpg"), "{msg}");
     }
 }
