@@ -215,14 +215,6 @@ impl<L: Lane> V3<L> {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
     #[inline(always)]
-    pub fn add(self, o: Self) -> Self {
-        Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
-    }
-    #[inline(always)]
-    pub fn scale(self, s: L) -> Self {
-        Self::new(self.x * s, self.y * s, self.z * s)
-    }
-    #[inline(always)]
     pub fn select(m: L::Mask, a: Self, b: Self) -> Self {
         Self::new(
             L::select(m, a.x, b.x),
