@@ -25,6 +25,13 @@ pub trait Bxdf {
     fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<Sample>;
     /// Solid-angle pdf of `sample` producing wi; 0 for delta lobes.
     fn pdf(&self, wo: Vec3, wi: Vec3) -> f32;
+    /// `(eval(wo, wi), pdf(wo, wi))` in one call: a model that shares work between the two
+    /// (the half vector, D, Λ(wo)) overrides it; both values are exactly those of `eval` and
+    /// `pdf`.
+    #[inline]
+    fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        (self.eval(wo, wi), self.pdf(wo, wi))
+    }
 }
 
 /// A reflection-only model written for the upper hemisphere only; the blanket [`Bxdf`] impl
@@ -40,6 +47,11 @@ pub trait UpperBxdf {
     fn sample_upper(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<Sample>;
     /// The pdf for wo.z > 0 and wi.z > 0.
     fn pdf_upper(&self, wo: Vec3, wi: Vec3) -> f32;
+    /// `(eval_upper, pdf_upper)` in one call; a model that shares work overrides it.
+    #[inline]
+    fn eval_pdf_upper(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        (self.eval_upper(wo, wi), self.pdf_upper(wo, wi))
+    }
 }
 
 impl<T: UpperBxdf> Bxdf for T {
@@ -67,6 +79,14 @@ impl<T: UpperBxdf> Bxdf for T {
         match to_upper(wo, wi) {
             Some((wo, wi)) => self.pdf_upper(wo, wi),
             None => 0.0,
+        }
+    }
+
+    #[inline]
+    fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        match to_upper(wo, wi) {
+            Some((wo, wi)) => self.eval_pdf_upper(wo, wi),
+            None => (Vec3::ZERO, 0.0),
         }
     }
 }
@@ -100,6 +120,17 @@ impl Bxdf for Bsdf {
             Bsdf::Conductor(b) => b.sample(wo, uc, u),
             Bsdf::Dielectric(b) => b.sample(wo, uc, u),
             Bsdf::Plastic(b) => b.sample(wo, uc, u),
+        }
+    }
+
+    #[inline]
+    fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        match self {
+            Bsdf::Diffuse(b) => b.eval_pdf(wo, wi),
+            Bsdf::OrenNayar(b) => b.eval_pdf(wo, wi),
+            Bsdf::Conductor(b) => b.eval_pdf(wo, wi),
+            Bsdf::Dielectric(b) => b.eval_pdf(wo, wi),
+            Bsdf::Plastic(b) => b.eval_pdf(wo, wi),
         }
     }
 
@@ -145,7 +176,9 @@ impl Bsdf {
 
     /// f(wo, wi) and the pdf of sampling wi together (WGSL `bsdf_eval_pdf`), as a renderer
     /// needs both at each next-event vertex (Mitsuba 3's `eval_pdf`).
+    /// The models' fused `Bxdf::eval_pdf` (the same values as `eval` and `pdf`).
+    #[inline]
     pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
-        (self.eval(wo, wi), self.pdf(wo, wi))
+        <Self as Bxdf>::eval_pdf(self, wo, wi)
     }
 }

@@ -2,6 +2,7 @@
 //! Twin: `shaders/brdf/lambert.wgsl`.
 
 use crate::bsdf::{FLAG_REFLECTION, Sample, UpperBxdf};
+use crate::lane::{Lane, V3};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use glam::{Vec2, Vec3};
 use std::f32::consts::FRAC_1_PI;
@@ -12,9 +13,30 @@ pub struct Lambert {
     pub reflectance: Vec3,
 }
 
+impl Lambert {
+    /// Fused f = ρ/π and pdf = |cos θi|/π for pairs on one side, else 0 (lanes; the one
+    /// definition behind `eval`, `pdf` and the batch path).
+    #[inline(always)]
+    pub fn eval_pdf_lanes<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (V3<L>, L) {
+        let valid = (wo.z * wi.z).gt(L::splat(0.0));
+        let f = (self.reflectance * FRAC_1_PI).to_array();
+        let pdf = wi.z.abs() * L::splat(FRAC_1_PI);
+        (
+            V3::select(valid, V3::splat(f), V3::splat([0.0; 3])),
+            L::select(valid, pdf, L::splat(0.0)),
+        )
+    }
+}
+
 impl UpperBxdf for Lambert {
-    fn eval_upper(&self, _wo: Vec3, _wi: Vec3) -> Vec3 {
-        self.reflectance * FRAC_1_PI
+    fn eval_upper(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        self.eval_pdf_upper(wo, wi).0
+    }
+
+    #[inline]
+    fn eval_pdf_upper(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        let (f, p) = self.eval_pdf_lanes(V3::from_vec3(wo), V3::from_vec3(wi));
+        (f.to_vec3(), p)
     }
 
     fn sample_upper(&self, _wo: Vec3, _uc: f32, u: Vec2) -> Option<Sample> {
@@ -33,7 +55,7 @@ impl UpperBxdf for Lambert {
         })
     }
 
-    fn pdf_upper(&self, _wo: Vec3, wi: Vec3) -> f32 {
-        cosine_hemisphere_pdf(wi.z)
+    fn pdf_upper(&self, wo: Vec3, wi: Vec3) -> f32 {
+        self.eval_pdf_upper(wo, wi).1
     }
 }
