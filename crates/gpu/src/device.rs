@@ -108,6 +108,22 @@ impl GpuContext {
         })
     }
 
+    /// Wraps a device someone else created (e.g. eframe's wgpu renderer), so Specula's renderers
+    /// share it with the UI. The device must have been requested with limits that fit the kernels
+    /// (the path tracer binds 9 storage buffers: request the adapter's own limits).
+    /// `timestamps` is read from the device's enabled features.
+    pub fn from_existing(adapter: wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue) -> Self {
+        let info = adapter.get_info();
+        let timestamps = device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        Self {
+            adapter,
+            device,
+            queue,
+            info,
+            timestamps,
+        }
+    }
+
     /// "name (backend)" for reports.
     pub fn describe(&self) -> String {
         format!("{} ({:?})", self.info.name, self.info.backend)

@@ -1,0 +1,469 @@
+//! The viewport: a [`Viewport`] trait so renderers plug in, the orbit camera, the preview
+//! scene, and the progressive path-traced viewport.
+//!
+//! [`PathTracedViewport`] drives `specula_gpu::pathtrace::PathTracer` on eframe's own wgpu
+//! device, on a worker thread: each *slice* renders a few samples per pixel with its own seed
+//! (independent samples), the worker adds them to a running sum and sends the tonemapped
+//! image; a new job (edit, camera move, resize) aborts the current one at the next slice
+//! boundary and restarts from zero samples. The UI thread never waits on the GPU or on the
+//! pipeline compile (done once, on the worker, for `KernelSpec::GENERIC`, which serves every
+//! material).
+
+use glam::Vec3;
+use specula_brdf::MaterialDesc;
+use specula_gpu::GpuContext;
+use specula_gpu::pathtrace::{Budget, GpuScene, KernelSpec, PathTracer, RenderSettings};
+use specula_scene::{
+    Camera, Environment, MaterialSource, MeshInput, Scene, SceneBuilder, SceneMaterial,
+};
+use std::path::PathBuf;
+use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::time::{Duration, Instant};
+
+/// Orbit camera around a target (world +Y up).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct OrbitCamera {
+    /// Azimuth around +Y, radians (0 looks from +Z).
+    pub yaw: f32,
+    /// Elevation, radians, within ±[`PITCH_LIMIT`].
+    pub pitch: f32,
+    pub distance: f32,
+    pub target: [f32; 3],
+    /// Vertical field of view, radians.
+    pub yfov: f32,
+}
+
+/// Elevation limit (keeps the up vector well defined).
+pub const PITCH_LIMIT: f32 = 1.5;
+
+impl Default for OrbitCamera {
+    fn default() -> Self {
+        Self {
+            yaw: 0.0,
+            pitch: 0.25,
+            distance: 3.6,
+            target: [0.0, 0.0, 0.0],
+            yfov: 40f32.to_radians(),
+        }
+    }
+}
+
+impl OrbitCamera {
+    /// Drag by (dx, dy) pixels: orbit.
+    pub fn orbit(&mut self, dx: f32, dy: f32) {
+        self.yaw -= dx * 0.01;
+        self.pitch = (self.pitch + dy * 0.01).clamp(-PITCH_LIMIT, PITCH_LIMIT);
+    }
+
+    /// Scroll: zoom by a factor (distance stays positive and finite).
+    pub fn zoom(&mut self, scroll: f32) {
+        self.distance = (self.distance * (-scroll * 0.002).exp()).clamp(0.05, 1e4);
+    }
+
+    /// Pan in the view plane by (dx, dy) pixels of a `height`-pixel view.
+    pub fn pan(&mut self, dx: f32, dy: f32, height: f32) {
+        let cam = self.camera();
+        let scale = 2.0 * self.distance * (0.5 * self.yfov).tan() / height.max(1.0);
+        let t = Vec3::from_array(self.target) - cam.right() * dx * scale + cam.up * dy * scale;
+        self.target = t.to_array();
+    }
+
+    /// Frames a bounding box (F).
+    pub fn frame(&mut self, min: Vec3, max: Vec3) {
+        let c = (min + max) * 0.5;
+        let r = ((max - min).length() * 0.5).max(1e-3);
+        self.target = c.to_array();
+        self.distance = 1.15 * r / (0.5 * self.yfov).sin();
+    }
+
+    pub fn eye(&self) -> Vec3 {
+        let dir = Vec3::new(
+            self.pitch.cos() * self.yaw.sin(),
+            self.pitch.sin(),
+            self.pitch.cos() * self.yaw.cos(),
+        );
+        Vec3::from_array(self.target) + dir * self.distance
+    }
+
+    pub fn camera(&self) -> Camera {
+        Camera::look_at(self.eye(), Vec3::from_array(self.target), Vec3::Y, self.yfov)
+    }
+}
+
+/// The object the material is shown on.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum PreviewObject {
+    /// A unit sphere on a grey floor.
+    #[default]
+    Sphere,
+    /// Every material of the glTF replaced by the edited one.
+    Gltf(PathBuf),
+}
+
+/// The environment lighting the preview.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum EnvChoice {
+    /// The project's generated sky (`assets/sky.hdr`).
+    #[default]
+    Sky,
+    /// Uniform white (a furnace: a lossless material disappears).
+    White,
+    /// An .exr/.hdr the user opened.
+    File(PathBuf),
+}
+
+/// The bundled sky.
+pub fn sky_path() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sky.hdr"))
+}
+
+/// What a viewport renders.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ViewJob {
+    pub material: MaterialDesc,
+    pub camera: OrbitCamera,
+    pub object: PreviewObject,
+    pub env: EnvChoice,
+    pub width: u32,
+    pub height: u32,
+    pub exposure: f32,
+    /// Stop after this many samples per pixel.
+    pub max_spp: u32,
+}
+
+/// The latest image of a viewport (sRGB RGBA8, row-major).
+pub struct ViewImage {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+    pub spp: u32,
+    /// Sampling time since the job started.
+    pub elapsed: Duration,
+    /// Millions of pixel samples per second over the job so far.
+    pub msamples_per_s: f64,
+    /// Slices delivered since the job started.
+    pub slices: u32,
+}
+
+/// A renderer behind the viewport.
+pub trait Viewport {
+    /// Short name for the UI.
+    fn name(&self) -> &'static str;
+    /// Starts rendering `job`, abandoning the current one.
+    fn restart(&mut self, job: ViewJob);
+    /// The newest image, if one arrived since the last call.
+    fn poll(&mut self) -> Option<ViewImage>;
+    /// The last error, if the renderer failed.
+    fn error(&self) -> Option<&str>;
+}
+
+/// A UV sphere of radius 1 at the origin (`rings` × `segments` quads), with normals.
+pub fn uv_sphere(rings: u32, segments: u32, material: u32) -> MeshInput {
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    for r in 0..=rings {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        for s in 0..=segments {
+            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+            let n = [theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin()];
+            positions.push(n);
+            normals.push(n);
+        }
+    }
+    let row = segments + 1;
+    let mut indices = Vec::new();
+    for r in 0..rings {
+        for s in 0..segments {
+            let a = r * row + s;
+            let b = a + row;
+            if r != 0 {
+                indices.push([a, b, a + 1]);
+            }
+            if r != rings - 1 {
+                indices.push([a + 1, b, b + 1]);
+            }
+        }
+    }
+    MeshInput {
+        positions,
+        normals: Some(normals),
+        indices,
+        material,
+        ..Default::default()
+    }
+}
+
+/// Builds the preview scene of a job.
+pub fn build_scene(job: &ViewJob) -> Result<Scene, String> {
+    let env = match &job.env {
+        EnvChoice::Sky => Environment::load(sky_path()).unwrap_or_else(|_| Environment::constant([1.0; 3])),
+        EnvChoice::White => Environment::constant([1.0; 3]),
+        EnvChoice::File(p) => Environment::load(p).map_err(|e| e.to_string())?,
+    };
+    let mut scene = match &job.object {
+        PreviewObject::Sphere => {
+            let mut b = SceneBuilder::new("preview sphere");
+            let m = b.add_material(SceneMaterial::plain(
+                "edited",
+                job.material.clone(),
+                MaterialSource::Extras,
+            ));
+            let floor = b.add_material(SceneMaterial::plain(
+                "floor",
+                MaterialDesc {
+                    reflectance: Some([0.35; 3]),
+                    ..MaterialDesc::default()
+                },
+                MaterialSource::Extras,
+            ));
+            b.add_mesh(uv_sphere(48, 96, m))?;
+            let (y, s) = (-1.0, 6.0);
+            b.add_mesh(MeshInput {
+                positions: vec![[-s, y, -s], [s, y, -s], [s, y, s], [-s, y, s]],
+                normals: Some(vec![[0.0, 1.0, 0.0]; 4]),
+                indices: vec![[0, 2, 1], [0, 3, 2]],
+                material: floor,
+                ..Default::default()
+            })?;
+            b.environment = env;
+            b.build()
+        }
+        PreviewObject::Gltf(p) => {
+            let mut s = Scene::load(p).map_err(|e| e.to_string())?;
+            for m in &mut s.materials {
+                m.desc = job.material.clone();
+                m.source = MaterialSource::Extras;
+            }
+            s.environment = env;
+            s
+        }
+    };
+    scene.camera = job.camera.camera();
+    Ok(scene)
+}
+
+/// Linear radiance → sRGB 8-bit with exposure and a Reinhard-style shoulder on luminance-free
+/// channels (x / (1 + x)), then the sRGB transfer curve (IEC 61966-2-1).
+pub fn tonemap(sum: &[[f32; 4]], spp: u32, exposure: f32, out: &mut Vec<u8>) {
+    out.clear();
+    let scale = 2f32.powf(exposure) / spp.max(1) as f32;
+    for p in sum {
+        for c in &p[..3] {
+            let v = (c * scale).max(0.0);
+            let v = if v.is_finite() { v / (1.0 + v) } else { 0.0 };
+            let s = if v <= 0.003_130_8 {
+                12.92 * v
+            } else {
+                1.055 * v.powf(1.0 / 2.4) - 0.055
+            };
+            out.push((s * 255.0 + 0.5) as u8);
+        }
+        out.push(255);
+    }
+}
+
+/// Samples per pixel of one slice (small: a new job waits at most one slice).
+pub const SLICE_SPP: u32 = 2;
+
+enum Msg {
+    Image(ViewImage),
+    Error(String),
+}
+
+/// The progressive path tracer on a worker thread.
+pub struct PathTracedViewport {
+    jobs: Sender<ViewJob>,
+    results: Receiver<Msg>,
+    error: Option<String>,
+}
+
+impl PathTracedViewport {
+    /// Spawns the worker on `ctx` (clones of eframe's device and queue). `repaint` is called
+    /// when an image is ready (e.g. `egui::Context::request_repaint`).
+    pub fn new(ctx: GpuContext, repaint: impl Fn() + Send + 'static) -> Self {
+        let (jobs, job_rx) = channel::<ViewJob>();
+        let (tx, results) = channel();
+        std::thread::Builder::new()
+            .name("specula path tracer".into())
+            .spawn(move || worker(ctx, job_rx, tx, repaint))
+            .expect("spawning the path-tracer thread");
+        Self {
+            jobs,
+            results,
+            error: None,
+        }
+    }
+}
+
+impl Viewport for PathTracedViewport {
+    fn name(&self) -> &'static str {
+        "Path traced"
+    }
+
+    fn restart(&mut self, job: ViewJob) {
+        self.error = None;
+        let _ = self.jobs.send(job);
+    }
+
+    fn poll(&mut self) -> Option<ViewImage> {
+        let mut newest = None;
+        loop {
+            match self.results.try_recv() {
+                Ok(Msg::Image(i)) => newest = Some(i),
+                Ok(Msg::Error(e)) => self.error = Some(e),
+                Err(_) => return newest,
+            }
+        }
+    }
+
+    fn error(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+}
+
+/// Takes the newest of the queued jobs (`block`: wait for one).
+fn latest(rx: &Receiver<ViewJob>, block: bool) -> Result<Option<ViewJob>, ()> {
+    let mut job = if block {
+        Some(rx.recv().map_err(|_| ())?)
+    } else {
+        None
+    };
+    loop {
+        match rx.try_recv() {
+            Ok(j) => job = Some(j),
+            Err(TryRecvError::Empty) => return Ok(job),
+            Err(TryRecvError::Disconnected) => return Err(()),
+        }
+    }
+}
+
+fn worker(
+    ctx: GpuContext,
+    rx: Receiver<ViewJob>,
+    tx: Sender<Msg>,
+    repaint: impl Fn(),
+) {
+    let mut tracer: Option<PathTracer> = None;
+    let mut pending: Option<ViewJob> = None;
+    loop {
+        let job = match pending.take() {
+            Some(j) => j,
+            None => match latest(&rx, true) {
+                Ok(Some(j)) => j,
+                _ => return,
+            },
+        };
+        let result = (|| -> Result<Option<ViewJob>, String> {
+            let scene = build_scene(&job)?;
+            let gpu = GpuScene::new(&ctx, &scene).map_err(|e| e.to_string())?;
+            if tracer.is_none() {
+                tracer = Some(PathTracer::new(&ctx, KernelSpec::GENERIC).map_err(|e| e.to_string())?);
+            }
+            let pt = tracer.as_ref().expect("compiled above");
+            let (w, h) = (job.width.max(8), job.height.max(8));
+            let mut sum = vec![[0.0f32; 4]; (w * h) as usize];
+            let mut spp = 0u32;
+            let mut slices = 0u32;
+            let mut sampling = Duration::ZERO;
+            let start = Instant::now();
+            let mut rgba = Vec::new();
+            while spp < job.max_spp {
+                let settings = RenderSettings {
+                    width: w,
+                    height: h,
+                    budget: Budget::Samples(SLICE_SPP.min(job.max_spp - spp)),
+                    seed: slices,
+                    dispatch_target: Duration::from_millis(40),
+                    ..RenderSettings::default()
+                };
+                let (img, stats) = pt.render(&ctx, &gpu, &settings, |_| {}).map_err(|e| e.to_string())?;
+                for (a, b) in sum.iter_mut().zip(&img.sum) {
+                    for c in 0..3 {
+                        a[c] += b[c];
+                    }
+                }
+                spp += img.spp;
+                slices += 1;
+                sampling += stats.elapsed;
+                tonemap(&sum, spp, job.exposure, &mut rgba);
+                let paths = f64::from(w) * f64::from(h) * f64::from(spp);
+                let msg = ViewImage {
+                    width: w,
+                    height: h,
+                    rgba: rgba.clone(),
+                    spp,
+                    elapsed: start.elapsed(),
+                    msamples_per_s: paths / sampling.as_secs_f64().max(1e-9) / 1e6,
+                    slices,
+                };
+                if tx.send(Msg::Image(msg)).is_err() {
+                    return Ok(None);
+                }
+                repaint();
+                match latest(&rx, false) {
+                    Ok(Some(next)) => return Ok(Some(next)),
+                    Ok(None) => {}
+                    Err(()) => return Ok(None),
+                }
+            }
+            Ok(None)
+        })();
+        match result {
+            Ok(next) => pending = next,
+            Err(e) => {
+                let _ = tx.send(Msg::Error(e));
+                repaint();
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sphere_is_closed_and_the_scene_builds() {
+        let m = uv_sphere(8, 16, 0);
+        // Every vertex is on the unit sphere, normals equal positions.
+        for p in &m.positions {
+            let l = Vec3::from_array(*p).length();
+            assert!((l - 1.0).abs() < 1e-5);
+        }
+        // 2 triangles per quad, minus the degenerate ones at both poles.
+        assert_eq!(m.indices.len(), (2 * 8 * 16 - 2 * 16) as usize);
+        let job = ViewJob {
+            material: MaterialDesc::default(),
+            camera: OrbitCamera::default(),
+            object: PreviewObject::Sphere,
+            env: EnvChoice::White,
+            width: 16,
+            height: 16,
+            exposure: 0.0,
+            max_spp: 1,
+        };
+        let s = build_scene(&job).unwrap();
+        assert_eq!(s.materials.len(), 2);
+    }
+
+    #[test]
+    fn orbit_camera_stays_finite() {
+        let mut c = OrbitCamera::default();
+        c.orbit(1e6, 1e6);
+        c.zoom(1e9);
+        c.pan(10.0, 10.0, 100.0);
+        assert!(c.eye().is_finite() && c.pitch.abs() <= PITCH_LIMIT);
+        let cam = c.camera();
+        assert!(cam.forward.is_finite());
+    }
+
+    #[test]
+    fn tonemap_maps_black_and_bright() {
+        let mut out = Vec::new();
+        tonemap(&[[0.0; 4], [1e9, 1e9, 1e9, 0.0], [f32::NAN, 0.0, 0.0, 0.0]], 1, 0.0, &mut out);
+        assert_eq!(&out[0..4], &[0, 0, 0, 255]);
+        assert_eq!(out[4], 255);
+        assert_eq!(out[8], 0);
+    }
+}

@@ -1,0 +1,189 @@
+//! The editor driven as a user would, by widget labels (egui_kittest + AccessKit): change the
+//! distribution and the roughness, undo/redo, save and reload, open a bad file, shortcuts.
+//! No GPU is needed: the viewport shows its "no GPU" placeholder.
+
+use egui::{Key, Modifiers};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use specula_brdf::microfacet::DistributionKind;
+use specula_brdf::{BsdfKind, MaterialDesc};
+use specula_editor::EditorApp;
+use specula_editor::files::load_material;
+use specula_editor::history::HISTORY_LIMIT;
+
+use eframe::egui;
+
+fn harness(app: EditorApp) -> Harness<'static, EditorApp> {
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app);
+    h.run();
+    h
+}
+
+fn gold() -> EditorApp {
+    let mut app = EditorApp::default();
+    app.material =
+        MaterialDesc::from_json_str(r#"{"bsdf":"conductor","metal":"Au","alpha":0.04}"#).unwrap();
+    app
+}
+
+/// Picks `option` in the combo box labelled `label`.
+fn choose(h: &mut Harness<'_, EditorApp>, label: &str, option: &str) {
+    h.get_by_label(label).click();
+    h.run();
+    h.get_by_label(option).click();
+    h.run();
+}
+
+#[test]
+fn distribution_roughness_undo_redo() {
+    let mut h = harness(gold());
+    choose(&mut h, "Distribution", "Beckmann");
+    assert_eq!(h.state().material.distribution, DistributionKind::Beckmann);
+
+    h.get_by_label("Roughness α").set_value_accesskit(0.3);
+    h.run();
+    assert_eq!(h.state().material.alpha, [0.3, 0.3]);
+
+    h.get_by_label("Undo").click();
+    h.run();
+    assert_eq!(h.state().material.alpha, [0.04, 0.04]);
+    assert_eq!(h.state().material.distribution, DistributionKind::Beckmann);
+    h.get_by_label("Undo").click();
+    h.run();
+    assert_eq!(h.state().material.distribution, DistributionKind::Ggx);
+
+    // Ctrl+Y twice redoes both edits.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Y);
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Y);
+    h.run();
+    assert_eq!(h.state().material.distribution, DistributionKind::Beckmann);
+    assert_eq!(h.state().material.alpha, [0.3, 0.3]);
+    // Ctrl+Z undoes one.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().material.alpha, [0.04, 0.04]);
+}
+
+#[test]
+fn perceptual_roughness_view_sets_alpha_to_r_squared() {
+    let mut h = harness(gold());
+    h.get_by_label("glTF r (α = r²)").click();
+    h.run();
+    h.get_by_label("Roughness r").set_value_accesskit(0.5);
+    h.run();
+    let a = h.state().material.alpha;
+    // α = r² exactly in f32 for r = 0.5.
+    assert_eq!(a, [0.25, 0.25]);
+}
+
+#[test]
+fn save_and_reload() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("saved.json");
+    let mut h = harness(gold());
+    h.state_mut().file_path = path.display().to_string();
+    choose(&mut h, "Distribution", "Blinn–Phong");
+    h.get_by_label("Save").click();
+    h.run();
+    let saved = load_material(&path).unwrap();
+    assert_eq!(saved, h.state().material);
+    assert_eq!(saved.distribution, DistributionKind::Blinn);
+    // Only the target exists: the temporary file was renamed.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+
+    choose(&mut h, "Model", "Plastic");
+    assert_eq!(h.state().material.bsdf, BsdfKind::Plastic);
+    h.get_by_label("Open").click();
+    h.run();
+    assert_eq!(h.state().material, saved);
+    // Opening is an edit too: undo returns to the plastic.
+    h.get_by_label("Undo").click();
+    h.run();
+    assert_eq!(h.state().material.bsdf, BsdfKind::Plastic);
+
+    // Ctrl+S writes the current state.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.run();
+    assert_eq!(load_material(&path).unwrap().bsdf, BsdfKind::Plastic);
+}
+
+#[test]
+fn a_bad_file_shows_the_error_and_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, r#"{"bsdf": "conductor", "alpha": -1}"#).unwrap();
+    let mut h = harness(gold());
+    let before = h.state().material.clone();
+    let history = h.state().history.len();
+    h.state_mut().file_path = bad.display().to_string();
+    h.get_by_label("Open").click();
+    h.run();
+    let status = h.state().status.clone().expect("a status message");
+    assert!(status.error, "{status:?}");
+    assert!(status.text.contains("bad.json") && status.text.contains("`alpha`"), "{}", status.text);
+    assert_eq!(h.state().material, before);
+    assert_eq!(h.state().history.len(), history);
+    // The message is on screen.
+    assert!(h.query_by_label_contains("bad.json").is_some());
+
+    // A file that does not exist, and one of an unknown type: the same.
+    h.state_mut().file_path = dir.path().join("missing.json").display().to_string();
+    h.get_by_label("Open").click();
+    h.run();
+    assert!(h.state().status.as_ref().unwrap().error);
+    h.state_mut().file_path = dir.path().join("notes.txt").display().to_string();
+    h.get_by_label("Open").click();
+    h.run();
+    assert!(h.state().status.as_ref().unwrap().text.contains("unsupported"));
+    assert_eq!(h.state().material, before);
+}
+
+#[test]
+fn export_writes_extras_brdf() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.gltf");
+    let mut h = harness(gold());
+    h.state_mut().export_path = out.display().to_string();
+    h.get_by_label("Export").click();
+    h.run();
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let m = MaterialDesc::from_json(&doc["materials"][0]["extras"]["brdf"]).unwrap();
+    assert_eq!(m, h.state().material);
+    assert_eq!(doc["materials"][0]["pbrMetallicRoughness"]["metallicFactor"], 1.0);
+}
+
+#[test]
+fn plots_are_cached_and_history_is_bounded() {
+    let mut h = harness(gold());
+    let n = h.state().plots.computations;
+    assert!(n >= 1);
+    h.run_steps(10);
+    assert_eq!(h.state().plots.computations, n, "unchanged material recomputed its curves");
+    h.get_by_label("Roughness α").set_value_accesskit(0.2);
+    h.run();
+    assert_eq!(h.state().plots.computations, n + 1);
+
+    // Thousands of edits: the undo history stays bounded.
+    for i in 0..3000 {
+        let mut m = h.state().material.clone();
+        m.alpha = [0.01 + (i % 97) as f32 * 0.01; 2];
+        h.state_mut().set_material(m, None);
+    }
+    assert!(h.state().history.len() <= HISTORY_LIMIT);
+}
+
+#[test]
+fn invalid_combination_is_refused_with_the_schema_message() {
+    let mut h = harness(gold());
+    let before = h.state().material.clone();
+    let mut m = before.clone();
+    m.bsdf = BsdfKind::Plastic;
+    m.multiscatter = true;
+    assert!(!h.state_mut().set_material(m, None));
+    assert_eq!(h.state().material, before);
+    assert!(h.state().status.as_ref().unwrap().text.contains("`multiscatter`"));
+}
