@@ -30,8 +30,66 @@ pub struct ScreenshotPlan {
     pub path: PathBuf,
     pub frames: u32,
     requested: bool,
+    /// Filled by the screenshot callback.
+    image: std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui::ColorImage>>>>,
     /// UI frames drawn (a fallback when there is no GPU viewport).
     ui_frames: u32,
+    /// Scripted edits before the screenshot (`--bench-edits`), see [`EditBench`].
+    pub bench: Option<EditBench>,
+}
+
+/// A scripted measurement run (for `docs/PERFORMANCE.md`): [`LATENCY_EDITS`] edits each waiting
+/// for its first path-traced image (edit-to-pixel latency), then `rapid` edits one per UI frame
+/// (the history, plot cache and viewport must keep resident memory flat), with UI frame times.
+#[derive(Clone, Debug, Default)]
+pub struct EditBench {
+    pub rapid: u32,
+    done_latency: u32,
+    done_rapid: u32,
+    pending: Option<std::time::Instant>,
+    latencies_ms: Vec<f64>,
+    rss_kb: Vec<u64>,
+    last_frame: Option<std::time::Instant>,
+    frame_ms: Vec<f64>,
+    show_ms: Vec<f64>,
+}
+
+/// Edits whose edit-to-pixel latency is measured.
+pub const LATENCY_EDITS: u32 = 20;
+
+impl EditBench {
+    pub fn new(rapid: u32) -> Self {
+        Self {
+            rapid,
+            ..Self::default()
+        }
+    }
+
+    fn finished(&self) -> bool {
+        self.done_latency >= LATENCY_EDITS && self.done_rapid >= self.rapid
+    }
+}
+
+/// Resident set size of this process in KiB (Linux; `None` elsewhere).
+pub fn rss_kb() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    s.lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))?
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+fn percentile(v: &[f64], q: f64) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s.get(((s.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0.0)
 }
 
 impl ScreenshotPlan {
@@ -40,7 +98,9 @@ impl ScreenshotPlan {
             path,
             frames: frames.max(1),
             requested: false,
+            image: Default::default(),
             ui_frames: 0,
+            bench: None,
         }
     }
 }
@@ -52,6 +112,10 @@ struct GpuView {
     texture: Option<(wgpu::Texture, egui::TextureId)>,
     last_job: Option<ViewJob>,
     last: Option<ViewStats>,
+    /// Jobs sent to the renderer.
+    sent: u64,
+    /// The newest displayed image shows the newest job.
+    current: bool,
 }
 
 /// Figures of the newest viewport image.
@@ -112,10 +176,7 @@ impl Default for EditorApp {
         Self {
             material: MaterialDesc::from_json_str(PRESETS[0].json).unwrap_or_default(),
             material_panel: MaterialPanel::default(),
-            plots: PlotsPanel {
-                theta_i: 30.0,
-                ..PlotsPanel::default()
-            },
+            plots: PlotsPanel::default(),
             camera: OrbitCamera::default(),
             object: PreviewObject::Sphere,
             env: EnvChoice::Sky,
@@ -164,6 +225,8 @@ impl EditorApp {
             texture: None,
             last_job: None,
             last: None,
+            sent: 0,
+            current: false,
         });
     }
 
@@ -317,7 +380,7 @@ impl EditorApp {
             self.frame_object();
         }
         let dropped: Vec<PathBuf> =
-            ctx.input(|i| i.raw.dropped_files.iter().filter_map(|f| f.path.clone()).collect());
+            ctx.input(|i| i.raw.dropped_files.iter().map(|f| f.path().to_path_buf()).collect());
         for p in dropped {
             self.open_path(&p);
         }
@@ -484,9 +547,12 @@ impl EditorApp {
         if gpu.last_job.as_ref() != Some(&job) {
             gpu.renderer.restart(job.clone());
             gpu.last_job = Some(job);
+            gpu.sent += 1;
+            gpu.current = false;
         }
         if let Some(img) = gpu.renderer.poll() {
             upload(gpu, &img);
+            gpu.current = img.job == gpu.sent;
             gpu.last = Some(ViewStats {
                 spp: img.spp,
                 msamples_per_s: img.msamples_per_s,
@@ -524,11 +590,68 @@ impl EditorApp {
 
     /// Drives `--screenshot`: request the window image once enough viewport images arrived,
     /// save it when it comes back, then close.
-    fn screenshot_step(&mut self, ctx: &egui::Context) {
+    fn screenshot_step(&mut self, ctx: &egui::Context, show_started: std::time::Instant) {
         let Some(plan) = self.screenshot.as_mut() else {
             return;
         };
         plan.ui_frames += 1;
+        let mut bench = plan.bench.take();
+        if let Some(b) = bench.as_mut() {
+            b.show_ms.push(show_started.elapsed().as_secs_f64() * 1e3);
+            let now = std::time::Instant::now();
+            if let Some(t) = b.last_frame.replace(now) {
+                b.frame_ms.push(now.duration_since(t).as_secs_f64() * 1e3);
+            }
+            let current = self.gpu.as_ref().is_some_and(|g| g.current && g.last.is_some());
+            let mut edit = None;
+            if b.done_latency < LATENCY_EDITS {
+                match b.pending {
+                    Some(t0) if current => {
+                        b.latencies_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+                        b.pending = None;
+                        b.done_latency += 1;
+                    }
+                    Some(_) => {}
+                    None if current || self.gpu.is_none() => {
+                        edit = Some(b.done_latency);
+                        b.pending = Some(now);
+                        if self.gpu.is_none() {
+                            b.done_latency += 1;
+                            b.pending = None;
+                        }
+                    }
+                    None => {}
+                }
+            } else if b.done_rapid < b.rapid {
+                if b.done_rapid == 0 {
+                    b.rss_kb.extend(rss_kb());
+                }
+                edit = Some(b.done_rapid);
+                b.done_rapid += 1;
+                if b.done_rapid == b.rapid {
+                    b.rss_kb.extend(rss_kb());
+                }
+            }
+            if let Some(i) = edit {
+                // Alternate between two widths with a varying third digit: every edit is a
+                // real change (a new undo step, new curves, a restarted render).
+                let mut m = self.material.clone();
+                let a = 0.05 + 0.001 * (i % 200) as f32 + if i % 2 == 0 { 0.2 } else { 0.0 };
+                m.alpha = [a, a];
+                self.set_material(m, None);
+            }
+            if !b.finished() {
+                if let Some(plan) = self.screenshot.as_mut() {
+                    plan.bench = bench;
+                }
+                ctx.request_repaint();
+                return;
+            }
+        }
+        let Some(plan) = self.screenshot.as_mut() else {
+            return;
+        };
+        plan.bench = bench;
         let slices = self.gpu.as_ref().and_then(|g| g.last).map_or(0, |s| s.slices);
         let gpu_failed = self.gpu.as_ref().is_some_and(|g| g.renderer.error().is_some());
         let ready = slices >= plan.frames
@@ -536,16 +659,21 @@ impl EditorApp {
             || (self.gpu.is_none() && plan.ui_frames >= plan.frames);
         if ready && !plan.requested {
             plan.requested = true;
-            ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(egui::UserData::default()));
+            let slot = plan.image.clone();
+            let repaint = ctx.clone();
+            ctx.request_screenshot(move |image| {
+                *slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(image);
+                repaint.request_repaint();
+            });
         }
-        let shot = ctx.input(|i| {
-            i.raw.events.iter().find_map(|e| match e {
-                egui::Event::Screenshot { image, .. } => Some(image.clone()),
-                _ => None,
-            })
-        });
+        let shot = plan
+            .image
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .take();
         if let Some(image) = shot {
             let path = plan.path.clone();
+            let plan_bench = plan.bench.clone();
             let ppp = ctx.pixels_per_point();
             match save_png(&path, &image) {
                 Ok(()) => {
@@ -557,6 +685,34 @@ impl EditorApp {
                             (r.width() * ppp).round(),
                             (r.height() * ppp).round()
                         );
+                    }
+                    if let Some(b) = &plan_bench {
+                        println!(
+                            "ui frames {} frame_interval_ms mean {:.1} p95 {:.1}",
+                            b.frame_ms.len(),
+                            mean(&b.frame_ms),
+                            percentile(&b.frame_ms, 0.95)
+                        );
+                        println!(
+                            "ui show_cpu_ms mean {:.2} p95 {:.2}",
+                            mean(&b.show_ms),
+                            percentile(&b.show_ms, 0.95)
+                        );
+                        println!(
+                            "edit_to_pixel_ms mean {:.1} p50 {:.1} p95 {:.1} (n = {})",
+                            mean(&b.latencies_ms),
+                            percentile(&b.latencies_ms, 0.5),
+                            percentile(&b.latencies_ms, 0.95),
+                            b.latencies_ms.len()
+                        );
+                        println!(
+                            "rss_kb before_rapid_edits {} after {} edits {} at_exit {}",
+                            b.rss_kb.first().copied().unwrap_or(0),
+                            b.rapid,
+                            b.rss_kb.get(1).copied().unwrap_or(0),
+                            rss_kb().unwrap_or(0)
+                        );
+                        println!("history entries {}", self.history.len());
                     }
                     if let Some(s) = self.view_stats() {
                         println!(
@@ -574,6 +730,7 @@ impl EditorApp {
 
     /// The whole UI (also what the egui_kittest tests drive).
     pub fn show(&mut self, ui: &mut Ui) {
+        let started = std::time::Instant::now();
         let ctx = ui.ctx().clone();
         self.shortcuts(&ctx);
         egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
@@ -610,7 +767,7 @@ impl EditorApp {
                 self.plots.ui(ui, &m);
             });
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
-        self.screenshot_step(&ctx);
+        self.screenshot_step(&ctx, started);
     }
 }
 

@@ -3,7 +3,7 @@
 use anyhow::{Context, bail};
 use clap::Parser;
 use eframe::{egui, egui_wgpu, wgpu};
-use specula_editor::app::ScreenshotPlan;
+use specula_editor::app::{EditBench, ScreenshotPlan};
 use specula_editor::{EditorApp, files};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -28,6 +28,10 @@ struct Args {
     /// Viewport images (path-tracer slices) before the screenshot.
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     frames: u32,
+    /// With --screenshot: first run scripted edits (20 timed edit-to-pixel latencies, then N
+    /// edits one per frame) and print frame times, latency and resident memory.
+    #[arg(long, requires = "screenshot")]
+    bench_edits: Option<u32>,
     /// Window size in points, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x800")]
     size: String,
@@ -67,6 +71,7 @@ fn main() -> anyhow::Result<()> {
     }
     let shot = args.screenshot.clone();
     let frames = args.frames;
+    let bench_edits = args.bench_edits;
     let (scene, env) = (args.scene.clone(), args.env.clone());
 
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
@@ -115,7 +120,9 @@ fn main() -> anyhow::Result<()> {
                 app.open_path(&p);
             }
             if let Some(p) = shot {
-                app.screenshot = Some(ScreenshotPlan::new(p, frames));
+                let mut plan = ScreenshotPlan::new(p, frames);
+                plan.bench = bench_edits.map(EditBench::new);
+                app.screenshot = Some(plan);
             }
             Ok(Box::new(app))
         }),

@@ -21,7 +21,7 @@ pub enum PlotKind {
 }
 
 /// Persisted plot settings and the transient cache.
-#[derive(Default, Serialize, Deserialize)]
+#[derive(Serialize, Deserialize)]
 #[serde(default)]
 pub struct PlotsPanel {
     pub kind: PlotKind,
@@ -33,6 +33,18 @@ pub struct PlotsPanel {
     /// How many times the curves were computed (for tests of the cache).
     #[serde(skip)]
     pub computations: u64,
+}
+
+impl Default for PlotsPanel {
+    fn default() -> Self {
+        Self {
+            kind: PlotKind::Slice,
+            theta_i: 30.0,
+            log_scale: false,
+            cache: None,
+            computations: 0,
+        }
+    }
 }
 
 fn line(name: &str, pts: &[[f64; 2]], color: Color32) -> Line<'static> {

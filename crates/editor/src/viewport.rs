@@ -144,6 +144,9 @@ pub struct ViewImage {
     pub msamples_per_s: f64,
     /// Slices delivered since the job started.
     pub slices: u32,
+    /// Jobs the worker had received when it rendered this image (compare with the number of
+    /// `restart` calls to tell whether the image shows the newest job).
+    pub job: u64,
 }
 
 /// A renderer behind the viewport.
@@ -323,15 +326,20 @@ impl Viewport for PathTracedViewport {
 }
 
 /// Takes the newest of the queued jobs (`block`: wait for one).
-fn latest(rx: &Receiver<ViewJob>, block: bool) -> Result<Option<ViewJob>, ()> {
+fn latest(rx: &Receiver<ViewJob>, block: bool, count: &mut u64) -> Result<Option<ViewJob>, ()> {
     let mut job = if block {
-        Some(rx.recv().map_err(|_| ())?)
+        let j = rx.recv().map_err(|_| ())?;
+        *count += 1;
+        Some(j)
     } else {
         None
     };
     loop {
         match rx.try_recv() {
-            Ok(j) => job = Some(j),
+            Ok(j) => {
+                *count += 1;
+                job = Some(j);
+            }
             Err(TryRecvError::Empty) => return Ok(job),
             Err(TryRecvError::Disconnected) => return Err(()),
         }
@@ -346,10 +354,11 @@ fn worker(
 ) {
     let mut tracer: Option<PathTracer> = None;
     let mut pending: Option<ViewJob> = None;
+    let mut received = 0u64;
     loop {
         let job = match pending.take() {
             Some(j) => j,
-            None => match latest(&rx, true) {
+            None => match latest(&rx, true, &mut received) {
                 Ok(Some(j)) => j,
                 _ => return,
             },
@@ -396,12 +405,13 @@ fn worker(
                     elapsed: start.elapsed(),
                     msamples_per_s: paths / sampling.as_secs_f64().max(1e-9) / 1e6,
                     slices,
+                    job: received,
                 };
                 if tx.send(Msg::Image(msg)).is_err() {
                     return Ok(None);
                 }
                 repaint();
-                match latest(&rx, false) {
+                match latest(&rx, false, &mut received) {
                     Ok(Some(next)) => return Ok(Some(next)),
                     Ok(None) => {}
                     Err(()) => return Ok(None),
