@@ -12,6 +12,7 @@ use specula_editor::files::load_material;
 use specula_editor::history::HISTORY_LIMIT;
 
 use eframe::egui;
+use egui::accesskit::Role;
 
 fn harness(app: EditorApp) -> Harness<'static, EditorApp> {
     let mut h = Harness::builder()
@@ -42,7 +43,7 @@ fn distribution_roughness_undo_redo() {
     choose(&mut h, "Distribution", "Beckmann");
     assert_eq!(h.state().material.distribution, DistributionKind::Beckmann);
 
-    h.get_by_label("Roughness α").set_value_accesskit(0.3);
+    h.get_by_role_and_label(Role::Slider, "Roughness α").set_value_accesskit(0.3);
     h.run();
     assert_eq!(h.state().material.alpha, [0.3, 0.3]);
 
@@ -72,7 +73,7 @@ fn perceptual_roughness_view_sets_alpha_to_r_squared() {
     let mut h = harness(gold());
     h.get_by_label("glTF r (α = r²)").click();
     h.run();
-    h.get_by_label("Roughness r").set_value_accesskit(0.5);
+    h.get_by_role_and_label(Role::Slider, "Roughness r").set_value_accesskit(0.5);
     h.run();
     let a = h.state().material.alpha;
     // α = r² exactly in f32 for r = 0.5.
@@ -163,7 +164,7 @@ fn plots_are_cached_and_history_is_bounded() {
     assert!(n >= 1);
     h.run_steps(10);
     assert_eq!(h.state().plots.computations, n, "unchanged material recomputed its curves");
-    h.get_by_label("Roughness α").set_value_accesskit(0.2);
+    h.get_by_role_and_label(Role::Slider, "Roughness α").set_value_accesskit(0.2);
     h.run();
     assert_eq!(h.state().plots.computations, n + 1);
 
