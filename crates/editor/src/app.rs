@@ -724,8 +724,11 @@ impl EditorApp {
                 Err(e) => eprintln!("error: could not write the screenshot {}: {e}", path.display()),
             }
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        } else if self.gpu.is_none() || plan.requested {
+            // Without a GPU viewport nothing else wakes the UI; after the request the frame
+            // must be drawn for the capture. Otherwise the worker's images wake it.
+            ctx.request_repaint();
         }
-        ctx.request_repaint();
     }
 
     /// The whole UI (also what the egui_kittest tests drive).

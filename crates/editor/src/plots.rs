@@ -40,7 +40,7 @@ impl Default for PlotsPanel {
         Self {
             kind: PlotKind::Slice,
             theta_i: 30.0,
-            log_scale: false,
+            log_scale: true,
             cache: None,
             computations: 0,
         }

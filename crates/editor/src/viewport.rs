@@ -6,8 +6,7 @@
 //! (independent samples), the worker adds them to a running sum and sends the tonemapped
 //! image; a new job (edit, camera move, resize) aborts the current one at the next slice
 //! boundary and restarts from zero samples. The UI thread never waits on the GPU or on the
-//! pipeline compile (done once, on the worker, for `KernelSpec::GENERIC`, which serves every
-//! material).
+//! pipeline compile (on the worker, once per scene specialisation `KernelSpec`).
 
 use glam::Vec3;
 use specula_brdf::MaterialDesc;
@@ -42,7 +41,7 @@ impl Default for OrbitCamera {
         Self {
             yaw: 0.0,
             pitch: 0.25,
-            distance: 3.6,
+            distance: 4.8,
             target: [0.0, 0.0, 0.0],
             yfov: 40f32.to_radians(),
         }
@@ -352,7 +351,10 @@ fn worker(
     tx: Sender<Msg>,
     repaint: impl Fn(),
 ) {
-    let mut tracer: Option<PathTracer> = None;
+    // One pipeline per specialisation, compiled on first use: lavapipe runs a kernel
+    // specialised to the scene's BSDF kinds and tags several times faster than the generic one
+    // and compiles it faster too (see docs/PERFORMANCE-render.md).
+    let mut tracers: std::collections::HashMap<KernelSpec, PathTracer> = Default::default();
     let mut pending: Option<ViewJob> = None;
     let mut received = 0u64;
     loop {
@@ -366,10 +368,15 @@ fn worker(
         let result = (|| -> Result<Option<ViewJob>, String> {
             let scene = build_scene(&job)?;
             let gpu = GpuScene::new(&ctx, &scene).map_err(|e| e.to_string())?;
-            if tracer.is_none() {
-                tracer = Some(PathTracer::new(&ctx, KernelSpec::GENERIC).map_err(|e| e.to_string())?);
+            if !tracers.contains_key(&gpu.spec) {
+                let t = Instant::now();
+                let pt = PathTracer::new(&ctx, gpu.spec).map_err(|e| e.to_string())?;
+                if std::env::var_os("SPECULA_EDITOR_DEBUG").is_some() {
+                    eprintln!("debug: pipeline {:?} in {:?}", gpu.spec, t.elapsed());
+                }
+                tracers.insert(gpu.spec, pt);
             }
-            let pt = tracer.as_ref().expect("compiled above");
+            let pt = &tracers[&gpu.spec];
             let (w, h) = (job.width.max(8), job.height.max(8));
             let mut sum = vec![[0.0f32; 4]; (w * h) as usize];
             let mut spp = 0u32;
@@ -393,6 +400,9 @@ fn worker(
                     }
                 }
                 spp += img.spp;
+                if std::env::var_os("SPECULA_EDITOR_DEBUG").is_some() {
+                    eprintln!("debug: slice {slices} {w}x{h} {:?}", stats.elapsed);
+                }
                 slices += 1;
                 sampling += stats.elapsed;
                 tonemap(&sum, spp, job.exposure, &mut rgba);
