@@ -55,7 +55,7 @@ pub struct EditBench {
 }
 
 /// Edits whose edit-to-pixel latency is measured.
-pub const LATENCY_EDITS: u32 = 20;
+pub const LATENCY_EDITS: u32 = 5;
 
 impl EditBench {
     pub fn new(rapid: u32) -> Self {

@@ -28,7 +28,7 @@ struct Args {
     /// Viewport images (path-tracer slices) before the screenshot.
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     frames: u32,
-    /// With --screenshot: first run scripted edits (20 timed edit-to-pixel latencies, then N
+    /// With --screenshot: first run scripted edits (5 timed edit-to-pixel latencies, then N
     /// edits one per frame) and print frame times, latency and resident memory.
     #[arg(long, requires = "screenshot")]
     bench_edits: Option<u32>,
