@@ -2,7 +2,6 @@
 //! viewport plumbing. Panels are small structs with `ui(&mut self, ui, …)` (egui demo style);
 //! the persisted state is `#[serde(default)]` and transient fields are `#[serde(skip)]`.
 
-use eframe::{egui, egui_wgpu};
 use crate::files::{self, FileKind};
 use crate::history::History;
 use crate::material_panel::{MaterialPanel, validate};
@@ -11,6 +10,7 @@ use crate::presets::{GROUPS, PRESETS};
 use crate::viewport::{
     EnvChoice, OrbitCamera, PathTracedViewport, PreviewObject, ViewImage, ViewJob, Viewport,
 };
+use eframe::{egui, egui_wgpu};
 use egui::{Key, KeyboardShortcut, Modifiers, Ui};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -89,7 +89,9 @@ fn mean(v: &[f64]) -> f64 {
 fn percentile(v: &[f64], q: f64) -> f64 {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
-    s.get(((s.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0.0)
+    s.get(((s.len() as f64 - 1.0) * q).round() as usize)
+        .copied()
+        .unwrap_or(0.0)
 }
 
 impl ScreenshotPlan {
@@ -379,8 +381,13 @@ impl EditorApp {
         if !ctx.egui_wants_keyboard_input() && ctx.input(|i| i.key_pressed(Key::F)) {
             self.frame_object();
         }
-        let dropped: Vec<PathBuf> =
-            ctx.input(|i| i.raw.dropped_files.iter().map(|f| f.path().to_path_buf()).collect());
+        let dropped: Vec<PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .collect()
+        });
         for p in dropped {
             self.open_path(&p);
         }
@@ -404,10 +411,16 @@ impl EditorApp {
                 }
             });
             ui.menu_button("Edit", |ui| {
-                if ui.add_enabled(self.history.can_undo(), egui::Button::new("Undo (Ctrl+Z)")).clicked() {
+                if ui
+                    .add_enabled(self.history.can_undo(), egui::Button::new("Undo (Ctrl+Z)"))
+                    .clicked()
+                {
                     self.undo();
                 }
-                if ui.add_enabled(self.history.can_redo(), egui::Button::new("Redo (Ctrl+Y)")).clicked() {
+                if ui
+                    .add_enabled(self.history.can_redo(), egui::Button::new("Redo (Ctrl+Y)"))
+                    .clicked()
+                {
                     self.redo();
                 }
             });
@@ -431,7 +444,10 @@ impl EditorApp {
             });
             ui.menu_button("View", |ui| {
                 ui.label("Object");
-                if ui.selectable_label(self.object == PreviewObject::Sphere, "Sphere").clicked() {
+                if ui
+                    .selectable_label(self.object == PreviewObject::Sphere, "Sphere")
+                    .clicked()
+                {
                     self.object = PreviewObject::Sphere;
                     self.frame_object();
                 }
@@ -465,16 +481,26 @@ impl EditorApp {
             let l = ui.label("glTF export");
             ui.add(egui::TextEdit::singleline(&mut self.export_path).desired_width(140.0))
                 .labelled_by(l.id);
-            ui.add(egui::DragValue::new(&mut self.export_index).range(0..=1023).prefix("#"));
+            ui.add(
+                egui::DragValue::new(&mut self.export_index)
+                    .range(0..=1023)
+                    .prefix("#"),
+            );
             if ui.button("Export").clicked() {
                 self.export_gltf();
             }
         });
         ui.horizontal(|ui| {
-            if ui.add_enabled(self.history.can_undo(), egui::Button::new("Undo")).clicked() {
+            if ui
+                .add_enabled(self.history.can_undo(), egui::Button::new("Undo"))
+                .clicked()
+            {
                 self.undo();
             }
-            if ui.add_enabled(self.history.can_redo(), egui::Button::new("Redo")).clicked() {
+            if ui
+                .add_enabled(self.history.can_redo(), egui::Button::new("Redo"))
+                .clicked()
+            {
                 self.redo();
             }
         });
@@ -509,7 +535,8 @@ impl EditorApp {
         let d = response.drag_delta();
         let pan = response.dragged_by(egui::PointerButton::Secondary)
             || response.dragged_by(egui::PointerButton::Middle)
-            || (response.dragged_by(egui::PointerButton::Primary) && ui.input(|i| i.modifiers.shift));
+            || (response.dragged_by(egui::PointerButton::Primary)
+                && ui.input(|i| i.modifiers.shift));
         if pan {
             self.camera.pan(d.x, d.y, rect.height());
         } else if response.dragged_by(egui::PointerButton::Primary) {
@@ -602,7 +629,10 @@ impl EditorApp {
             if let Some(t) = b.last_frame.replace(now) {
                 b.frame_ms.push(now.duration_since(t).as_secs_f64() * 1e3);
             }
-            let current = self.gpu.as_ref().is_some_and(|g| g.current && g.last.is_some());
+            let current = self
+                .gpu
+                .as_ref()
+                .is_some_and(|g| g.current && g.last.is_some());
             let mut edit = None;
             if b.done_latency < LATENCY_EDITS {
                 match b.pending {
@@ -652,8 +682,15 @@ impl EditorApp {
             return;
         };
         plan.bench = bench;
-        let slices = self.gpu.as_ref().and_then(|g| g.last).map_or(0, |s| s.slices);
-        let gpu_failed = self.gpu.as_ref().is_some_and(|g| g.renderer.error().is_some());
+        let slices = self
+            .gpu
+            .as_ref()
+            .and_then(|g| g.last)
+            .map_or(0, |s| s.slices);
+        let gpu_failed = self
+            .gpu
+            .as_ref()
+            .is_some_and(|g| g.renderer.error().is_some());
         let ready = slices >= plan.frames
             || gpu_failed
             || (self.gpu.is_none() && plan.ui_frames >= plan.frames);
@@ -662,7 +699,9 @@ impl EditorApp {
             let slot = plan.image.clone();
             let repaint = ctx.clone();
             ctx.request_screenshot(move |image| {
-                *slot.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(image);
+                *slot
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner) = Some(image);
                 repaint.request_repaint();
             });
         }
@@ -721,7 +760,10 @@ impl EditorApp {
                         );
                     }
                 }
-                Err(e) => eprintln!("error: could not write the screenshot {}: {e}", path.display()),
+                Err(e) => eprintln!(
+                    "error: could not write the screenshot {}: {e}",
+                    path.display()
+                ),
             }
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         } else if self.gpu.is_none() || plan.requested {
@@ -746,7 +788,9 @@ impl EditorApp {
                     ui.label(&s.text);
                 }
                 None => {
-                    ui.label("Drop a .json material, a .gltf/.glb scene or an .exr/.hdr environment");
+                    ui.label(
+                        "Drop a .json material, a .gltf/.glb scene or an .exr/.hdr environment",
+                    );
                 }
             });
         });

@@ -89,10 +89,7 @@ pub fn albedo(desc: &MaterialDesc) -> Curve {
             let mut sum = 0.0f64;
             for a in 0..n {
                 for b in 0..n {
-                    let u = Vec2::new(
-                        (a as f32 + 0.5) / n as f32,
-                        (b as f32 + 0.5) / n as f32,
-                    );
+                    let u = Vec2::new((a as f32 + 0.5) / n as f32, (b as f32 + 0.5) / n as f32);
                     // The lobe choice is stratified along a third, interleaved axis.
                     let uc = ((a * n + b) as f32 * 0.618_034).fract();
                     if let Some(s) = bsdf.sample(wo, uc, u) {

@@ -27,7 +27,9 @@ pub enum FileError {
     },
     #[error("{path}: not a glTF JSON document: {message}")]
     Gltf { path: PathBuf, message: String },
-    #[error("{path}: unsupported file type (open .json materials, .gltf/.glb scenes, .exr/.hdr environments)")]
+    #[error(
+        "{path}: unsupported file type (open .json materials, .gltf/.glb scenes, .exr/.hdr environments)"
+    )]
     Unsupported { path: PathBuf },
 }
 
@@ -103,7 +105,14 @@ pub fn save_material(path: &Path, desc: &MaterialDesc) -> Result<(), FileError> 
 pub fn pbr_fallback(desc: &MaterialDesc) -> Value {
     let alpha = (desc.alpha[0] * desc.alpha[1]).max(0.0).sqrt();
     let r = alpha.sqrt().clamp(0.0, 1.0);
-    let rgb = |c: Vec3| json!([c.x.clamp(0.0, 1.0), c.y.clamp(0.0, 1.0), c.z.clamp(0.0, 1.0), 1.0]);
+    let rgb = |c: Vec3| {
+        json!([
+            c.x.clamp(0.0, 1.0),
+            c.y.clamp(0.0, 1.0),
+            c.z.clamp(0.0, 1.0),
+            1.0
+        ])
+    };
     let mut m = json!({});
     let (base, metallic, roughness) = match desc.bsdf {
         BsdfKind::Conductor => (rgb(desc.conductor_fresnel().f0()), 1.0, r),
@@ -188,8 +197,9 @@ mod tests {
     fn save_load_round_trip_and_bad_files_name_the_file() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("m.json");
-        let d = MaterialDesc::from_json_str(r#"{"bsdf":"conductor","metal":"Cu","alpha":[0.1,0.2]}"#)
-            .unwrap();
+        let d =
+            MaterialDesc::from_json_str(r#"{"bsdf":"conductor","metal":"Cu","alpha":[0.1,0.2]}"#)
+                .unwrap();
         save_material(&p, &d).unwrap();
         assert_eq!(load_material(&p).unwrap(), d);
         // No temporary file is left behind.
@@ -213,9 +223,16 @@ mod tests {
         let m = &doc["materials"][1];
         assert_eq!(MaterialDesc::from_json(&m["extras"]["brdf"]).unwrap(), d);
         assert_eq!(m["pbrMetallicRoughness"]["metallicFactor"], json!(0.0));
-        let r = m["pbrMetallicRoughness"]["roughnessFactor"].as_f64().unwrap();
+        let r = m["pbrMetallicRoughness"]["roughnessFactor"]
+            .as_f64()
+            .unwrap();
         assert!((r * r - 0.2).abs() < 1e-6, "glTF α = r²: {r}");
-        assert!(doc["extensionsUsed"].as_array().unwrap().contains(&json!("KHR_materials_ior")));
+        assert!(
+            doc["extensionsUsed"]
+                .as_array()
+                .unwrap()
+                .contains(&json!("KHR_materials_ior"))
+        );
         // The gold F0 fallback: metallic with a yellow base colour.
         let g = MaterialDesc::from_json_str(r#"{"bsdf":"conductor","metal":"Au"}"#).unwrap();
         let f = pbr_fallback(&g);

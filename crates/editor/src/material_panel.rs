@@ -206,7 +206,11 @@ impl MaterialPanel {
             ui,
             "Masking",
             &mut d.masking,
-            &[Masking::SmithCorrelated, Masking::SmithSeparable, Masking::VCavity],
+            &[
+                Masking::SmithCorrelated,
+                Masking::SmithSeparable,
+                Masking::VCavity,
+            ],
             masking_name,
         );
         ui.horizontal(|ui| {
@@ -290,7 +294,10 @@ impl MaterialPanel {
 }
 
 fn ior_ui(ui: &mut Ui, d: &mut MaterialDesc) {
-    for (label, v) in [("Interior IOR", &mut d.int_ior), ("Exterior IOR", &mut d.ext_ior)] {
+    for (label, v) in [
+        ("Interior IOR", &mut d.int_ior),
+        ("Exterior IOR", &mut d.ext_ior),
+    ] {
         ui.horizontal(|ui| {
             let l = ui.label(label);
             ui.add(

@@ -2,8 +2,8 @@
 //! the D, G, F curves, all from [`crate::curves`]. Curves are cached per (material, incidence
 //! angle, scale): a frame whose inputs did not change draws the cached points.
 
-use eframe::egui;
 use crate::curves::{self, Curves};
+use eframe::egui;
 use egui::{Color32, Slider, Ui};
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 use serde::{Deserialize, Serialize};
@@ -94,7 +94,11 @@ impl PlotsPanel {
         match kind {
             PlotKind::Slice => {
                 plot.data_aspect(1.0).show(ui, |p| {
-                    p.line(line("f·cos θi (luminance)", &c.slice, Color32::from_rgb(250, 190, 60)));
+                    p.line(line(
+                        "f·cos θi (luminance)",
+                        &c.slice,
+                        Color32::from_rgb(250, 190, 60),
+                    ));
                     // The surface and the light direction.
                     p.line(line("surface", &[[-1.0, 0.0], [1.0, 0.0]], grey));
                     let t = f64::from(self.theta_i).to_radians();
@@ -102,14 +106,25 @@ impl PlotsPanel {
                 });
             }
             PlotKind::Albedo => {
-                plot.x_axis_label("θo (°)").include_y(0.0).include_y(1.0).show(ui, |p| {
-                    let single = if desc.multiscatter { "with multiscatter" } else { "single scattering" };
-                    p.line(line(single, &c.albedo, blue));
-                    if !c.albedo_ms.is_empty() {
-                        let other = if desc.multiscatter { "single scattering" } else { "with multiscatter" };
-                        p.line(line(other, &c.albedo_ms, green));
-                    }
-                });
+                plot.x_axis_label("θo (°)")
+                    .include_y(0.0)
+                    .include_y(1.0)
+                    .show(ui, |p| {
+                        let single = if desc.multiscatter {
+                            "with multiscatter"
+                        } else {
+                            "single scattering"
+                        };
+                        p.line(line(single, &c.albedo, blue));
+                        if !c.albedo_ms.is_empty() {
+                            let other = if desc.multiscatter {
+                                "single scattering"
+                            } else {
+                                "with multiscatter"
+                            };
+                            p.line(line(other, &c.albedo_ms, green));
+                        }
+                    });
             }
             PlotKind::Distribution => {
                 plot.x_axis_label("θm (°)").show(ui, |p| {
@@ -117,17 +132,23 @@ impl PlotsPanel {
                 });
             }
             PlotKind::Masking => {
-                plot.x_axis_label("θ (°)").include_y(0.0).include_y(1.0).show(ui, |p| {
-                    p.line(line("G1(θ)", &c.g1, blue));
-                    p.line(line("G2 (mirror, m = n)", &c.g2, green));
-                });
+                plot.x_axis_label("θ (°)")
+                    .include_y(0.0)
+                    .include_y(1.0)
+                    .show(ui, |p| {
+                        p.line(line("G1(θ)", &c.g1, blue));
+                        p.line(line("G2 (mirror, m = n)", &c.g2, green));
+                    });
             }
             PlotKind::Fresnel => {
-                plot.x_axis_label("θ (°)").include_y(0.0).include_y(1.0).show(ui, |p| {
-                    p.line(line("F red", &c.f[0], red));
-                    p.line(line("F green", &c.f[1], green));
-                    p.line(line("F blue", &c.f[2], blue));
-                });
+                plot.x_axis_label("θ (°)")
+                    .include_y(0.0)
+                    .include_y(1.0)
+                    .show(ui, |p| {
+                        p.line(line("F red", &c.f[0], red));
+                        p.line(line("F green", &c.f[1], green));
+                        p.line(line("F blue", &c.f[2], blue));
+                    });
             }
         }
     }

@@ -86,7 +86,12 @@ impl OrbitCamera {
     }
 
     pub fn camera(&self) -> Camera {
-        Camera::look_at(self.eye(), Vec3::from_array(self.target), Vec3::Y, self.yfov)
+        Camera::look_at(
+            self.eye(),
+            Vec3::from_array(self.target),
+            Vec3::Y,
+            self.yfov,
+        )
     }
 }
 
@@ -168,7 +173,11 @@ pub fn uv_sphere(rings: u32, segments: u32, material: u32) -> MeshInput {
         let theta = std::f32::consts::PI * r as f32 / rings as f32;
         for s in 0..=segments {
             let phi = std::f32::consts::TAU * s as f32 / segments as f32;
-            let n = [theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin()];
+            let n = [
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                -theta.sin() * phi.sin(),
+            ];
             positions.push(n);
             normals.push(n);
         }
@@ -199,7 +208,9 @@ pub fn uv_sphere(rings: u32, segments: u32, material: u32) -> MeshInput {
 /// Builds the preview scene of a job.
 pub fn build_scene(job: &ViewJob) -> Result<Scene, String> {
     let env = match &job.env {
-        EnvChoice::Sky => Environment::load(sky_path()).unwrap_or_else(|_| Environment::constant([1.0; 3])),
+        EnvChoice::Sky => {
+            Environment::load(sky_path()).unwrap_or_else(|_| Environment::constant([1.0; 3]))
+        }
         EnvChoice::White => Environment::constant([1.0; 3]),
         EnvChoice::File(p) => Environment::load(p).map_err(|e| e.to_string())?,
     };
@@ -345,12 +356,7 @@ fn latest(rx: &Receiver<ViewJob>, block: bool, count: &mut u64) -> Result<Option
     }
 }
 
-fn worker(
-    ctx: GpuContext,
-    rx: Receiver<ViewJob>,
-    tx: Sender<Msg>,
-    repaint: impl Fn(),
-) {
+fn worker(ctx: GpuContext, rx: Receiver<ViewJob>, tx: Sender<Msg>, repaint: impl Fn()) {
     // One pipeline per specialisation, compiled on first use: lavapipe runs a kernel
     // specialised to the scene's BSDF kinds and tags several times faster than the generic one
     // and compiles it faster too (see docs/PERFORMANCE-render.md).
@@ -393,7 +399,9 @@ fn worker(
                     dispatch_target: Duration::from_millis(40),
                     ..RenderSettings::default()
                 };
-                let (img, stats) = pt.render(&ctx, &gpu, &settings, |_| {}).map_err(|e| e.to_string())?;
+                let (img, stats) = pt
+                    .render(&ctx, &gpu, &settings, |_| {})
+                    .map_err(|e| e.to_string())?;
                 for (a, b) in sum.iter_mut().zip(&img.sum) {
                     for c in 0..3 {
                         a[c] += b[c];
@@ -481,7 +489,12 @@ mod tests {
     #[test]
     fn tonemap_maps_black_and_bright() {
         let mut out = Vec::new();
-        tonemap(&[[0.0; 4], [1e9, 1e9, 1e9, 0.0], [f32::NAN, 0.0, 0.0, 0.0]], 1, 0.0, &mut out);
+        tonemap(
+            &[[0.0; 4], [1e9, 1e9, 1e9, 0.0], [f32::NAN, 0.0, 0.0, 0.0]],
+            1,
+            0.0,
+            &mut out,
+        );
         assert_eq!(&out[0..4], &[0, 0, 0, 255]);
         assert_eq!(out[4], 255);
         assert_eq!(out[8], 0);

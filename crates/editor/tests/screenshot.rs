@@ -31,7 +31,11 @@ fn screenshot_viewport_is_not_empty() {
         .expect("running specula-editor");
     let stdout = String::from_utf8_lossy(&output.stdout);
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "exit {:?}\n{stdout}\n{stderr}", output.status);
+    assert!(
+        output.status.success(),
+        "exit {:?}\n{stdout}\n{stderr}",
+        output.status
+    );
     let rect: Vec<u32> = stdout
         .lines()
         .find_map(|l| l.strip_prefix("viewport "))
@@ -41,7 +45,10 @@ fn screenshot_viewport_is_not_empty() {
         .collect();
     let img = image::open(&out).expect("the screenshot PNG").to_rgba8();
     let (x0, y0, w, h) = (rect[0], rect[1], rect[2], rect[3]);
-    assert!(w > 100 && h > 100 && x0 + w <= img.width() && y0 + h <= img.height(), "{rect:?}");
+    assert!(
+        w > 100 && h > 100 && x0 + w <= img.width() && y0 + h <= img.height(),
+        "{rect:?}"
+    );
     // The placeholder background is grey 24; the path-traced sphere on the sky covers most of
     // the view with varied colours. Count pixels clearly off the background (> 12 levels in a
     // channel) and the spread of luminance: an empty or black viewport fails both.
@@ -53,13 +60,18 @@ fn screenshot_viewport_is_not_empty() {
             if p[..3].iter().any(|&c| (i32::from(c) - 24).abs() > 12) {
                 off += 1;
             }
-            lum.push(0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2]));
+            lum.push(
+                0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2]),
+            );
         }
     }
     let n = lum.len() as f64;
     let mean = lum.iter().sum::<f64>() / n;
     let sd = (lum.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / n).sqrt();
-    assert!(off as f64 > 0.5 * n, "only {off} of {n} viewport pixels differ from the background");
+    assert!(
+        off as f64 > 0.5 * n,
+        "only {off} of {n} viewport pixels differ from the background"
+    );
     assert!(sd > 10.0, "viewport luminance spread {sd:.1} (flat image)");
     assert!(stdout.contains("spp "), "{stdout}");
 }

@@ -43,7 +43,8 @@ fn distribution_roughness_undo_redo() {
     choose(&mut h, "Distribution", "Beckmann");
     assert_eq!(h.state().material.distribution, DistributionKind::Beckmann);
 
-    h.get_by_role_and_label(Role::Slider, "Roughness α").set_value_accesskit(0.3);
+    h.get_by_role_and_label(Role::Slider, "Roughness α")
+        .set_value_accesskit(0.3);
     h.run();
     assert_eq!(h.state().material.alpha, [0.3, 0.3]);
 
@@ -73,7 +74,8 @@ fn perceptual_roughness_view_sets_alpha_to_r_squared() {
     let mut h = harness(gold());
     h.get_by_label("glTF r (α = r²)").click();
     h.run();
-    h.get_by_role_and_label(Role::Slider, "Roughness r").set_value_accesskit(0.5);
+    h.get_by_role_and_label(Role::Slider, "Roughness r")
+        .set_value_accesskit(0.5);
     h.run();
     let a = h.state().material.alpha;
     // α = r² exactly in f32 for r = 0.5.
@@ -124,7 +126,11 @@ fn a_bad_file_shows_the_error_and_changes_nothing() {
     h.run();
     let status = h.state().status.clone().expect("a status message");
     assert!(status.error, "{status:?}");
-    assert!(status.text.contains("bad.json") && status.text.contains("`alpha`"), "{}", status.text);
+    assert!(
+        status.text.contains("bad.json") && status.text.contains("`alpha`"),
+        "{}",
+        status.text
+    );
     assert_eq!(h.state().material, before);
     assert_eq!(h.state().history.len(), history);
     // The message is on screen.
@@ -138,7 +144,14 @@ fn a_bad_file_shows_the_error_and_changes_nothing() {
     h.state_mut().file_path = dir.path().join("notes.txt").display().to_string();
     h.get_by_label("Open").click();
     h.run();
-    assert!(h.state().status.as_ref().unwrap().text.contains("unsupported"));
+    assert!(
+        h.state()
+            .status
+            .as_ref()
+            .unwrap()
+            .text
+            .contains("unsupported")
+    );
     assert_eq!(h.state().material, before);
 }
 
@@ -154,7 +167,10 @@ fn export_writes_extras_brdf() {
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let m = MaterialDesc::from_json(&doc["materials"][0]["extras"]["brdf"]).unwrap();
     assert_eq!(m, h.state().material);
-    assert_eq!(doc["materials"][0]["pbrMetallicRoughness"]["metallicFactor"], 1.0);
+    assert_eq!(
+        doc["materials"][0]["pbrMetallicRoughness"]["metallicFactor"],
+        1.0
+    );
 }
 
 #[test]
@@ -163,8 +179,13 @@ fn plots_are_cached_and_history_is_bounded() {
     let n = h.state().plots.computations;
     assert!(n >= 1);
     h.run_steps(10);
-    assert_eq!(h.state().plots.computations, n, "unchanged material recomputed its curves");
-    h.get_by_role_and_label(Role::Slider, "Roughness α").set_value_accesskit(0.2);
+    assert_eq!(
+        h.state().plots.computations,
+        n,
+        "unchanged material recomputed its curves"
+    );
+    h.get_by_role_and_label(Role::Slider, "Roughness α")
+        .set_value_accesskit(0.2);
     h.run();
     assert_eq!(h.state().plots.computations, n + 1);
 
@@ -186,5 +207,12 @@ fn invalid_combination_is_refused_with_the_schema_message() {
     m.multiscatter = true;
     assert!(!h.state_mut().set_material(m, None));
     assert_eq!(h.state().material, before);
-    assert!(h.state().status.as_ref().unwrap().text.contains("`multiscatter`"));
+    assert!(
+        h.state()
+            .status
+            .as_ref()
+            .unwrap()
+            .text
+            .contains("`multiscatter`")
+    );
 }
