@@ -671,10 +671,15 @@ impl EditorApp {
                 self.set_material(m, None);
             }
             if !b.finished() {
+                // The rapid phase draws one frame per edit; while a latency edit waits, the
+                // worker's image wakes the UI (a continuous repaint would take the CPU the
+                // path tracer needs on lavapipe).
+                if b.done_latency >= LATENCY_EDITS || edit.is_some() || self.gpu.is_none() {
+                    ctx.request_repaint();
+                }
                 if let Some(plan) = self.screenshot.as_mut() {
                     plan.bench = bench;
                 }
-                ctx.request_repaint();
                 return;
             }
         }
