@@ -163,13 +163,7 @@ impl MaterialPanel {
             }
             BsdfKind::Dielectric | BsdfKind::Plastic => {
                 ui.separator();
-                combo(
-                    ui,
-                    "Fresnel",
-                    &mut d.fresnel,
-                    &[FresnelMode::Exact, FresnelMode::Schlick, FresnelMode::None],
-                    fresnel_name,
-                );
+                fresnel_combo(ui, d);
                 ior_ui(ui, d);
             }
             BsdfKind::Diffuse | BsdfKind::OrenNayar => {}
@@ -293,6 +287,16 @@ impl MaterialPanel {
     }
 }
 
+fn fresnel_combo(ui: &mut Ui, d: &mut MaterialDesc) {
+    combo(
+        ui,
+        "Fresnel",
+        &mut d.fresnel,
+        &[FresnelMode::Exact, FresnelMode::Schlick, FresnelMode::None],
+        fresnel_name,
+    );
+}
+
 fn ior_ui(ui: &mut Ui, d: &mut MaterialDesc) {
     for (label, v) in [
         ("Interior IOR", &mut d.int_ior),
@@ -336,13 +340,7 @@ fn base_colour_ui(ui: &mut Ui, d: &mut MaterialDesc, label: &str) {
 
 fn conductor_ui(ui: &mut Ui, d: &mut MaterialDesc) {
     let before_fresnel = d.fresnel;
-    combo(
-        ui,
-        "Fresnel",
-        &mut d.fresnel,
-        &[FresnelMode::Exact, FresnelMode::Schlick, FresnelMode::None],
-        fresnel_name,
-    );
+    fresnel_combo(ui, d);
     if before_fresnel == FresnelMode::Schlick && d.fresnel != FresnelMode::Schlick {
         // A conductor's reflectance is Schlick's F0 only.
         d.reflectance = None;

@@ -256,22 +256,22 @@ pub fn build_scene(job: &ViewJob) -> Result<Scene, String> {
     Ok(scene)
 }
 
-/// Linear radiance → sRGB 8-bit with exposure and a Reinhard-style shoulder on luminance-free
-/// channels (x / (1 + x)), then the sRGB transfer curve (IEC 61966-2-1).
+/// Accumulated sums → sRGB RGBA8: the per-pixel mean, then `specula_gpu::output::to_srgb8`
+/// (2^EV exposure, clamp, sRGB transfer), the same display transform as `specula render` PNGs.
 pub fn tonemap(sum: &[[f32; 4]], spp: u32, exposure: f32, out: &mut Vec<u8>) {
+    let inv = 1.0 / spp.max(1) as f32;
+    let mean: Vec<[f32; 3]> = sum
+        .iter()
+        .map(|p| [p[0] * inv, p[1] * inv, p[2] * inv])
+        .collect();
+    let display = specula_gpu::output::Display {
+        exposure,
+        ..Default::default()
+    };
+    let rgb = specula_gpu::output::to_srgb8(&mean, display);
     out.clear();
-    let scale = 2f32.powf(exposure) / spp.max(1) as f32;
-    for p in sum {
-        for c in &p[..3] {
-            let v = (c * scale).max(0.0);
-            let v = if v.is_finite() { v / (1.0 + v) } else { 0.0 };
-            let s = if v <= 0.003_130_8 {
-                12.92 * v
-            } else {
-                1.055 * v.powf(1.0 / 2.4) - 0.055
-            };
-            out.push((s * 255.0 + 0.5) as u8);
-        }
+    for px in rgb.chunks_exact(3) {
+        out.extend_from_slice(px);
         out.push(255);
     }
 }
