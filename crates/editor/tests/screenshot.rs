@@ -24,7 +24,7 @@ fn screenshot_viewport_is_not_empty() {
     let output = cmd
         .args(["--screenshot"])
         .arg(&out)
-        .args(["--frames", "3", "--size", "1000x640"])
+        .args(["--frames", "1", "--size", "900x560"])
         .env("HOME", dir.path())
         .env("XDG_DATA_HOME", dir.path())
         .output()
