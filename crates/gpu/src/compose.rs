@@ -46,14 +46,18 @@ impl Composed {
 
     /// The same as [`Self::source_line`] for a byte offset into the text.
     pub fn source_of_offset(&self, offset: usize) -> Option<(&str, usize)> {
-        let end = offset.min(self.text.len());
-        let line = self.text.as_bytes()[..end]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1;
-        self.source_line(line)
+        self.source_line(line_of_offset(&self.text, offset))
     }
+}
+
+/// The 1-based line of a byte offset into `text` (clamped to its end).
+pub fn line_of_offset(text: &str, offset: usize) -> usize {
+    let end = offset.min(text.len());
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
 }
 
 /// Why a composition failed.
@@ -250,7 +254,10 @@ mod tests {
     fn missing_cycle_and_syntax_are_reported_at_the_importer() {
         let mut read = files(&[("e.wgsl", "fn e() {}\n#import nope\n")]);
         let e = compose("e.wgsl", &mut read).unwrap_err();
-        assert_eq!(e.to_string(), "shaders/e.wgsl:2: `#import nope`: no file shaders/nope.wgsl");
+        assert_eq!(
+            e.to_string(),
+            "shaders/e.wgsl:2: `#import nope`: no file shaders/nope.wgsl"
+        );
         let mut read = files(&[
             ("e.wgsl", "#import a\n"),
             ("a.wgsl", "#import b\n"),
@@ -260,6 +267,9 @@ mod tests {
         assert_eq!(e.to_string(), "import cycle: a.wgsl -> b.wgsl -> a.wgsl");
         let mut read = files(&[("e.wgsl", "\n\n#import a b;\n")]);
         let e = compose("e.wgsl", &mut read).unwrap_err();
-        assert!(e.to_string().starts_with("shaders/e.wgsl:3: malformed"), "{e}");
+        assert!(
+            e.to_string().starts_with("shaders/e.wgsl:3: malformed"),
+            "{e}"
+        );
     }
 }
