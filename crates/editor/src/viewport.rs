@@ -374,15 +374,17 @@ fn worker(ctx: GpuContext, rx: Receiver<ViewJob>, tx: Sender<Msg>, repaint: impl
         let result = (|| -> Result<Option<ViewJob>, String> {
             let scene = build_scene(&job)?;
             let gpu = GpuScene::new(&ctx, &scene).map_err(|e| e.to_string())?;
-            if !tracers.contains_key(&gpu.spec) {
-                let t = Instant::now();
-                let pt = PathTracer::new(&ctx, gpu.spec).map_err(|e| e.to_string())?;
-                if std::env::var_os("SPECULA_EDITOR_DEBUG").is_some() {
-                    eprintln!("debug: pipeline {:?} in {:?}", gpu.spec, t.elapsed());
+            let pt = match tracers.entry(gpu.spec) {
+                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::hash_map::Entry::Vacant(v) => {
+                    let t = Instant::now();
+                    let pt = PathTracer::new(&ctx, gpu.spec).map_err(|e| e.to_string())?;
+                    if std::env::var_os("SPECULA_EDITOR_DEBUG").is_some() {
+                        eprintln!("debug: pipeline {:?} in {:?}", gpu.spec, t.elapsed());
+                    }
+                    v.insert(pt)
                 }
-                tracers.insert(gpu.spec, pt);
-            }
-            let pt = &tracers[&gpu.spec];
+            };
             let (w, h) = (job.width.max(8), job.height.max(8));
             let mut sum = vec![[0.0f32; 4]; (w * h) as usize];
             let mut spp = 0u32;
