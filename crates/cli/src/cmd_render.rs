@@ -48,9 +48,10 @@ pub struct RenderArgs {
     /// Path segments, as Mitsuba's max_depth: 1 = emitters seen directly, 2 = direct lighting.
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub max_depth: u32,
-    /// Environment: an .exr/.hdr equirectangular map or a constant `r,g,b` (overrides the
+    /// Environment: an .exr/.hdr equirectangular map, a constant `r,g,b`, `studio` (the
+    /// bundled neutral studio, the default for a scene with no light) or `black` (overrides the
     /// scene's).
-    #[arg(long, value_name = "FILE|r,g,b")]
+    #[arg(long, value_name = "FILE|r,g,b|studio|black")]
     pub env: Option<String>,
     /// Random seed (same seed, spp and adapter → the same image, bit for bit).
     #[arg(long, default_value_t = 0)]
@@ -217,7 +218,8 @@ fn write_image(image: &RenderImage, out: &Path, format: Format, ev: f32) -> anyh
 }
 
 /// Loads the scene, then applies the `--env` override (parsed first, so a bad value fails
-/// before the scene is read). Errors keep their one-line message, which names the file (the
+/// before the scene is read); a scene with no light and no environment, without `--env`, is
+/// lit by the bundled studio environment, with one line on stderr saying so. Errors keep their one-line message, which names the file (the
 /// scene errors already carry their I/O cause in it).
 fn load_scene(path: &Path, env: Option<&str>) -> anyhow::Result<Scene> {
     let env = env
@@ -228,8 +230,19 @@ fn load_scene(path: &Path, env: Option<&str>) -> anyhow::Result<Scene> {
     for w in &scene.report.warnings {
         eprintln!("specula: warning: {}: {w}", path.display());
     }
-    if let Some(env) = env {
-        scene.environment = env;
+    match env {
+        Some(env) => scene.environment = env,
+        None => {
+            if scene
+                .apply_default_environment()
+                .map_err(|e| anyhow::anyhow!("{e}"))?
+            {
+                eprintln!(
+                    "specula: {}: no light and no environment; lit by the bundled studio environment (--env FILE|r,g,b to choose, --env black for none)",
+                    path.display()
+                );
+            }
+        }
     }
     Ok(scene)
 }
@@ -262,10 +275,10 @@ fn progress_bar(settings: &RenderSettings) -> ProgressBar {
     }
 }
 
-fn summary(image: &RenderImage, stats: &RenderStats) -> String {
+fn summary(image: &RenderImage, stats: &RenderStats, driver: &str) -> String {
     let rss = peak_rss().map_or_else(|| "n/a".to_string(), |b| format!("{:.1} MiB", mib(b)));
     format!(
-        "{}×{}, {} spp, {:.2} s, {:.2} Msamples/s, peak RSS {rss}, GPU buffers {:.2} MiB",
+        "{}×{}, {} spp, {:.2} s, {:.2} Msamples/s, peak RSS {rss}, GPU buffers {:.2} MiB, driver {driver}",
         image.width,
         image.height,
         image.spp,
@@ -339,7 +352,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     bar.finish_and_clear();
     write_image(&image, &args.out, format, args.exposure)?;
     println!("wrote {}", args.out.display());
-    println!("{}", summary(&image, &stats));
+    println!("{}", summary(&image, &stats, &ctx.driver()));
     Ok(true)
 }
 

@@ -34,6 +34,18 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    let (key, value) = specula_gpu::device::HEADLESS_ENV;
+    if specula_gpu::device::headless_env_wanted() {
+        // SAFETY: the first statement of `main`: no other thread exists yet, so nothing can
+        // read the environment concurrently (the only hazard of `set_var`).
+        #[expect(
+            unsafe_code,
+            reason = "keeps Mesa's device-select layer (Wayland/X connection) out of a headless process"
+        )]
+        unsafe {
+            std::env::set_var(key, value);
+        }
+    }
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Render(a) => cmd_render::run(a),

@@ -5,7 +5,14 @@
 //! virtual), then a CPU Vulkan adapter (lavapipe), then a GL adapter (llvmpipe), then anything
 //! else. The instance is built with `InstanceDescriptor::new_without_display_handle_from_env`,
 //! so `WGPU_BACKEND=vulkan|gl` restricts the backends searched (it only works through the
-//! `*_from_env` constructors). The chosen adapter is printed once per process to stderr.
+//! `*_from_env` constructors). The chosen adapter and its driver (`AdapterInfo::driver` and
+//! `driver_info`, e.g. "llvmpipe, Mesa 25.0.7") are printed once per process to stderr.
+//!
+//! Headless: without `WGPU_BACKEND`, only the Vulkan (and Metal/DX12) backends are searched
+//! first; the GL backend — which initialises EGL, i.e. window-system code — is created only
+//! when that finds no adapter. (The `XDG_RUNTIME_DIR` error lines a headless command used to
+//! print came from Mesa's Vulkan device-select layer connecting to Wayland, not from EGL:
+//! [`HEADLESS_ENV`] is what the CLI sets to keep that layer out.)
 
 use crate::error::GpuError;
 use std::sync::Once;
@@ -21,6 +28,20 @@ pub struct GpuContext {
 }
 
 static ANNOUNCE: Once = Once::new();
+
+/// Environment a headless process sets before its first Vulkan instance: disables Mesa's
+/// implicit `VK_LAYER_MESA_device_select` layer (its `disable_environment`), which connects to
+/// the Wayland and X servers to find the display's GPU — printing `error: XDG_RUNTIME_DIR is
+/// invalid or not set` twice when there is none. Adapter choice does not need it: [`rank`] and
+/// `SPECULA_ADAPTER` decide. Not applied when the user already set `NODEVICE_SELECT` or chose
+/// a device with `MESA_VK_DEVICE_SELECT`. Setting the environment is the caller's job (it is
+/// only sound before other threads exist), see `crates/cli/src/main.rs`.
+pub const HEADLESS_ENV: (&str, &str) = ("NODEVICE_SELECT", "1");
+
+/// True when [`HEADLESS_ENV`] should be applied to this process's environment.
+pub fn headless_env_wanted() -> bool {
+    std::env::var_os(HEADLESS_ENV.0).is_none() && std::env::var_os("MESA_VK_DEVICE_SELECT").is_none()
+}
 
 /// Preference rank of an adapter: lower is better.
 fn rank(info: &wgpu::AdapterInfo) -> u32 {
@@ -42,10 +63,19 @@ impl GpuContext {
     }
 
     async fn new_async() -> Result<Self, GpuError> {
+        let from_env = wgpu::Backends::from_env().is_some();
         let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-        let backends = desc.backends;
-        let instance = wgpu::Instance::new(desc);
-        let adapters = instance.enumerate_adapters(backends).await;
+        let mut backends = desc.backends;
+        if !from_env {
+            backends = wgpu::Backends::PRIMARY;
+        }
+        let mut adapters = Self::enumerate(desc, backends).await;
+        if adapters.is_empty() && !from_env {
+            // No Vulkan adapter: fall back to GL (EGL) and anything else wgpu offers.
+            backends = wgpu::Backends::all();
+            let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+            adapters = Self::enumerate(desc, backends).await;
+        }
         let found: Vec<String> = adapters
             .iter()
             .map(|a| a.get_info())
@@ -95,8 +125,11 @@ impl GpuContext {
             })?;
         ANNOUNCE.call_once(|| {
             eprintln!(
-                "specula-gpu: adapter \"{}\" ({:?}, {:?})",
-                info.name, info.backend, info.device_type
+                "specula-gpu: adapter \"{}\" ({:?}, {:?}), driver {}",
+                info.name,
+                info.backend,
+                info.device_type,
+                driver(&info)
             );
         });
         Ok(Self {
@@ -108,9 +141,39 @@ impl GpuContext {
         })
     }
 
-    /// "name (backend)" for reports.
+    async fn enumerate(
+        mut desc: wgpu::InstanceDescriptor,
+        backends: wgpu::Backends,
+    ) -> Vec<wgpu::Adapter> {
+        desc.backends = backends;
+        wgpu::Instance::new(desc).enumerate_adapters(backends).await
+    }
+
+    /// "name (backend), driver" for reports, e.g.
+    /// `llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan), llvmpipe Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)`.
     pub fn describe(&self) -> String {
-        format!("{} ({:?})", self.info.name, self.info.backend)
+        format!(
+            "{} ({:?}), {}",
+            self.info.name,
+            self.info.backend,
+            driver(&self.info)
+        )
+    }
+
+    /// The driver and its version (`AdapterInfo::driver` + `driver_info`).
+    pub fn driver(&self) -> String {
+        driver(&self.info)
+    }
+}
+
+/// `driver driver_info` of an adapter ("unknown driver" when the backend reports neither).
+fn driver(info: &wgpu::AdapterInfo) -> String {
+    let s = format!("{} {}", info.driver, info.driver_info);
+    let s = s.trim();
+    if s.is_empty() {
+        "unknown driver".to_string()
+    } else {
+        s.to_string()
     }
 }
 

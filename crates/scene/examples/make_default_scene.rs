@@ -6,7 +6,13 @@
 //!   root `extras.environment = "sky.hdr"`;
 //! - `sky.hdr`: a 128 × 64 procedural sky (zenith-to-horizon gradient, dim ground, a small sun);
 //! - `furnace.gltf`: a single Lambert sphere of albedo 1 with its buffer in a `data:` URI, no
-//!   light, a camera, and `extras.environment = [1, 1, 1]` (the white furnace).
+//!   light, a camera, and `extras.environment = [1, 1, 1]` (the white furnace);
+//! - `studio.hdr`: a 256 × 128 neutral studio (grey room, soft key, fill and rim lights), the
+//!   environment a scene with no light and no environment is rendered under;
+//! - `cornell.gltf` + `cornell.bin`: the classic Cornell box (2 × 2 × 2, open at +Z), a ceiling
+//!   area light, diffuse white/red/green walls, a rough copper sphere (conductor, GGX α 0.1) and
+//!   a rough glass sphere (dielectric, GGX α 0.1), every vertex in world space (no node
+//!   transforms), so `bench/mitsuba_compare.py` hands Mitsuba the very same triangles.
 //!
 //! Run: `cargo run -p specula-scene --example make_default_scene --release`. The output is
 //! deterministic, so re-running it reproduces the committed files byte for byte.
@@ -195,7 +201,39 @@ fn sky(d: [f32; 3]) -> [f32; 3] {
 }
 
 fn write_sky(path: &Path) {
-    let (w, h) = (128usize, 64usize);
+    write_hdr(path, 128, 64, sky);
+}
+
+/// Soft-edged disc light: 1 inside `radius_deg` of `centre`, 0 beyond `radius_deg + soft_deg`.
+fn soft_disc(d: [f32; 3], centre: [f32; 3], radius_deg: f32, soft_deg: f32) -> f32 {
+    let n = (centre[0] * centre[0] + centre[1] * centre[1] + centre[2] * centre[2]).sqrt();
+    let c = (d[0] * centre[0] + d[1] * centre[1] + d[2] * centre[2]) / n;
+    let angle = c.clamp(-1.0, 1.0).acos().to_degrees();
+    let t = ((angle - radius_deg) / soft_deg).clamp(0.0, 1.0);
+    1.0 - t * t * (3.0 - 2.0 * t)
+}
+
+/// The neutral studio: grey walls brighter toward the horizon, a darker floor, a large soft key
+/// light front-left-above the default glTF camera (which looks down −Z), a dimmer fill on the
+/// right and a rim light behind the subject. Grey (equal RGB) everywhere, so it tints nothing.
+fn studio(d: [f32; 3]) -> [f32; 3] {
+    let room = if d[1] >= 0.0 {
+        0.35 + 0.25 * (1.0 - d[1])
+    } else {
+        0.18 + 0.12 * (1.0 + d[1])
+    };
+    let key = 6.0 * soft_disc(d, [-0.55, 0.6, 0.6], 18.0, 8.0);
+    let fill = 2.0 * soft_disc(d, [0.8, 0.25, 0.55], 16.0, 10.0);
+    let rim = 4.0 * soft_disc(d, [0.2, 0.45, -0.85], 10.0, 6.0);
+    [room + key + fill + rim; 3]
+}
+
+fn write_studio(path: &Path) {
+    write_hdr(path, 256, 128, studio);
+}
+
+/// Writes an equirectangular Radiance `.hdr` of `f(direction)`, 2 × 2 supersampled per texel.
+fn write_hdr(path: &Path, w: usize, h: usize, f: fn([f32; 3]) -> [f32; 3]) {
     let mut px = Vec::with_capacity(w * h);
     for y in 0..h {
         for x in 0..w {
@@ -204,16 +242,16 @@ fn write_sky(path: &Path) {
                 let u = (x as f32 + sx) / w as f32;
                 let v = (y as f32 + sy) / h as f32;
                 let d = specula_scene::environment::uv_to_dir(glam::Vec2::new(u, v));
-                let c = sky(d.to_array());
+                let c = f(d.to_array());
                 acc = [0, 1, 2].map(|k| acc[k] + 0.25 * c[k]);
             }
             px.push(image::Rgb(acc));
         }
     }
-    let file = std::fs::File::create(path).expect("create sky.hdr");
+    let file = std::fs::File::create(path).expect("create the .hdr");
     image::codecs::hdr::HdrEncoder::new(std::io::BufWriter::new(file))
         .encode(&px, w, h)
-        .expect("write sky.hdr");
+        .expect("write the .hdr");
 }
 
 /// Standard base64 with padding (RFC 4648 §4), for data URIs.
@@ -371,6 +409,94 @@ pub fn furnace(dir: &Path) {
     write_json(&dir.join("furnace.gltf"), &doc);
 }
 
+/// `m` moved to world space: scaled by `scale`, then translated by `offset` (normals unchanged
+/// for the uniform scales used here).
+fn placed(m: &Mesh, scale: [f32; 3], offset: [f32; 3]) -> Mesh {
+    Mesh {
+        positions: m
+            .positions
+            .iter()
+            .map(|p| [0, 1, 2].map(|k| p[k] * scale[k] + offset[k]))
+            .collect(),
+        normals: m.normals.clone(),
+        uvs: m.uvs.clone(),
+        tris: m.tris.clone(),
+    }
+}
+
+/// An axis-aligned rectangle with corners `a`, `b`, `c`, `a + c − b` (counter-clockwise seen
+/// from the side `normal` points to).
+fn rect(a: [f32; 3], b: [f32; 3], c: [f32; 3], normal: [f32; 3]) -> Mesh {
+    let d = [0, 1, 2].map(|k| a[k] + c[k] - b[k]);
+    Mesh {
+        positions: vec![a, b, c, d],
+        normals: vec![normal; 4],
+        uvs: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+        tris: vec![[0, 1, 2], [0, 2, 3]],
+    }
+}
+
+/// The Cornell box (see the module doc). Wall colours are the classic measured reflectances
+/// as used by Mitsuba's and pbrt's `cornell-box` scenes; the light is the classic 130 × 105
+/// of 555 units, radiance (17, 12, 4).
+pub fn cornell(dir: &Path) {
+    let mut bin = Bin::default();
+    let white = [0.725, 0.71, 0.68];
+    let red = [0.63, 0.065, 0.05];
+    let green = [0.14, 0.45, 0.091];
+    let (lx, lz) = (130.0 / 555.0, 105.0 / 555.0);
+    let ly = 1.99;
+    let parts: Vec<(&str, Mesh, Value)> = vec![
+        ("floor", rect([-1.0, 0.0, 1.0], [1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 1.0, 0.0]), json!({"bsdf": "diffuse", "reflectance": white})),
+        ("ceiling", rect([-1.0, 2.0, -1.0], [1.0, 2.0, -1.0], [1.0, 2.0, 1.0], [0.0, -1.0, 0.0]), json!({"bsdf": "diffuse", "reflectance": white})),
+        ("back wall", rect([-1.0, 0.0, -1.0], [1.0, 0.0, -1.0], [1.0, 2.0, -1.0], [0.0, 0.0, 1.0]), json!({"bsdf": "diffuse", "reflectance": white})),
+        ("left wall", rect([-1.0, 0.0, 1.0], [-1.0, 0.0, -1.0], [-1.0, 2.0, -1.0], [1.0, 0.0, 0.0]), json!({"bsdf": "diffuse", "reflectance": red})),
+        ("right wall", rect([1.0, 0.0, -1.0], [1.0, 0.0, 1.0], [1.0, 2.0, 1.0], [-1.0, 0.0, 0.0]), json!({"bsdf": "diffuse", "reflectance": green})),
+        ("copper sphere", placed(&uv_sphere(64, 32), [0.4; 3], [-0.45, 0.4, -0.3]), json!({"bsdf": "conductor", "metal": "Cu", "alpha": 0.1})),
+        ("glass sphere", placed(&uv_sphere(64, 32), [0.35; 3], [0.45, 0.35, 0.35]), json!({"bsdf": "dielectric", "int_ior": 1.5, "alpha": 0.1})),
+        ("light", rect([-lx, ly, -lz], [lx, ly, -lz], [lx, ly, lz], [0.0, -1.0, 0.0]), json!({"bsdf": "diffuse", "reflectance": [0.0, 0.0, 0.0]})),
+    ];
+    let mut materials = Vec::new();
+    let mut meshes = Vec::new();
+    let mut nodes = Vec::new();
+    for (i, (name, mesh, brdf)) in parts.iter().enumerate() {
+        let (attr, idx) = bin.mesh(mesh, false);
+        let base = brdf["reflectance"].as_array().map_or([1.0, 1.0, 1.0], |a| {
+            [0, 1, 2].map(|k| a[k].as_f64().unwrap_or(1.0) as f32)
+        });
+        let metallic = if brdf["bsdf"] == "conductor" { 1.0 } else { 0.0 };
+        let mut m = material(name, base, metallic, 0.1f32.sqrt(), brdf.clone());
+        if *name == "light" {
+            // Radiance (17, 12, 4) = emissiveFactor (1, 12/17, 4/17) × strength 17.
+            m["emissiveFactor"] = json!([1.0, 12.0 / 17.0, 4.0 / 17.0]);
+            m["extensions"] = json!({"KHR_materials_emissive_strength": {"emissiveStrength": 17.0}});
+        }
+        if *name == "glass sphere" {
+            m["extensions"] = json!({"KHR_materials_transmission": {"transmissionFactor": 1.0}, "KHR_materials_ior": {"ior": 1.5}});
+        }
+        materials.push(m);
+        meshes.push(json!({"name": name, "primitives": [{"attributes": attr, "indices": idx, "material": i, "mode": 4}]}));
+        nodes.push(json!({"name": name, "mesh": i}));
+    }
+    nodes.push(json!({"name": "camera", "camera": 0, "translation": [0.0, 1.0, 3.9]}));
+    let doc = json!({
+        "asset": {"version": "2.0", "generator": "specula-scene make_default_scene"},
+        "extensionsUsed": ["KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_emissive_strength"],
+        "extras": {"environment": [0.0, 0.0, 0.0]},
+        "scene": 0,
+        "scenes": [{"name": "cornell", "nodes": (0..nodes.len()).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 39.3077f32.to_radians(), "aspectRatio": 1.0, "znear": 0.01}}],
+        "meshes": meshes,
+        "materials": materials,
+        "buffers": [{"uri": "cornell.bin", "byteLength": bin.data.len()}],
+        "bufferViews": bin.views,
+        "accessors": bin.accessors,
+    });
+    std::fs::write(dir.join("cornell.bin"), &bin.data).expect("write cornell.bin");
+    write_json(&dir.join("cornell.gltf"), &doc);
+}
+
 fn main() {
     let dir = std::env::args().nth(1).map_or_else(
         || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets"),
@@ -379,8 +505,10 @@ fn main() {
     std::fs::create_dir_all(&dir).expect("create the output directory");
     showcase(&dir);
     furnace(&dir);
+    write_studio(&dir.join("studio.hdr"));
+    cornell(&dir);
     println!(
-        "wrote showcase.gltf, showcase.bin, sky.hdr, furnace.gltf to {}",
+        "wrote showcase.gltf, showcase.bin, sky.hdr, furnace.gltf, studio.hdr, cornell.gltf, cornell.bin to {}",
         dir.display()
     );
 }

@@ -134,8 +134,32 @@ impl Environment {
         Self::constant([0.0; 3])
     }
 
-    /// Parses a command-line value: `r,g,b` (or one number) for a constant, else a file path.
+    /// The bundled neutral studio environment (`assets/studio.hdr`, embedded in the library;
+    /// written by `cargo run -p specula-scene --example make_default_scene`): a grey room with
+    /// a large soft key light, a fill and a rim strip, as the glTF Sample Viewer's and
+    /// Blender's material-preview lighting. What a scene with no light and no environment is
+    /// rendered under ([`crate::Scene::apply_default_environment`]).
+    pub fn studio() -> Result<Self, SceneError> {
+        let name = Path::new(STUDIO_NAME);
+        let (width, height, texels) = decode_hdr(name, std::io::Cursor::new(STUDIO_HDR))?;
+        let mut env = Self::from_texels(name, width, height, texels)?;
+        env.source = STUDIO_NAME.to_string();
+        Ok(env)
+    }
+
+    /// True when no light comes from the environment (a black constant).
+    pub fn is_black(&self) -> bool {
+        matches!(self.kind, EnvironmentKind::Constant(c) if c == [0.0; 3])
+    }
+
+    /// Parses a command-line value: `black` (no environment light), `studio` (the bundled
+    /// [`Environment::studio`]), `r,g,b` (or one number) for a constant, else a file path.
     pub fn parse_arg(arg: &str) -> Result<Self, SceneError> {
+        match arg {
+            "black" => return Ok(Self::black()),
+            "studio" => return Self::studio(),
+            _ => {}
+        }
         if let Some(rgb) = parse_rgb(arg) {
             if rgb.iter().any(|c| !c.is_finite() || *c < 0.0) {
                 return Err(SceneError::EnvironmentArg {
@@ -149,7 +173,7 @@ impl Environment {
         if !path.exists() {
             return Err(SceneError::EnvironmentArg {
                 arg: arg.to_string(),
-                message: "expected a constant `r,g,b` (e.g. 1,1,1) or an existing .exr/.hdr file"
+                message: "expected `black`, `studio`, a constant `r,g,b` (e.g. 1,1,1) or an existing .exr/.hdr file"
                     .into(),
             });
         }
@@ -307,12 +331,25 @@ impl Environment {
     }
 }
 
+/// Name of the bundled studio environment in messages and `Environment::source`.
+pub const STUDIO_NAME: &str = "bundled studio.hdr";
+
+/// `assets/studio.hdr`, embedded so the default works from any directory.
+const STUDIO_HDR: &[u8] = include_bytes!("../../../assets/studio.hdr");
+
 fn read_hdr(path: &Path) -> Result<(usize, usize, Vec<[f32; 3]>), SceneError> {
     let file = std::fs::File::open(path).map_err(|e| SceneError::Io {
         path: path.to_path_buf(),
         source: e,
     })?;
-    let decoder = image::codecs::hdr::HdrDecoder::new(std::io::BufReader::new(file))
+    decode_hdr(path, std::io::BufReader::new(file))
+}
+
+fn decode_hdr(
+    path: &Path,
+    reader: impl std::io::BufRead,
+) -> Result<(usize, usize, Vec<[f32; 3]>), SceneError> {
+    let decoder = image::codecs::hdr::HdrDecoder::new(reader)
         .map_err(|e| SceneError::env(path, format!("not a valid Radiance .hdr file: {e}")))?;
     let meta = decoder.metadata();
     let (w, h) = (meta.width as usize, meta.height as usize);

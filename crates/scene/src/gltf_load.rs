@@ -894,6 +894,7 @@ impl Loader<'_> {
         let Some(env) = v.get("environment") else {
             return Ok(());
         };
+        self.builder.report.environment_given = true;
         self.builder.environment = match env {
             serde_json::Value::String(file) => {
                 Environment::load(self.base.join(file)).map_err(|e| SceneError::Referenced {

@@ -50,6 +50,8 @@ pub struct LoadReport {
     pub skipped_primitives: usize,
     /// Time to read and convert the files (excluding the BVH build).
     pub load_time: Duration,
+    /// The file named an environment (root `extras.environment`), even a black one.
+    pub environment_given: bool,
 }
 
 /// Bytes the scene occupies on the GPU, per array (see the module docs).
@@ -396,6 +398,26 @@ pub fn bounds(positions: &[[f32; 3]]) -> (Vec3, Vec3) {
 }
 
 impl Scene {
+    /// True when nothing lights the scene: no emissive triangle, no punctual light, and no
+    /// environment named by the file (an explicit black environment counts as named).
+    pub fn is_unlit(&self) -> bool {
+        self.emitters.is_empty()
+            && self.lights.is_empty()
+            && !self.report.environment_given
+            && self.environment.is_black()
+    }
+
+    /// Puts an unlit scene ([`Scene::is_unlit`]) under the bundled neutral studio environment
+    /// ([`Environment::studio`]), as the glTF Sample Viewer and Blender's material preview do;
+    /// returns whether it did. A renderer calls it unless the user chose an environment.
+    pub fn apply_default_environment(&mut self) -> Result<bool, crate::SceneError> {
+        if !self.is_unlit() {
+            return Ok(false);
+        }
+        self.environment = Environment::studio()?;
+        Ok(true)
+    }
+
     /// Number of triangles.
     pub fn triangle_count(&self) -> usize {
         self.indices.len()

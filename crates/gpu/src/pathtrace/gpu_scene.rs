@@ -197,6 +197,8 @@ pub struct GpuScene {
     pub camera: specula_scene::Camera,
     /// The pipeline specialisation this scene needs.
     pub spec: KernelSpec,
+    /// The packed materials as uploaded (kept to recompute `spec` on a material change).
+    pub(crate) material_records: Vec<GpuMaterial>,
     /// Bytes of all buffers above.
     pub bytes: u64,
     /// Textures skipped (over the binding budget), one line each; also printed to stderr.
@@ -445,6 +447,7 @@ impl GpuScene {
             base,
             camera: scene.camera,
             spec: KernelSpec::for_materials(&mats),
+            material_records: mats,
             bytes: 0,
             warnings,
         };
@@ -468,6 +471,41 @@ impl GpuScene {
         .map(|b| b.size())
         .sum();
         Ok(Self { bytes, ..s })
+    }
+}
+
+impl GpuScene {
+    /// Replaces material `index` on the device (one buffer write; nothing is recompiled).
+    /// Fails, changing nothing, when `index` is out of range or `tracer` cannot render the
+    /// scene with the new material ([`PathTracer::serves`]).
+    pub fn set_material(
+        &mut self,
+        ctx: &GpuContext,
+        tracer: &super::PathTracer,
+        index: u32,
+        material: &GpuMaterial,
+    ) -> Result<(), GpuError> {
+        let i = index as usize;
+        if i >= self.material_records.len() {
+            return Err(GpuError::InvalidInput(format!(
+                "material {index} of {}",
+                self.material_records.len()
+            )));
+        }
+        let mut records = self.material_records.clone();
+        records[i] = *material;
+        let spec = KernelSpec::for_materials(&records);
+        if !tracer.serves(&spec) {
+            return Err(GpuError::InvalidInput(format!(
+                "the pipeline cannot render material {index} after the change (needs {spec:?}); use KernelSpec::GENERIC"
+            )));
+        }
+        let offset = (i * std::mem::size_of::<GpuMaterial>()) as u64;
+        ctx.queue
+            .write_buffer(&self.materials, offset, bytemuck::bytes_of(material));
+        self.material_records = records;
+        self.spec = spec;
+        Ok(())
     }
 }
 

@@ -3,6 +3,8 @@
 //!
 //! - [`gpu_scene`]: packing a `specula_scene::Scene` into the kernel's buffers.
 //! - [`renderer`]: the pipeline and the progressive, tiled render loop.
+//! - [`progressive`]: the editor's viewport API — ≤ 30 ms slices per frame, restart on a
+//!   camera or material change, spp and Msamples/s per frame.
 //! - [`image`]: the accumulated image and its error measures.
 //!
 //! The estimator (unidirectional, NEE + MIS with the power heuristic for emissive triangles and
@@ -26,10 +28,12 @@
 
 pub mod gpu_scene;
 pub mod image;
+pub mod progressive;
 pub mod renderer;
 
 pub use gpu_scene::{GpuScene, KernelSpec};
 pub use image::{RenderImage, luminance};
+pub use progressive::{FrameStats, ProgressiveRender};
 pub use renderer::{Budget, PathTracer, Progress, RenderSettings, RenderStats};
 
 use crate::device::GpuContext;

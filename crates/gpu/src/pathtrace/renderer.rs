@@ -140,28 +140,20 @@ impl PathTracer {
         Ok(Self { pipeline, spec })
     }
 
-    /// Renders `scene`; `progress` is called after every dispatch.
-    pub fn render(
+    /// Checks that this pipeline serves `scene` and that `settings` can be rendered, and builds
+    /// the uniform for `camera` (dispatch fields zero).
+    pub(crate) fn frame_params(
         &self,
         ctx: &GpuContext,
         scene: &GpuScene,
         settings: &RenderSettings,
-        mut progress: impl FnMut(&Progress),
-    ) -> Result<(RenderImage, RenderStats), GpuError> {
+        cam: &specula_scene::Camera,
+    ) -> Result<Params, GpuError> {
         let (w, h) = (settings.width, settings.height);
-        let s = scene.spec;
-        let serves = s.kinds & !self.spec.kinds == 0
-            && [
-                (s.distribution, self.spec.distribution),
-                (s.masking, self.spec.masking),
-                (s.fresnel, self.spec.fresnel),
-            ]
-            .iter()
-            .all(|(need, have)| have.is_none() || have == need);
-        if !serves {
+        if !self.serves(&scene.spec) {
             return Err(GpuError::InvalidInput(format!(
-                "pipeline specialised to {:?} cannot render a scene needing {s:?}",
-                self.spec
+                "pipeline specialised to {:?} cannot render a scene needing {:?}",
+                self.spec, scene.spec
             )));
         }
         if w == 0 || h == 0 {
@@ -170,13 +162,6 @@ impl PathTracer {
         if settings.max_depth == 0 {
             return Err(GpuError::InvalidInput("max_depth must be ≥ 1".into()));
         }
-        let spp_target = match settings.budget {
-            Budget::Samples(0) => {
-                return Err(GpuError::InvalidInput("spp must be ≥ 1".into()));
-            }
-            Budget::Samples(n) => Some(n),
-            Budget::Time(_) => None,
-        };
         let pixels = u64::from(w) * u64::from(h);
         let accum_bytes = pixels * 16;
         let limits = ctx.device.limits();
@@ -197,8 +182,7 @@ impl PathTracer {
                 max_groups * WORKGROUP
             )));
         }
-        let cam = &scene.camera;
-        let mut params = Params {
+        Ok(Params {
             width: w,
             height: h,
             seed: settings.seed,
@@ -212,8 +196,31 @@ impl PathTracer {
             cam_up: cam.up.to_array(),
             flags: scene.base.flags | if settings.nee { 0 } else { FLAG_NO_NEE },
             ..scene.base
-        };
+        })
+    }
 
+    /// True when this pipeline's specialisation covers a scene needing `s`.
+    pub fn serves(&self, s: &KernelSpec) -> bool {
+        s.kinds & !self.spec.kinds == 0
+            && [
+                (s.distribution, self.spec.distribution),
+                (s.masking, self.spec.masking),
+                (s.fresnel, self.spec.fresnel),
+            ]
+            .iter()
+            .all(|(need, have)| have.is_none() || have == need)
+    }
+
+    /// The zeroed accumulator, the uniform and the bind group of a render, and an empty
+    /// dispatch: lavapipe compiles the pipeline at its first dispatch, so the compile is not
+    /// counted as sampling time.
+    pub(crate) fn bind(
+        &self,
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        params: &Params,
+    ) -> Result<(wgpu::Buffer, wgpu::Buffer, wgpu::BindGroup), GpuError> {
+        let pixels = u64::from(params.width) * u64::from(params.height);
         let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let accum = storage_buffer(
             ctx,
@@ -221,7 +228,7 @@ impl PathTracer {
             &vec![[0.0f32; 4]; pixels as usize],
             true,
         );
-        let uniform = uniform_buffer(ctx, "pathtrace params", &params);
+        let uniform = uniform_buffer(ctx, "pathtrace params", params);
         let layout = self.pipeline.get_bind_group_layout(0);
         let buffers = [
             &uniform,
@@ -249,30 +256,67 @@ impl PathTracer {
             entries: &entries,
         });
         scope(guard, "binding the path-tracing buffers")?;
-        let gpu_bytes = scene.bytes + accum.size() + uniform.size();
+        let warm = Params {
+            samples: 0,
+            tile_rows: 1,
+            ..*params
+        };
+        self.dispatch(ctx, &bind, &uniform, &warm, 1)?;
+        Ok((accum, uniform, bind))
+    }
 
-        // lavapipe compiles the pipeline at its first dispatch: run an empty one (no samples)
-        // so the compile is not counted as sampling time.
-        params.samples = 0;
-        params.tile_rows = 1;
-        ctx.queue
-            .write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
+    /// Writes `params` and runs one dispatch of `rows` image rows; returns when it is done.
+    pub(crate) fn dispatch(
+        &self,
+        ctx: &GpuContext,
+        bind: &wgpu::BindGroup,
+        uniform: &wgpu::Buffer,
+        params: &Params,
+        rows: u32,
+    ) -> Result<(), GpuError> {
+        ctx.queue.write_buffer(uniform, 0, bytemuck::bytes_of(params));
         let mut enc = ctx
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("pathtrace warm-up"),
+                label: Some("pathtrace"),
             });
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("pathtrace warm-up"),
+                label: Some("pathtrace"),
                 timestamp_writes: None,
             });
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind, &[]);
-            pass.dispatch_workgroups(1, 1, 1);
+            pass.set_bind_group(0, bind, &[]);
+            pass.dispatch_workgroups(
+                params.width.div_ceil(WORKGROUP),
+                rows.div_ceil(WORKGROUP),
+                1,
+            );
         }
         ctx.queue.submit([enc.finish()]);
-        wait(ctx)?;
+        wait(ctx)
+    }
+
+    /// Renders `scene`; `progress` is called after every dispatch.
+    pub fn render(
+        &self,
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        settings: &RenderSettings,
+        mut progress: impl FnMut(&Progress),
+    ) -> Result<(RenderImage, RenderStats), GpuError> {
+        let (w, h) = (settings.width, settings.height);
+        let spp_target = match settings.budget {
+            Budget::Samples(0) => {
+                return Err(GpuError::InvalidInput("spp must be ≥ 1".into()));
+            }
+            Budget::Samples(n) => Some(n),
+            Budget::Time(_) => None,
+        };
+        let mut params = self.frame_params(ctx, scene, settings, &scene.camera)?;
+        let pixels = u64::from(w) * u64::from(h);
+        let (accum, uniform, bind) = self.bind(ctx, scene, &params)?;
+        let gpu_bytes = scene.bytes + accum.size() + uniform.size();
 
         let start = Instant::now();
         let target = settings.dispatch_target.as_secs_f64().max(1e-3);
@@ -309,25 +353,8 @@ impl PathTracer {
                 params.tile_rows = rows;
                 params.sample0 = spp_done;
                 params.samples = k;
-                ctx.queue
-                    .write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
-                let mut enc = ctx
-                    .device
-                    .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                        label: Some("pathtrace"),
-                    });
-                {
-                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                        label: Some("pathtrace"),
-                        timestamp_writes: None,
-                    });
-                    pass.set_pipeline(&self.pipeline);
-                    pass.set_bind_group(0, &bind, &[]);
-                    pass.dispatch_workgroups(w.div_ceil(WORKGROUP), rows.div_ceil(WORKGROUP), 1);
-                }
                 let t0 = Instant::now();
-                ctx.queue.submit([enc.finish()]);
-                wait(ctx)?;
+                self.dispatch(ctx, &bind, &uniform, &params, rows)?;
                 let dt = t0.elapsed();
                 longest = longest.max(dt);
                 dispatches += 1;
