@@ -94,3 +94,45 @@ fn unwritable_output() {
     std::fs::remove_file(&blocker).expect("cleanup");
     assert_no_output(&dir);
 }
+
+/// A scene with no light and no environment renders under the bundled studio, with one line
+/// saying so, and — run with no `XDG_RUNTIME_DIR`, as a headless CI job — prints no `error:`
+/// or `warning:` line (the Mesa device-select layer used to print two). Needs the GPU: runs
+/// when `CI=true`, as the other GPU tests.
+#[test]
+fn unlit_scene_gets_studio_and_a_clean_terminal() {
+    if std::env::var("CI").map_or(true, |v| v != "true") {
+        eprintln!("skipping: GPU test (set CI=true)");
+        return;
+    }
+    let dir = scratch("studio");
+    let text = std::fs::read_to_string(repo().join("assets/furnace.gltf")).expect("furnace");
+    let mut doc: serde_json::Value = serde_json::from_str(&text).expect("json");
+    doc.as_object_mut().expect("object").remove("extras");
+    let scene = dir.join("unlit.gltf");
+    std::fs::write(&scene, doc.to_string()).expect("write scene");
+    let out = dir.join("out.exr");
+    let o = specula()
+        .env_remove("XDG_RUNTIME_DIR")
+        .args(["render", "--spp", "1", "--width", "16", "--height", "12", "--out"])
+        .arg(&out)
+        .arg(&scene)
+        .output()
+        .expect("run specula");
+    let err = String::from_utf8_lossy(&o.stderr);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{err}");
+    assert_eq!(
+        err.matches("bundled studio environment").count(),
+        1,
+        "one line names the default: {err}"
+    );
+    for line in err.lines().chain(stdout.lines()) {
+        let l = line.to_lowercase();
+        assert!(!l.contains("error") && !l.contains("warning"), "unexpected line: {line}");
+    }
+    assert!(stdout.contains("driver "), "the summary names the driver: {stdout}");
+    let (ok, err) = render(&["--spp", "1", "--width", "4", "--height", "3", "--env", "black", scene.to_str().unwrap()], &dir.join("black.exr"));
+    assert!(ok, "{err}");
+    assert!(!err.contains("studio"), "--env black is not the studio: {err}");
+}

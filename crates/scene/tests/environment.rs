@@ -249,3 +249,55 @@ fn negative_exr_texels_are_clamped() {
     assert_eq!(m.texels[1], [1.0, 0.0, 0.0]);
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// The bundled studio: a map, neutral (equal RGB in every texel, so it tints no material),
+/// lighting from above brighter than from below, and a mean radiance of order 1 (so an
+/// unexposed render is neither black nor blown out).
+#[test]
+fn studio_is_neutral_and_lit_from_above() {
+    let env = Environment::studio().unwrap();
+    assert_eq!(env.source, specula_scene::environment::STUDIO_NAME);
+    let EnvironmentKind::Map(m) = &env.kind else {
+        panic!("studio is a map");
+    };
+    assert!(m.texels.iter().all(|t| t[0] == t[1] && t[1] == t[2] && t[0] > 0.0));
+    let row_mean = |rows: std::ops::Range<usize>| {
+        let n = rows.len() * m.width;
+        rows.flat_map(|y| m.texels[y * m.width..(y + 1) * m.width].iter())
+            .map(|t| f64::from(t[0]))
+            .sum::<f64>()
+            / n as f64
+    };
+    let (upper, lower) = (row_mean(0..m.height / 2), row_mean(m.height / 2..m.height));
+    assert!(upper > 1.5 * lower, "upper {upper} lower {lower}");
+    let mean = row_mean(0..m.height);
+    assert!((0.3..3.0).contains(&mean), "mean radiance {mean}");
+    assert_eq!(Environment::parse_arg("studio").unwrap(), env);
+    assert!(Environment::parse_arg("black").unwrap().is_black());
+}
+
+/// Only a scene with no emitter, no punctual light and no environment in the file gets the
+/// studio; a file's explicit black environment is kept.
+#[test]
+fn default_environment_only_for_unlit_scenes() {
+    let text = std::fs::read_to_string(assets().join("furnace.gltf")).unwrap();
+    let mut doc: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let dir = scratch("studio-default");
+    let write = |doc: &serde_json::Value, name: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, doc.to_string()).unwrap();
+        specula_scene::Scene::load(&p).unwrap()
+    };
+    doc["extras"]["environment"] = serde_json::json!([0.0, 0.0, 0.0]);
+    let mut black = write(&doc, "black.gltf");
+    assert!(!black.is_unlit());
+    assert!(!black.apply_default_environment().unwrap());
+    assert!(black.environment.is_black());
+    doc.as_object_mut().unwrap().remove("extras");
+    let mut unlit = write(&doc, "unlit.gltf");
+    assert!(unlit.is_unlit());
+    assert!(unlit.apply_default_environment().unwrap());
+    assert_eq!(unlit.environment, Environment::studio().unwrap());
+    let mut lit = specula_scene::Scene::load(assets().join("cornell.gltf")).unwrap();
+    assert!(!lit.apply_default_environment().unwrap(), "the Cornell box has a light");
+}

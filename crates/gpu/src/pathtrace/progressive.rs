@@ -165,6 +165,11 @@ impl ProgressiveRender {
         self.spp
     }
 
+    /// Rows (from the top) of the sweep in progress that already hold `spp + 1` samples.
+    pub fn rows_ahead(&self) -> u32 {
+        self.row
+    }
+
     /// Accumulation generation (incremented by every restart).
     pub fn generation(&self) -> u64 {
         self.generation
