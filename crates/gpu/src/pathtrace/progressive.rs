@@ -32,7 +32,7 @@
 
 use super::gpu_scene::{GpuScene, Params};
 use super::image::RenderImage;
-use super::renderer::{PathTracer, RenderSettings};
+use super::renderer::{Bound, PathTracer, RenderSettings};
 use crate::buffer::read_buffer;
 use crate::device::GpuContext;
 use crate::error::GpuError;
@@ -62,9 +62,7 @@ pub struct FrameStats {
 
 /// A progressive accumulation bound to one scene, pipeline and image size.
 pub struct ProgressiveRender {
-    accum: wgpu::Buffer,
-    uniform: wgpu::Buffer,
-    bind: wgpu::BindGroup,
+    bound: Bound,
     params: Params,
     /// Longest slice aimed at.
     pub slice_target: Duration,
@@ -86,11 +84,9 @@ impl ProgressiveRender {
         settings: &RenderSettings,
     ) -> Result<Self, GpuError> {
         let params = tracer.frame_params(ctx, scene, settings, &scene.camera)?;
-        let (accum, uniform, bind) = tracer.bind(ctx, scene, &params)?;
+        let bound = tracer.bind(ctx, scene, &params)?;
         Ok(Self {
-            accum,
-            uniform,
-            bind,
+            bound,
             params,
             slice_target: DEFAULT_SLICE,
             spp: 0,
@@ -131,9 +127,7 @@ impl ProgressiveRender {
                 samples: 1,
                 ..self.params
             };
-            let t0 = Instant::now();
-            tracer.dispatch(ctx, &self.bind, &self.uniform, &p, rows)?;
-            let dt = t0.elapsed();
+            let dt = tracer.dispatch(ctx, &self.bound, &p, rows)?;
             slices += 1;
             longest = longest.max(dt);
             busy += dt;
@@ -179,7 +173,7 @@ impl ProgressiveRender {
     /// rows at or below the sweep, one more above it), for a viewport that displays it
     /// without a readback.
     pub fn accumulator(&self) -> &wgpu::Buffer {
-        &self.accum
+        &self.bound.accum
     }
 
     /// Drops every sample (the next slice starts sample 0 at the top row).
@@ -189,7 +183,7 @@ impl ProgressiveRender {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("pathtrace restart"),
             });
-        enc.clear_buffer(&self.accum, 0, None);
+        enc.clear_buffer(&self.bound.accum, 0, None);
         ctx.queue.submit([enc.finish()]);
         self.spp = 0;
         self.row = 0;
@@ -232,7 +226,7 @@ impl ProgressiveRender {
             width: self.params.width,
             height: self.params.height,
             spp: self.spp,
-            sum: read_buffer::<[f32; 4]>(ctx, &self.accum, n)?,
+            sum: read_buffer::<[f32; 4]>(ctx, &self.bound.accum, n)?,
         })
     }
 }

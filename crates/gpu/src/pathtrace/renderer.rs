@@ -11,13 +11,23 @@
 //! sample's random numbers depend only on (pixel, sample index, seed), the image is the same
 //! bit for bit however the timing turned out.
 
-use super::gpu_scene::{FLAG_NO_NEE, GpuScene, KernelSpec, Params};
+use super::gpu_scene::{FLAG_NO_NEE, GpuScene, KernelSpec, Params, SCENE_BINDINGS};
 use super::image::RenderImage;
-use crate::buffer::{read_buffer, storage_buffer, uniform_buffer, wait};
+use crate::buffer::{read_buffer, storage_buffer, uniform_buffer};
 use crate::device::GpuContext;
 use crate::error::GpuError;
-use crate::shader::{PATHTRACE_ENTRY, PATHTRACE_KERNEL, compose};
+use crate::pipeline::{BindingDecl, ComputeKernel};
+use crate::shader::{PATHTRACE, PATHTRACE_ENTRY};
 use std::time::{Duration, Instant};
+
+/// The path tracer's own bindings, group 1 (`shaders/pathtrace.wgsl`).
+pub const PATHTRACE_BINDINGS: [BindingDecl; 2] = [
+    BindingDecl::uniform("params", 1, 0),
+    BindingDecl::storage_rw("accum", 1, 1),
+];
+
+/// The path tracer's bind groups: the scene (group 0), then its own (group 1).
+pub const PATHTRACE_GROUPS: [&[BindingDecl]; 2] = [&SCENE_BINDINGS, &PATHTRACE_BINDINGS];
 
 /// Workgroup size of `pathtrace_main` (`@workgroup_size(8, 8)`).
 pub const WORKGROUP: u32 = 8;
@@ -95,53 +105,46 @@ impl RenderStats {
     }
 }
 
+/// The buffers and bind groups of one accumulation.
+pub(crate) struct Bound {
+    pub(crate) accum: wgpu::Buffer,
+    pub(crate) uniform: wgpu::Buffer,
+    pub(crate) groups: [wgpu::BindGroup; 2],
+}
+
 /// The compiled path-tracing pipeline (specialised to a [`KernelSpec`]).
 pub struct PathTracer {
-    pipeline: wgpu::ComputePipeline,
+    kernel: ComputeKernel,
     spec: KernelSpec,
 }
 
-fn scope(guard: wgpu::ErrorScopeGuard, operation: &'static str) -> Result<(), GpuError> {
-    match pollster::block_on(guard.pop()) {
-        Some(e) => Err(GpuError::Wgpu {
-            operation,
-            message: e.to_string(),
-        }),
-        None => Ok(()),
-    }
-}
-
 impl PathTracer {
-    /// Compiles `shaders/pathtrace.wgsl` with the BSDF library, specialised to `spec` (use the
-    /// scene's [`GpuScene::spec`]; [`KernelSpec::GENERIC`] serves every scene).
+    /// Compiles `shaders/pathtrace.wgsl` specialised to `spec` (use the scene's
+    /// [`GpuScene::spec`]; [`KernelSpec::GENERIC`] serves every scene).
     pub fn new(ctx: &GpuContext, spec: KernelSpec) -> Result<Self, GpuError> {
-        let source = compose(PATHTRACE_KERNEL);
-        let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = ctx
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("pathtrace"),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            });
-        let pipeline = ctx
-            .device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("pathtrace"),
-                layout: None,
-                module: &module,
-                entry_point: Some(PATHTRACE_ENTRY),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &spec.constants(),
-                    ..Default::default()
-                },
-                cache: None,
-            });
-        scope(guard, "creating the path-tracing pipeline")?;
-        Ok(Self { pipeline, spec })
+        let kernel = ComputeKernel::new(
+            ctx,
+            "pathtrace",
+            &PATHTRACE,
+            PATHTRACE_ENTRY,
+            &PATHTRACE_GROUPS,
+            &spec.constants(),
+        )?;
+        Ok(Self { kernel, spec })
     }
 
-    /// Checks that this pipeline serves `scene` and that `settings` can be rendered, and builds
-    /// the uniform for `camera` (dispatch fields zero).
+    /// The specialisation this pipeline was compiled with.
+    pub fn spec(&self) -> KernelSpec {
+        self.spec
+    }
+
+    /// True when this pipeline's specialisation covers a scene needing `s`.
+    pub fn serves(&self, s: &KernelSpec) -> bool {
+        self.spec.serves(s)
+    }
+
+    /// Checks that this pipeline serves `scene` and that `settings` can be rendered, and
+    /// builds the uniform for `cam` (dispatch fields zero).
     pub(crate) fn frame_params(
         &self,
         ctx: &GpuContext,
@@ -150,7 +153,7 @@ impl PathTracer {
         cam: &specula_scene::Camera,
     ) -> Result<Params, GpuError> {
         let (w, h) = (settings.width, settings.height);
-        if !self.serves(&scene.spec) {
+        if !self.spec.serves(&scene.spec) {
             return Err(GpuError::InvalidInput(format!(
                 "pipeline specialised to {:?} cannot render a scene needing {:?}",
                 self.spec, scene.spec
@@ -194,24 +197,12 @@ impl PathTracer {
             aspect: w as f32 / h as f32,
             cam_right: cam.right().to_array(),
             cam_up: cam.up.to_array(),
-            flags: scene.base.flags | if settings.nee { 0 } else { FLAG_NO_NEE },
-            ..scene.base
+            flags: if settings.nee { 0 } else { FLAG_NO_NEE },
+            ..Params::default()
         })
     }
 
-    /// True when this pipeline's specialisation covers a scene needing `s`.
-    pub fn serves(&self, s: &KernelSpec) -> bool {
-        s.kinds & !self.spec.kinds == 0
-            && [
-                (s.distribution, self.spec.distribution),
-                (s.masking, self.spec.masking),
-                (s.fresnel, self.spec.fresnel),
-            ]
-            .iter()
-            .all(|(need, have)| have.is_none() || have == need)
-    }
-
-    /// The zeroed accumulator, the uniform and the bind group of a render, and an empty
+    /// The zeroed accumulator, the uniform and both bind groups of a render, after an empty
     /// dispatch: lavapipe compiles the pipeline at its first dispatch, so the compile is not
     /// counted as sampling time.
     pub(crate) fn bind(
@@ -219,9 +210,8 @@ impl PathTracer {
         ctx: &GpuContext,
         scene: &GpuScene,
         params: &Params,
-    ) -> Result<(wgpu::Buffer, wgpu::Buffer, wgpu::BindGroup), GpuError> {
+    ) -> Result<Bound, GpuError> {
         let pixels = u64::from(params.width) * u64::from(params.height);
-        let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let accum = storage_buffer(
             ctx,
             "accumulator",
@@ -229,72 +219,57 @@ impl PathTracer {
             true,
         );
         let uniform = uniform_buffer(ctx, "pathtrace params", params);
-        let layout = self.pipeline.get_bind_group_layout(0);
-        let buffers = [
-            &uniform,
-            &scene.materials,
-            &scene.material_ext,
-            &scene.vertices,
-            &scene.triangles,
-            &scene.nodes,
-            &scene.lights,
-            &scene.env_data,
-            &accum,
-            &scene.textures,
-        ];
-        let entries: Vec<wgpu::BindGroupEntry> = buffers
-            .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: b.as_entire_binding(),
-            })
-            .collect();
-        let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("pathtrace"),
-            layout: &layout,
-            entries: &entries,
-        });
-        scope(guard, "binding the path-tracing buffers")?;
+        let scene_group = self.kernel.bind_group(
+            ctx,
+            0,
+            &[
+                ("scene_info", &scene.scene_info),
+                ("materials", &scene.materials),
+                ("material_ext", &scene.material_ext),
+                ("vertices", &scene.vertices),
+                ("triangles", &scene.triangles),
+                ("nodes", &scene.nodes),
+                ("lights", &scene.lights),
+                ("env_data", &scene.env_data),
+                ("textures", &scene.textures),
+            ],
+        )?;
+        let own_group =
+            self.kernel
+                .bind_group(ctx, 1, &[("params", &uniform), ("accum", &accum)])?;
+        let bound = Bound {
+            accum,
+            uniform,
+            groups: [scene_group, own_group],
+        };
         let warm = Params {
             samples: 0,
             tile_rows: 1,
             ..*params
         };
-        self.dispatch(ctx, &bind, &uniform, &warm, 1)?;
-        Ok((accum, uniform, bind))
+        self.dispatch(ctx, &bound, &warm, 1)?;
+        Ok(bound)
     }
 
-    /// Writes `params` and runs one dispatch of `rows` image rows; returns when it is done.
+    /// Writes `params` and runs one dispatch of `rows` image rows; returns its duration
+    /// (submit to completion).
     pub(crate) fn dispatch(
         &self,
         ctx: &GpuContext,
-        bind: &wgpu::BindGroup,
-        uniform: &wgpu::Buffer,
+        bound: &Bound,
         params: &Params,
         rows: u32,
-    ) -> Result<(), GpuError> {
-        ctx.queue.write_buffer(uniform, 0, bytemuck::bytes_of(params));
-        let mut enc = ctx
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("pathtrace"),
-            });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("pathtrace"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, bind, &[]);
-            pass.dispatch_workgroups(
-                params.width.div_ceil(WORKGROUP),
-                rows.div_ceil(WORKGROUP),
-                1,
-            );
-        }
-        ctx.queue.submit([enc.finish()]);
-        wait(ctx)
+    ) -> Result<Duration, GpuError> {
+        ctx.queue
+            .write_buffer(&bound.uniform, 0, bytemuck::bytes_of(params));
+        let groups = [&bound.groups[0], &bound.groups[1]];
+        let (dt, _) = self.kernel.dispatch(
+            ctx,
+            &groups,
+            [params.width.div_ceil(WORKGROUP), rows.div_ceil(WORKGROUP), 1],
+            false,
+        )?;
+        Ok(dt)
     }
 
     /// Renders `scene`; `progress` is called after every dispatch.
@@ -315,8 +290,8 @@ impl PathTracer {
         };
         let mut params = self.frame_params(ctx, scene, settings, &scene.camera)?;
         let pixels = u64::from(w) * u64::from(h);
-        let (accum, uniform, bind) = self.bind(ctx, scene, &params)?;
-        let gpu_bytes = scene.bytes + accum.size() + uniform.size();
+        let bound = self.bind(ctx, scene, &params)?;
+        let gpu_bytes = scene.bytes + bound.accum.size() + bound.uniform.size();
 
         let start = Instant::now();
         let target = settings.dispatch_target.as_secs_f64().max(1e-3);
@@ -353,9 +328,7 @@ impl PathTracer {
                 params.tile_rows = rows;
                 params.sample0 = spp_done;
                 params.samples = k;
-                let t0 = Instant::now();
-                self.dispatch(ctx, &bind, &uniform, &params, rows)?;
-                let dt = t0.elapsed();
+                let dt = self.dispatch(ctx, &bound, &params, rows)?;
                 longest = longest.max(dt);
                 dispatches += 1;
                 let paths = f64::from(w) * f64::from(rows) * f64::from(k);
@@ -373,7 +346,7 @@ impl PathTracer {
             spp_done += k;
         }
         let elapsed = start.elapsed();
-        let sum = read_buffer::<[f32; 4]>(ctx, &accum, pixels as usize)?;
+        let sum = read_buffer::<[f32; 4]>(ctx, &bound.accum, pixels as usize)?;
         Ok((
             RenderImage {
                 width: w,
