@@ -114,7 +114,9 @@ fn unlit_scene_gets_studio_and_a_clean_terminal() {
     let out = dir.join("out.exr");
     let o = specula()
         .env_remove("XDG_RUNTIME_DIR")
-        .args(["render", "--spp", "1", "--width", "16", "--height", "12", "--out"])
+        .args([
+            "render", "--spp", "1", "--width", "16", "--height", "12", "--out",
+        ])
         .arg(&out)
         .arg(&scene)
         .output()
@@ -129,10 +131,32 @@ fn unlit_scene_gets_studio_and_a_clean_terminal() {
     );
     for line in err.lines().chain(stdout.lines()) {
         let l = line.to_lowercase();
-        assert!(!l.contains("error") && !l.contains("warning"), "unexpected line: {line}");
+        assert!(
+            !l.contains("error") && !l.contains("warning"),
+            "unexpected line: {line}"
+        );
     }
-    assert!(stdout.contains("driver "), "the summary names the driver: {stdout}");
-    let (ok, err) = render(&["--spp", "1", "--width", "4", "--height", "3", "--env", "black", scene.to_str().unwrap()], &dir.join("black.exr"));
+    assert!(
+        stdout.contains("driver "),
+        "the summary names the driver: {stdout}"
+    );
+    let (ok, err) = render(
+        &[
+            "--spp",
+            "1",
+            "--width",
+            "4",
+            "--height",
+            "3",
+            "--env",
+            "black",
+            scene.to_str().unwrap(),
+        ],
+        &dir.join("black.exr"),
+    );
     assert!(ok, "{err}");
-    assert!(!err.contains("studio"), "--env black is not the studio: {err}");
+    assert!(
+        !err.contains("studio"),
+        "--env black is not the studio: {err}"
+    );
 }

@@ -40,7 +40,8 @@ pub const HEADLESS_ENV: (&str, &str) = ("NODEVICE_SELECT", "1");
 
 /// True when [`HEADLESS_ENV`] should be applied to this process's environment.
 pub fn headless_env_wanted() -> bool {
-    std::env::var_os(HEADLESS_ENV.0).is_none() && std::env::var_os("MESA_VK_DEVICE_SELECT").is_none()
+    std::env::var_os(HEADLESS_ENV.0).is_none()
+        && std::env::var_os("MESA_VK_DEVICE_SELECT").is_none()
 }
 
 /// Preference rank of an adapter: lower is better.

@@ -18,7 +18,11 @@ const H: u32 = 30;
 
 fn bits(img: &RenderImage, rows: std::ops::Range<u32>) -> Vec<u32> {
     let (a, b) = ((rows.start * W) as usize, (rows.end * W) as usize);
-    img.sum[a..b].iter().flatten().map(|x| x.to_bits()).collect()
+    img.sum[a..b]
+        .iter()
+        .flatten()
+        .map(|x| x.to_bits())
+        .collect()
 }
 
 /// Advances with 1 ms slices until at least `spp` sweeps are done, then checks every row
@@ -49,9 +53,17 @@ fn check_against_one_shot(
             .expect("render")
             .0
     };
-    assert_eq!(bits(&got, ahead..H), bits(&full(done), ahead..H), "rows with {done} spp differ");
+    assert_eq!(
+        bits(&got, ahead..H),
+        bits(&full(done), ahead..H),
+        "rows with {done} spp differ"
+    );
     if ahead > 0 {
-        assert_eq!(bits(&got, 0..ahead), bits(&full(done + 1), 0..ahead), "rows ahead differ");
+        assert_eq!(
+            bits(&got, 0..ahead),
+            bits(&full(done + 1), 0..ahead),
+            "rows ahead differ"
+        );
     }
 }
 
@@ -66,10 +78,19 @@ fn progressive_equals_one_shot_and_restarts_on_edits() {
     check_against_one_shot(&r, &r.tracer, &r.gpu, &mut view, 3);
 
     // Camera change: restart, then the accumulation is the moved camera's render.
-    let cam = Camera::look_at(Vec3::new(1.0, 1.5, 3.5), Vec3::new(0.0, 0.4, 0.0), Vec3::Y, 0.8);
+    let cam = Camera::look_at(
+        Vec3::new(1.0, 1.5, 3.5),
+        Vec3::new(0.0, 0.4, 0.0),
+        Vec3::Y,
+        0.8,
+    );
     let g0 = view.generation();
     view.set_camera(&r.ctx, &cam);
-    assert_eq!((view.spp(), view.generation()), (0, g0 + 1), "camera change restarts");
+    assert_eq!(
+        (view.spp(), view.generation()),
+        (0, g0 + 1),
+        "camera change restarts"
+    );
     let mut moved = GpuScene::new(&r.ctx, &scene).expect("upload");
     moved.camera = cam;
     check_against_one_shot(&r, &r.tracer, &moved, &mut view, 2);
@@ -81,8 +102,10 @@ fn progressive_equals_one_shot_and_restarts_on_edits() {
     let mut gpu = GpuScene::new(&r.ctx, &scene).expect("upload");
     let mut view = ProgressiveRender::new(&r.ctx, &r.tracer, &gpu, &settings(W, H, 1, 4, 3))
         .expect("progressive");
-    view.advance(&r.ctx, &r.tracer, Duration::from_millis(20)).expect("advance");
-    view.set_material(&r.ctx, &r.tracer, &mut gpu, 1, &blue).expect("same kind");
+    view.advance(&r.ctx, &r.tracer, Duration::from_millis(20))
+        .expect("advance");
+    view.set_material(&r.ctx, &r.tracer, &mut gpu, 1, &blue)
+        .expect("same kind");
     assert_eq!(view.spp(), 0, "material change restarts");
     let mut edited = scene.clone();
     edited.materials[1].desc = desc;
@@ -92,7 +115,13 @@ fn progressive_equals_one_shot_and_restarts_on_edits() {
 
     // A kind the pipeline was not compiled for is refused, and nothing changes.
     let glass = MaterialDesc::from_json_str(r#"{"bsdf":"dielectric","alpha":0.2}"#).expect("glass");
-    let err = view.set_material(&r.ctx, &r.tracer, &mut gpu, 1, &GpuMaterial::from_bsdf(&glass.build()));
+    let err = view.set_material(
+        &r.ctx,
+        &r.tracer,
+        &mut gpu,
+        1,
+        &GpuMaterial::from_bsdf(&glass.build()),
+    );
     assert!(err.is_err(), "a dielectric needs another pipeline");
     assert!(view.spp() >= 2, "a refused edit does not restart");
 }

@@ -447,14 +447,76 @@ pub fn cornell(dir: &Path) {
     let (lx, lz) = (130.0 / 555.0, 105.0 / 555.0);
     let ly = 1.99;
     let parts: Vec<(&str, Mesh, Value)> = vec![
-        ("floor", rect([-1.0, 0.0, 1.0], [1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 1.0, 0.0]), json!({"bsdf": "diffuse", "reflectance": white})),
-        ("ceiling", rect([-1.0, 2.0, -1.0], [1.0, 2.0, -1.0], [1.0, 2.0, 1.0], [0.0, -1.0, 0.0]), json!({"bsdf": "diffuse", "reflectance": white})),
-        ("back wall", rect([-1.0, 0.0, -1.0], [1.0, 0.0, -1.0], [1.0, 2.0, -1.0], [0.0, 0.0, 1.0]), json!({"bsdf": "diffuse", "reflectance": white})),
-        ("left wall", rect([-1.0, 0.0, 1.0], [-1.0, 0.0, -1.0], [-1.0, 2.0, -1.0], [1.0, 0.0, 0.0]), json!({"bsdf": "diffuse", "reflectance": red})),
-        ("right wall", rect([1.0, 0.0, -1.0], [1.0, 0.0, 1.0], [1.0, 2.0, 1.0], [-1.0, 0.0, 0.0]), json!({"bsdf": "diffuse", "reflectance": green})),
-        ("copper sphere", placed(&uv_sphere(64, 32), [0.4; 3], [-0.45, 0.4, -0.3]), json!({"bsdf": "conductor", "metal": "Cu", "alpha": 0.1})),
-        ("glass sphere", placed(&uv_sphere(64, 32), [0.35; 3], [0.45, 0.35, 0.35]), json!({"bsdf": "dielectric", "int_ior": 1.5, "alpha": 0.1})),
-        ("light", rect([-lx, ly, -lz], [lx, ly, -lz], [lx, ly, lz], [0.0, -1.0, 0.0]), json!({"bsdf": "diffuse", "reflectance": [0.0, 0.0, 0.0]})),
+        (
+            "floor",
+            rect(
+                [-1.0, 0.0, 1.0],
+                [1.0, 0.0, 1.0],
+                [1.0, 0.0, -1.0],
+                [0.0, 1.0, 0.0],
+            ),
+            json!({"bsdf": "diffuse", "reflectance": white}),
+        ),
+        (
+            "ceiling",
+            rect(
+                [-1.0, 2.0, -1.0],
+                [1.0, 2.0, -1.0],
+                [1.0, 2.0, 1.0],
+                [0.0, -1.0, 0.0],
+            ),
+            json!({"bsdf": "diffuse", "reflectance": white}),
+        ),
+        (
+            "back wall",
+            rect(
+                [-1.0, 0.0, -1.0],
+                [1.0, 0.0, -1.0],
+                [1.0, 2.0, -1.0],
+                [0.0, 0.0, 1.0],
+            ),
+            json!({"bsdf": "diffuse", "reflectance": white}),
+        ),
+        (
+            "left wall",
+            rect(
+                [-1.0, 0.0, 1.0],
+                [-1.0, 0.0, -1.0],
+                [-1.0, 2.0, -1.0],
+                [1.0, 0.0, 0.0],
+            ),
+            json!({"bsdf": "diffuse", "reflectance": red}),
+        ),
+        (
+            "right wall",
+            rect(
+                [1.0, 0.0, -1.0],
+                [1.0, 0.0, 1.0],
+                [1.0, 2.0, 1.0],
+                [-1.0, 0.0, 0.0],
+            ),
+            json!({"bsdf": "diffuse", "reflectance": green}),
+        ),
+        (
+            "copper sphere",
+            placed(&uv_sphere(64, 32), [0.4; 3], [-0.45, 0.4, -0.3]),
+            json!({"bsdf": "conductor", "metal": "Cu", "alpha": 0.1}),
+        ),
+        (
+            "glass sphere",
+            placed(&uv_sphere(64, 32), [0.35; 3], [0.45, 0.35, 0.35]),
+            json!({"bsdf": "dielectric", "int_ior": 1.5, "alpha": 0.1}),
+        ),
+        (
+            "light",
+            rect(
+                [-lx, ly, -lz],
+                [lx, ly, -lz],
+                [lx, ly, lz],
+                [0.0, -1.0, 0.0],
+            ),
+            json!({"bsdf": "diffuse", "reflectance": [0.0, 0.0, 0.0]}),
+        ),
     ];
     let mut materials = Vec::new();
     let mut meshes = Vec::new();
@@ -464,12 +526,17 @@ pub fn cornell(dir: &Path) {
         let base = brdf["reflectance"].as_array().map_or([1.0, 1.0, 1.0], |a| {
             [0, 1, 2].map(|k| a[k].as_f64().unwrap_or(1.0) as f32)
         });
-        let metallic = if brdf["bsdf"] == "conductor" { 1.0 } else { 0.0 };
+        let metallic = if brdf["bsdf"] == "conductor" {
+            1.0
+        } else {
+            0.0
+        };
         let mut m = material(name, base, metallic, 0.1f32.sqrt(), brdf.clone());
         if *name == "light" {
             // Radiance (17, 12, 4) = emissiveFactor (1, 12/17, 4/17) × strength 17.
             m["emissiveFactor"] = json!([1.0, 12.0 / 17.0, 4.0 / 17.0]);
-            m["extensions"] = json!({"KHR_materials_emissive_strength": {"emissiveStrength": 17.0}});
+            m["extensions"] =
+                json!({"KHR_materials_emissive_strength": {"emissiveStrength": 17.0}});
         }
         if *name == "glass sphere" {
             m["extensions"] = json!({"KHR_materials_transmission": {"transmissionFactor": 1.0}, "KHR_materials_ior": {"ior": 1.5}});

@@ -260,7 +260,11 @@ fn studio_is_neutral_and_lit_from_above() {
     let EnvironmentKind::Map(m) = &env.kind else {
         panic!("studio is a map");
     };
-    assert!(m.texels.iter().all(|t| t[0] == t[1] && t[1] == t[2] && t[0] > 0.0));
+    assert!(
+        m.texels
+            .iter()
+            .all(|t| t[0] == t[1] && t[1] == t[2] && t[0] > 0.0)
+    );
     let row_mean = |rows: std::ops::Range<usize>| {
         let n = rows.len() * m.width;
         rows.flat_map(|y| m.texels[y * m.width..(y + 1) * m.width].iter())
@@ -299,5 +303,8 @@ fn default_environment_only_for_unlit_scenes() {
     assert!(unlit.apply_default_environment().unwrap());
     assert_eq!(unlit.environment, Environment::studio().unwrap());
     let mut lit = specula_scene::Scene::load(assets().join("cornell.gltf")).unwrap();
-    assert!(!lit.apply_default_environment().unwrap(), "the Cornell box has a light");
+    assert!(
+        !lit.apply_default_environment().unwrap(),
+        "the Cornell box has a light"
+    );
 }

@@ -266,7 +266,11 @@ impl PathTracer {
         let (dt, _) = self.kernel.dispatch(
             ctx,
             &groups,
-            [params.width.div_ceil(WORKGROUP), rows.div_ceil(WORKGROUP), 1],
+            [
+                params.width.div_ceil(WORKGROUP),
+                rows.div_ceil(WORKGROUP),
+                1,
+            ],
             false,
         )?;
         Ok(dt)

@@ -1,0 +1,100 @@
+//! Stored-reference regression test of the bundled Cornell box (`assets/cornell.gltf`): a
+//! 64 × 64, 16 spp render is compared per 8 × 8-pixel block with `tests/reference/cornell_64.exr`
+//! (Specula, 1024 spp, seed 11; regenerate with the command in docs/PERFORMANCE-render.md, "Cornell
+//! box regression reference"; the reference itself was checked against Mitsuba 3, figures there).
+//!
+//! Per block b: M_b is the mean Rec. 709 luminance of the block's pixels. Its variance in the
+//! test render is V_b = Σ_p v_p / (n P²) (v_p the pixel's sample variance, n = 16 spp, P = 64
+//! pixels), and the reference, the same estimator at n_ref = 1024 spp, adds V_b · n / n_ref.
+//! z_b = (M_b − M_ref,b) / √(V_b (1 + n / n_ref)) is ≈ N(0, 1) when nothing changed (1024
+//! samples per block). Bounds: with 64 blocks, P(|z| > 3) = 0.27% each, so more than two such
+//! blocks has probability ≈ C(64,3)·0.0027³ ≈ 8·10⁻⁴; any |z| > 5 (p ≈ 6·10⁻⁷ per block) fails.
+//! The test also checks that the comparison has power: the same render scaled by 0.97 (a 3%
+//! energy loss) must fail it.
+
+mod render_common;
+
+use render_common::*;
+use specula_gpu::pathtrace::{RenderImage, luminance};
+
+const N: u32 = 64;
+const BLOCK: u32 = 8;
+const SPP: u32 = 16;
+const REF_SPP: f64 = 1024.0;
+
+fn reference() -> Vec<[f32; 3]> {
+    use exr::prelude::*;
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/reference/cornell_64.exr"
+    );
+    let img = read_first_rgba_layer_from_file(
+        path,
+        |res, _| vec![[0.0f32; 3]; res.width() * res.height()],
+        |px: &mut Vec<[f32; 3]>, pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+            px[pos.y() * N as usize + pos.x()] = [r, g, b];
+        },
+    )
+    .expect("tests/reference/cornell_64.exr");
+    img.layer_data.channel_data.pixels
+}
+
+/// (|z| > 3 count, max |z|) of `img` (its luminance scaled by `scale`) against the reference.
+fn z_test(img: &RenderImage, reference: &[[f32; 3]], scale: f64) -> (usize, f64) {
+    let mean = img.mean();
+    let var = img.luminance_variance();
+    let n = f64::from(img.spp);
+    let p = f64::from(BLOCK * BLOCK);
+    let (mut over3, mut worst) = (0, 0.0f64);
+    for by in 0..N / BLOCK {
+        for bx in 0..N / BLOCK {
+            let (mut m, mut r, mut v) = (0.0, 0.0, 0.0);
+            for y in by * BLOCK..(by + 1) * BLOCK {
+                for x in bx * BLOCK..(bx + 1) * BLOCK {
+                    let i = (y * N + x) as usize;
+                    m += f64::from(luminance(mean[i])) * scale;
+                    r += f64::from(luminance(reference[i]));
+                    v += f64::from(var[i]) * scale * scale;
+                }
+            }
+            let (m, r) = (m / p, r / p);
+            let vb = v / (n * p * p) * (1.0 + n / REF_SPP);
+            let z = (m - r) / vb.max(1e-30).sqrt();
+            if z.abs() > 3.0 {
+                over3 += 1;
+            }
+            worst = worst.max(z.abs());
+        }
+    }
+    (over3, worst)
+}
+
+#[test]
+fn cornell_box_matches_stored_reference() {
+    let Some(ctx) = context() else { return };
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/cornell.gltf");
+    let scene = specula_scene::Scene::load(path).expect("cornell.gltf");
+    let r = Renderer::new(ctx, &scene);
+    let img = r.render(&settings(N, N, SPP, 8, 0));
+    let reference = reference();
+    let (over3, worst) = z_test(&img, &reference, 1.0);
+    println!("blocks with |z| > 3: {over3}, max |z| {worst:.2}");
+    if over3 > 2 || worst > 5.0 {
+        let out = std::env::temp_dir().join("cornell-actual.exr");
+        let px = img.mean();
+        let _ = exr::prelude::write_rgb_file(&out, N as usize, N as usize, |x, y| {
+            let p = px[y * N as usize + x];
+            (p[0], p[1], p[2])
+        });
+        panic!(
+            "Cornell box differs from the reference: {over3} blocks |z| > 3, max |z| {worst:.2} (render written to {})",
+            out.display()
+        );
+    }
+    let (over3, worst) = z_test(&img, &reference, 0.97);
+    println!("scaled by 0.97: blocks with |z| > 3: {over3}, max |z| {worst:.2}");
+    assert!(
+        over3 > 2 || worst > 5.0,
+        "a 3% darker image passes: the test has no power"
+    );
+}
