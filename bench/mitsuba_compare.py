@@ -32,7 +32,6 @@ import os
 import struct
 import subprocess
 import sys
-import time
 
 import numpy as np
 
@@ -132,18 +131,8 @@ SCENES = {
 }
 
 
-def render_mitsuba(builder, workdir, spp, seed, w, h, pass_spp=16):
-    scene = mi.load_dict(builder(workdir, w, h, min(spp, pass_spp), seed))
-    acc = np.zeros((h, w, 3))
-    done, k = 0, 0
-    t0 = time.perf_counter()
-    while done < spp:
-        n = min(pass_spp, spp - done)
-        img = mi.render(scene, spp=n, seed=seed * 100003 + k)
-        acc += np.array(img, dtype=np.float64)[..., :3] * n
-        done += n
-        k += 1
-    return acc / spp, time.perf_counter() - t0
+def render_mitsuba(builder, workdir, spp, seed, w, h):
+    return ms.render_mitsuba(spp, seed, w, h, make=lambda w, h, n, s: builder(workdir, w, h, n, s))
 
 
 def run_specula(binary, gltf, spp, seed, out, w, h):

@@ -117,11 +117,12 @@ def scene_dict(width=WIDTH, height=HEIGHT, spp=16, seed=0):
     }
 
 
-def render_mitsuba(spp, seed=0, width=WIDTH, height=HEIGHT, pass_spp=16):
+def render_mitsuba(spp, seed=0, width=WIDTH, height=HEIGHT, pass_spp=16, make=scene_dict):
     """Renders `spp` samples per pixel in passes of at most `pass_spp` (Mitsuba keeps one lane
     per sample in flight, so big spp in one pass runs out of memory) and averages them.
+    `make(width, height, spp, seed)` builds the scene dict (default: the showcase).
     Returns (image HxWx3 float64, wall seconds of the sampling, excluding scene loading)."""
-    scene = mi.load_dict(scene_dict(width, height, min(spp, pass_spp), seed))
+    scene = mi.load_dict(make(width, height, min(spp, pass_spp), seed))
     acc = np.zeros((height, width, 3))
     done, k = 0, 0
     t0 = time.perf_counter()

@@ -264,6 +264,33 @@ fn write_json(path: &Path, v: &Value) {
     std::fs::write(path, text + "\n").expect("write glTF");
 }
 
+/// A glTF document with one scene of all `nodes`, one camera, root `extras.environment` and
+/// the buffer `<name>.bin` holding `bin`.
+fn document(
+    name: &str,
+    environment: Value,
+    camera: Value,
+    nodes: Vec<Value>,
+    meshes: Vec<Value>,
+    materials: Vec<Value>,
+    bin: &Bin,
+) -> Value {
+    json!({
+        "asset": {"version": "2.0", "generator": "specula-scene make_default_scene"},
+        "extensionsUsed": ["KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_emissive_strength"],
+        "extras": {"environment": environment},
+        "scene": 0,
+        "scenes": [{"name": name, "nodes": (0..nodes.len()).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "cameras": [camera],
+        "meshes": meshes,
+        "materials": materials,
+        "buffers": [{"uri": format!("{name}.bin"), "byteLength": bin.data.len()}],
+        "bufferViews": bin.views,
+        "accessors": bin.accessors,
+    })
+}
+
 pub fn showcase(dir: &Path) {
     let mut bin = Bin::default();
     let (sphere_attr, sphere_idx) = bin.mesh(&uv_sphere(48, 24), false);
@@ -365,20 +392,16 @@ pub fn showcase(dir: &Path) {
         "scale": [0.6, 1.0, 0.6]
     }));
     nodes.push(camera_node([0.0, 1.8, 7.5], [0.0, 0.5, 0.0]));
-    let doc = json!({
-        "asset": {"version": "2.0", "generator": "specula-scene make_default_scene"},
-        "extensionsUsed": ["KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_emissive_strength"],
-        "extras": {"environment": "sky.hdr"},
-        "scene": 0,
-        "scenes": [{"name": "showcase", "nodes": (0..nodes.len()).collect::<Vec<_>>()}],
-        "nodes": nodes,
-        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.7, "aspectRatio": 1.5, "znear": 0.01}}],
-        "meshes": meshes,
-        "materials": materials,
-        "buffers": [{"uri": "showcase.bin", "byteLength": bin.data.len()}],
-        "bufferViews": bin.views,
-        "accessors": bin.accessors,
-    });
+    let camera = json!({"type": "perspective", "perspective": {"yfov": 0.7, "aspectRatio": 1.5, "znear": 0.01}});
+    let doc = document(
+        "showcase",
+        json!("sky.hdr"),
+        camera,
+        nodes,
+        meshes,
+        materials,
+        &bin,
+    );
     std::fs::write(dir.join("showcase.bin"), &bin.data).expect("write showcase.bin");
     write_json(&dir.join("showcase.gltf"), &doc);
     write_sky(&dir.join("sky.hdr"));
@@ -546,20 +569,16 @@ pub fn cornell(dir: &Path) {
         nodes.push(json!({"name": name, "mesh": i}));
     }
     nodes.push(json!({"name": "camera", "camera": 0, "translation": [0.0, 1.0, 3.9]}));
-    let doc = json!({
-        "asset": {"version": "2.0", "generator": "specula-scene make_default_scene"},
-        "extensionsUsed": ["KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_emissive_strength"],
-        "extras": {"environment": [0.0, 0.0, 0.0]},
-        "scene": 0,
-        "scenes": [{"name": "cornell", "nodes": (0..nodes.len()).collect::<Vec<_>>()}],
-        "nodes": nodes,
-        "cameras": [{"type": "perspective", "perspective": {"yfov": 39.3077f32.to_radians(), "aspectRatio": 1.0, "znear": 0.01}}],
-        "meshes": meshes,
-        "materials": materials,
-        "buffers": [{"uri": "cornell.bin", "byteLength": bin.data.len()}],
-        "bufferViews": bin.views,
-        "accessors": bin.accessors,
-    });
+    let camera = json!({"type": "perspective", "perspective": {"yfov": 39.3077f32.to_radians(), "aspectRatio": 1.0, "znear": 0.01}});
+    let doc = document(
+        "cornell",
+        json!([0.0, 0.0, 0.0]),
+        camera,
+        nodes,
+        meshes,
+        materials,
+        &bin,
+    );
     std::fs::write(dir.join("cornell.bin"), &bin.data).expect("write cornell.bin");
     write_json(&dir.join("cornell.gltf"), &doc);
 }
