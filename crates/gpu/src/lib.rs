@@ -11,7 +11,6 @@
 //! - [`kernel`]: the conformance compute pipeline (records in, eval/pdf/sample out).
 //! - [`conformance`]: the CPU–GPU conformance harness (the same records through `specula-brdf`
 //!   and `shaders/conformance.wgsl`), its per-model table and tolerances.
-//! - [`chart`]: the stability heatmaps written to `docs/stability.svg`.
 //! - [`pathtrace`]: the compute-shader path tracer behind `specula render`.
 //! - [`output`]: EXR/PNG output of a render (exposure, tonemap, atomic write).
 //! - [`estimate`]: noise and time-to-error estimates (`specula bench render`).
@@ -20,7 +19,6 @@
 //! `shaders/brdf`, whose CPU twin is `crates/brdf`.
 
 pub mod buffer;
-pub mod chart;
 pub mod compose;
 pub mod conformance;
 pub mod device;

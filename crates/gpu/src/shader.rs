@@ -47,12 +47,7 @@ impl ComposedShader {
 
     /// `shaders/<file>:<line>` of a byte offset into [`Self::text`].
     fn location(&self, offset: usize) -> String {
-        let end = offset.min(self.text.len());
-        let line = self.text.as_bytes()[..end]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1;
+        let line = crate::compose::line_of_offset(self.text, offset);
         match self.source_line(line) {
             Some((path, l)) => format!("shaders/{path}:{l}"),
             None => format!("{} (composed) line {line}", self.name),
@@ -85,32 +80,29 @@ pub const ALL_KINDS: u32 = (1 << BsdfKind::ALL.len()) - 1;
 /// Parses and validates a composed shader with naga (build.rs did it already; this is for
 /// tests and tools). Diagnostics name the source file and line.
 pub fn validate(shader: &ComposedShader) -> Result<naga::Module, GpuError> {
-    let module = naga::front::wgsl::parse_str(shader.text).map_err(|e| {
-        let mut message = e.message().to_string();
-        for (span, label) in e.labels() {
+    // The message followed by one `shaders/<file>:<line>: label` line per span.
+    let located = |message: String, spans: Vec<(naga::Span, String)>| {
+        spans.into_iter().fold(message, |mut m, (span, label)| {
             let at = shader.location(span.to_range().map_or(0, |r| r.start));
-            message.push_str(&format!("\n  {at}: {label}"));
-        }
-        GpuError::ShaderParse {
-            name: shader.name.to_string(),
-            message,
-        }
+            m.push_str(&format!("\n  {at}: {label}"));
+            m
+        })
+    };
+    let module = naga::front::wgsl::parse_str(shader.text).map_err(|e| GpuError::ShaderParse {
+        name: shader.name.to_string(),
+        message: located(
+            e.message().to_string(),
+            e.labels().map(|(s, l)| (s, l.to_string())).collect(),
+        ),
     })?;
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::all(),
     )
     .validate(&module)
-    .map_err(|e| {
-        let mut message = e.as_inner().to_string();
-        for (span, label) in e.spans() {
-            let at = shader.location(span.to_range().map_or(0, |r| r.start));
-            message.push_str(&format!("\n  {at}: {label}"));
-        }
-        GpuError::ShaderValidation {
-            name: shader.name.to_string(),
-            message,
-        }
+    .map_err(|e| GpuError::ShaderValidation {
+        name: shader.name.to_string(),
+        message: located(e.as_inner().to_string(), e.spans().cloned().collect()),
     })?;
     Ok(module)
 }
@@ -171,7 +163,8 @@ impl Specialization {
                 .and_then(DistributionKind::from_tag),
             masking: common(|g| g.masking, Masking::SmithCorrelated.tag())
                 .and_then(Masking::from_tag),
-            fresnel: common(|g| g.fresnel, FresnelMode::Exact.tag()).and_then(FresnelMode::from_tag),
+            fresnel: common(|g| g.fresnel, FresnelMode::Exact.tag())
+                .and_then(FresnelMode::from_tag),
         }
     }
 
@@ -203,7 +196,10 @@ impl Specialization {
         let tag = |t: Option<u32>| f64::from(t.unwrap_or(DYNAMIC));
         vec![
             ("BSDF_KINDS", f64::from(self.kinds)),
-            ("DISTRIBUTION", tag(self.distribution.map(DistributionKind::tag))),
+            (
+                "DISTRIBUTION",
+                tag(self.distribution.map(DistributionKind::tag)),
+            ),
             ("MASKING", tag(self.masking.map(Masking::tag))),
             ("FRESNEL_MODE", tag(self.fresnel.map(FresnelMode::tag))),
         ]
@@ -232,7 +228,10 @@ mod tests {
 
     #[test]
     fn every_entry_validates_and_has_its_entry_point_and_overrides() {
-        for (shader, entry) in [(PATHTRACE, PATHTRACE_ENTRY), (CONFORMANCE, CONFORMANCE_ENTRY)] {
+        for (shader, entry) in [
+            (PATHTRACE, PATHTRACE_ENTRY),
+            (CONFORMANCE, CONFORMANCE_ENTRY),
+        ] {
             let module = validate(&shader).unwrap_or_else(|e| panic!("{e}"));
             assert!(module.entry_points.iter().any(|e| e.name == entry));
             let names: Vec<_> = module
@@ -241,7 +240,11 @@ mod tests {
                 .filter_map(|(_, o)| o.name.clone())
                 .collect();
             for (name, _) in Specialization::GENERIC.constants() {
-                assert!(names.iter().any(|n| n == name), "{}: override {name}", shader.name);
+                assert!(
+                    names.iter().any(|n| n == name),
+                    "{}: override {name}",
+                    shader.name
+                );
             }
         }
         assert_eq!(ENTRIES.len(), 2, "a new entry shader gets a line above");
@@ -258,7 +261,12 @@ mod tests {
         let (path, n) = PATHTRACE.source_line(line).expect("mapped");
         assert_eq!(path, "pathtrace.wgsl");
         let src = include_str!("../../../shaders/pathtrace.wgsl");
-        assert!(src.lines().nth(n - 1).unwrap().starts_with("fn power_heuristic("));
+        assert!(
+            src.lines()
+                .nth(n - 1)
+                .unwrap()
+                .starts_with("fn power_heuristic(")
+        );
     }
 
     #[test]
@@ -272,7 +280,8 @@ mod tests {
         let s = Specialization::for_materials(&[diffuse, cond]);
         assert_eq!(
             s.kinds,
-            Specialization::kind_bit(BsdfKind::Diffuse) | Specialization::kind_bit(BsdfKind::Conductor)
+            Specialization::kind_bit(BsdfKind::Diffuse)
+                | Specialization::kind_bit(BsdfKind::Conductor)
         );
         assert_eq!(s.distribution, Some(DistributionKind::Beckmann));
         assert!(Specialization::GENERIC.serves(&s));
