@@ -105,6 +105,13 @@ impl RenderStats {
     }
 }
 
+/// The buffers and bind groups of one accumulation.
+pub(crate) struct Bound {
+    pub(crate) accum: wgpu::Buffer,
+    pub(crate) uniform: wgpu::Buffer,
+    pub(crate) groups: [wgpu::BindGroup; 2],
+}
+
 /// The compiled path-tracing pipeline (specialised to a [`KernelSpec`]).
 pub struct PathTracer {
     kernel: ComputeKernel,
@@ -131,14 +138,20 @@ impl PathTracer {
         self.spec
     }
 
-    /// Renders `scene`; `progress` is called after every dispatch.
-    pub fn render(
+    /// True when this pipeline's specialisation covers a scene needing `s`.
+    pub fn serves(&self, s: &KernelSpec) -> bool {
+        self.spec.serves(s)
+    }
+
+    /// Checks that this pipeline serves `scene` and that `settings` can be rendered, and
+    /// builds the uniform for `cam` (dispatch fields zero).
+    pub(crate) fn frame_params(
         &self,
         ctx: &GpuContext,
         scene: &GpuScene,
         settings: &RenderSettings,
-        mut progress: impl FnMut(&Progress),
-    ) -> Result<(RenderImage, RenderStats), GpuError> {
+        cam: &specula_scene::Camera,
+    ) -> Result<Params, GpuError> {
         let (w, h) = (settings.width, settings.height);
         if !self.spec.serves(&scene.spec) {
             return Err(GpuError::InvalidInput(format!(
@@ -152,13 +165,6 @@ impl PathTracer {
         if settings.max_depth == 0 {
             return Err(GpuError::InvalidInput("max_depth must be ≥ 1".into()));
         }
-        let spp_target = match settings.budget {
-            Budget::Samples(0) => {
-                return Err(GpuError::InvalidInput("spp must be ≥ 1".into()));
-            }
-            Budget::Samples(n) => Some(n),
-            Budget::Time(_) => None,
-        };
         let pixels = u64::from(w) * u64::from(h);
         let accum_bytes = pixels * 16;
         let limits = ctx.device.limits();
@@ -179,8 +185,7 @@ impl PathTracer {
                 max_groups * WORKGROUP
             )));
         }
-        let cam = &scene.camera;
-        let mut params = Params {
+        Ok(Params {
             width: w,
             height: h,
             seed: settings.seed,
@@ -194,15 +199,26 @@ impl PathTracer {
             cam_up: cam.up.to_array(),
             flags: if settings.nee { 0 } else { FLAG_NO_NEE },
             ..Params::default()
-        };
+        })
+    }
 
+    /// The zeroed accumulator, the uniform and both bind groups of a render, after an empty
+    /// dispatch: lavapipe compiles the pipeline at its first dispatch, so the compile is not
+    /// counted as sampling time.
+    pub(crate) fn bind(
+        &self,
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        params: &Params,
+    ) -> Result<Bound, GpuError> {
+        let pixels = u64::from(params.width) * u64::from(params.height);
         let accum = storage_buffer(
             ctx,
             "accumulator",
             &vec![[0.0f32; 4]; pixels as usize],
             true,
         );
-        let uniform = uniform_buffer(ctx, "pathtrace params", &params);
+        let uniform = uniform_buffer(ctx, "pathtrace params", params);
         let scene_group = self.kernel.bind_group(
             ctx,
             0,
@@ -221,16 +237,65 @@ impl PathTracer {
         let own_group =
             self.kernel
                 .bind_group(ctx, 1, &[("params", &uniform), ("accum", &accum)])?;
-        let groups = [&scene_group, &own_group];
-        let gpu_bytes = scene.bytes + accum.size() + uniform.size();
+        let bound = Bound {
+            accum,
+            uniform,
+            groups: [scene_group, own_group],
+        };
+        let warm = Params {
+            samples: 0,
+            tile_rows: 1,
+            ..*params
+        };
+        self.dispatch(ctx, &bound, &warm, 1)?;
+        Ok(bound)
+    }
 
-        // lavapipe compiles the pipeline at its first dispatch: run an empty one (no samples)
-        // so the compile is not counted as sampling time.
-        params.samples = 0;
-        params.tile_rows = 1;
+    /// Writes `params` and runs one dispatch of `rows` image rows; returns its duration
+    /// (submit to completion).
+    pub(crate) fn dispatch(
+        &self,
+        ctx: &GpuContext,
+        bound: &Bound,
+        params: &Params,
+        rows: u32,
+    ) -> Result<Duration, GpuError> {
         ctx.queue
-            .write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
-        self.kernel.dispatch(ctx, &groups, [1, 1, 1], false)?;
+            .write_buffer(&bound.uniform, 0, bytemuck::bytes_of(params));
+        let groups = [&bound.groups[0], &bound.groups[1]];
+        let (dt, _) = self.kernel.dispatch(
+            ctx,
+            &groups,
+            [
+                params.width.div_ceil(WORKGROUP),
+                rows.div_ceil(WORKGROUP),
+                1,
+            ],
+            false,
+        )?;
+        Ok(dt)
+    }
+
+    /// Renders `scene`; `progress` is called after every dispatch.
+    pub fn render(
+        &self,
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        settings: &RenderSettings,
+        mut progress: impl FnMut(&Progress),
+    ) -> Result<(RenderImage, RenderStats), GpuError> {
+        let (w, h) = (settings.width, settings.height);
+        let spp_target = match settings.budget {
+            Budget::Samples(0) => {
+                return Err(GpuError::InvalidInput("spp must be ≥ 1".into()));
+            }
+            Budget::Samples(n) => Some(n),
+            Budget::Time(_) => None,
+        };
+        let mut params = self.frame_params(ctx, scene, settings, &scene.camera)?;
+        let pixels = u64::from(w) * u64::from(h);
+        let bound = self.bind(ctx, scene, &params)?;
+        let gpu_bytes = scene.bytes + bound.accum.size() + bound.uniform.size();
 
         let start = Instant::now();
         let target = settings.dispatch_target.as_secs_f64().max(1e-3);
@@ -267,14 +332,7 @@ impl PathTracer {
                 params.tile_rows = rows;
                 params.sample0 = spp_done;
                 params.samples = k;
-                ctx.queue
-                    .write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
-                let (dt, _) = self.kernel.dispatch(
-                    ctx,
-                    &groups,
-                    [w.div_ceil(WORKGROUP), rows.div_ceil(WORKGROUP), 1],
-                    false,
-                )?;
+                let dt = self.dispatch(ctx, &bound, &params, rows)?;
                 longest = longest.max(dt);
                 dispatches += 1;
                 let paths = f64::from(w) * f64::from(rows) * f64::from(k);
@@ -292,7 +350,7 @@ impl PathTracer {
             spp_done += k;
         }
         let elapsed = start.elapsed();
-        let sum = read_buffer::<[f32; 4]>(ctx, &accum, pixels as usize)?;
+        let sum = read_buffer::<[f32; 4]>(ctx, &bound.accum, pixels as usize)?;
         Ok((
             RenderImage {
                 width: w,
