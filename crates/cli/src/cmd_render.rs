@@ -2,8 +2,9 @@
 //! and `specula bench render [SCENE]`: Msamples/s and time to 1% relative RMSE.
 //!
 //! - EXR: linear float RGB (the pixel estimates as rendered, 32-bit float).
-//! - PNG: 8-bit sRGB of `clamp(2^EV · linear, 0, 1)` with the sRGB transfer function (no
-//!   tonemapping curve beyond the clamp; `--exposure` sets EV).
+//! - PNG: 8-bit sRGB of the display transform `specula_lighting::tonemap` (2^EV exposure,
+//!   `--tonemap filmic` (Hill's ACES fit, the default) or `clamp`, sRGB), shared with
+//!   `specula raster`.
 //!
 //! The image is written to a hidden temporary name in the destination directory and renamed
 //! into place, so a failure never leaves a partial file; the destination is checked before the
@@ -16,6 +17,7 @@ use specula_gpu::GpuContext;
 use specula_gpu::pathtrace::{
     Budget, GpuScene, PathTracer, Progress, RenderImage, RenderSettings, RenderStats,
 };
+use specula_lighting::tonemap::{Tonemap, display_image};
 use specula_scene::{Environment, Scene};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -64,6 +66,9 @@ pub struct RenderArgs {
     /// Disable next-event estimation (BSDF sampling only; for comparisons).
     #[arg(long)]
     pub no_nee: bool,
+    /// PNG display curve after the exposure.
+    #[arg(long, value_enum, default_value_t = TonemapArg::Filmic)]
+    pub tonemap: TonemapArg,
 }
 
 #[derive(Debug, clap::Args)]
@@ -121,7 +126,7 @@ fn mib(bytes: u64) -> f64 {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Format {
+pub enum Format {
     Exr,
     Png,
 }
@@ -153,7 +158,7 @@ fn temp_path(out: &Path) -> PathBuf {
 
 /// Checks that `out` can be written (its directory exists and accepts a file), before the
 /// render starts.
-fn check_output(out: &Path) -> anyhow::Result<Format> {
+pub fn check_output(out: &Path) -> anyhow::Result<Format> {
     let format = output_format(out)?;
     if out.is_dir() {
         bail!("{}: cannot write the output: is a directory", out.display());
@@ -165,45 +170,30 @@ fn check_output(out: &Path) -> anyhow::Result<Format> {
     Ok(format)
 }
 
-/// sRGB transfer function of a linear value in [0, 1].
-fn srgb_encode(x: f32) -> f32 {
-    if x <= 0.003_130_8 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-/// 8-bit sRGB of `clamp(2^ev · c, 0, 1)`; non-finite values become 0.
-pub fn to_srgb8(pixels: &[[f32; 3]], ev: f32) -> Vec<u8> {
-    let scale = 2f32.powf(ev);
-    pixels
-        .iter()
-        .flat_map(|p| {
-            p.map(|c| {
-                let v = if c.is_finite() { c * scale } else { 0.0 };
-                (srgb_encode(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8
-            })
-        })
-        .collect()
-}
-
-/// Writes `image` to `out` through a temporary file renamed into place.
-fn write_image(image: &RenderImage, out: &Path, format: Format, ev: f32) -> anyhow::Result<()> {
+/// Writes linear RGB `pixels` (`w` × `h`, row-major from the top) to `out` through a temporary
+/// file renamed into place: EXR as is, PNG through the display transform
+/// (`specula_lighting::tonemap`: 2^EV exposure, the curve, sRGB).
+pub fn write_pixels(
+    pixels: &[[f32; 3]],
+    (w, h): (u32, u32),
+    out: &Path,
+    format: Format,
+    ev: f32,
+    tonemap: Tonemap,
+) -> anyhow::Result<()> {
     let tmp = temp_path(out);
-    let pixels = image.mean();
-    let (w, h) = (image.width as usize, image.height as usize);
+    let (wu, hu) = (w as usize, h as usize);
     let result = match format {
-        Format::Exr => exr::prelude::write_rgb_file(&tmp, w, h, |x, y| {
-            let p = pixels[y * w + x];
+        Format::Exr => exr::prelude::write_rgb_file(&tmp, wu, hu, |x, y| {
+            let p = pixels[y * wu + x];
             (p[0], p[1], p[2])
         })
         .map_err(anyhow::Error::from),
         Format::Png => image::save_buffer_with_format(
             &tmp,
-            &to_srgb8(&pixels, ev),
-            image.width,
-            image.height,
+            &display_image(pixels, ev, tonemap),
+            w,
+            h,
             image::ExtendedColorType::Rgb8,
             image::ImageFormat::Png,
         )
@@ -216,10 +206,29 @@ fn write_image(image: &RenderImage, out: &Path, format: Format, ev: f32) -> anyh
     result.with_context(|| format!("{}: cannot write the output", out.display()))
 }
 
+/// The `--tonemap` values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum TonemapArg {
+    /// Hill's ACES fit (filmic).
+    #[default]
+    Filmic,
+    /// Clamp to [0, 1] (no curve).
+    Clamp,
+}
+
+impl From<TonemapArg> for Tonemap {
+    fn from(t: TonemapArg) -> Self {
+        match t {
+            TonemapArg::Filmic => Tonemap::Filmic,
+            TonemapArg::Clamp => Tonemap::Clamp,
+        }
+    }
+}
+
 /// Loads the scene, then applies the `--env` override (parsed first, so a bad value fails
 /// before the scene is read). Errors keep their one-line message, which names the file (the
 /// scene errors already carry their I/O cause in it).
-fn load_scene(path: &Path, env: Option<&str>) -> anyhow::Result<Scene> {
+pub fn load_scene(path: &Path, env: Option<&str>) -> anyhow::Result<Scene> {
     let env = env
         .map(Environment::parse_arg)
         .transpose()
@@ -276,7 +285,7 @@ fn summary(image: &RenderImage, stats: &RenderStats) -> String {
 }
 
 /// Width and height from the arguments and the camera's aspect ratio.
-fn resolution(width: Option<u32>, height: Option<u32>, aspect: Option<f32>) -> (u32, u32) {
+pub fn resolution(width: Option<u32>, height: Option<u32>, aspect: Option<f32>) -> (u32, u32) {
     let aspect = aspect.filter(|a| a.is_finite() && *a > 0.0);
     match (width, height) {
         (Some(w), Some(h)) => (w, h),
@@ -337,7 +346,14 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
         })
         .context("rendering")?;
     bar.finish_and_clear();
-    write_image(&image, &args.out, format, args.exposure)?;
+    write_pixels(
+        &image.mean(),
+        (image.width, image.height),
+        &args.out,
+        format,
+        args.exposure,
+        args.tonemap.into(),
+    )?;
     println!("wrote {}", args.out.display());
     println!("{}", summary(&image, &stats));
     Ok(true)
@@ -462,9 +478,10 @@ mod tests {
     }
 
     #[test]
-    fn srgb_clamps_and_encodes() {
-        assert_eq!(to_srgb8(&[[0.0, 1.0, 4.0]], 0.0), vec![0, 255, 255]);
-        assert_eq!(to_srgb8(&[[0.25, f32::NAN, -1.0]], 1.0), vec![188, 0, 0]);
+    fn clamp_display_encodes_srgb() {
+        let c = Tonemap::Clamp;
+        assert_eq!(display_image(&[[0.0, 1.0, 4.0]], 0.0, c), vec![0, 255, 255]);
+        assert_eq!(display_image(&[[0.25, f32::NAN, -1.0]], 1.0, c), vec![188, 0, 0]);
     }
 
     #[test]

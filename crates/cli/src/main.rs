@@ -1,9 +1,10 @@
-//! `specula` — the command-line front end: render, eval, bench, conformance.
+//! `specula` — the command-line front end: render, raster, eval, bench, conformance.
 //! Thin by design: argument parsing and printing; the logic lives in the library crates.
 
 mod cmd_bench;
 mod cmd_conformance;
 mod cmd_eval;
+mod cmd_raster;
 mod cmd_render;
 
 use clap::{Parser, Subcommand};
@@ -24,6 +25,8 @@ struct Cli {
 enum Command {
     /// Path-trace a glTF scene headless (default: the bundled material showcase).
     Render(cmd_render::RenderArgs),
+    /// Rasterize a glTF scene headless (same scene, materials and defaults as `render`).
+    Raster(cmd_raster::RasterArgs),
     /// Evaluate BSDFs: JSON lines {"material", "wo", "wi"} on stdin → {"f", "pdf"} on stdout.
     Eval(cmd_eval::EvalArgs),
     /// Benchmarks (`specula bench brdf`).
@@ -37,6 +40,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Render(a) => cmd_render::run(a),
+        Command::Raster(a) => cmd_raster::run(a),
         Command::Eval(a) => cmd_eval::run(a),
         Command::Bench(b) => cmd_bench::run(b),
         Command::Conformance(a) => cmd_conformance::run(a),

@@ -11,6 +11,7 @@
 //!   and `shaders/conformance.wgsl`), its per-model table and tolerances.
 //! - [`chart`]: the stability heatmaps written to `docs/stability.svg`.
 //! - [`pathtrace`]: the compute-shader path tracer behind `specula render`.
+//! - [`raster`]: the render-pipeline rasterizer behind `specula raster` and the editor viewport.
 //!
 //! This crate never re-implements a formula: everything shading-related comes from
 //! `shaders/brdf`, whose CPU twin is `crates/brdf`.
@@ -22,6 +23,7 @@ pub mod device;
 pub mod error;
 pub mod kernel;
 pub mod pathtrace;
+pub mod raster;
 pub mod shader;
 
 pub use device::GpuContext;

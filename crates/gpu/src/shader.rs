@@ -60,6 +60,21 @@ pub const CONFORMANCE_KERNEL: (&str, &str) = wgsl!("conformance.wgsl");
 /// The megakernel path tracer (driven by [`crate::pathtrace`]).
 pub const PATHTRACE_KERNEL: (&str, &str) = wgsl!("pathtrace.wgsl");
 
+/// The rasterizer's library files after the BRDF library (no bindings, no entry points).
+pub const RASTER_LIBRARY: [(&str, &str); 1] = [wgsl!("raster/ibl.wgsl")];
+
+/// The rasterizer's main pass (scene draw + background), driven by [`crate::raster`].
+pub const RASTER_KERNEL: (&str, &str) = wgsl!("raster.wgsl");
+
+/// The rasterizer's shadow-map depth pass (standalone: positions only).
+pub const RASTER_SHADOW: (&str, &str) = wgsl!("raster_shadow.wgsl");
+
+/// The display transform (twin of `specula_lighting::tonemap`).
+pub const TONEMAP_LIBRARY: (&str, &str) = wgsl!("common/tonemap.wgsl");
+
+/// The rasterizer's display pass (exposure, tonemap, sRGB into the caller's texture).
+pub const RASTER_DISPLAY: (&str, &str) = wgsl!("raster_display.wgsl");
+
 /// Entry point of [`PATHTRACE_KERNEL`].
 pub const PATHTRACE_ENTRY: &str = "pathtrace_main";
 
@@ -93,6 +108,32 @@ pub fn compose(kernel: (&str, &str)) -> String {
     s.push_str(" ----\n");
     s.push_str(kernel.1);
     s
+}
+
+/// Files concatenated in order, each after its marker line.
+pub fn concat(files: &[(&str, &str)]) -> String {
+    let mut s = String::new();
+    for (path, src) in files {
+        s.push_str("// ---- shaders/");
+        s.push_str(path);
+        s.push_str(" ----\n");
+        s.push_str(src);
+        s.push('\n');
+    }
+    s
+}
+
+/// The rasterizer's main-pass module: the BRDF library, [`RASTER_LIBRARY`], [`RASTER_KERNEL`].
+pub fn compose_raster() -> String {
+    let mut s = brdf_library();
+    s.push_str(&concat(&RASTER_LIBRARY));
+    s.push_str(&concat(&[RASTER_KERNEL]));
+    s
+}
+
+/// The display-pass module: the tonemap library, then [`RASTER_DISPLAY`].
+pub fn compose_display() -> String {
+    concat(&[TONEMAP_LIBRARY, RASTER_DISPLAY])
 }
 
 /// Parses and validates a composed module with naga; diagnostics carry line numbers of the
@@ -180,6 +221,23 @@ mod tests {
                 .iter()
                 .any(|e| e.name == PATHTRACE_ENTRY)
         );
+    }
+
+    #[test]
+    fn raster_modules_validate() {
+        for (name, src, entries) in [
+            ("raster", compose_raster(), &["raster_vs", "raster_fs", "background_vs", "background_fs"][..]),
+            ("raster shadow", concat(&[RASTER_SHADOW]), &["shadow_vs"][..]),
+            ("raster display", compose_display(), &["display_vs", "display_fs"][..]),
+        ] {
+            let module = match validate(name, &src) {
+                Ok(m) => m,
+                Err(e) => panic!("{e}"),
+            };
+            for e in entries {
+                assert!(module.entry_points.iter().any(|p| p.name == *e), "{name}: {e} missing");
+            }
+        }
     }
 
     #[test]

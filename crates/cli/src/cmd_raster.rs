@@ -1,0 +1,157 @@
+//! `specula raster [SCENE]`: the GPU rasterizer (`specula_gpu::raster`) to an EXR or PNG, and
+//! with `--frames N` a frame-time measurement (mean and p95 over N frames after one warm-up
+//! frame, which lavapipe spends compiling the pipelines).
+//!
+//! The output follows `specula render`: EXR is linear float RGB, PNG the shared display
+//! transform (exposure, `--tonemap`, sRGB), written to a temporary name and renamed.
+//! Without `--frames` the image goes to `--out` (default `raster.png`); with `--frames` only
+//! when `--out` is given. `--json` prints one line
+//! `{"mean_ms": …, "p95_ms": …, "width": …, "height": …, "adapter": …}`.
+
+use crate::cmd_render::{TonemapArg, check_output, load_scene, resolution, scene_path, write_pixels};
+use anyhow::{Context, bail};
+use specula_gpu::GpuContext;
+use specula_gpu::raster::{RasterSettings, Rasterizer};
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct RasterArgs {
+    /// glTF scene (.gltf/.glb); default: the bundled assets/showcase.gltf.
+    pub scene: Option<PathBuf>,
+    /// Image width [default: height × the camera's aspect ratio, else 320].
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height [default: 240].
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Environment: an .exr/.hdr equirectangular map or a constant `r,g,b` (overrides the
+    /// scene's).
+    #[arg(long, value_name = "FILE|r,g,b")]
+    pub env: Option<String>,
+    /// Exposure in stops for the PNG (the EXR stays linear and unscaled).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f32,
+    /// Output image: .exr (linear float RGB) or .png (display transform) [default: raster.png
+    /// without --frames].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Render N frames and print the mean and p95 frame time.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub frames: Option<u32>,
+    /// Print the frame times as one JSON line.
+    #[arg(long, requires = "frames")]
+    pub json: bool,
+    /// PNG display curve after the exposure.
+    #[arg(long, value_enum, default_value_t = TonemapArg::Filmic)]
+    pub tonemap: TonemapArg,
+    /// Multisampling: 1 or 4 samples per pixel.
+    #[arg(long, default_value_t = 4, value_parser = clap::builder::PossibleValuesParser::new(["1", "4"]).map(|s| s.parse::<u32>().unwrap_or(4)))]
+    pub msaa: u32,
+    /// Shadow-map resolution (0 disables shadows).
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(0..=8192))]
+    pub shadow_size: u32,
+}
+
+/// Mean and 95th percentile (nearest rank) of frame times in milliseconds.
+pub fn frame_stats(ms: &[f64]) -> (f64, f64) {
+    if ms.is_empty() {
+        return (0.0, 0.0);
+    }
+    let mean = ms.iter().sum::<f64>() / ms.len() as f64;
+    let mut sorted = ms.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let rank = ((0.95 * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    (mean, sorted[rank - 1])
+}
+
+/// `specula raster`.
+pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
+    let path = scene_path(args.scene.as_deref());
+    let out = match (&args.out, args.frames) {
+        (Some(o), _) => Some(o.clone()),
+        (None, None) => Some(PathBuf::from("raster.png")),
+        (None, Some(_)) => None,
+    };
+    let format = out.as_deref().map(check_output).transpose()?;
+    if args.width == Some(0) || args.height == Some(0) {
+        bail!("--width and --height must be at least 1");
+    }
+    if !args.exposure.is_finite() {
+        bail!("--exposure must be a finite number of stops");
+    }
+    let scene = load_scene(&path, args.env.as_deref())?;
+    let (width, height) = resolution(args.width, args.height, scene.camera.aspect);
+    let settings = RasterSettings {
+        width,
+        height,
+        exposure: args.exposure,
+        tonemap: args.tonemap.into(),
+        msaa: args.msaa,
+        shadow_size: args.shadow_size,
+        ..RasterSettings::default()
+    };
+    let ctx = GpuContext::new().context("creating the GPU device")?;
+    let mut raster = Rasterizer::new(&ctx, &scene, settings)
+        .with_context(|| format!("{}: preparing the rasterizer", path.display()))?;
+    drop(scene);
+    let image = raster.render_hdr(&ctx).context("rendering")?;
+    if let (Some(out), Some(format)) = (&out, format) {
+        write_pixels(
+            &image.pixels,
+            (image.width, image.height),
+            out,
+            format,
+            args.exposure,
+            args.tonemap.into(),
+        )?;
+        if !args.json {
+            println!("wrote {}", out.display());
+        }
+    }
+    match args.frames {
+        Some(n) => {
+            let mut ms = Vec::with_capacity(n as usize);
+            for _ in 0..n {
+                ms.push(raster.render_frame(&ctx).context("rendering")?.as_secs_f64() * 1e3);
+            }
+            let (mean, p95) = frame_stats(&ms);
+            if args.json {
+                println!(
+                    "{}",
+                    serde_json::json!({
+                        "mean_ms": mean,
+                        "p95_ms": p95,
+                        "width": width,
+                        "height": height,
+                        "adapter": ctx.describe(),
+                    })
+                );
+            } else {
+                println!(
+                    "{width}×{height}, {n} frames: mean {mean:.2} ms ({:.1} fps), p95 {p95:.2} ms, adapter {}",
+                    1e3 / mean.max(1e-9),
+                    ctx.describe()
+                );
+            }
+        }
+        None => println!(
+            "{width}×{height}, first frame {:.2} ms (pipeline compile included), adapter {}",
+            raster.last_frame_time().as_secs_f64() * 1e3,
+            ctx.describe()
+        ),
+    }
+    Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn p95_is_nearest_rank() {
+        let ms: Vec<f64> = (1..=100).map(f64::from).collect();
+        assert_eq!(frame_stats(&ms), (50.5, 95.0));
+        assert_eq!(frame_stats(&[3.0]), (3.0, 3.0));
+        assert_eq!(frame_stats(&[]), (0.0, 0.0));
+    }
+}

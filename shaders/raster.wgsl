@@ -1,0 +1,330 @@
+// The rasterizer's main pass: one indexed draw of the scene, shaded per fragment with the ONE
+// BSDF dispatch (bsdf_eval of shaders/brdf/bsdf.wgsl) for every analytic light, plus
+// image-based lighting (shaders/raster/ibl.wgsl) and the filtered background. Composed after
+// the BSDF library and raster/ibl.wgsl by crates/gpu/src/raster/; the host structs are in
+// crates/gpu/src/raster/gpu_raster.rs (keep RasterFrame, RasterLight, AreaTriangle in sync;
+// the Rust tests pin their sizes).
+//
+// Lights (KHR_lights_punctual, crates/scene light.rs units: W/sr, or W/m² for directional):
+//   L += bsdf_eval(wo, wi) |cos θi| · radiance / d² · spot(θ) · shadow
+// with spot(θ) the glTF smoothstep between the outer and inner cone cosines and shadow the
+// 3 × 3 PCF of the light's shadow map (point lights: six 90° faces).
+// Emissive triangles (area lights), one-sided like the path tracer's emitters:
+//   L += Σ_k bsdf_eval(wo, wi_k) |cos θi_k| · Le · cos θl_k / d_k² · (A / n²)
+// over the centroids of the n² sub-triangles of a uniform barycentric subdivision (the
+// midpoint rule on the triangle; n = RasterFrame.area_subdiv). Unshadowed. This is the
+// documented cheaper stand-in for LTCs; its error against the path tracer is measured in
+// crates/gpu/tests/raster_agreement.rs and docs/raster-accuracy.md.
+
+struct RasterLight {
+    position: vec3<f32>,
+    kind: u32,
+    direction: vec3<f32>,
+    range: f32,
+    radiance: vec3<f32>,
+    shadow_layer: u32,
+    cos_inner: f32,
+    cos_outer: f32,
+    normal_offset: f32,
+    depth_bias: f32,
+}
+
+struct AreaTriangle {
+    p0: vec3<f32>,
+    area: f32,
+    e1: vec3<f32>,
+    pad0: f32,
+    e2: vec3<f32>,
+    pad1: f32,
+    emission: vec3<f32>,
+    pad2: f32,
+}
+
+const LIGHT_POINT: u32 = 0u;
+const LIGHT_SPOT: u32 = 1u;
+const LIGHT_DIRECTIONAL: u32 = 2u;
+const NO_SHADOW: u32 = 0xffffffffu;
+
+@group(0) @binding(0) var<uniform> frame: RasterFrame;
+@group(0) @binding(1) var<storage, read> materials: array<GpuMaterial>;
+@group(0) @binding(2) var<storage, read> lights: array<RasterLight>;
+@group(0) @binding(3) var<storage, read> area_lights: array<AreaTriangle>;
+@group(0) @binding(4) var<storage, read> shadow_mats: array<mat4x4<f32>>;
+@group(0) @binding(5) var prefiltered: texture_2d_array<f32>;
+@group(0) @binding(6) var dfg_lut: texture_2d_array<f32>;
+@group(0) @binding(7) var background: texture_2d<f32>;
+@group(0) @binding(8) var linear_sampler: sampler;
+@group(0) @binding(9) var shadow_maps: texture_depth_2d_array;
+@group(0) @binding(10) var shadow_sampler: sampler_comparison;
+@group(0) @binding(11) var<storage, read> emission: array<vec4<f32>>;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) material: u32,
+}
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) @interpolate(flat) material: u32,
+}
+
+@vertex
+fn raster_vs(v: VertexIn) -> VertexOut {
+    var o: VertexOut;
+    o.clip = frame.view_proj * vec4<f32>(v.position, 1.0);
+    o.world = v.position;
+    o.normal = v.normal;
+    o.material = v.material;
+    return o;
+}
+
+fn prefiltered_radiance(dir: vec3<f32>, alpha: f32, distribution: u32) -> vec3<f32> {
+    let lod = sqrt(max(alpha, 0.0)) * (frame.prefilter_levels - 1.0);
+    return textureSampleLevel(prefiltered, linear_sampler, equirect_uv(dir), distribution, lod).rgb;
+}
+
+fn dfg_lookup(mu: f32, alpha: f32, distribution: u32, masking: u32) -> vec2<f32> {
+    let layer = 3u * min(distribution, 2u) + min(masking, 2u);
+    return textureSampleLevel(dfg_lut, linear_sampler, dfg_uv(mu, alpha), layer, 0.0).rg;
+}
+
+// Split-sum IBL of one fragment (formulas at the top of shaders/raster/ibl.wgsl).
+fn ibl(mat: GpuMaterial, s: IblInputs) -> vec3<f32> {
+    let irradiance = sh_irradiance(frame.sh, s.n);
+    let mu = clamp(abs(s.mu_o), 0.0, 1.0);
+    switch mat.kind {
+        case KIND_DIFFUSE: {
+            return mat.reflectance * irradiance * FRAC_1_PI;
+        }
+        case KIND_OREN_NAYAR: {
+            return mat.reflectance * mat.scale * irradiance * FRAC_1_PI;
+        }
+        default: {}
+    }
+    let alpha = sqrt(mat.alpha_x * mat.alpha_y);
+    let distribution = specialized(mat.distribution, DISTRIBUTION);
+    let r = reflect(s.wo, s.n);
+    let spec_env = prefiltered_radiance(r, alpha, distribution);
+    if mat.kind == KIND_PLASTIC {
+        let curve = material_energy_curve(mat);
+        let e_o = energy_curve_eval(curve, mu);
+        let eta2 = mat.eta * mat.eta;
+        let t_int = (1.0 - mat.e_avg) / eta2;
+        let rho = mat.reflectance;
+        let diffuse_albedo = rho * ((1.0 - e_o) * (1.0 - mat.e_avg) / eta2) / (vec3<f32>(1.0) - rho * (1.0 - t_int));
+        return spec_env * e_o + diffuse_albedo * irradiance * FRAC_1_PI;
+    }
+    let ab = dfg_lookup(mu, alpha, distribution, material_masking(mat));
+    let f0 = material_f0(mat);
+    var spec = spec_env * (f0 * ab.x + ab.y);
+    if mat.kind == KIND_CONDUCTOR && mat.multiscatter != 0u {
+        let e_o = energy_curve_eval(material_energy_curve(mat), mu);
+        spec += spec_env * mat.fms * (1.0 - e_o);
+    }
+    if mat.kind == KIND_DIELECTRIC && (frame.flags & RASTER_FLAG_IBL_TRANSMISSION) != 0u {
+        let t = max(vec3<f32>(1.0) - (f0 * ab.x + ab.y), vec3<f32>(0.0));
+        spec += t * prefiltered_radiance(-s.wo, alpha, distribution);
+    }
+    return spec;
+}
+
+// 1 when p is lit by light l (3 × 3 PCF over its shadow map), 0 when fully occluded.
+fn shadow_factor(l: RasterLight, p: vec3<f32>, ng: vec3<f32>) -> f32 {
+    if l.shadow_layer == NO_SHADOW || (frame.flags & RASTER_FLAG_SHADOWS) == 0u {
+        return 1.0;
+    }
+    var layer = l.shadow_layer;
+    var offset = l.normal_offset;
+    if l.kind == LIGHT_POINT {
+        let d = p - l.position;
+        let a = abs(d);
+        if a.x >= a.y && a.x >= a.z {
+            layer += select(1u, 0u, d.x > 0.0);
+        } else if a.y >= a.z {
+            layer += select(3u, 2u, d.y > 0.0);
+        } else {
+            layer += select(5u, 4u, d.z > 0.0);
+        }
+    }
+    if l.kind != LIGHT_DIRECTIONAL {
+        offset *= length(p - l.position);
+    }
+    let q = shadow_mats[layer] * vec4<f32>(p + ng * offset, 1.0);
+    if q.w <= 0.0 {
+        return 1.0;
+    }
+    let ndc = q.xyz / q.w;
+    let uv = vec2<f32>(0.5 + 0.5 * ndc.x, 0.5 - 0.5 * ndc.y);
+    if any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0 {
+        return 1.0;
+    }
+    let texel = 1.0 / vec2<f32>(textureDimensions(shadow_maps));
+    var lit = 0.0;
+    for (var dy = -1; dy <= 1; dy += 1) {
+        for (var dx = -1; dx <= 1; dx += 1) {
+            let o = vec2<f32>(f32(dx), f32(dy)) * texel;
+            lit += textureSampleCompareLevel(shadow_maps, shadow_sampler, uv + o, layer, ndc.z - l.depth_bias);
+        }
+    }
+    return lit / 9.0;
+}
+
+// Radiance arriving from punctual light l at p (before the BSDF), and its direction.
+struct Incident {
+    wi: vec3<f32>,
+    radiance: vec3<f32>,
+}
+
+fn punctual_incident(l: RasterLight, p: vec3<f32>) -> Incident {
+    if l.kind == LIGHT_DIRECTIONAL {
+        return Incident(-l.direction, l.radiance);
+    }
+    let to_l = l.position - p;
+    let d2 = max(dot(to_l, to_l), 1e-12);
+    let wi = to_l * inverseSqrt(d2);
+    var e = l.radiance / d2;
+    if l.range > 0.0 {
+        // glTF's recommended range window: clamp(1 − (d / range)⁴, 0, 1)².
+        let r = d2 / (l.range * l.range);
+        let w = clamp(1.0 - r * r, 0.0, 1.0);
+        e *= w * w;
+    }
+    if l.kind == LIGHT_SPOT {
+        let c = dot(-wi, l.direction);
+        e *= smoothstep(l.cos_outer, l.cos_inner, c);
+    }
+    return Incident(wi, e);
+}
+
+struct FragmentOut {
+    @location(0) color: vec4<f32>,
+}
+
+@fragment
+fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
+    let mat = materials[in.material];
+    let p = in.world;
+    let wo = normalize(frame.cam_pos - p);
+    // Geometric normal toward the viewer from the screen-space derivatives of the position.
+    var ng = cross(dpdx(p), dpdy(p));
+    let lg = dot(ng, ng);
+    if lg > 0.0 && is_finite_f32(lg) {
+        ng = ng * inverseSqrt(lg);
+    } else {
+        ng = wo;
+    }
+    if dot(ng, wo) < 0.0 {
+        ng = -ng;
+    }
+    var ns = in.normal;
+    let ls = dot(ns, ns);
+    if ls > 0.0 && is_finite_f32(ls) {
+        ns = ns * inverseSqrt(ls);
+    } else {
+        ns = ng;
+    }
+    // As the path tracer: reflection models face the shading normal toward the viewer; the
+    // dielectric keeps the winding side (a back face is seen from inside).
+    if mat.kind != KIND_DIELECTRIC {
+        if dot(ns, ng) < 0.0 {
+            ns = -ns;
+        }
+    } else {
+        let outward = select(-ng, ng, front);
+        if dot(ns, outward) < 0.0 {
+            ns = -ns;
+        }
+    }
+    let frame_s = frame_from_normal(ns);
+    let wo_l = frame_to_local(frame_s, wo);
+
+    var l = vec3<f32>(0.0);
+    // One-sided emission on the winding side, as the path tracer's emitters.
+    if front && (frame.flags & RASTER_FLAG_EMISSION) != 0u {
+        l += emission[in.material].xyz;
+    }
+    for (var i = 0u; i < frame.light_count; i += 1u) {
+        let light = lights[i];
+        let inc = punctual_incident(light, p);
+        if max(inc.radiance.x, max(inc.radiance.y, inc.radiance.z)) <= 0.0 {
+            continue;
+        }
+        let wi_l = frame_to_local(frame_s, inc.wi);
+        let f = bsdf_eval(mat, wo_l, wi_l) * abs(wi_l.z);
+        if max(f.x, max(f.y, f.z)) <= 0.0 {
+            continue;
+        }
+        let ngl = select(-ng, ng, dot(inc.wi, ng) > 0.0);
+        l += f * inc.radiance * shadow_factor(light, p, ngl);
+    }
+    let n = max(frame.area_subdiv, 1u);
+    let inv_n = 1.0 / f32(n);
+    for (var a = 0u; a < frame.area_count; a += 1u) {
+        let tri = area_lights[a];
+        let nl = normalize(cross(tri.e1, tri.e2));
+        let w = tri.area * inv_n * inv_n;
+        for (var i = 0u; i < n; i += 1u) {
+            for (var j = 0u; i + j < n; j += 1u) {
+                // Upward sub-triangle centroid, then the downward one beside it.
+                for (var k = 0u; k < 2u; k += 1u) {
+                    if k == 1u && i + j + 1u >= n {
+                        continue;
+                    }
+                    let c = select(1.0 / 3.0, 2.0 / 3.0, k == 1u);
+                    let b1 = (f32(i) + c) * inv_n;
+                    let b2 = (f32(j) + c) * inv_n;
+                    let q = tri.p0 + b1 * tri.e1 + b2 * tri.e2;
+                    let to_q = q - p;
+                    let d2 = dot(to_q, to_q);
+                    if d2 <= 0.0 {
+                        continue;
+                    }
+                    let wi = to_q * inverseSqrt(d2);
+                    let cos_l = -dot(nl, wi);
+                    if cos_l <= 0.0 {
+                        continue;
+                    }
+                    let wi_l = frame_to_local(frame_s, wi);
+                    let f = bsdf_eval(mat, wo_l, wi_l) * abs(wi_l.z);
+                    l += f * tri.emission * (cos_l * w / d2);
+                }
+            }
+        }
+    }
+    if (frame.flags & RASTER_FLAG_IBL) != 0u {
+        l += ibl(mat, IblInputs(ns, wo, wo_l.z));
+    }
+    if !is_finite_vec3(l) {
+        l = vec3<f32>(0.0);
+    }
+    return FragmentOut(vec4<f32>(max(l, vec3<f32>(0.0)), 1.0));
+}
+
+// ---- background: a full-screen triangle at the far plane ----
+
+struct BackgroundOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) ndc: vec2<f32>,
+}
+
+@vertex
+fn background_vs(@builtin(vertex_index) i: u32) -> BackgroundOut {
+    let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
+    let ndc = uv * 2.0 - 1.0;
+    return BackgroundOut(vec4<f32>(ndc, 1.0, 1.0), ndc);
+}
+
+@fragment
+fn background_fs(in: BackgroundOut) -> FragmentOut {
+    if (frame.flags & RASTER_FLAG_BACKGROUND) == 0u {
+        return FragmentOut(vec4<f32>(0.0, 0.0, 0.0, 1.0));
+    }
+    let far = frame.inv_view_proj * vec4<f32>(in.ndc, 1.0, 1.0);
+    let near = frame.inv_view_proj * vec4<f32>(in.ndc, 0.0, 1.0);
+    let d = normalize(far.xyz / far.w - near.xyz / near.w);
+    let c = textureSampleLevel(background, linear_sampler, equirect_uv(d), frame.background_lod).rgb;
+    return FragmentOut(vec4<f32>(c, 1.0));
+}
