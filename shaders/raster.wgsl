@@ -1,7 +1,7 @@
 // The rasterizer's main pass: one indexed draw of the scene, shaded per fragment with the ONE
 // BSDF dispatch (bsdf_eval of shaders/brdf/bsdf.wgsl) for every analytic light, plus
-// image-based lighting (shaders/raster/ibl.wgsl) and the filtered background. Composed after
-// the BSDF library and raster/ibl.wgsl by crates/gpu/src/raster/; the host structs are in
+// image-based lighting (shaders/raster/ibl.wgsl) and the filtered background. Composed with its
+// imports by crates/gpu/build.rs and driven by crates/gpu/src/raster/; the host structs are in
 // crates/gpu/src/raster/gpu_raster.rs (keep RasterFrame, RasterLight, AreaTriangle in sync;
 // the Rust tests pin their sizes).
 //
@@ -15,6 +15,11 @@
 // midpoint rule on the triangle; n = RasterFrame.area_subdiv). Unshadowed. This is the
 // documented cheaper stand-in for LTCs; its error against the path tracer is measured in
 // crates/gpu/tests/raster_agreement.rs and docs/raster-accuracy.md.
+
+#import common/math
+#import brdf/frame
+#import brdf/bsdf
+#import raster/ibl
 
 struct RasterLight {
     position: vec3<f32>,

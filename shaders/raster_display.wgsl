@@ -2,6 +2,8 @@
 // (shaders/common/tonemap.wgsl, the twin of crates/lighting tonemap.rs) → sRGB, into the
 // caller's texture. `encode_srgb` is 0 when the target format is *Srgb (the hardware encodes).
 
+#import common/tonemap
+
 struct Display {
     exposure_scale: f32,
     tonemap: u32,

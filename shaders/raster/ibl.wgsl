@@ -16,6 +16,12 @@
 //                 the exact albedo of the plastic's diffuse lobe under a constant environment
 //                 (∫ (1 − E(μi)) cos dωi = π (1 − E_avg)), T_int = (1 − E_avg)/η²
 
+#import common/math
+#import brdf/frame
+#import brdf/fresnel
+#import brdf/multiscatter
+#import brdf/bsdf
+
 struct RasterFrame {
     view_proj: mat4x4<f32>,
     inv_view_proj: mat4x4<f32>,

@@ -8,9 +8,10 @@
 //! when `--out` is given. `--json` prints one line
 //! `{"mean_ms": …, "p95_ms": …, "width": …, "height": …, "adapter": …}`.
 
-use crate::cmd_render::{TonemapArg, check_output, load_scene, resolution, scene_path, write_pixels};
+use crate::cmd_render::{TonemapArg, load_scene, resolution, scene_path};
 use anyhow::{Context, bail};
 use specula_gpu::GpuContext;
+use specula_gpu::output::{Display, check_output, write_pixels};
 use specula_gpu::raster::{RasterSettings, Rasterizer};
 use std::path::PathBuf;
 
@@ -45,7 +46,7 @@ pub struct RasterArgs {
     #[arg(long, value_enum, default_value_t = TonemapArg::Filmic)]
     pub tonemap: TonemapArg,
     /// Multisampling: 1 or 4 samples per pixel.
-    #[arg(long, default_value_t = 4, value_parser = clap::builder::PossibleValuesParser::new(["1", "4"]).map(|s| s.parse::<u32>().unwrap_or(4)))]
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=4))]
     pub msaa: u32,
     /// Shadow-map resolution (0 disables shadows).
     #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(0..=8192))]
@@ -76,6 +77,9 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
     if args.width == Some(0) || args.height == Some(0) {
         bail!("--width and --height must be at least 1");
     }
+    if !matches!(args.msaa, 1 | 4) {
+        bail!("--msaa {}: allowed values are 1 and 4", args.msaa);
+    }
     if !args.exposure.is_finite() {
         bail!("--exposure must be a finite number of stops");
     }
@@ -96,14 +100,11 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
     drop(scene);
     let image = raster.render_hdr(&ctx).context("rendering")?;
     if let (Some(out), Some(format)) = (&out, format) {
-        write_pixels(
-            &image.pixels,
-            (image.width, image.height),
-            out,
-            format,
-            args.exposure,
-            args.tonemap.into(),
-        )?;
+        let display = Display {
+            exposure: args.exposure,
+            tonemap: args.tonemap.into(),
+        };
+        write_pixels(&image.pixels, (image.width, image.height), out, format, display)?;
         if !args.json {
             println!("wrote {}", out.display());
         }

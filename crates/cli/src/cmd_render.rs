@@ -2,22 +2,22 @@
 //! and `specula bench render [SCENE]`: Msamples/s and time to 1% relative RMSE.
 //!
 //! - EXR: linear float RGB (the pixel estimates as rendered, 32-bit float).
-//! - PNG: 8-bit sRGB of the display transform `specula_lighting::tonemap` (2^EV exposure,
-//!   `--tonemap filmic` (Hill's ACES fit, the default) or `clamp`, sRGB), shared with
-//!   `specula raster`.
+//! - PNG: 8-bit sRGB of the shared display transform (`specula_gpu::output`: 2^EV exposure,
+//!   `--tonemap filmic` — Hill's ACES fit, the default — or `clamp`, then sRGB), the same as
+//!   `specula raster`'s.
 //!
-//! The image is written to a hidden temporary name in the destination directory and renamed
-//! into place, so a failure never leaves a partial file; the destination is checked before the
-//! render starts. The last stdout line gives resolution, spp, seconds, Msamples/s, the peak host
+//! Writing (temporary name renamed into place, destination checked before the render) is
+//! `specula_gpu::output`; the time-to-error estimate is `specula_gpu::estimate`. The last stdout line gives resolution, spp, seconds, Msamples/s, the peak host
 //! RSS (VmHWM) and the GPU buffer bytes.
 
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use specula_gpu::GpuContext;
+use specula_gpu::estimate::{Level, time_to_error};
+use specula_gpu::output::{Display, Tonemap, check_output, write_image};
 use specula_gpu::pathtrace::{
     Budget, GpuScene, PathTracer, Progress, RenderImage, RenderSettings, RenderStats,
 };
-use specula_lighting::tonemap::{Tonemap, display_image};
 use specula_scene::{Environment, Scene};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -57,7 +57,7 @@ pub struct RenderArgs {
     /// Random seed (same seed, spp and adapter → the same image, bit for bit).
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
-    /// Output image: .exr (linear float RGB) or .png (clamped sRGB).
+    /// Output image: .exr (linear float RGB) or .png (display transform).
     #[arg(long, default_value = "render.png")]
     pub out: PathBuf,
     /// Exposure in stops for the PNG (the EXR stays linear and unscaled).
@@ -69,6 +69,25 @@ pub struct RenderArgs {
     /// PNG display curve after the exposure.
     #[arg(long, value_enum, default_value_t = TonemapArg::Filmic)]
     pub tonemap: TonemapArg,
+}
+
+/// The `--tonemap` values (`specula_gpu::output::Tonemap`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum TonemapArg {
+    /// Hill's ACES fit (filmic).
+    #[default]
+    Filmic,
+    /// Clamp to [0, 1] (no curve).
+    Clamp,
+}
+
+impl From<TonemapArg> for Tonemap {
+    fn from(t: TonemapArg) -> Self {
+        match t {
+            TonemapArg::Filmic => Tonemap::Filmic,
+            TonemapArg::Clamp => Tonemap::Clamp,
+        }
+    }
 }
 
 #[derive(Debug, clap::Args)]
@@ -123,106 +142,6 @@ pub fn peak_rss() -> Option<u64> {
 
 fn mib(bytes: u64) -> f64 {
     bytes as f64 / (1024.0 * 1024.0)
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Format {
-    Exr,
-    Png,
-}
-
-fn output_format(path: &Path) -> anyhow::Result<Format> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("exr") => Ok(Format::Exr),
-        Some("png") => Ok(Format::Png),
-        _ => bail!(
-            "{}: unsupported output extension (expected .exr or .png)",
-            path.display()
-        ),
-    }
-}
-
-/// Hidden temporary sibling of `out`.
-fn temp_path(out: &Path) -> PathBuf {
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "render".into());
-    let tmp = format!(".{name}.{}.tmp", std::process::id());
-    out.with_file_name(tmp)
-}
-
-/// Checks that `out` can be written (its directory exists and accepts a file), before the
-/// render starts.
-pub fn check_output(out: &Path) -> anyhow::Result<Format> {
-    let format = output_format(out)?;
-    if out.is_dir() {
-        bail!("{}: cannot write the output: is a directory", out.display());
-    }
-    let tmp = temp_path(out);
-    std::fs::File::create(&tmp)
-        .with_context(|| format!("{}: cannot write the output", out.display()))?;
-    let _ = std::fs::remove_file(&tmp);
-    Ok(format)
-}
-
-/// Writes linear RGB `pixels` (`w` × `h`, row-major from the top) to `out` through a temporary
-/// file renamed into place: EXR as is, PNG through the display transform
-/// (`specula_lighting::tonemap`: 2^EV exposure, the curve, sRGB).
-pub fn write_pixels(
-    pixels: &[[f32; 3]],
-    (w, h): (u32, u32),
-    out: &Path,
-    format: Format,
-    ev: f32,
-    tonemap: Tonemap,
-) -> anyhow::Result<()> {
-    let tmp = temp_path(out);
-    let (wu, hu) = (w as usize, h as usize);
-    let result = match format {
-        Format::Exr => exr::prelude::write_rgb_file(&tmp, wu, hu, |x, y| {
-            let p = pixels[y * wu + x];
-            (p[0], p[1], p[2])
-        })
-        .map_err(anyhow::Error::from),
-        Format::Png => image::save_buffer_with_format(
-            &tmp,
-            &display_image(pixels, ev, tonemap),
-            w,
-            h,
-            image::ExtendedColorType::Rgb8,
-            image::ImageFormat::Png,
-        )
-        .map_err(anyhow::Error::from),
-    }
-    .and_then(|()| std::fs::rename(&tmp, out).map_err(anyhow::Error::from));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.with_context(|| format!("{}: cannot write the output", out.display()))
-}
-
-/// The `--tonemap` values.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum TonemapArg {
-    /// Hill's ACES fit (filmic).
-    #[default]
-    Filmic,
-    /// Clamp to [0, 1] (no curve).
-    Clamp,
-}
-
-impl From<TonemapArg> for Tonemap {
-    fn from(t: TonemapArg) -> Self {
-        match t {
-            TonemapArg::Filmic => Tonemap::Filmic,
-            TonemapArg::Clamp => Tonemap::Clamp,
-        }
-    }
 }
 
 /// Loads the scene, then applies the `--env` override (parsed first, so a bad value fails
@@ -305,6 +224,10 @@ pub fn resolution(width: Option<u32>, height: Option<u32>, aspect: Option<f32>) 
 pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     let path = scene_path(args.scene.as_deref());
     let format = check_output(&args.out)?;
+    let display = Display {
+        exposure: args.exposure,
+        tonemap: args.tonemap.into(),
+    };
     let budget = match (args.spp, args.time) {
         (_, Some(t)) if !(t.is_finite() && t > 0.0) => {
             bail!("--time must be a positive number of seconds")
@@ -346,14 +269,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
         })
         .context("rendering")?;
     bar.finish_and_clear();
-    write_pixels(
-        &image.mean(),
-        (image.width, image.height),
-        &args.out,
-        format,
-        args.exposure,
-        args.tonemap.into(),
-    )?;
+    write_image(&image, &args.out, format, display)?;
     println!("wrote {}", args.out.display());
     println!("{}", summary(&image, &stats));
     Ok(true)
@@ -361,12 +277,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
 
 /// `specula bench render`: throughput, then time to 1% relative RMSE.
 ///
-/// Time to 1%: the reference is rendered first at `--ref-spp` with another seed; the luminance
-/// RMSE is measured at each `--levels` spp. For independent renders
-/// E[RMSE²(n)] = σ²/n + σ²/n_ref, so σ² = mean over levels of RMSE²/(1/n + 1/n_ref) (this
-/// removes the reference's own noise), and the spp reaching 1% of the reference's mean
-/// luminance is n₁ = σ²/(0.01 · mean)²; its time is n₁ × (seconds per spp of the throughput
-/// run). That is an extrapolation along RMSE ∝ 1/√spp from the measured points.
+/// Time to 1%: the reference is rendered first at `--ref-spp` with another seed, the relative
+/// luminance RMSE is measured at each `--levels` spp, and `specula_gpu::estimate` extrapolates
+/// (its module doc derives the estimate).
 pub fn run_bench(args: &BenchRenderArgs) -> anyhow::Result<bool> {
     let (name, scene) = match args.grid {
         Some(n) => (
@@ -431,8 +344,7 @@ pub fn run_bench(args: &BenchRenderArgs) -> anyhow::Result<bool> {
             reference.spp,
             rstats.elapsed.as_secs_f64()
         );
-        let n_ref = f64::from(reference.spp);
-        let mut sigma2 = 0.0;
+        let mut levels = Vec::with_capacity(args.levels.len());
         for &n in &args.levels {
             let (img, _) = tracer.render(
                 &ctx,
@@ -445,13 +357,15 @@ pub fn run_bench(args: &BenchRenderArgs) -> anyhow::Result<bool> {
             )?;
             let rel = img.relative_rmse(&reference);
             println!("  {n:>5} spp: relative RMSE {:.4}", rel);
-            sigma2 += rel * rel / (1.0 / f64::from(n.max(1)) + 1.0 / n_ref);
+            levels.push(Level {
+                spp: n.max(1),
+                relative_rmse: rel,
+            });
         }
-        sigma2 /= args.levels.len().max(1) as f64;
-        let spp1 = sigma2 / 1e-4;
+        let t = time_to_error(&levels, reference.spp, sec_per_spp, 0.01);
         println!(
-            "time to 1% relative RMSE: {:.1} s ({spp1:.0} spp extrapolated along RMSE ∝ 1/√spp)",
-            spp1 * sec_per_spp
+            "time to 1% relative RMSE: {:.1} s ({:.0} spp extrapolated along RMSE ∝ 1/√spp)",
+            t.seconds, t.spp
         );
     }
     let rss = peak_rss().unwrap_or(0);
@@ -477,18 +391,4 @@ mod tests {
         assert_eq!(resolution(Some(7), Some(9), Some(2.0)), (7, 9));
     }
 
-    #[test]
-    fn clamp_display_encodes_srgb() {
-        let c = Tonemap::Clamp;
-        assert_eq!(display_image(&[[0.0, 1.0, 4.0]], 0.0, c), vec![0, 255, 255]);
-        assert_eq!(display_image(&[[0.25, f32::NAN, -1.0]], 1.0, c), vec![188, 0, 0]);
-    }
-
-    #[test]
-    fn output_extension_is_checked() {
-        assert!(output_format(Path::new("a.exr")).is_ok());
-        assert!(output_format(Path::new("a.PNG")).is_ok());
-        let msg = output_format(Path::new("a.jpg")).unwrap_err().to_string();
-        assert!(msg.contains("a.jpg"), "{msg}");
-    }
 }

@@ -25,7 +25,7 @@ use crate::buffer::{storage_buffer, uniform_buffer, wait};
 use crate::device::GpuContext;
 use crate::error::GpuError;
 use crate::pathtrace::KernelSpec;
-use crate::shader::{RASTER_SHADOW, compose_display, compose_raster, concat};
+use crate::shader::{RASTER, RASTER_DISPLAY, RASTER_SHADOW};
 use glam::camera::rh::proj::directx;
 use glam::camera::rh::view::look_to_mat4;
 use glam::Vec3;
@@ -150,21 +150,12 @@ fn scope(guard: wgpu::ErrorScopeGuard, operation: &'static str) -> Result<(), Gp
     }
 }
 
-fn module(ctx: &GpuContext, label: &str, source: String) -> wgpu::ShaderModule {
+fn module(ctx: &GpuContext, label: &str, source: &'static str) -> wgpu::ShaderModule {
     ctx.device
         .create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(label),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         })
-}
-
-/// Pipeline constants of the main module: the BSDF modes of [`KernelSpec`] (the kinds are a
-/// path-tracer constant; the dispatch's `switch` serves every kind).
-fn constants(spec: &KernelSpec) -> Vec<(&'static str, f64)> {
-    spec.constants()
-        .into_iter()
-        .filter(|(name, _)| *name != "PT_KINDS")
-        .collect()
 }
 
 /// The bind-group layout of `shaders/raster.wgsl` group 0 (one declaration; the pipelines use
@@ -233,7 +224,7 @@ fn build_pipelines(
     msaa: u32,
 ) -> Result<Pipelines, GpuError> {
     let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let m = module(ctx, "raster", compose_raster());
+    let m = module(ctx, "raster", RASTER.text);
     let pl = ctx
         .device
         .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -241,7 +232,7 @@ fn build_pipelines(
             bind_group_layouts: &[Some(layout)],
             immediate_size: 0,
         });
-    let consts = constants(&spec);
+    let consts = spec.constants();
     let options = wgpu::PipelineCompilationOptions {
         constants: &consts,
         ..Default::default()
@@ -333,7 +324,7 @@ fn build_pipelines(
 }
 
 fn shadow_pipeline(ctx: &GpuContext, layout: &wgpu::BindGroupLayout) -> wgpu::RenderPipeline {
-    let m = module(ctx, "raster shadow", concat(&[RASTER_SHADOW]));
+    let m = module(ctx, "raster shadow", RASTER_SHADOW.text);
     let pl = ctx
         .device
         .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -852,7 +843,7 @@ impl Rasterizer {
         if let Some((_, p)) = self.display.iter().find(|(f, _)| *f == format) {
             return p.clone();
         }
-        let m = module(ctx, "raster display", compose_display());
+        let m = module(ctx, "raster display", RASTER_DISPLAY.text);
         let pl = ctx
             .device
             .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
