@@ -52,7 +52,8 @@ fn main() {
         names.join(", ")
     );
     let file = out.join("shaders.rs");
-    std::fs::write(&file, rust).unwrap_or_else(|e| fail(&format!("writing {}: {e}", file.display())));
+    std::fs::write(&file, rust)
+        .unwrap_or_else(|e| fail(&format!("writing {}: {e}", file.display())));
 }
 
 fn fail(msg: &str) -> ! {

@@ -1,16 +1,14 @@
 //! The closed set of BSDFs and the one dispatch over it. Twin: `shaders/brdf/bsdf.wgsl`
 //! (`bsdf_flags`, `bsdf_eval`, `bsdf_pdf`, `bsdf_eval_pdf`, `bsdf_sample`).
 
+use crate::material::BsdfKind;
 use crate::{
     conductor::Conductor, dielectric::Dielectric, lambert::Lambert, oren_nayar::OrenNayar,
     plastic::Plastic,
 };
-use crate::material::BsdfKind;
 use glam::{Vec2, Vec3};
 
-pub use crate::sample::{
-    FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION, Sample, flip_z, to_upper,
-};
+pub use crate::sample::{FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION, Sample, flip_z, to_upper};
 
 /// [`Bsdf::flags`]: reflection only, the same on both sides (wo and wi are mirrored to the
 /// upper hemisphere together). WGSL `BSDF_TWO_SIDED`.

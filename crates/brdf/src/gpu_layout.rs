@@ -21,10 +21,10 @@
 //! |    272 | (size)                                             |
 
 use crate::bsdf::Bsdf;
-use crate::material::BsdfKind;
 use crate::conductor::ConductorFresnel;
 use crate::fresnel::FresnelMode;
 use crate::masking::Masking;
+use crate::material::BsdfKind;
 use crate::microfacet::{DistributionKind, LambdaMode, Microfacet, SamplingMode};
 use crate::multiscatter::{ENERGY_NODES, EnergyCurve};
 use bytemuck::{Pod, Zeroable};

@@ -104,7 +104,13 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
             exposure: args.exposure,
             tonemap: args.tonemap.into(),
         };
-        write_pixels(&image.pixels, (image.width, image.height), out, format, display)?;
+        write_pixels(
+            &image.pixels,
+            (image.width, image.height),
+            out,
+            format,
+            display,
+        )?;
         if !args.json {
             println!("wrote {}", out.display());
         }
@@ -113,7 +119,13 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
         Some(n) => {
             let mut ms = Vec::with_capacity(n as usize);
             for _ in 0..n {
-                ms.push(raster.render_frame(&ctx).context("rendering")?.as_secs_f64() * 1e3);
+                ms.push(
+                    raster
+                        .render_frame(&ctx)
+                        .context("rendering")?
+                        .as_secs_f64()
+                        * 1e3,
+                );
             }
             let (mean, p95) = frame_stats(&ms);
             if args.json {

@@ -390,5 +390,4 @@ mod tests {
         assert_eq!(resolution(Some(100), None, Some(2.0)), (100, 50));
         assert_eq!(resolution(Some(7), Some(9), Some(2.0)), (7, 9));
     }
-
 }

@@ -250,7 +250,10 @@ mod tests {
     fn missing_cycle_and_syntax_are_reported_at_the_importer() {
         let mut read = files(&[("e.wgsl", "fn e() {}\n#import nope\n")]);
         let e = compose("e.wgsl", &mut read).unwrap_err();
-        assert_eq!(e.to_string(), "shaders/e.wgsl:2: `#import nope`: no file shaders/nope.wgsl");
+        assert_eq!(
+            e.to_string(),
+            "shaders/e.wgsl:2: `#import nope`: no file shaders/nope.wgsl"
+        );
         let mut read = files(&[
             ("e.wgsl", "#import a\n"),
             ("a.wgsl", "#import b\n"),
@@ -260,6 +263,9 @@ mod tests {
         assert_eq!(e.to_string(), "import cycle: a.wgsl -> b.wgsl -> a.wgsl");
         let mut read = files(&[("e.wgsl", "\n\n#import a b;\n")]);
         let e = compose("e.wgsl", &mut read).unwrap_err();
-        assert!(e.to_string().starts_with("shaders/e.wgsl:3: malformed"), "{e}");
+        assert!(
+            e.to_string().starts_with("shaders/e.wgsl:3: malformed"),
+            "{e}"
+        );
     }
 }

@@ -107,7 +107,13 @@ pub fn write_image(
     format: Format,
     display: Display,
 ) -> Result<(), OutputError> {
-    write_pixels(&image.mean(), (image.width, image.height), out, format, display)
+    write_pixels(
+        &image.mean(),
+        (image.width, image.height),
+        out,
+        format,
+        display,
+    )
 }
 
 /// Writes linear RGB `pixels` (`width` × `height`, row-major from the top) to `out` through a
@@ -162,7 +168,9 @@ mod tests {
     fn output_extension_is_checked() {
         assert_eq!(Format::from_path(Path::new("a.exr")).unwrap(), Format::Exr);
         assert_eq!(Format::from_path(Path::new("a.PNG")).unwrap(), Format::Png);
-        let msg = Format::from_path(Path::new("a.jpg")).unwrap_err().to_string();
+        let msg = Format::from_path(Path::new("a.jpg"))
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains("a.jpg"), "{msg}");
     }
 }

@@ -185,7 +185,10 @@ impl ComputeKernel {
                 resource: buffer.as_entire_binding(),
             });
         }
-        if let Some(missing) = decls.iter().find(|d| !buffers.iter().any(|(n, _)| *n == d.name)) {
+        if let Some(missing) = decls
+            .iter()
+            .find(|d| !buffers.iter().any(|(n, _)| *n == d.name))
+        {
             return Err(GpuError::InvalidInput(format!(
                 "{}: binding `{}` of group {group} not given",
                 self.label, missing.name

@@ -55,14 +55,24 @@ fn enum_tags_match_wgsl_constants() {
     use specula_brdf::{FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION};
     let mut expected: Vec<(String, u32)> = Vec::new();
     let mut tags = |prefix: &str, names: &[&str], values: Vec<u32>| {
-        assert_eq!(names.len(), values.len(), "{prefix}: one WGSL name per Rust value");
+        assert_eq!(
+            names.len(),
+            values.len(),
+            "{prefix}: one WGSL name per Rust value"
+        );
         for (n, v) in names.iter().zip(values) {
             expected.push((format!("{prefix}{n}"), v));
         }
     };
     tags(
         "KIND_",
-        &["DIFFUSE", "OREN_NAYAR", "CONDUCTOR", "DIELECTRIC", "PLASTIC"],
+        &[
+            "DIFFUSE",
+            "OREN_NAYAR",
+            "CONDUCTOR",
+            "DIELECTRIC",
+            "PLASTIC",
+        ],
         BsdfKind::ALL.iter().map(|k| k.tag()).collect(),
     );
     tags(
@@ -111,7 +121,10 @@ fn enum_tags_match_wgsl_constants() {
             [
                 ("NO_TEXTURE", specula_brdf::gpu_layout::NO_TEXTURE),
                 ("DYNAMIC", crate::shader::DYNAMIC),
-                ("ENERGY_NODES", specula_brdf::multiscatter::ENERGY_NODES as u32),
+                (
+                    "ENERGY_NODES",
+                    specula_brdf::multiscatter::ENERGY_NODES as u32,
+                ),
                 ("ENV_NONE", g::ENV_NONE),
                 ("ENV_CONSTANT", g::ENV_CONSTANT),
                 ("ENV_MAP", g::ENV_MAP),
@@ -126,7 +139,14 @@ fn enum_tags_match_wgsl_constants() {
         );
     }
     let shared_prefixes = [
-        "KIND_", "DIST_", "MASKING_", "FRESNEL_", "LAMBDA_", "SAMPLING_", "FLAG_", "BSDF_",
+        "KIND_",
+        "DIST_",
+        "MASKING_",
+        "FRESNEL_",
+        "LAMBDA_",
+        "SAMPLING_",
+        "FLAG_",
+        "BSDF_",
         "MATERIAL_FLAG_",
     ];
     let mut checked = 0;
@@ -135,7 +155,11 @@ fn enum_tags_match_wgsl_constants() {
         for (name, value) in &expected {
             let Some(&wgsl) = consts.get(name) else {
                 // The conformance kernel does not import the scene modules.
-                assert!(shader.name != PATHTRACE.name, "{}: no WGSL const {name}", shader.name);
+                assert!(
+                    shader.name != PATHTRACE.name,
+                    "{}: no WGSL const {name}",
+                    shader.name
+                );
                 continue;
             };
             assert_eq!(wgsl, *value, "{}: WGSL {name} vs Rust", shader.name);
@@ -180,9 +204,31 @@ fn records_match_naga_layout() {
             rust_layout!(
                 GpuMaterial,
                 [
-                    kind, distribution, masking, fresnel, lambda_mode, sampling, multiscatter,
-                    pad0, alpha_x, alpha_y, eta, sigma, reflectance, e_avg, cond_eta, pad1,
-                    cond_k, pad2, f0, pad3, fms, pad4, scale, pad5, energy
+                    kind,
+                    distribution,
+                    masking,
+                    fresnel,
+                    lambda_mode,
+                    sampling,
+                    multiscatter,
+                    pad0,
+                    alpha_x,
+                    alpha_y,
+                    eta,
+                    sigma,
+                    reflectance,
+                    e_avg,
+                    cond_eta,
+                    pad1,
+                    cond_k,
+                    pad2,
+                    f0,
+                    pad3,
+                    fms,
+                    pad4,
+                    scale,
+                    pad5,
+                    energy
                 ]
             ),
         ),
@@ -192,9 +238,17 @@ fn records_match_naga_layout() {
             rust_layout!(
                 GpuMaterialTextures,
                 [
-                    base_color_factor, emission, normal_scale, metallic_factor,
-                    roughness_factor, flags, base_color_texture, metallic_roughness_texture,
-                    normal_texture, emissive_texture, _pad
+                    base_color_factor,
+                    emission,
+                    normal_scale,
+                    metallic_factor,
+                    roughness_factor,
+                    flags,
+                    base_color_texture,
+                    metallic_roughness_texture,
+                    normal_texture,
+                    emissive_texture,
+                    _pad
                 ]
             ),
         ),
@@ -204,9 +258,24 @@ fn records_match_naga_layout() {
             rust_layout!(
                 SceneInfo,
                 [
-                    env_const, p_env, env_kind, env_width, env_height, emitter_count, off_func,
-                    off_cond, off_row, off_marg, env_integral, triangle_count, vertex_count,
-                    texture_count, flags, pad0, pad1, pad2
+                    env_const,
+                    p_env,
+                    env_kind,
+                    env_width,
+                    env_height,
+                    emitter_count,
+                    off_func,
+                    off_cond,
+                    off_row,
+                    off_marg,
+                    env_integral,
+                    triangle_count,
+                    vertex_count,
+                    texture_count,
+                    flags,
+                    pad0,
+                    pad1,
+                    pad2
                 ]
             ),
         ),
@@ -216,8 +285,21 @@ fn records_match_naga_layout() {
             rust_layout!(
                 Params,
                 [
-                    width, height, tile_y0, tile_rows, sample0, samples, seed, max_depth,
-                    cam_pos, tan_half_fov, cam_forward, aspect, cam_right, flags, cam_up,
+                    width,
+                    height,
+                    tile_y0,
+                    tile_rows,
+                    sample0,
+                    samples,
+                    seed,
+                    max_depth,
+                    cam_pos,
+                    tan_half_fov,
+                    cam_forward,
+                    aspect,
+                    cam_right,
+                    flags,
+                    cam_up,
                     rr_depth
                 ]
             ),
@@ -258,10 +340,10 @@ fn records_match_naga_layout() {
     ];
     for (m, name, (rust_size, rust_fields)) in cases {
         let (size, members) = struct_layout(m, name);
-        assert_eq!(size, rust_size, "{name}: size WGSL {size} vs Rust {rust_size}");
         assert_eq!(
-            members, rust_fields,
-            "{name}: (field, offset) WGSL vs Rust"
+            size, rust_size,
+            "{name}: size WGSL {size} vs Rust {rust_size}"
         );
+        assert_eq!(members, rust_fields, "{name}: (field, offset) WGSL vs Rust");
     }
 }

@@ -171,7 +171,8 @@ impl Specialization {
                 .and_then(DistributionKind::from_tag),
             masking: common(|g| g.masking, Masking::SmithCorrelated.tag())
                 .and_then(Masking::from_tag),
-            fresnel: common(|g| g.fresnel, FresnelMode::Exact.tag()).and_then(FresnelMode::from_tag),
+            fresnel: common(|g| g.fresnel, FresnelMode::Exact.tag())
+                .and_then(FresnelMode::from_tag),
         }
     }
 
@@ -203,7 +204,10 @@ impl Specialization {
         let tag = |t: Option<u32>| f64::from(t.unwrap_or(DYNAMIC));
         vec![
             ("BSDF_KINDS", f64::from(self.kinds)),
-            ("DISTRIBUTION", tag(self.distribution.map(DistributionKind::tag))),
+            (
+                "DISTRIBUTION",
+                tag(self.distribution.map(DistributionKind::tag)),
+            ),
             ("MASKING", tag(self.masking.map(Masking::tag))),
             ("FRESNEL_MODE", tag(self.fresnel.map(FresnelMode::tag))),
         ]
@@ -232,7 +236,10 @@ mod tests {
 
     #[test]
     fn every_entry_validates_and_has_its_entry_point_and_overrides() {
-        for (shader, entry) in [(PATHTRACE, PATHTRACE_ENTRY), (CONFORMANCE, CONFORMANCE_ENTRY)] {
+        for (shader, entry) in [
+            (PATHTRACE, PATHTRACE_ENTRY),
+            (CONFORMANCE, CONFORMANCE_ENTRY),
+        ] {
             let module = validate(&shader).unwrap_or_else(|e| panic!("{e}"));
             assert!(module.entry_points.iter().any(|e| e.name == entry));
             let names: Vec<_> = module
@@ -241,17 +248,28 @@ mod tests {
                 .filter_map(|(_, o)| o.name.clone())
                 .collect();
             for (name, _) in Specialization::GENERIC.constants() {
-                assert!(names.iter().any(|n| n == name), "{}: override {name}", shader.name);
+                assert!(
+                    names.iter().any(|n| n == name),
+                    "{}: override {name}",
+                    shader.name
+                );
             }
         }
         for (shader, entries) in [
-            (RASTER, &["raster_vs", "raster_fs", "background_vs", "background_fs"][..]),
+            (
+                RASTER,
+                &["raster_vs", "raster_fs", "background_vs", "background_fs"][..],
+            ),
             (RASTER_SHADOW, &["shadow_vs"][..]),
             (RASTER_DISPLAY, &["display_vs", "display_fs"][..]),
         ] {
             let module = validate(&shader).unwrap_or_else(|e| panic!("{e}"));
             for e in entries {
-                assert!(module.entry_points.iter().any(|p| p.name == *e), "{}: {e}", shader.name);
+                assert!(
+                    module.entry_points.iter().any(|p| p.name == *e),
+                    "{}: {e}",
+                    shader.name
+                );
             }
         }
         assert_eq!(ENTRIES.len(), 5, "a new entry shader gets a line above");
@@ -268,7 +286,12 @@ mod tests {
         let (path, n) = PATHTRACE.source_line(line).expect("mapped");
         assert_eq!(path, "pathtrace.wgsl");
         let src = include_str!("../../../shaders/pathtrace.wgsl");
-        assert!(src.lines().nth(n - 1).unwrap().starts_with("fn power_heuristic("));
+        assert!(
+            src.lines()
+                .nth(n - 1)
+                .unwrap()
+                .starts_with("fn power_heuristic(")
+        );
     }
 
     #[test]
@@ -282,7 +305,8 @@ mod tests {
         let s = Specialization::for_materials(&[diffuse, cond]);
         assert_eq!(
             s.kinds,
-            Specialization::kind_bit(BsdfKind::Diffuse) | Specialization::kind_bit(BsdfKind::Conductor)
+            Specialization::kind_bit(BsdfKind::Diffuse)
+                | Specialization::kind_bit(BsdfKind::Conductor)
         );
         assert_eq!(s.distribution, Some(DistributionKind::Beckmann));
         assert!(Specialization::GENERIC.serves(&s));

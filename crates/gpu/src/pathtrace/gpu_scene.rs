@@ -32,10 +32,10 @@
 //! the header): their materials then use their factors alone.
 
 use crate::buffer::{storage_buffer, uniform_buffer};
-use crate::pipeline::BindingDecl;
-use crate::shader::Specialization;
 use crate::device::GpuContext;
 use crate::error::GpuError;
+use crate::pipeline::BindingDecl;
+use crate::shader::Specialization;
 use bytemuck::{Pod, Zeroable};
 use specula_brdf::gpu_layout::GpuMaterial;
 use specula_brdf::gpu_layout::GpuMaterialTextures;

@@ -202,7 +202,11 @@ fn up_for(dir: Vec3) -> Vec3 {
 /// The lights and the view-projection of every shadow-map layer (point lights: +X, −X, +Y,
 /// −Y, +Z, −Z faces, the order `shadow_factor` selects by the major axis). `shadow_size` is
 /// the map resolution, for the normal offset (two texels).
-pub fn pack_lights(scene: &Scene, shadows: bool, shadow_size: u32) -> (Vec<RasterLight>, Vec<Mat4>) {
+pub fn pack_lights(
+    scene: &Scene,
+    shadows: bool,
+    shadow_size: u32,
+) -> (Vec<RasterLight>, Vec<Mat4>) {
     let (center, radius) = bounding_sphere(scene);
     let texels = shadow_size.max(1) as f32;
     let mut mats = Vec::new();
@@ -271,7 +275,14 @@ pub fn pack_lights(scene: &Scene, shadows: bool, shadow_size: u32) -> (Vec<Raste
         } else {
             mats.truncate(layer as usize);
         }
-        debug_assert_eq!(mats.len() as u32, if shadows { layer + shadow_layers(l.kind) } else { 0 });
+        debug_assert_eq!(
+            mats.len() as u32,
+            if shadows {
+                layer + shadow_layers(l.kind)
+            } else {
+                0
+            }
+        );
         lights.push(rec);
     }
     (lights, mats)

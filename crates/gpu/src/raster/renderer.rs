@@ -26,9 +26,9 @@ use crate::device::GpuContext;
 use crate::error::GpuError;
 use crate::pathtrace::KernelSpec;
 use crate::shader::{RASTER, RASTER_DISPLAY, RASTER_SHADOW};
+use glam::Vec3;
 use glam::camera::rh::proj::directx;
 use glam::camera::rh::view::look_to_mat4;
-use glam::Vec3;
 use specula_brdf::MaterialDesc;
 use specula_brdf::gpu_layout::GpuMaterial;
 use specula_lighting::tonemap::Tonemap;
@@ -64,6 +64,10 @@ pub struct RasterSettings {
     pub background: bool,
     /// Emissive surfaces show their emission.
     pub emission: bool,
+    /// Compile the generic pipeline (every kind and mode) instead of one specialised to the
+    /// scene, so `set_material` never recompiles (tests that sweep materials; an editor that
+    /// prefers no compile stalls).
+    pub generic: bool,
 }
 
 impl Default for RasterSettings {
@@ -80,6 +84,7 @@ impl Default for RasterSettings {
             ibl_transmission: true,
             background: true,
             emission: true,
+            generic: false,
         }
     }
 }
@@ -197,7 +202,10 @@ fn main_layout(ctx: &GpuContext) -> wgpu::BindGroupLayout {
                 multisampled: false,
             },
         ),
-        (S::FRAGMENT, B::Sampler(wgpu::SamplerBindingType::Comparison)),
+        (
+            S::FRAGMENT,
+            B::Sampler(wgpu::SamplerBindingType::Comparison),
+        ),
         (S::FRAGMENT, storage),
     ];
     let entries: Vec<wgpu::BindGroupLayoutEntry> = types
@@ -424,7 +432,11 @@ fn at_least_one<T: bytemuck::Pod + bytemuck::Zeroable>(mut v: Vec<T>) -> Vec<T> 
 impl Rasterizer {
     /// Uploads `scene`, integrates the lighting tables its materials need and compiles the
     /// pipelines specialised to it.
-    pub fn new(ctx: &GpuContext, scene: &Scene, settings: RasterSettings) -> Result<Self, GpuError> {
+    pub fn new(
+        ctx: &GpuContext,
+        scene: &Scene,
+        settings: RasterSettings,
+    ) -> Result<Self, GpuError> {
         if settings.width == 0 || settings.height == 0 {
             return Err(GpuError::InvalidInput(format!(
                 "image size {}×{}",
@@ -527,7 +539,11 @@ impl Rasterizer {
                         },
                     ],
                 });
-        let spec = KernelSpec::for_materials(&mats);
+        let spec = if settings.generic {
+            KernelSpec::GENERIC
+        } else {
+            KernelSpec::for_materials(&mats)
+        };
         let lighting = LightingTextures::new(ctx, &scene.environment, &mats);
         let mut r = Self {
             settings,
@@ -539,10 +555,25 @@ impl Rasterizer {
             indices,
             index_count,
             light_count: lights.len() as u32,
-            lights: storage_buffer(ctx, "raster lights", &at_least_one::<RasterLight>(lights), false),
+            lights: storage_buffer(
+                ctx,
+                "raster lights",
+                &at_least_one::<RasterLight>(lights),
+                false,
+            ),
             area_count: area.len() as u32,
-            area: storage_buffer(ctx, "raster area lights", &at_least_one::<AreaTriangle>(area), false),
-            emission: storage_buffer(ctx, "raster emission", &gpu_raster::pack_emission(scene), false),
+            area: storage_buffer(
+                ctx,
+                "raster area lights",
+                &at_least_one::<AreaTriangle>(area),
+                false,
+            ),
+            emission: storage_buffer(
+                ctx,
+                "raster emission",
+                &gpu_raster::pack_emission(scene),
+                false,
+            ),
             shadow_mats: storage_buffer(ctx, "shadow matrices", &shadow_mat_data, false),
             shadow_layers,
             shadow_maps,
@@ -673,7 +704,9 @@ impl Rasterizer {
     /// Changes the image size (new targets; no rebuild of the scene).
     pub fn resize(&mut self, ctx: &GpuContext, width: u32, height: u32) -> Result<(), GpuError> {
         if width == 0 || height == 0 {
-            return Err(GpuError::InvalidInput(format!("image size {width}×{height}")));
+            return Err(GpuError::InvalidInput(format!(
+                "image size {width}×{height}"
+            )));
         }
         self.settings.width = width;
         self.settings.height = height;
@@ -711,7 +744,7 @@ impl Rasterizer {
         );
         self.lighting.ensure(ctx, &self.materials_cpu);
         let spec = KernelSpec::for_materials(&self.materials_cpu);
-        if spec != self.pipelines.spec {
+        if !self.pipelines.spec.serves(&spec) {
             self.pipelines = build_pipelines(ctx, &self.layout, spec, self.settings.msaa)?;
         }
         Ok(())
@@ -839,7 +872,11 @@ impl Rasterizer {
         }
     }
 
-    fn display_pipeline(&mut self, ctx: &GpuContext, format: wgpu::TextureFormat) -> wgpu::RenderPipeline {
+    fn display_pipeline(
+        &mut self,
+        ctx: &GpuContext,
+        format: wgpu::TextureFormat,
+    ) -> wgpu::RenderPipeline {
         if let Some((_, p)) = self.display.iter().find(|(f, _)| *f == format) {
             return p.clone();
         }
@@ -974,7 +1011,8 @@ impl Rasterizer {
     pub fn render_hdr(&mut self, ctx: &GpuContext) -> Result<HdrImage, GpuError> {
         self.render_frame(ctx)?;
         let (w, h) = (self.targets.width, self.targets.height);
-        let row = (8 * w).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let row = (8 * w).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("raster readback"),
             size: u64::from(row) * u64::from(h),

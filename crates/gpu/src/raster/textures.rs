@@ -43,7 +43,11 @@ fn write_layer(
         wgpu::TexelCopyTextureInfo {
             texture: tex,
             mip_level: mip,
-            origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
+            origin: wgpu::Origin3d {
+                x: 0,
+                y: 0,
+                z: layer,
+            },
             aspect: wgpu::TextureAspect::All,
         },
         &to_f16(texels),
@@ -60,14 +64,7 @@ fn write_layer(
     );
 }
 
-fn texture(
-    ctx: &GpuContext,
-    label: &str,
-    w: u32,
-    h: u32,
-    layers: u32,
-    mips: u32,
-) -> wgpu::Texture {
+fn texture(ctx: &GpuContext, label: &str, w: u32, h: u32, layers: u32, mips: u32) -> wgpu::Texture {
     ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {
@@ -119,7 +116,14 @@ impl LightingTextures {
         let (w, h) = pyramid.size();
         let base = base_width(w);
         let levels = level_count(base) as u32;
-        let prefiltered = texture(ctx, "prefiltered env", base as u32, (base / 2) as u32, 3, levels);
+        let prefiltered = texture(
+            ctx,
+            "prefiltered env",
+            base as u32,
+            (base / 2) as u32,
+            3,
+            levels,
+        );
         let dfg = texture(ctx, "dfg", MU_NODES as u32, DFG_ALPHA_NODES as u32, 9, 1);
         // Mips of the background: the pyramid levels whose size is wgpu's (w >> k, h >> k).
         let mips = pyramid
@@ -131,7 +135,15 @@ impl LightingTextures {
         let background = texture(ctx, "background", w as u32, h as u32, 1, mips.max(1));
         for (k, l) in pyramid.levels.iter().take(mips.max(1) as usize).enumerate() {
             let t: Vec<[f32; 4]> = l.texels.iter().map(|c| [c.x, c.y, c.z, 1.0]).collect();
-            write_layer(ctx, &background, k as u32, 0, l.width as u32, l.height as u32, &t);
+            write_layer(
+                ctx,
+                &background,
+                k as u32,
+                0,
+                l.width as u32,
+                l.height as u32,
+                &t,
+            );
         }
         let sh = Sh9::project(&pyramid).irradiance_coefficients();
         let mut s = Self {
@@ -166,8 +178,17 @@ impl LightingTextures {
                 let layer = 3 * d + m;
                 if layers & (1 << layer) != 0 && self.layers_done & (1 << layer) == 0 {
                     let t = dfg_table(*kind, *masking);
-                    let texels: Vec<[f32; 4]> = t.ab.iter().map(|ab| [ab[0], ab[1], 0.0, 1.0]).collect();
-                    write_layer(ctx, &self.dfg, 0, layer as u32, MU_NODES as u32, DFG_ALPHA_NODES as u32, &texels);
+                    let texels: Vec<[f32; 4]> =
+                        t.ab.iter().map(|ab| [ab[0], ab[1], 0.0, 1.0]).collect();
+                    write_layer(
+                        ctx,
+                        &self.dfg,
+                        0,
+                        layer as u32,
+                        MU_NODES as u32,
+                        DFG_ALPHA_NODES as u32,
+                        &texels,
+                    );
                     self.layers_done |= 1 << layer;
                 }
             }
