@@ -204,6 +204,45 @@ fn punctual_incident(l: RasterLight, p: vec3<f32>) -> Incident {
     return Incident(wi, e);
 }
 
+// Quadrature point s ∈ [0, n²) of an emissive triangle seen from p: the centroid of one
+// sub-triangle of the uniform n-subdivision, row i = ⌊√s⌋ holding i + 1 upward and i downward
+// sub-triangles (upward corner (a, c) with a + c = i: centroid ((a + ⅓)/n, (c + ⅓)/n);
+// downward a + c = i − 1: ((a + ⅔)/n, (c + ⅔)/n) in the barycentrics of e1, e2), weighted by
+// A/n²; the incident radiance Le cos θl / d² · A/n² of a one-sided emitter.
+fn area_incident(tri: AreaTriangle, s: u32, n: u32, p: vec3<f32>) -> Incident {
+    let none = Incident(vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0));
+    var i = u32(sqrt(f32(s)));
+    if i * i > s {
+        i -= 1u;
+    }
+    if (i + 1u) * (i + 1u) <= s {
+        i += 1u;
+    }
+    let r = s - i * i;
+    var b = vec2<f32>(0.0);
+    if r <= i {
+        b = vec2<f32>(f32(r) + 1.0 / 3.0, f32(i - r) + 1.0 / 3.0);
+    } else {
+        let a = r - i - 1u;
+        b = vec2<f32>(f32(a) + 2.0 / 3.0, f32(i - 1u - a) + 2.0 / 3.0);
+    }
+    b /= f32(n);
+    let q = tri.p0 + b.x * tri.e1 + b.y * tri.e2;
+    let to_q = q - p;
+    let d2 = dot(to_q, to_q);
+    if d2 <= 0.0 {
+        return none;
+    }
+    let wi = to_q * inverseSqrt(d2);
+    let nl = normalize(cross(tri.e1, tri.e2));
+    let cos_l = -dot(nl, wi);
+    if cos_l <= 0.0 {
+        return none;
+    }
+    let w = tri.area / f32(n * n);
+    return Incident(wi, tri.emission * (cos_l * w / d2));
+}
+
 struct FragmentOut {
     @location(0) color: vec4<f32>,
 }
@@ -251,9 +290,20 @@ fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
     if front && (frame.flags & RASTER_FLAG_EMISSION) != 0u {
         l += emission[in.material].xyz;
     }
-    for (var i = 0u; i < frame.light_count; i += 1u) {
-        let light = lights[i];
-        let inc = punctual_incident(light, p);
+    // One loop, one bsdf_eval call site (lavapipe inlines the dispatch per call site): the
+    // punctual lights first, then the n² quadrature points of every emissive triangle.
+    let n = max(frame.area_subdiv, 1u);
+    let per_tri = n * n;
+    let count = frame.light_count + frame.area_count * per_tri;
+    for (var k = 0u; k < count; k += 1u) {
+        var inc: Incident;
+        var shadow_light = -1;
+        if k < frame.light_count {
+            inc = punctual_incident(lights[k], p);
+            shadow_light = i32(k);
+        } else {
+            inc = area_incident(area_lights[(k - frame.light_count) / per_tri], (k - frame.light_count) % per_tri, n, p);
+        }
         if max(inc.radiance.x, max(inc.radiance.y, inc.radiance.z)) <= 0.0 {
             continue;
         }
@@ -262,42 +312,12 @@ fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
         if max(f.x, max(f.y, f.z)) <= 0.0 {
             continue;
         }
-        let ngl = select(-ng, ng, dot(inc.wi, ng) > 0.0);
-        l += f * inc.radiance * shadow_factor(light, p, ngl);
-    }
-    let n = max(frame.area_subdiv, 1u);
-    let inv_n = 1.0 / f32(n);
-    for (var a = 0u; a < frame.area_count; a += 1u) {
-        let tri = area_lights[a];
-        let nl = normalize(cross(tri.e1, tri.e2));
-        let w = tri.area * inv_n * inv_n;
-        for (var i = 0u; i < n; i += 1u) {
-            for (var j = 0u; i + j < n; j += 1u) {
-                // Upward sub-triangle centroid, then the downward one beside it.
-                for (var k = 0u; k < 2u; k += 1u) {
-                    if k == 1u && i + j + 1u >= n {
-                        continue;
-                    }
-                    let c = select(1.0 / 3.0, 2.0 / 3.0, k == 1u);
-                    let b1 = (f32(i) + c) * inv_n;
-                    let b2 = (f32(j) + c) * inv_n;
-                    let q = tri.p0 + b1 * tri.e1 + b2 * tri.e2;
-                    let to_q = q - p;
-                    let d2 = dot(to_q, to_q);
-                    if d2 <= 0.0 {
-                        continue;
-                    }
-                    let wi = to_q * inverseSqrt(d2);
-                    let cos_l = -dot(nl, wi);
-                    if cos_l <= 0.0 {
-                        continue;
-                    }
-                    let wi_l = frame_to_local(frame_s, wi);
-                    let f = bsdf_eval(mat, wo_l, wi_l) * abs(wi_l.z);
-                    l += f * tri.emission * (cos_l * w / d2);
-                }
-            }
+        var vis = 1.0;
+        if shadow_light >= 0 {
+            let ngl = select(-ng, ng, dot(inc.wi, ng) > 0.0);
+            vis = shadow_factor(lights[u32(shadow_light)], p, ngl);
         }
+        l += f * inc.radiance * vis;
     }
     if (frame.flags & RASTER_FLAG_IBL) != 0u {
         l += ibl(mat, IblInputs(ns, wo, wo_l.z));
