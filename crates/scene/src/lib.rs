@@ -17,6 +17,7 @@
 //! W·sr⁻¹·m⁻² per linear RGB channel; glTF perceptual roughness r ↦ α = r².
 //! Every error is a [`SceneError`] whose message names the file and the problem.
 
+pub mod atomic;
 pub mod bvh;
 pub mod camera;
 pub mod distribution;
@@ -25,6 +26,7 @@ pub mod environment;
 mod error;
 pub mod geometry;
 pub mod gltf_load;
+pub mod gltf_rules;
 pub mod light;
 pub mod material;
 pub mod scene;
@@ -38,6 +40,8 @@ pub use emitter::{AliasSlot, Emitter, Emitters};
 pub use environment::{EnvMap, EnvSample, Environment, EnvironmentKind};
 pub use error::SceneError;
 pub use light::{LightKind, PunctualLight};
-pub use material::{GpuMaterialTextures, MaterialSource, PbrParams, SceneMaterial, desc_from_pbr};
+pub use material::{
+    GpuMaterialTextures, MaterialSource, PbrParams, SceneMaterial, UvTransform, desc_from_pbr,
+};
 pub use scene::{GpuBytes, LoadReport, MeshInput, Scene, SceneBuilder};
 pub use texture::{Texture, TextureData, Wrap};
