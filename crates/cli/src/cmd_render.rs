@@ -2,7 +2,9 @@
 //! and `specula bench render [SCENE]`: Msamples/s and time to 1% relative RMSE.
 //!
 //! - EXR: linear float RGB (the pixel estimates as rendered, 32-bit float).
-//! - PNG: 8-bit sRGB of `clamp(2^EV · linear, 0, 1)` (`--exposure` sets EV).
+//! - PNG: 8-bit sRGB of the shared display transform (`specula_gpu::output`: 2^EV exposure,
+//!   `--tonemap filmic` — Hill's ACES fit, the default — or `clamp`, then sRGB), the same as
+//!   `specula raster`'s.
 //!
 //! Writing (temporary name renamed into place, destination checked before the render) is
 //! `specula_gpu::output`; the time-to-error estimate is `specula_gpu::estimate`. The last stdout line gives resolution, spp, seconds, Msamples/s, the peak host
@@ -12,7 +14,7 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use specula_gpu::GpuContext;
 use specula_gpu::estimate::{Level, time_to_error};
-use specula_gpu::output::{Display, check_output, write_image};
+use specula_gpu::output::{Display, Tonemap, check_output, write_image};
 use specula_gpu::pathtrace::{
     Budget, GpuScene, PathTracer, Progress, RenderImage, RenderSettings, RenderStats,
 };
@@ -56,7 +58,7 @@ pub struct RenderArgs {
     /// Random seed (same seed, spp and adapter → the same image, bit for bit).
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
-    /// Output image: .exr (linear float RGB) or .png (clamped sRGB).
+    /// Output image: .exr (linear float RGB) or .png (display transform).
     #[arg(long, default_value = "render.png")]
     pub out: PathBuf,
     /// Exposure in stops for the PNG (the EXR stays linear and unscaled).
@@ -65,6 +67,28 @@ pub struct RenderArgs {
     /// Disable next-event estimation (BSDF sampling only; for comparisons).
     #[arg(long)]
     pub no_nee: bool,
+    /// PNG display curve after the exposure.
+    #[arg(long, value_enum, default_value_t = TonemapArg::Filmic)]
+    pub tonemap: TonemapArg,
+}
+
+/// The `--tonemap` values (`specula_gpu::output::Tonemap`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum TonemapArg {
+    /// Hill's ACES fit (filmic).
+    #[default]
+    Filmic,
+    /// Clamp to [0, 1] (no curve).
+    Clamp,
+}
+
+impl From<TonemapArg> for Tonemap {
+    fn from(t: TonemapArg) -> Self {
+        match t {
+            TonemapArg::Filmic => Tonemap::Filmic,
+            TonemapArg::Clamp => Tonemap::Clamp,
+        }
+    }
 }
 
 #[derive(Debug, clap::Args)]
@@ -125,7 +149,7 @@ fn mib(bytes: u64) -> f64 {
 /// before the scene is read); a scene with no light and no environment, without `--env`, is
 /// lit by the bundled studio environment, with one line on stderr saying so. Errors keep their one-line message, which names the file (the
 /// scene errors already carry their I/O cause in it).
-fn load_scene(path: &Path, env: Option<&str>) -> anyhow::Result<Scene> {
+pub fn load_scene(path: &Path, env: Option<&str>) -> anyhow::Result<Scene> {
     let env = env
         .map(Environment::parse_arg)
         .transpose()
@@ -193,7 +217,7 @@ fn summary(image: &RenderImage, stats: &RenderStats, driver: &str) -> String {
 }
 
 /// Width and height from the arguments and the camera's aspect ratio.
-fn resolution(width: Option<u32>, height: Option<u32>, aspect: Option<f32>) -> (u32, u32) {
+pub fn resolution(width: Option<u32>, height: Option<u32>, aspect: Option<f32>) -> (u32, u32) {
     let aspect = aspect.filter(|a| a.is_finite() && *a > 0.0);
     match (width, height) {
         (Some(w), Some(h)) => (w, h),
@@ -215,7 +239,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     let format = check_output(&args.out)?;
     let display = Display {
         exposure: args.exposure,
-        ..Display::default()
+        tonemap: args.tonemap.into(),
     };
     let budget = match (args.spp, args.time) {
         (_, Some(t)) if !(t.is_finite() && t > 0.0) => {

@@ -12,6 +12,7 @@
 //! - [`conformance`]: the CPU–GPU conformance harness (the same records through `specula-brdf`
 //!   and `shaders/conformance.wgsl`), its per-model table and tolerances.
 //! - [`pathtrace`]: the compute-shader path tracer behind `specula render`.
+//! - [`raster`]: the render-pipeline rasterizer behind `specula raster` and the editor viewport.
 //! - [`output`]: EXR/PNG output of a render (exposure, tonemap, atomic write).
 //! - [`estimate`]: noise and time-to-error estimates (`specula bench render`).
 //!
@@ -28,6 +29,7 @@ pub mod kernel;
 pub mod output;
 pub mod pathtrace;
 pub mod pipeline;
+pub mod raster;
 #[cfg(test)]
 mod reflect_tests;
 pub mod shader;

@@ -3,9 +3,10 @@
 //! hidden temporary name beside the destination and renamed into place, so a failure never
 //! leaves a partial file.
 //!
-//! Tonemap: [`Tonemap::Clamp`] is `clamp(2^EV · c, 0, 1)` per channel, then the sRGB transfer
-//! function (IEC 61966-2-1); non-finite values become 0. Twin of the WGSL `srgb_decode` in
-//! `shaders/common/color.wgsl` (the inverse direction).
+//! Display transform: `specula_lighting::tonemap` (2^EV exposure, [`Tonemap::Filmic`] — Hill's
+//! ACES fit, the default — or [`Tonemap::Clamp`], then the sRGB transfer function, IEC
+//! 61966-2-1; non-finite values become 0), the twin of `shaders/common/tonemap.wgsl`, which the
+//! rasterizer's display pass runs.
 
 use crate::pathtrace::RenderImage;
 use std::path::{Path, PathBuf};
@@ -49,13 +50,9 @@ impl Format {
     }
 }
 
-/// How linear radiance becomes a display value in [0, 1] (8-bit outputs only).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub enum Tonemap {
-    /// `clamp(2^EV · c, 0, 1)`.
-    #[default]
-    Clamp,
-}
+/// How linear radiance becomes a display value in [0, 1] (8-bit outputs only): the one display
+/// transform of both renderers, `specula_lighting::tonemap` (default: the filmic curve).
+pub use specula_lighting::tonemap::Tonemap;
 
 /// Display settings of an 8-bit output.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -65,30 +62,11 @@ pub struct Display {
     pub tonemap: Tonemap,
 }
 
-/// sRGB transfer function of a linear value in [0, 1].
-pub fn srgb_encode(x: f32) -> f32 {
-    if x <= 0.003_130_8 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
-    }
-}
+pub use specula_lighting::tonemap::srgb_encode;
 
 /// 8-bit sRGB of the exposed, tonemapped pixels (RGB interleaved); non-finite values become 0.
 pub fn to_srgb8(pixels: &[[f32; 3]], display: Display) -> Vec<u8> {
-    let scale = 2f32.powf(display.exposure);
-    pixels
-        .iter()
-        .flat_map(|p| {
-            p.map(|c| {
-                let v = if c.is_finite() { c * scale } else { 0.0 };
-                let t = match display.tonemap {
-                    Tonemap::Clamp => v.clamp(0.0, 1.0),
-                };
-                (srgb_encode(t) * 255.0 + 0.5) as u8
-            })
-        })
-        .collect()
+    specula_lighting::tonemap::display_image(pixels, display.exposure, display.tonemap)
 }
 
 /// Hidden temporary sibling of `out` (same directory, so the rename is atomic).
@@ -129,9 +107,26 @@ pub fn write_image(
     format: Format,
     display: Display,
 ) -> Result<(), OutputError> {
+    write_pixels(
+        &image.mean(),
+        (image.width, image.height),
+        out,
+        format,
+        display,
+    )
+}
+
+/// Writes linear RGB `pixels` (`width` × `height`, row-major from the top) to `out` through a
+/// temporary file renamed into place (the rasterizer's readback and the path tracer's means).
+pub fn write_pixels(
+    pixels: &[[f32; 3]],
+    (width, height): (u32, u32),
+    out: &Path,
+    format: Format,
+    display: Display,
+) -> Result<(), OutputError> {
     let tmp = temp_path(out);
-    let pixels = image.mean();
-    let (w, h) = (image.width as usize, image.height as usize);
+    let (w, h) = (width as usize, height as usize);
     let result = match format {
         Format::Exr => exr::prelude::write_rgb_file(&tmp, w, h, |x, y| {
             let p = pixels[y * w + x];
@@ -140,9 +135,9 @@ pub fn write_image(
         .map_err(|e| write_error(out, e)),
         Format::Png => image::save_buffer_with_format(
             &tmp,
-            &to_srgb8(&pixels, display),
-            image.width,
-            image.height,
+            &to_srgb8(pixels, display),
+            width,
+            height,
             image::ExtendedColorType::Rgb8,
             image::ImageFormat::Png,
         )

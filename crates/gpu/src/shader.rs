@@ -247,7 +247,24 @@ mod tests {
                 );
             }
         }
-        assert_eq!(ENTRIES.len(), 2, "a new entry shader gets a line above");
+        for (shader, entries) in [
+            (
+                RASTER,
+                &["raster_vs", "raster_fs", "background_vs", "background_fs"][..],
+            ),
+            (RASTER_SHADOW, &["shadow_vs"][..]),
+            (RASTER_DISPLAY, &["display_vs", "display_fs"][..]),
+        ] {
+            let module = validate(&shader).unwrap_or_else(|e| panic!("{e}"));
+            for e in entries {
+                assert!(
+                    module.entry_points.iter().any(|p| p.name == *e),
+                    "{}: {e}",
+                    shader.name
+                );
+            }
+        }
+        assert_eq!(ENTRIES.len(), 5, "a new entry shader gets a line above");
     }
 
     #[test]
