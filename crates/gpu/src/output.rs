@@ -9,7 +9,7 @@
 //! rasterizer's display pass runs.
 
 use crate::pathtrace::RenderImage;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Why an image could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -70,13 +70,7 @@ pub fn to_srgb8(pixels: &[[f32; 3]], display: Display) -> Vec<u8> {
 }
 
 /// Hidden temporary sibling of `out` (same directory, so the rename is atomic).
-pub fn temp_path(out: &Path) -> PathBuf {
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "render".into());
-    out.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
-}
+pub use specula_scene::atomic::temp_path;
 
 fn write_error(out: &Path, e: impl std::fmt::Display) -> OutputError {
     OutputError::Write {
@@ -125,16 +119,17 @@ pub fn write_pixels(
     format: Format,
     display: Display,
 ) -> Result<(), OutputError> {
-    let tmp = temp_path(out);
     let (w, h) = (width as usize, height as usize);
-    let result = match format {
-        Format::Exr => exr::prelude::write_rgb_file(&tmp, w, h, |x, y| {
+    // Temporary file, fsync, rename, directory fsync: a killed process leaves the old file or
+    // the new one (`specula_scene::atomic`, tested by killing a writer mid-write).
+    specula_scene::atomic::write_atomic(out, |tmp| match format {
+        Format::Exr => exr::prelude::write_rgb_file(tmp, w, h, |x, y| {
             let p = pixels[y * w + x];
             (p[0], p[1], p[2])
         })
         .map_err(|e| write_error(out, e)),
         Format::Png => image::save_buffer_with_format(
-            &tmp,
+            tmp,
             &to_srgb8(pixels, display),
             width,
             height,
@@ -142,12 +137,11 @@ pub fn write_pixels(
             image::ImageFormat::Png,
         )
         .map_err(|e| write_error(out, e)),
-    }
-    .and_then(|()| std::fs::rename(&tmp, out).map_err(|e| write_error(out, e)));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    })
+    .map_err(|e| match e {
+        specula_scene::atomic::AtomicWriteError::Write(e) => e,
+        other => write_error(out, other),
+    })
 }
 
 #[cfg(test)]
