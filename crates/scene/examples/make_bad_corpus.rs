@@ -298,155 +298,157 @@ fn png_header(w: u32, h: u32) -> Vec<u8> {
 /// `gltf_load`), each otherwise valid.
 fn write_rule_cases(dir: &Path, good: &[u8]) {
     let base = || triangle_doc(good, None);
-    let mut cases: Vec<(&str, Value)> = Vec::new();
-    let mut with = |name: &'static str, f: &dyn Fn(&mut Value)| {
-        let mut d = base();
-        f(&mut d);
-        cases.push((name, d));
-    };
-    let material = |m: Value| {
-        move |d: &mut Value| {
+    let cases = {
+        let mut cases: Vec<(&str, Value)> = Vec::new();
+        let mut with = |name: &'static str, f: &dyn Fn(&mut Value)| {
+            let mut d = base();
+            f(&mut d);
+            cases.push((name, d));
+        };
+        let material = |m: Value| {
+            move |d: &mut Value| {
+                d["meshes"][0]["primitives"][0]["material"] = json!(0);
+                d["materials"] = json!([m.clone()]);
+            }
+        };
+        with(
+            "rule_base_color_factor.gltf",
+            &material(json!({"pbrMetallicRoughness": {"baseColorFactor": [1.5, 0.5, 0.5, 1.0]}})),
+        );
+        with(
+            "rule_metallic_factor.gltf",
+            &material(json!({"pbrMetallicRoughness": {"metallicFactor": 2.0}})),
+        );
+        with(
+            "rule_roughness_factor.gltf",
+            &material(json!({"pbrMetallicRoughness": {"roughnessFactor": -0.25}})),
+        );
+        with(
+            "rule_emissive_factor.gltf",
+            &material(json!({"emissiveFactor": [4.0, 0.0, 0.0]})),
+        );
+        with(
+            "rule_alpha_cutoff.gltf",
+            &material(json!({"alphaCutoff": -1.0})),
+        );
+        with(
+            "rule_ior.gltf",
+            &material(json!({"extensions": {"KHR_materials_ior": {"ior": 0.5}}})),
+        );
+        with(
+            "rule_emissive_strength.gltf",
+            &material(
+                json!({"extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": -2.0}}}),
+            ),
+        );
+        with(
+            "rule_transmission_factor.gltf",
+            &material(
+                json!({"extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.5}}}),
+            ),
+        );
+        with("rule_missing_texcoord.gltf", &|d: &mut Value| {
+            *d = with_uvs(d.clone());
             d["meshes"][0]["primitives"][0]["material"] = json!(0);
-            d["materials"] = json!([m.clone()]);
-        }
-    };
-    with(
-        "rule_base_color_factor.gltf",
-        &material(json!({"pbrMetallicRoughness": {"baseColorFactor": [1.5, 0.5, 0.5, 1.0]}})),
-    );
-    with(
-        "rule_metallic_factor.gltf",
-        &material(json!({"pbrMetallicRoughness": {"metallicFactor": 2.0}})),
-    );
-    with(
-        "rule_roughness_factor.gltf",
-        &material(json!({"pbrMetallicRoughness": {"roughnessFactor": -0.25}})),
-    );
-    with(
-        "rule_emissive_factor.gltf",
-        &material(json!({"emissiveFactor": [4.0, 0.0, 0.0]})),
-    );
-    with(
-        "rule_alpha_cutoff.gltf",
-        &material(json!({"alphaCutoff": -1.0})),
-    );
-    with(
-        "rule_ior.gltf",
-        &material(json!({"extensions": {"KHR_materials_ior": {"ior": 0.5}}})),
-    );
-    with(
-        "rule_emissive_strength.gltf",
-        &material(
-            json!({"extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": -2.0}}}),
-        ),
-    );
-    with(
-        "rule_transmission_factor.gltf",
-        &material(
-            json!({"extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.5}}}),
-        ),
-    );
-    with("rule_missing_texcoord.gltf", &|d: &mut Value| {
-        *d = with_uvs(d.clone());
-        d["meshes"][0]["primitives"][0]["material"] = json!(0);
-        d["materials"] =
-            json!([{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "texCoord": 1}}}]);
-        d["textures"] = json!([{"source": 0}]);
-        d["images"] = json!([{"uri": "unused.png"}]);
-    });
-    with("rule_sampler_wrap.gltf", &|d: &mut Value| {
-        d["samplers"] = json!([{"wrapS": 1234}])
-    });
-    with("rule_normal_ubyte.gltf", &|d: &mut Value| {
-        d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(2);
-        d["accessors"].as_array_mut().unwrap().push(json!({"bufferView": 0, "componentType": 5121, "normalized": true, "count": 3, "type": "VEC3"}));
-    });
-    with("rule_position_short.gltf", &|d: &mut Value| {
-        d["accessors"][0]["componentType"] = json!(5122);
-        d["bufferViews"][0]["byteStride"] = json!(8);
-    });
-    with("rule_float_normalized.gltf", &|d: &mut Value| {
-        d["accessors"][0]["normalized"] = json!(true)
-    });
-    with("rule_indices_float.gltf", &|d: &mut Value| {
-        d["accessors"][1]["componentType"] = json!(5126)
-    });
-    with("rule_unequal_count.gltf", &|d: &mut Value| {
-        d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(2);
-        d["accessors"]
-            .as_array_mut()
-            .unwrap()
-            .push(json!({"bufferView": 0, "componentType": 5126, "count": 2, "type": "VEC3"}));
-    });
-    with("rule_position_without_bounds.gltf", &|d: &mut Value| {
-        d["accessors"][0].as_object_mut().unwrap().remove("min");
-        d["accessors"][0].as_object_mut().unwrap().remove("max");
-    });
-    with("rule_position_max_mismatch.gltf", &|d: &mut Value| {
-        d["accessors"][0]["max"] = json!([0.5, 1.0, 0.0])
-    });
-    with("rule_byte_stride.gltf", &|d: &mut Value| {
-        d["bufferViews"][0]["byteStride"] = json!(6)
-    });
-    with("rule_offset_alignment.gltf", &|d: &mut Value| {
-        d["accessors"][0]["byteOffset"] = json!(2);
-        d["accessors"][0]["count"] = json!(2);
-    });
-    with("rule_mode.gltf", &|d: &mut Value| {
-        d["meshes"][0]["primitives"][0]["mode"] = json!(9)
-    });
-    with("rule_weights_count.gltf", &|d: &mut Value| {
-        d["meshes"][0]["weights"] = json!([0.5])
-    });
-    with("rule_matrix_and_trs.gltf", &|d: &mut Value| {
-        d["nodes"][0]["matrix"] = json!([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
-        d["nodes"][0]["scale"] = json!([2, 2, 2]);
-    });
-    with("rule_camera_znear.gltf", &|d: &mut Value| {
-        d["cameras"] = json!([{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.0}}]);
-        d["nodes"][0]["camera"] = json!(0);
-    });
-    with("rule_light_intensity.gltf", &|d: &mut Value| {
-        d["extensionsUsed"] = json!(["KHR_lights_punctual"]);
-        d["extensions"] =
-            json!({"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": -1.0}]}});
-    });
-    with("rule_primitive_restart.gltf", &|d: &mut Value| {
-        let bin = triangle_bin(TRI, [0, 1, 0xffff]);
-        d["buffers"][0]["uri"] = json!(data_uri(&bin));
-    });
-    with("rule_sparse_index_out_of_range.gltf", &|d: &mut Value| {
-        let bin = triangle_bin(TRI, [7, 1, 2]);
-        d["buffers"][0]["uri"] = json!(data_uri(&bin));
-        d["meshes"][0]["primitives"][0]
-            .as_object_mut()
-            .unwrap()
-            .remove("indices");
-        d["accessors"][0]["sparse"] = json!({
-            "count": 1,
-            "indices": {"bufferView": 1, "componentType": 5123},
-            "values": {"bufferView": 0}
+            d["materials"] = json!([{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "texCoord": 1}}}]);
+            d["textures"] = json!([{"source": 0}]);
+            d["images"] = json!([{"uri": "unused.png"}]);
         });
-    });
-    with("rule_sparse_non_increasing.gltf", &|d: &mut Value| {
-        let bin = triangle_bin(TRI, [1, 1, 2]);
-        d["buffers"][0]["uri"] = json!(data_uri(&bin));
-        d["meshes"][0]["primitives"][0]
-            .as_object_mut()
-            .unwrap()
-            .remove("indices");
-        d["accessors"][0]["sparse"] = json!({
-            "count": 2,
-            "indices": {"bufferView": 1, "componentType": 5123},
-            "values": {"bufferView": 0}
+        with("rule_sampler_wrap.gltf", &|d: &mut Value| {
+            d["samplers"] = json!([{"wrapS": 1234}])
         });
-    });
-    with("absurd_count_no_view.gltf", &|d: &mut Value| {
-        d["accessors"][0] = json!({"componentType": 5126, "count": 2_147_483_648u64, "type": "VEC3",
+        with("rule_normal_ubyte.gltf", &|d: &mut Value| {
+            d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(2);
+            d["accessors"].as_array_mut().unwrap().push(json!({"bufferView": 0, "componentType": 5121, "normalized": true, "count": 3, "type": "VEC3"}));
+        });
+        with("rule_position_short.gltf", &|d: &mut Value| {
+            d["accessors"][0]["componentType"] = json!(5122);
+            d["bufferViews"][0]["byteStride"] = json!(8);
+        });
+        with("rule_float_normalized.gltf", &|d: &mut Value| {
+            d["accessors"][0]["normalized"] = json!(true)
+        });
+        with("rule_indices_float.gltf", &|d: &mut Value| {
+            d["accessors"][1]["componentType"] = json!(5126)
+        });
+        with("rule_unequal_count.gltf", &|d: &mut Value| {
+            d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(2);
+            d["accessors"]
+                .as_array_mut()
+                .unwrap()
+                .push(json!({"bufferView": 0, "componentType": 5126, "count": 2, "type": "VEC3"}));
+        });
+        with("rule_position_without_bounds.gltf", &|d: &mut Value| {
+            d["accessors"][0].as_object_mut().unwrap().remove("min");
+            d["accessors"][0].as_object_mut().unwrap().remove("max");
+        });
+        with("rule_position_max_mismatch.gltf", &|d: &mut Value| {
+            d["accessors"][0]["max"] = json!([0.5, 1.0, 0.0])
+        });
+        with("rule_byte_stride.gltf", &|d: &mut Value| {
+            d["bufferViews"][0]["byteStride"] = json!(6)
+        });
+        with("rule_offset_alignment.gltf", &|d: &mut Value| {
+            d["accessors"][0]["byteOffset"] = json!(2);
+            d["accessors"][0]["count"] = json!(2);
+        });
+        with("rule_mode.gltf", &|d: &mut Value| {
+            d["meshes"][0]["primitives"][0]["mode"] = json!(9)
+        });
+        with("rule_weights_count.gltf", &|d: &mut Value| {
+            d["meshes"][0]["weights"] = json!([0.5])
+        });
+        with("rule_matrix_and_trs.gltf", &|d: &mut Value| {
+            d["nodes"][0]["matrix"] = json!([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
+            d["nodes"][0]["scale"] = json!([2, 2, 2]);
+        });
+        with("rule_camera_znear.gltf", &|d: &mut Value| {
+            d["cameras"] =
+                json!([{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.0}}]);
+            d["nodes"][0]["camera"] = json!(0);
+        });
+        with("rule_light_intensity.gltf", &|d: &mut Value| {
+            d["extensionsUsed"] = json!(["KHR_lights_punctual"]);
+            d["extensions"] =
+                json!({"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": -1.0}]}});
+        });
+        with("rule_primitive_restart.gltf", &|d: &mut Value| {
+            let bin = triangle_bin(TRI, [0, 1, 0xffff]);
+            d["buffers"][0]["uri"] = json!(data_uri(&bin));
+        });
+        with("rule_sparse_index_out_of_range.gltf", &|d: &mut Value| {
+            let bin = triangle_bin(TRI, [7, 1, 2]);
+            d["buffers"][0]["uri"] = json!(data_uri(&bin));
+            d["meshes"][0]["primitives"][0]
+                .as_object_mut()
+                .unwrap()
+                .remove("indices");
+            d["accessors"][0]["sparse"] = json!({
+                "count": 1,
+                "indices": {"bufferView": 1, "componentType": 5123},
+                "values": {"bufferView": 0}
+            });
+        });
+        with("rule_sparse_non_increasing.gltf", &|d: &mut Value| {
+            let bin = triangle_bin(TRI, [1, 1, 2]);
+            d["buffers"][0]["uri"] = json!(data_uri(&bin));
+            d["meshes"][0]["primitives"][0]
+                .as_object_mut()
+                .unwrap()
+                .remove("indices");
+            d["accessors"][0]["sparse"] = json!({
+                "count": 2,
+                "indices": {"bufferView": 1, "componentType": 5123},
+                "values": {"bufferView": 0}
+            });
+        });
+        with("absurd_count_no_view.gltf", &|d: &mut Value| {
+            d["accessors"][0] = json!({"componentType": 5126, "count": 2_147_483_648u64, "type": "VEC3",
             "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0],
             "sparse": {"count": 1, "indices": {"bufferView": 1, "componentType": 5123}, "values": {"bufferView": 0}}});
-    });
-    drop(with);
+        });
+        cases
+    };
     for (name, d) in cases {
         write_json(dir, name, &d);
     }
