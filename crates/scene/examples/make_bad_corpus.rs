@@ -416,32 +416,24 @@ fn write_rule_cases(dir: &Path, good: &[u8]) {
             let bin = triangle_bin(TRI, [0, 1, 0xffff]);
             d["buffers"][0]["uri"] = json!(data_uri(&bin));
         });
-        with("rule_sparse_index_out_of_range.gltf", &|d: &mut Value| {
-            let bin = triangle_bin(TRI, [7, 1, 2]);
-            d["buffers"][0]["uri"] = json!(data_uri(&bin));
-            d["meshes"][0]["primitives"][0]
-                .as_object_mut()
-                .unwrap()
-                .remove("indices");
-            d["accessors"][0]["sparse"] = json!({
-                "count": 1,
-                "indices": {"bufferView": 1, "componentType": 5123},
-                "values": {"bufferView": 0}
-            });
-        });
-        with("rule_sparse_non_increasing.gltf", &|d: &mut Value| {
-            let bin = triangle_bin(TRI, [1, 1, 2]);
-            d["buffers"][0]["uri"] = json!(data_uri(&bin));
-            d["meshes"][0]["primitives"][0]
-                .as_object_mut()
-                .unwrap()
-                .remove("indices");
-            d["accessors"][0]["sparse"] = json!({
-                "count": 2,
-                "indices": {"bufferView": 1, "componentType": 5123},
-                "values": {"bufferView": 0}
-            });
-        });
+        // Non-indexed triangle whose POSITION is sparse, the sparse indices read from the
+        // (now unused) index view holding `idx`.
+        let sparse = |idx: [u16; 3], count: usize| {
+            move |d: &mut Value| {
+                d["buffers"][0]["uri"] = json!(data_uri(&triangle_bin(TRI, idx)));
+                d["meshes"][0]["primitives"][0]
+                    .as_object_mut()
+                    .unwrap()
+                    .remove("indices");
+                d["accessors"][0]["sparse"] = json!({
+                    "count": count,
+                    "indices": {"bufferView": 1, "componentType": 5123},
+                    "values": {"bufferView": 0}
+                });
+            }
+        };
+        with("rule_sparse_index_out_of_range.gltf", &sparse([7, 1, 2], 1));
+        with("rule_sparse_non_increasing.gltf", &sparse([1, 1, 2], 2));
         with("absurd_count_no_view.gltf", &|d: &mut Value| {
             d["accessors"][0] = json!({"componentType": 5126, "count": 2_147_483_648u64, "type": "VEC3",
             "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0],
