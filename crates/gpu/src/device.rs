@@ -158,7 +158,6 @@ impl GpuContext {
         }
     }
 
-
     async fn enumerate(
         mut desc: wgpu::InstanceDescriptor,
         backends: wgpu::Backends,
