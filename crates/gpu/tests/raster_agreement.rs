@@ -499,13 +499,16 @@ fn area_light_error_is_bounded() {
             b.add_mesh(sphere(Vec3::new(0.0, 0.5, 0.0), 0.5, 32, 64, m))
                 .expect("sphere");
         }
-        // Faces down (counter-clockwise seen from below), behind the object's top as seen
-        // from the camera so that no pixel sees its emitting side.
+        // Faces down (counter-clockwise seen from below: (b − a) × (c − a) = −Y; both
+        // renderers' emitters are one-sided), 1 above the sphere's top and over the plane's
+        // centre, so that it lights what the camera sees. The camera (y = 2.5) sees only its
+        // back, and it hides no visible point of the plane or the sphere: every camera ray to
+        // them crosses y = 2 at z ≥ 1.9 > 0.5.
         b.add_mesh(quad(
-            [-0.5, 1.6, -1.0],
-            [0.5, 1.6, -1.0],
-            [0.5, 1.6, -2.0],
-            [-0.5, 1.6, -2.0],
+            [-0.5, 2.0, 0.5],
+            [-0.5, 2.0, -0.5],
+            [0.5, 2.0, -0.5],
+            [0.5, 2.0, 0.5],
             l,
         ))
         .expect("light");
@@ -513,6 +516,11 @@ fn area_light_error_is_bounded() {
         b.camera = Some(cam);
         b.build()
     };
+    let interior: std::collections::HashSet<usize> =
+        lit_pixels(&cam, w, h, &[Vec3::new(0.0, 0.5, 0.0)], 0.5, None)
+            .iter()
+            .map(|p| p.index)
+            .collect();
     let tracer = PathTracer::new(&ctx, KernelSpec::GENERIC).expect("path tracer");
     let mut raster: Option<Rasterizer> = None;
     let mut rows = Vec::new();
@@ -540,8 +548,12 @@ fn area_light_error_is_bounded() {
                 .expect("set_material");
             let ras = r.render_hdr(&ctx).expect("raster render");
             let mean = pt.mean();
+            // Lit pixels; on the sphere only its interior (|n·v| > 0.25): a silhouette pixel is
+            // partly covered, which the path tracer averages over its footprint and the
+            // raster shades at its centre, an error of the pixel, not of the quadrature.
             let mask: Vec<usize> = (0..mean.len())
                 .filter(|&i| luminance(mean[i]) > 1e-3 && luminance(ras.pixels[i]) > 1e-3)
+                .filter(|i| plane || interior.contains(i))
                 .collect();
             let (e, se) = mean_error(&ras.pixels, &pt, &mask);
             let what = if plane { "plane" } else { "sphere" };
