@@ -10,7 +10,8 @@
 //!    Per-block Z-test (blocks of 16 lit interior pixels of one sphere):
 //!    z = (R − P) / √(SE_P² + (ε P)²) with SE_P from the path tracer's per-pixel sample
 //!    variances and ε = 3·10⁻³ for the raster's own rounding (Rgba16Float output, relative step
-//!    2⁻¹¹, and pixel-centre shading of a pixel the path tracer averages over its footprint).
+//!    2⁻¹¹, and the residual of the raster's 8 × 8 centre samples per pixel against the
+//!    footprint the path tracer averages).
 //!    Every |z| < 4.5: a two-sided 4.5σ bound has a per-block false alarm of 7·10⁻⁶, so over
 //!    the ≈ 200 blocks the family-wise rate stays below 2·10⁻³.
 //! 2. `ibl_split_sum_error_is_bounded`: one sphere under a smooth environment map, per model,
@@ -203,6 +204,31 @@ fn report(name: &str, header: &str, rows: &[String]) {
     }
 }
 
+/// Raster samples per pixel and axis of `point_light_matches_path_tracer`.
+const SUPERSAMPLE: u32 = 8;
+
+/// The k × k box filter of `img` (width and height multiples of k), row-major.
+fn box_downsample(img: &specula_gpu::raster::HdrImage, k: u32) -> Vec<[f32; 3]> {
+    let (w, h) = (img.width / k, img.height / k);
+    let mut out = Vec::with_capacity((w * h) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let mut acc = [0.0f64; 3];
+            for sy in 0..k {
+                for sx in 0..k {
+                    let p = img.pixels[((y * k + sy) * img.width + x * k + sx) as usize];
+                    for c in 0..3 {
+                        acc[c] += f64::from(p[c]);
+                    }
+                }
+            }
+            let n = f64::from(k * k);
+            out.push(acc.map(|a| (a / n) as f32));
+        }
+    }
+    out
+}
+
 #[test]
 fn point_light_matches_path_tracer() {
     let Some(ctx) = context() else { return };
@@ -250,8 +276,19 @@ fn point_light_matches_path_tracer() {
 
     let tracer = PathTracer::new(&ctx, KernelSpec::GENERIC).expect("path tracer");
     let pt = path_trace(&ctx, &tracer, &pt_scene, w, h, 256);
-    let mut raster = Rasterizer::new(&ctx, &raster_scene, raster_settings(w, h)).expect("raster");
-    let ras = raster.render_hdr(&ctx).expect("raster render");
+    // The raster shades pixel centres, the path tracer averages each pixel's footprint: on
+    // these ≈ 13 px spheres an α = 0.3 Beckmann or Blinn highlight falls by ×5–×30 from one
+    // pixel to the next (exponential tails, unlike GGX's power law), so one centre sample
+    // misses the footprint mean by up to 40 % (measured: conductor beckmann block 0.00036 vs
+    // 0.00050, z = −4.8). The raster therefore renders SUPERSAMPLE² centres per pixel and is
+    // box-filtered like the path tracer's footprint.
+    let mut raster = Rasterizer::new(
+        &ctx,
+        &raster_scene,
+        raster_settings(w * SUPERSAMPLE, h * SUPERSAMPLE),
+    )
+    .expect("raster");
+    let ras = box_downsample(&raster.render_hdr(&ctx).expect("raster render"), SUPERSAMPLE);
 
     let pixels = lit_pixels(&cam, w, h, &centers, r, Some(light_pos));
     let (mean, var) = (pt.mean(), pt.luminance_variance());
@@ -268,7 +305,7 @@ fn point_light_matches_path_tracer() {
         for block in px.chunks(16).filter(|b| b.len() == 16) {
             let (mut rr, mut pp, mut se2) = (0.0f64, 0.0f64, 0.0f64);
             for p in block {
-                rr += f64::from(luminance(ras.pixels[p.index])) * scale;
+                rr += f64::from(luminance(ras[p.index])) * scale;
                 pp += f64::from(luminance(mean[p.index]));
                 se2 += f64::from(var[p.index]) / n;
             }
