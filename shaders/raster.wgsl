@@ -96,6 +96,15 @@ fn dfg_lookup(mu: f32, alpha: f32, distribution: u32, masking: u32) -> vec2<f32>
     return textureSampleLevel(dfg_lut, linear_sampler, dfg_uv(mu, alpha), layer, 0.0).rg;
 }
 
+// The direction at which to read the prefiltered environment: the prefilter assumes n = v = r,
+// but the lobe of f cos θi at a rough, oblique view leans from the mirror direction R toward the
+// normal; Lagarde & de Rousiers 2014 ("Moving Frostbite to PBR", §4.9.3, listing 22) fit
+// lerp(n, R, s (√s + α)) with s = 1 − α.
+fn specular_dominant_dir(n: vec3<f32>, r: vec3<f32>, alpha: f32) -> vec3<f32> {
+    let s = clamp(1.0 - alpha, 0.0, 1.0);
+    return normalize(mix(n, r, s * (sqrt(s) + alpha)));
+}
+
 // Split-sum IBL of one fragment (formulas at the top of shaders/raster/ibl.wgsl).
 fn ibl(mat: GpuMaterial, s: IblInputs) -> vec3<f32> {
     let irradiance = sh_irradiance(frame.sh, s.n);
@@ -111,8 +120,7 @@ fn ibl(mat: GpuMaterial, s: IblInputs) -> vec3<f32> {
     }
     let alpha = sqrt(mat.alpha_x * mat.alpha_y);
     let distribution = specialized(mat.distribution, DISTRIBUTION);
-    let r = reflect(s.wo, s.n);
-    let spec_env = prefiltered_radiance(r, alpha, distribution);
+    let spec_env = prefiltered_radiance(specular_dominant_dir(s.n, reflect(s.wo, s.n), alpha), alpha, distribution);
     if mat.kind == KIND_PLASTIC {
         let curve = material_energy_curve(mat);
         let e_o = energy_curve_eval(curve, mu);

@@ -3,8 +3,12 @@
 // irradiance (sh.rs). Every BSDF quantity comes from the material record and the shared
 // library (bsdf.wgsl, fresnel.wgsl, multiscatter.wgsl); this file only combines them.
 //
-// Per model, with R = reflect(wo, n), α = √(αx αy), μo = cos θo, (A, B) = DFG(μo, α) and
-// P(R, α) the prefiltered radiance, E(n) the SH irradiance:
+// Per model, with R = lerp(n, reflect(wo, n), s(√s + α)), s = 1 − α, the specular dominant
+// direction (Lagarde & de Rousiers 2014, §4.9.3: the prefilter assumes n = v = r, but at an
+// oblique view a rough lobe leans toward n; reading P at the mirror direction made α = 1
+// conductors 17 % and dielectrics 21 % too dark against the path tracer, 7 % and 11 % with R),
+// α = √(αx αy), μo = cos θo, (A, B) = DFG(μo, α) and P(R, α) the prefiltered radiance, E(n)
+// the SH irradiance:
 //   diffuse       ρ E(n) / π
 //   Oren–Nayar    ρ · scale · E(n) / π            (its σ-dependent shape is not captured)
 //   conductor     P (F0 A + B) [+ P F_ms (1 − E_ms(μo)) when compensated: the albedo of
