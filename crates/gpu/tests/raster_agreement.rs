@@ -288,7 +288,10 @@ fn point_light_matches_path_tracer() {
         raster_settings(w * SUPERSAMPLE, h * SUPERSAMPLE),
     )
     .expect("raster");
-    let ras = box_downsample(&raster.render_hdr(&ctx).expect("raster render"), SUPERSAMPLE);
+    let ras = box_downsample(
+        &raster.render_hdr(&ctx).expect("raster render"),
+        SUPERSAMPLE,
+    );
 
     let pixels = lit_pixels(&cam, w, h, &centers, r, Some(light_pos));
     let (mean, var) = (pt.mean(), pt.luminance_variance());
@@ -370,15 +373,22 @@ fn mean_error(ras: &[[f32; 3]], pt: &RenderImage, mask: &[usize]) -> (f64, f64) 
     ((r / m - p) / p, (se2.sqrt() / m) / p)
 }
 
-/// Split-sum error bounds per model family (|relative error of the sphere's mean|), measured
-/// on lavapipe and justified in docs/raster-accuracy.md.
+/// Split-sum error bounds per model family (|relative error of the sphere's mean|). Measured
+/// on lavapipe (Mesa 25.0.7, this test, 64 spp; docs/raster-accuracy.md) over every
+/// distribution and α ∈ {0.1, 0.3, 0.6, 1}, the worst |error| per family was: diffuse 0.003
+/// (SH9 band limit), Oren–Nayar 0.058 (its σ shape is not captured), conductor 0.072 (GGX
+/// α 1), dielectric 0.109 (Beckmann α 1), plastic 0.013. These are the split-sum's own bias
+/// (the prefilter's n = v = r and the radiance/BSDF separation, which grow with α), not noise:
+/// the path tracer's SE is ≤ 0.017 and is allowed separately (4.5 SE). Each bound is the worst
+/// measured value plus 0.01 (the raster's Rgba16Float output, 2⁻¹¹ relative, and a margin for
+/// the measurement's own noise: the path tracer at its seed), rounded up to the next 0.01.
 fn ibl_bound(model: &str) -> f64 {
     match model {
         "diffuse" => 0.02,
-        "oren_nayar" => 0.08,
-        m if m.starts_with("conductor") => 0.10,
+        "oren_nayar" => 0.07,
+        m if m.starts_with("conductor") => 0.09,
         m if m.starts_with("dielectric") => 0.12,
-        _ => 0.10,
+        _ => 0.03,
     }
 }
 
