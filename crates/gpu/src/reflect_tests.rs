@@ -197,7 +197,9 @@ fn records_match_naga_layout() {
     use specula_scene::BvhNode;
     let pt = module(&PATHTRACE);
     let cf = module(&CONFORMANCE);
-    let cases: Vec<(&naga::Module, &str, (u32, Vec<(String, u32)>))> = vec![
+    // (size, [(member, offset)]) of one struct.
+    type Layout = (u32, Vec<(String, u32)>);
+    let cases: Vec<(&naga::Module, &str, Layout)> = vec![
         (
             &pt,
             "GpuMaterial",
