@@ -189,6 +189,9 @@ macro_rules! rust_layout {
     };
 }
 
+/// A record's size and its (field name, offset) list.
+type Layout = (u32, Vec<(String, u32)>);
+
 #[test]
 fn records_match_naga_layout() {
     use crate::kernel::{GpuResult, Params as ConformanceParams, Record};
@@ -197,7 +200,7 @@ fn records_match_naga_layout() {
     use specula_scene::BvhNode;
     let pt = module(&PATHTRACE);
     let cf = module(&CONFORMANCE);
-    let cases: Vec<(&naga::Module, &str, (u32, Vec<(String, u32)>))> = vec![
+    let cases: Vec<(&naga::Module, &str, Layout)> = vec![
         (
             &pt,
             "GpuMaterial",
