@@ -9,7 +9,7 @@
 # Prints "identical" or "DIFFERENT" per scene and option set, then the wall time of
 # `render --spp 4` and the Msamples/s the binary reports, per run.
 set -euo pipefail
-export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp/xdg-$USER}
+export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp/xdg-$(id -u)}
 mkdir -p "$XDG_RUNTIME_DIR" && chmod 0700 "$XDG_RUNTIME_DIR"
 old=$1
 new=$2
