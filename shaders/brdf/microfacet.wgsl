@@ -55,6 +55,16 @@ fn microfacet_effectively_smooth(mf: Microfacet) -> bool {
     return max(mf.alpha_x, mf.alpha_y) < SMOOTH_ALPHA;
 }
 
+// GGX D(m) for m = h/|h| from the unnormalised h and len2 = |h|² (Heitz 2014 eq. 85, the
+// normalisation folded in): D = d_norm (|h|²/t)², t = (hx/αx)² + (hy/αy)² + hz², with
+// d_norm = 1/(π αx αy), inv_ax = 1/αx, inv_ay = 1/αy. Twin of Rust `ggx_d_h`.
+fn ggx_d_h(inv_ax: f32, inv_ay: f32, d_norm: f32, h: vec3<f32>, len2: f32) -> f32 {
+    let sx = h.x * inv_ax;
+    let sy = h.y * inv_ay;
+    let r = len2 / (sx * sx + sy * sy + h.z * h.z);
+    return d_norm * r * r;
+}
+
 // The normal distribution D(m), even in mz.
 fn microfacet_d(mf: Microfacet, m: vec3<f32>) -> f32 {
     let z2 = m.z * m.z;
@@ -65,10 +75,7 @@ fn microfacet_d(mf: Microfacet, m: vec3<f32>) -> f32 {
     let ay = mf.alpha_y;
     switch mf.kind {
         case DIST_GGX: {
-            let sx = m.x / ax;
-            let sy = m.y / ay;
-            let t = sx * sx + sy * sy + z2;
-            return 1.0 / (PI * ax * ay * t * t);
+            return ggx_d_h(1.0 / ax, 1.0 / ay, FRAC_1_PI / (ax * ay), m, 1.0);
         }
         case DIST_BECKMANN: {
             let sx = m.x / ax;

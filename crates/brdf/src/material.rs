@@ -120,7 +120,8 @@ impl Default for MaterialDesc {
     }
 }
 
-const FIELDS: &[&str] = &[
+/// Every field name the material schema accepts (README "Material JSON").
+pub const FIELDS: &[&str] = &[
     "bsdf",
     "distribution",
     "alpha",

@@ -11,6 +11,7 @@
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use serde_json::{Value, json};
+use specula_brdf::material::FIELDS;
 use specula_brdf::{Bxdf, MaterialDesc};
 use std::time::{Duration, Instant};
 
@@ -22,25 +23,8 @@ fn budget() -> Duration {
     Duration::from_secs_f64(secs)
 }
 
-const FIELDS: &[&str] = &[
-    "bsdf",
-    "distribution",
-    "alpha",
-    "masking",
-    "fresnel",
-    "eta",
-    "k",
-    "metal",
-    "int_ior",
-    "ext_ior",
-    "reflectance",
-    "sigma",
-    "multiscatter",
-    "lambda",
-    "sampling",
-    "roughness",
-    "",
-];
+/// Names that are not schema fields: the parser must refuse them with a message.
+const NOT_FIELDS: &[&str] = &["roughness", ""];
 const NAMES: &[&str] = &[
     "diffuse",
     "oren_nayar",
@@ -125,7 +109,12 @@ fn document(rng: &mut Pcg64, depth: u32) -> Value {
         m.insert("bsdf".into(), json!(NAMES[rng.gen_range(0..5)]));
     }
     for _ in 0..rng.gen_range(0..6) {
-        let k = FIELDS[rng.gen_range(0..FIELDS.len())];
+        // The schema's own field list, plus names it must refuse.
+        let i = rng.gen_range(0..FIELDS.len() + NOT_FIELDS.len());
+        let k = FIELDS
+            .get(i)
+            .copied()
+            .unwrap_or_else(|| NOT_FIELDS[i - FIELDS.len()]);
         m.insert(k.into(), value(rng, depth));
     }
     Value::Object(m)

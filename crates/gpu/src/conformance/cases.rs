@@ -240,6 +240,18 @@ const SPECIAL_COS: [f64; 11] = [
     0.0, 1e-7, -1e-7, 1e-4, -1e-4, 1e-2, -1e-2, 0.5, -0.5, 1.0, -1.0,
 ];
 
+/// A record for material `mi` at (wo, wi) with random sampler inputs (uc, then u).
+fn record(rng: &mut Pcg64, wo: [f32; 3], mi: usize, wi: [f32; 3]) -> Record {
+    Record {
+        wo,
+        material: mi as u32,
+        wi,
+        uc: rng.r#gen(),
+        u: [rng.r#gen(), rng.r#gen()],
+        pad: [0.0; 2],
+    }
+}
+
 pub fn build_batch(model: &Model, opts: &Options, model_index: usize) -> Batch {
     let mut rng = Pcg64::seed_from_u64(
         opts.seed ^ (0x9e37_79b9_7f4a_7c15_u64.wrapping_mul(model_index as u64 + 1)),
@@ -290,14 +302,7 @@ pub fn build_batch(model: &Model, opts: &Options, model_index: usize) -> Batch {
         } else {
             uniform_dir(&mut rng)
         };
-        records.push(Record {
-            wo,
-            material: mi as u32,
-            wi,
-            uc: rng.r#gen(),
-            u: [rng.r#gen(), rng.r#gen()],
-            pad: [0.0; 2],
-        });
+        records.push(record(&mut rng, wo, mi, wi));
         cells.push(None);
     }
     const PER_CELL: usize = 256;
@@ -317,14 +322,7 @@ pub fn build_batch(model: &Model, opts: &Options, model_index: usize) -> Batch {
                     2 => special_dir(&mut rng),
                     _ => uniform_dir(&mut rng),
                 };
-                records.push(Record {
-                    wo,
-                    material: mi as u32,
-                    wi,
-                    uc: rng.r#gen(),
-                    u: [rng.r#gen(), rng.r#gen()],
-                    pad: [0.0; 2],
-                });
+                records.push(record(&mut rng, wo, mi, wi));
                 cells.push(Some((ai, ci)));
             }
         }
