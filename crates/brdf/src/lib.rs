@@ -38,6 +38,7 @@ pub mod plastic;
 pub mod reflection;
 pub mod sample;
 pub mod sampling;
+pub mod simplify;
 pub mod special;
 
 pub use bsdf::{Bsdf, Bxdf, FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION, Sample};

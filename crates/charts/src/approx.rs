@@ -7,8 +7,10 @@
 //! approximation, so the "error" is the model difference); Oren–Nayar vs Lambert; Kulla–Conty
 //! multiscatter on vs off; exact Beckmann Λ vs Walter's rational fit (Walter et al. 2007 eq. 27).
 //!
-//! - Cost: CPU nanoseconds per `eval` (single thread, minimum of several passes over the same
-//!   direction pairs).
+//! - Cost: CPU nanoseconds per `eval` (`specula_brdf::simplify::ns_per_eval`: single thread,
+//!   minimum of several passes over the same direction pairs).
+//! - Errors: `specula_brdf::simplify::approximation_error`, the one metric (also what
+//!   `specula simplify` decides by):
 //! - Relative L2 of f·cos: √(Σₖ ∫ Σ_c (f_a − f_r)² cos²θi dωi / Σₖ ∫ Σ_c f_r² cos²θi dωi)
 //!   over 8 view directions μo,k = (k + ½)/8 (uniform in μo), each integral estimated from the
 //!   same stratified samples of the defensive mixture ½ p_ref + ½ cos θi/π (the reference's
@@ -20,16 +22,15 @@
 use crate::figure::{
     Csv, DrawResult, FONT, Field, Figure, de, frame, legend, log_log, series_colour,
 };
-use crate::measure::{avg, dir_from_mu, log_space, ns_per_call, stratified};
-use glam::Vec3;
+use crate::measure::log_space;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use specula_brdf::fresnel::FresnelMode;
 use specula_brdf::masking::Masking;
 use specula_brdf::material::{BsdfKind, MaterialDesc};
 use specula_brdf::microfacet::{DistributionKind, LambdaMode};
-use specula_brdf::sampling::cosine_hemisphere_pdf;
-use specula_brdf::{Bsdf, Bxdf};
+use specula_brdf::Bsdf;
+use specula_brdf::simplify::{approximation_error, ns_per_eval};
 
 /// Measured figures of one variant at one parameter value.
 #[derive(Clone, Debug, PartialEq)]
@@ -169,65 +170,6 @@ pub struct Settings {
     pub reps: usize,
 }
 
-const MU_NODES: usize = 8;
-
-/// (relative L2 of f·cos, worst albedo difference) of `approx` against `reference`.
-fn compare(reference: &Bsdf, approx: &Bsdf, strata: usize) -> (f64, f64) {
-    let (mut num, mut den, mut worst_albedo) = (0.0, 0.0, 0.0_f64);
-    for k in 0..MU_NODES {
-        let wo = dir_from_mu((k as f64 + 0.5) / MU_NODES as f64);
-        let samples = stratified(strata, 17 + k as u64);
-        let n = samples.len() as f64;
-        let (mut sn, mut sd, mut ea, mut er) = (0.0, 0.0, 0.0, 0.0);
-        for (uc, u) in &samples {
-            // Defensive mixture: strata with uc < ½ use the reference's sampler (its uc
-            // rescaled), the others the cosine hemisphere.
-            let wi = if *uc < 0.5 {
-                match reference.sample(wo, 2.0 * uc, *u) {
-                    Some(s) if !s.is_delta() => s.wi,
-                    _ => continue,
-                }
-            } else {
-                specula_brdf::sampling::square_to_cosine_hemisphere(*u)
-            };
-            if wi.z <= 0.0 {
-                continue;
-            }
-            let p = 0.5 * f64::from(reference.pdf(wo, wi))
-                + 0.5 * f64::from(cosine_hemisphere_pdf(wi.z));
-            if p <= 0.0 || !p.is_finite() {
-                continue;
-            }
-            let c = f64::from(wi.z);
-            let fr = reference.eval(wo, wi);
-            let fa = approx.eval(wo, wi);
-            let d = fa - fr;
-            let sq =
-                |v: Vec3| f64::from(v.x).powi(2) + f64::from(v.y).powi(2) + f64::from(v.z).powi(2);
-            sn += sq(d) * c * c / p;
-            sd += sq(fr) * c * c / p;
-            ea += avg(fa) * c / p;
-            er += avg(fr) * c / p;
-        }
-        num += sn / n;
-        den += sd / n;
-        worst_albedo = worst_albedo.max(((ea - er) / n).abs());
-    }
-    ((num / den.max(f64::MIN_POSITIVE)).sqrt(), worst_albedo)
-}
-
-fn eval_cost(bsdf: &Bsdf, reps: usize) -> f64 {
-    let pairs: Vec<(Vec3, Vec3)> = stratified(48, 5)
-        .iter()
-        .enumerate()
-        .map(|(i, (_, u))| {
-            let wo = dir_from_mu(((i % 97) as f64 + 0.5) / 97.0);
-            (wo, specula_brdf::sampling::square_to_cosine_hemisphere(*u))
-        })
-        .collect();
-    ns_per_call(&pairs, reps, |(wo, wi)| bsdf.eval(*wo, *wi))
-}
-
 /// Measures every family.
 pub fn measure(s: &Settings) -> Vec<Family> {
     families()
@@ -251,11 +193,14 @@ pub fn measure(s: &Settings) -> Vec<Family> {
                     let (rel_l2, albedo_err) = if i == 0 {
                         (0.0, 0.0)
                     } else {
-                        compare(&bsdfs[0], b, s.strata)
+                        {
+                        let e = approximation_error(&bsdfs[0], b, s.strata);
+                        (e.shape, e.albedo)
+                    }
                     };
                     series[i].points.push(Point {
                         param: v,
-                        ns_per_eval: eval_cost(b, s.reps),
+                        ns_per_eval: ns_per_eval(b, s.reps),
                         rel_l2,
                         albedo_err,
                     });
