@@ -8,6 +8,7 @@
 //! - [`failure`]: where methods fail, heatmaps over (α, cos θo) (`failure-*.*`);
 //! - [`renderers`]: path-tracer error against wall time (`renderers.*`, GPU).
 //!
+//! [`kernels`] measures specialised against generic pipelines (`specula bench kernels`).
 //! [`stability`] draws the coarse CPU–GPU chart of `specula conformance --report`.
 //! [`figure`] holds what every chart shares (fonts, both output formats, provenance, heatmaps
 //! with colour bars, CSV).
@@ -16,6 +17,7 @@ pub mod approx;
 pub mod error;
 pub mod failure;
 pub mod figure;
+pub mod kernels;
 pub mod measure;
 pub mod renderers;
 pub mod samplers;

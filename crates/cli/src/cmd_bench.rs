@@ -25,6 +25,9 @@ pub enum BenchCommand {
     Brdf(BrdfArgs),
     /// Msamples/s and time to 1% relative RMSE of the path tracer.
     Render(crate::cmd_render::BenchRenderArgs),
+    /// Specialised against generic (all-features) pipelines of both renderers: compile time
+    /// and speed on the bundled scenes (`specula_charts::kernels`).
+    Kernels(crate::cmd_kernels::KernelsArgs),
 }
 
 #[derive(Debug, clap::Args)]
@@ -87,6 +90,7 @@ pub fn run(cmd: &BenchCommand) -> anyhow::Result<bool> {
     let args = match cmd {
         BenchCommand::Brdf(a) => a,
         BenchCommand::Render(a) => return crate::cmd_render::run_bench(a),
+        BenchCommand::Kernels(a) => return crate::cmd_kernels::run(a),
     };
     let threads = args
         .threads

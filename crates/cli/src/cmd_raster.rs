@@ -45,6 +45,9 @@ pub struct RasterArgs {
     /// PNG display curve after the exposure.
     #[arg(long, value_enum, default_value_t = TonemapArg::Filmic)]
     pub tonemap: TonemapArg,
+    /// Replace each material by the cheapest model within TOL (`specula simplify`).
+    #[arg(long, value_name = "TOL")]
+    pub simplify: Option<f64>,
     /// Multisampling: 1 or 4 samples per pixel.
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=4))]
     pub msaa: u32,
@@ -83,7 +86,8 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
     if !args.exposure.is_finite() {
         bail!("--exposure must be a finite number of stops");
     }
-    let scene = load_scene(&path, args.env.as_deref())?;
+    let mut scene = load_scene(&path, args.env.as_deref())?;
+    crate::cmd_simplify::apply(&mut scene, args.simplify)?;
     let (width, height) = resolution(args.width, args.height, scene.camera.aspect);
     let settings = RasterSettings {
         width,

@@ -70,6 +70,9 @@ pub struct RenderArgs {
     /// PNG display curve after the exposure.
     #[arg(long, value_enum, default_value_t = TonemapArg::Filmic)]
     pub tonemap: TonemapArg,
+    /// Replace each material by the cheapest model within TOL (`specula simplify`).
+    #[arg(long, value_name = "TOL")]
+    pub simplify: Option<f64>,
 }
 
 /// The `--tonemap` values (`specula_gpu::output::Tonemap`).
@@ -253,7 +256,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     if args.width == Some(0) || args.height == Some(0) {
         bail!("--width and --height must be at least 1");
     }
-    let scene = load_scene(&path, args.env.as_deref())?;
+    let mut scene = load_scene(&path, args.env.as_deref())?;
+    crate::cmd_simplify::apply(&mut scene, args.simplify)?;
     let (width, height) = resolution(args.width, args.height, scene.camera.aspect);
     let settings = RenderSettings {
         width,

@@ -1,12 +1,15 @@
-//! `specula` — the command-line front end: render, raster, eval, bench, conformance, chart.
+//! `specula` — the command-line front end: render, raster, eval, bench, conformance, chart,
+//! simplify.
 //! Thin by design: argument parsing and printing; the logic lives in the library crates.
 
 mod cmd_bench;
 mod cmd_chart;
 mod cmd_conformance;
 mod cmd_eval;
+mod cmd_kernels;
 mod cmd_raster;
 mod cmd_render;
+mod cmd_simplify;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -37,6 +40,9 @@ enum Command {
     Conformance(cmd_conformance::ConformanceArgs),
     /// Speed against accuracy: measure and write every chart (SVG, PNG, CSV) to docs/charts/.
     Chart(cmd_chart::ChartArgs),
+    /// Replace each material by the cheapest model within TOL; print each decision, its error
+    /// and the CPU speed gained.
+    Simplify(cmd_simplify::SimplifyArgs),
 }
 
 fn main() -> ExitCode {
@@ -60,6 +66,7 @@ fn main() -> ExitCode {
         Command::Bench(b) => cmd_bench::run(b),
         Command::Conformance(a) => cmd_conformance::run(a),
         Command::Chart(a) => cmd_chart::run(a),
+        Command::Simplify(a) => cmd_simplify::run(a),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -11,6 +11,7 @@
 //!   what is accepted, skipped or refused.
 //! - [`Environment::load`], [`Environment::constant`], [`Environment::parse_arg`].
 //! - [`Scene::synthetic_grid`] generates large meshes for memory/BVH tests.
+//! - [`simplify::simplify_materials`] applies `--simplify TOL` to every material.
 //! - [`Scene::gpu_bytes`] counts GPU bytes; the per-triangle budget is in [`scene`].
 //!
 //! Conventions: world +Y up, right-handed (glTF); front faces wind counter-clockwise; radiance in
@@ -30,6 +31,7 @@ pub mod gltf_rules;
 pub mod light;
 pub mod material;
 pub mod scene;
+pub mod simplify;
 pub mod texture;
 mod uri;
 

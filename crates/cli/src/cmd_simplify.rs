@@ -1,0 +1,107 @@
+//! `specula simplify [SCENE] --tol TOL`: replaces each material of the scene by the cheapest
+//! model within TOL of it (`specula_brdf::simplify`: the error metric and the substitutions;
+//! `specula_scene::simplify`: the per-scene rules) and prints each decision with its measured
+//! error, then each material's CPU cost per `eval` before and after (one thread, best of 5
+//! passes over 48² direction pairs: `specula_brdf::simplify::ns_per_eval`).
+//!
+//! `specula render --simplify TOL` and `specula raster --simplify TOL` call [`apply`].
+
+use crate::cmd_render::{load_scene, scene_path};
+use anyhow::bail;
+use specula_brdf::simplify::ns_per_eval;
+use specula_scene::Scene;
+use specula_scene::simplify::{MaterialSimplification, simplify_materials};
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct SimplifyArgs {
+    /// glTF scene (.gltf/.glb); default: the bundled assets/showcase.gltf.
+    pub scene: Option<PathBuf>,
+    /// Largest accepted error (relative L2 of f·cos, angular spread in radians for a delta
+    /// lobe, and absolute albedo difference), 0 < TOL ≤ 1.
+    #[arg(long)]
+    pub tol: f64,
+}
+
+fn check_tol(flag: &str, tol: f64) -> anyhow::Result<()> {
+    if !(tol.is_finite() && tol > 0.0 && tol <= 1.0) {
+        bail!("{flag} {tol}: allowed range 0 < TOL ≤ 1");
+    }
+    Ok(())
+}
+
+/// `--simplify TOL` of `render` and `raster`: simplifies the scene's materials in place and
+/// prints one line on stderr per material that changed.
+pub fn apply(scene: &mut Scene, tol: Option<f64>) -> anyhow::Result<()> {
+    let Some(tol) = tol else {
+        return Ok(());
+    };
+    check_tol("--simplify", tol)?;
+    for r in simplify_materials(scene, tol) {
+        let kept: Vec<&str> = r
+            .result
+            .decisions
+            .iter()
+            .filter(|d| d.accepted)
+            .map(|d| d.change)
+            .collect();
+        if !kept.is_empty() {
+            let e = r.result.error();
+            eprintln!(
+                "simplify: material \"{}\": {} (error {:.2e}, albedo {:.2e})",
+                r.name,
+                kept.join(", "),
+                e.shape,
+                e.albedo
+            );
+        }
+    }
+    Ok(())
+}
+
+fn print_material(r: &MaterialSimplification, tol: f64) {
+    println!("material \"{}\" ({:?}):", r.name, r.full.bsdf);
+    if r.result.decisions.is_empty() {
+        println!("  nothing to simplify");
+        return;
+    }
+    for d in &r.result.decisions {
+        let shape = if d.change.contains("delta") {
+            format!("spread {:.2e} rad", d.error.shape)
+        } else {
+            format!("rel. L2 {:.2e}", d.error.shape)
+        };
+        println!(
+            "  {:<34} {shape}, albedo {:.2e}: {}",
+            d.change,
+            d.error.albedo,
+            if d.accepted {
+                "kept".to_string()
+            } else {
+                format!("rejected (> {tol})")
+            }
+        );
+    }
+    let before = ns_per_eval(&r.full.build(), 5);
+    let after = ns_per_eval(&r.result.desc.build(), 5);
+    println!(
+        "  CPU eval: {before:.1} → {after:.1} ns ({:.2}× the speed)",
+        before / after.max(1e-3)
+    );
+}
+
+/// `specula simplify`.
+pub fn run(args: &SimplifyArgs) -> anyhow::Result<bool> {
+    check_tol("--tol", args.tol)?;
+    let path = scene_path(args.scene.as_deref());
+    let mut scene = load_scene(&path, None)?;
+    println!(
+        "{}: TOL {} (errors against the full model: relative L2 of f·cos, or the angular spread of a lobe made a delta; worst directional-albedo difference)",
+        path.display(),
+        args.tol
+    );
+    for r in simplify_materials(&mut scene, args.tol) {
+        print_material(&r, args.tol);
+    }
+    Ok(true)
+}
