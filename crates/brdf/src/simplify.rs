@@ -37,9 +37,13 @@
 //! 6. the exact Beckmann Λ becomes Walter's rational fit (Walter et al. 2007 eq. 27).
 //!
 //! A substitution is accepted when both its relative L2 (or spread) and its albedo error are
-//! below TOL. [`Constraints`] keeps α fixed for a material whose roughness a texture modulates.
+//! below TOL and it is not slower: its cost (by default [`measured_cost`], CPU ns per `eval`)
+//! is at most (1 + [`COST_MARGIN`]) × the current model's. Which model is fastest depends on
+//! the code, not only on the formula (the CPU's SIMD kernel covers GGX with correlated
+//! masking, so separable masking is slower there), hence a measurement rather than a rule.
+//! [`Constraints`] keeps α fixed for a material whose roughness a texture modulates.
 
-use crate::bsdf::{Bsdf, BSDF_TRANSMISSION, Bxdf, FLAG_TRANSMISSION};
+use crate::bsdf::{BSDF_TRANSMISSION, Bsdf, Bxdf, FLAG_TRANSMISSION};
 use crate::fresnel::FresnelMode;
 use crate::masking::Masking;
 use crate::material::{BsdfKind, MaterialDesc};
@@ -290,6 +294,15 @@ pub struct Constraints {
     pub textured_reflectance: bool,
 }
 
+/// A substitution whose cost exceeds the current model's by more than this fraction is
+/// refused (the margin absorbs timing noise: the minimum of 9 passes varies by ≈ 1 %).
+pub const COST_MARGIN: f64 = 0.03;
+
+/// The default cost of [`simplify`]: CPU ns per `eval` ([`ns_per_eval`], best of 9 passes).
+pub fn measured_cost(b: &Bsdf) -> f64 {
+    ns_per_eval(b, 9)
+}
+
 /// One substitution tried by [`simplify`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Decision {
@@ -297,8 +310,22 @@ pub struct Decision {
     pub change: &'static str,
     /// The error against the full model with this and every earlier accepted substitution.
     pub error: ApproxError,
-    /// Was it below TOL (and kept)?
+    /// Cost of the model before and with this substitution (the cost function's unit).
+    pub cost: (f64, f64),
+    /// Within TOL and not slower (kept)?
     pub accepted: bool,
+}
+
+impl Decision {
+    /// Is the error below `tol`?
+    pub fn within(&self, tol: f64) -> bool {
+        self.error.shape < tol && self.error.albedo < tol
+    }
+
+    /// Is the substitution slower than the model it replaces (beyond [`COST_MARGIN`])?
+    pub fn slower(&self) -> bool {
+        self.cost.1 > self.cost.0 * (1.0 + COST_MARGIN)
+    }
 }
 
 /// The result of [`simplify`].
@@ -410,9 +437,16 @@ pub fn desc_error(full: &MaterialDesc, approx: &MaterialDesc, strata: usize) -> 
     }
 }
 
-/// The cheapest model within `tol` of `desc` (module doc), measured with `strata²` samples per
-/// view direction ([`STRATA`] in the tools).
-pub fn simplify(desc: &MaterialDesc, tol: f64, c: &Constraints, strata: usize) -> Simplified {
+/// The cheapest model within `tol` of `desc` (module doc), errors measured with `strata²`
+/// samples per view direction ([`STRATA`] in the tools), cost by `cost` ([`measured_cost`] in
+/// the tools).
+pub fn simplify(
+    desc: &MaterialDesc,
+    tol: f64,
+    c: &Constraints,
+    strata: usize,
+    cost: impl Fn(&Bsdf) -> f64,
+) -> Simplified {
     let measured = |d: &MaterialDesc| {
         if c.textured_reflectance && d.bsdf != BsdfKind::Conductor {
             MaterialDesc {
@@ -425,21 +459,27 @@ pub fn simplify(desc: &MaterialDesc, tol: f64, c: &Constraints, strata: usize) -
     };
     let full = measured(desc);
     let mut current = desc.clone();
+    let mut current_cost = cost(&current.build());
     let mut decisions = Vec::new();
     for (change, substitute) in CANDIDATES {
         let Some(candidate) = substitute(&current, c) else {
             continue;
         };
-        let error = desc_error(&full, &measured(&candidate), strata);
-        let accepted = error.shape < tol && error.albedo < tol;
-        decisions.push(Decision {
+        let mut d = Decision {
             change,
-            error,
-            accepted,
-        });
-        if accepted {
-            current = candidate;
+            error: desc_error(&full, &measured(&candidate), strata),
+            cost: (current_cost, current_cost),
+            accepted: false,
+        };
+        if d.within(tol) {
+            d.cost.1 = cost(&candidate.build());
+            d.accepted = !d.slower();
         }
+        if d.accepted {
+            current = candidate;
+            current_cost = d.cost.1;
+        }
+        decisions.push(d);
     }
     Simplified {
         desc: current,
@@ -495,7 +535,10 @@ mod tests {
             })
             .fold(0.0, f64::max);
         assert!(expected > 1e-3, "Schlick differs from exact at grazing");
-        assert!((e.albedo - expected).abs() < 2.0 / 1024.0, "{e:?} vs {expected}");
+        assert!(
+            (e.albedo - expected).abs() < 2.0 / 1024.0,
+            "{e:?} vs {expected}"
+        );
         assert!(e.shape > 0.0 && e.shape < 0.1, "{e:?}");
     }
 
@@ -510,6 +553,9 @@ mod tests {
         let (small, large) = (at(0.005), at(0.05));
         assert!(small < 0.02, "{small}");
         let ratio = large / small;
-        assert!((5.0..20.0).contains(&ratio), "spread ratio {ratio} for α ×10");
+        assert!(
+            (5.0..20.0).contains(&ratio),
+            "spread ratio {ratio} for α ×10"
+        );
     }
 }

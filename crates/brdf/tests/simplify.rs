@@ -2,8 +2,15 @@
 //! the full model is below TOL, and the error it reports holds up under a finer, independent
 //! quadrature.
 
-use specula_brdf::MaterialDesc;
+use specula_brdf::masking::Masking;
 use specula_brdf::simplify::{Constraints, STRATA, desc_error, simplify};
+use specula_brdf::{Bsdf, MaterialDesc};
+
+/// Every model costs the same: the tests of the error logic must not depend on timings (the
+/// cost rule has its own test below).
+fn flat(_: &Bsdf) -> f64 {
+    1.0
+}
 
 fn mat(json: &str) -> MaterialDesc {
     MaterialDesc::from_json_str(json).unwrap()
@@ -12,7 +19,7 @@ fn mat(json: &str) -> MaterialDesc {
 /// The changes `simplify` accepted.
 fn accepted(json: &str, tol: f64, c: Constraints) -> (MaterialDesc, Vec<&'static str>) {
     let d = mat(json);
-    let s = simplify(&d, tol, &c, STRATA);
+    let s = simplify(&d, tol, &c, STRATA, flat);
     // The final model's error, re-measured with twice the strata per axis (other jitter, 4×
     // the samples): the stratified estimates differ by their quadrature noise, well under 10 %
     // of TOL at these sample counts (the approximation chart's estimates at 96² vs 192² agree
@@ -25,11 +32,7 @@ fn accepted(json: &str, tol: f64, c: Constraints) -> (MaterialDesc, Vec<&'static
         s.error()
     );
     for d in &s.decisions {
-        assert_eq!(
-            d.accepted,
-            d.error.shape < tol && d.error.albedo < tol,
-            "{d:?}"
-        );
+        assert_eq!(d.accepted, d.within(tol) && !d.slower(), "{d:?}");
     }
     let names = s
         .decisions
@@ -116,4 +119,24 @@ fn separable_masking_and_single_scattering_at_low_alpha_only() {
     assert!(!a.contains(&"multiscatter → single scattering"), "{a:?}");
     assert!(!a.contains(&"Smith correlated → separable"), "{a:?}");
     assert!(d.multiscatter);
+}
+
+#[test]
+fn a_slower_substitution_is_refused_even_within_tol() {
+    // Separable masking within TOL (as above) but made to cost twice as much: refused; the
+    // multiscatter drop after it is still taken.
+    let d = mat(r#"{"bsdf":"conductor","metal":"Cu","alpha":0.02,"multiscatter":true}"#);
+    let cost = |b: &Bsdf| match b {
+        Bsdf::Conductor(c) if c.masking == Masking::SmithSeparable => 2.0,
+        _ => 1.0,
+    };
+    let s = simplify(&d, 0.05, &Constraints::default(), STRATA, cost);
+    let sep = s
+        .decisions
+        .iter()
+        .find(|x| x.change == "Smith correlated → separable")
+        .expect("tried");
+    assert!(sep.within(0.05) && sep.slower() && !sep.accepted, "{sep:?}");
+    assert_eq!(s.desc.masking, Masking::SmithCorrelated);
+    assert!(!s.desc.multiscatter, "{:?}", s.decisions);
 }

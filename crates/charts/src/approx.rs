@@ -25,11 +25,11 @@ use crate::figure::{
 use crate::measure::log_space;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use specula_brdf::Bsdf;
 use specula_brdf::fresnel::FresnelMode;
 use specula_brdf::masking::Masking;
 use specula_brdf::material::{BsdfKind, MaterialDesc};
 use specula_brdf::microfacet::{DistributionKind, LambdaMode};
-use specula_brdf::Bsdf;
 use specula_brdf::simplify::{approximation_error, ns_per_eval};
 
 /// Measured figures of one variant at one parameter value.
@@ -194,9 +194,9 @@ pub fn measure(s: &Settings) -> Vec<Family> {
                         (0.0, 0.0)
                     } else {
                         {
-                        let e = approximation_error(&bsdfs[0], b, s.strata);
-                        (e.shape, e.albedo)
-                    }
+                            let e = approximation_error(&bsdfs[0], b, s.strata);
+                            (e.shape, e.albedo)
+                        }
                     };
                     series[i].points.push(Point {
                         param: v,

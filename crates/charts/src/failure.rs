@@ -95,6 +95,8 @@ pub struct ModelGrid {
     pub f64_absent: Option<String>,
     /// Why the GPU comparison is absent, if it is.
     pub gpu_absent: Option<String>,
+    /// The worst CPU–GPU probe of the grid: which value, its inputs and both results.
+    pub gpu_worst: Option<String>,
 }
 
 /// The figures of one cell.
@@ -352,15 +354,19 @@ pub fn measure(s: &Settings, gpu: Result<&GpuContext, String>) -> Vec<ModelGrid>
                     Err(why) => f64_absent = Some(why),
                 }
             }
-            let gpu_absent = match &kernel {
-                Err(why) => Some(why.clone()),
-                Ok((ctx, k)) => gpu_compare(ctx, k, &bsdfs, &probes, &mut cells).err(),
+            let (gpu_absent, gpu_worst) = match &kernel {
+                Err(why) => (Some(why.clone()), None),
+                Ok((ctx, k)) => match gpu_compare(ctx, k, &bsdfs, &probes, &mut cells) {
+                    Ok(w) => (None, w),
+                    Err(e) => (Some(e), None),
+                },
             };
             ModelGrid {
                 name,
                 cells,
                 f64_absent,
                 gpu_absent,
+                gpu_worst,
             }
         })
         .collect()
@@ -368,13 +374,15 @@ pub fn measure(s: &Settings, gpu: Result<&GpuContext, String>) -> Vec<ModelGrid>
 
 type Probes = [(usize, usize, Vec<Probe>)];
 
+/// Compares the GPU's results with the CPU's at every probe; returns the worst probe of the
+/// grid described (which value, the inputs, both results).
 fn gpu_compare(
     ctx: &GpuContext,
     kernel: &ConformanceKernel,
     bsdfs: &[Bsdf],
     probes: &Probes,
     cells: &mut [Vec<CellStats>],
-) -> Result<(), String> {
+) -> Result<Option<String>, String> {
     let materials: Vec<GpuMaterial> = bsdfs.iter().map(GpuMaterial::from_bsdf).collect();
     let mut records = Vec::new();
     for (ia, _, ps) in probes {
@@ -393,31 +401,54 @@ fn gpu_compare(
         .run(ctx, &materials, &records)
         .map_err(|e| format!("CPU vs GPU: {e}"))?;
     let mut k = 0;
+    let mut grid_worst: (f64, Option<String>) = (0.0, None);
     for (ia, ic, ps) in probes {
         let b = &bsdfs[*ia];
         let mut worst: f64 = 0.0;
         for p in ps {
             let g = &out[k];
             k += 1;
+            // (relative error, what, CPU, GPU) of each compared value.
+            let mut diffs: Vec<(f64, String, f64, f64)> = Vec::new();
             let f = b.eval(p.wo, p.wi);
             for c in 0..3 {
-                worst = worst.max(rel(f64::from(g.f[c]), f64::from(f[c])));
+                let (cpu, gpu) = (f64::from(f[c]), f64::from(g.f[c]));
+                diffs.push((rel(gpu, cpu), format!("f[{c}]"), cpu, gpu));
             }
-            worst = worst.max(rel(f64::from(g.pdf), f64::from(b.pdf(p.wo, p.wi))));
+            let (cpu, gpu) = (f64::from(b.pdf(p.wo, p.wi)), f64::from(g.pdf));
+            diffs.push((rel(gpu, cpu), "pdf".into(), cpu, gpu));
             match (b.sample(p.wo, p.uc, p.u), g.s_valid != 0) {
                 (Some(s), true) => {
                     for c in 0..3 {
-                        worst = worst.max(rel(f64::from(g.s_weight[c]), f64::from(s.weight[c])));
+                        let (cpu, gpu) = (f64::from(s.weight[c]), f64::from(g.s_weight[c]));
+                        diffs.push((rel(gpu, cpu), format!("sample weight[{c}]"), cpu, gpu));
                     }
                 }
                 (None, false) => {}
                 // One side found a sample and the other did not: a decision mismatch.
-                _ => worst = worst.max(1.0),
+                (cpu, _) => diffs.push((
+                    1.0,
+                    "sample found on one side only".into(),
+                    f64::from(u8::from(cpu.is_some())),
+                    f64::from(g.s_valid),
+                )),
+            }
+            for (e, what, cpu, gpu) in diffs {
+                worst = worst.max(e);
+                if e > grid_worst.0 {
+                    grid_worst = (
+                        e,
+                        Some(format!(
+                            "{e:.2e} in {what} at α = {:.4}, wo = {:?}, wi = {:?}, uc = {}, u = {:?}: CPU {cpu:e}, GPU {gpu:e}",
+                            cells[*ia][*ic].alpha, p.wo, p.wi, p.uc, p.u
+                        )),
+                    );
+                }
             }
         }
         cells[*ia][*ic].gpu_err = worst;
     }
-    Ok(())
+    Ok(grid_worst.1)
 }
 
 /// The CSV of every cell of every model.

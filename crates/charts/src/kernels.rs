@@ -6,9 +6,10 @@
 //! the one a pipeline gets from the override constants' "every kind, read the mode from the
 //! material" values.
 //!
-//! - Compile time: wall time of `PathTracer::new` (pipeline creation: naga → SPIR-V → the
-//!   driver's compile) and of `Rasterizer::new` + the first frame (lavapipe compiles the
-//!   raster pipelines at first use). Run with `MESA_SHADER_CACHE_DISABLE=true` for cold
+//! - Compile time: wall time to the first image, which is when lavapipe compiles (it compiles
+//!   a pipeline at its first use, not at creation: `PathTracer::new` alone took 1.4 s of the
+//!   showcase's generic compile): `PathTracer::new` + a 1-spp render at 8×8, and
+//!   `Rasterizer::new` + the first frame. Run with `MESA_SHADER_CACHE_DISABLE=true` for cold
 //!   compiles (`specula bench kernels` prints whether the variable is set).
 //! - Speed: path tracer Msamples/s at the given size and spp (depth 8, MIS), raster mean frame
 //!   time over `frames` frames; the two variants alternate `rounds` times and each figure is
@@ -72,6 +73,14 @@ fn path_tracer_row(
     let compile = |spec: KernelSpec| -> Result<(PathTracer, f64), ChartError> {
         let t = Instant::now();
         let p = PathTracer::new(ctx, spec).map_err(gpu_err("compiling the path tracer"))?;
+        let first = RenderSettings {
+            width: 8,
+            height: 8,
+            budget: Budget::Samples(1),
+            ..RenderSettings::default()
+        };
+        p.render(ctx, &gpu, &first, |_| {})
+            .map_err(gpu_err("rendering"))?;
         Ok((p, t.elapsed().as_secs_f64()))
     };
     let (special, cs) = compile(gpu.spec)?;

@@ -29,6 +29,9 @@ use figure::Provenance;
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// TOL of the renderer chart's simplified curve.
+pub const RENDER_SIMPLIFY_TOL: f64 = 0.05;
+
 /// What `specula chart` does.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Options {
@@ -38,6 +41,22 @@ pub struct Options {
     pub quick: bool,
     /// The command line to print on the charts.
     pub command: String,
+    /// Only these parts ([`PARTS`]); empty: all.
+    pub only: Vec<String>,
+}
+
+/// The parts of [`run`], in order, as `--only` names them.
+pub const PARTS: [&str; 5] = ["approx", "samplers", "failure", "renderers", "stability"];
+
+/// Resident set size of this process (VmRSS), MiB; 0 where /proc is missing.
+pub fn rss_mib() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            let line = s.lines().find(|l| l.starts_with("VmRSS:"))?.to_string();
+            line.split_whitespace().nth(1)?.parse::<f64>().ok()
+        })
+        .map_or(0.0, |kb| kb / 1024.0)
 }
 
 /// What [`run`] wrote.
@@ -59,7 +78,14 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
     let gpu = if opts.quick {
         Err("skipped in --quick".to_string())
     } else {
-        specula_gpu::GpuContext::new().map_err(|e| e.to_string())
+        let needs_gpu = ["failure", "renderers", "stability"]
+            .iter()
+            .any(|p| opts.only.is_empty() || opts.only.iter().any(|o| o == p));
+        if needs_gpu {
+            specula_gpu::GpuContext::new().map_err(|e| e.to_string())
+        } else {
+            Err("not needed by the parts asked for".to_string())
+        }
     };
     let prov = Provenance {
         cpu: format!(
@@ -80,140 +106,157 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
         summary.skipped.push(format!("GPU parts: {why}"));
     }
 
-    let t = Instant::now();
-    let settings = if opts.quick {
-        approx::Settings {
-            params: 3,
-            strata: 16,
-            reps: 1,
-        }
-    } else {
-        approx::Settings {
-            params: 10,
-            strata: 96,
-            reps: 5,
-        }
-    };
-    let fams = approx::measure(&settings);
-    let fig = approx::ApproxFigure {
-        families: &fams,
-        foot: prov.line(false),
-        subtitle: format!(
-            "Relative L2 of f·cos over the hemisphere (circles, solid) and worst directional-albedo difference (triangles, dashed) against the family's reference, over 8 view directions μo = (k+½)/8; {}² stratified samples each",
-            settings.strata
-        ),
-    };
-    summary
-        .files
-        .extend(figure::save(&fig, &opts.out, "brdf-approximations")?);
-    summary
-        .files
-        .push(approx::csv(&fams).save(&opts.out, "brdf-approximations")?);
-    log(&format!(
-        "BRDF approximations: {:.1} s",
-        t.elapsed().as_secs_f64()
-    ));
+    let want = |part: &str| opts.only.is_empty() || opts.only.iter().any(|o| o == part);
+    let mut log = |line: &str| log(&format!("{line} (RSS {:.0} MiB)", rss_mib()));
 
-    let t = Instant::now();
-    let settings = if opts.quick {
-        samplers::Settings {
-            alphas: 3,
-            strata: 24,
-            reps: 1,
-        }
-    } else {
-        samplers::Settings {
-            alphas: 12,
-            strata: 128,
-            reps: 3,
-        }
-    };
-    let pts = samplers::measure(&settings);
-    let fig = samplers::SamplerFigure {
-        points: &pts,
-        foot: prov.line(false),
-        subtitle: format!(
-            "Conductor lobe, F = 1, Smith correlated masking, cos θo = {}; {} independent samples per point; time per sample includes eval (1 thread); points whose estimate misses the best sampler's by > 4 SE (the lobe never hit) are not drawn",
-            samplers::MU_O,
-            settings.strata * settings.strata
-        ),
-    };
-    summary
-        .files
-        .extend(figure::save(&fig, &opts.out, "samplers")?);
-    summary
-        .files
-        .push(samplers::csv(&pts).save(&opts.out, "samplers")?);
-    log(&format!("samplers: {:.1} s", t.elapsed().as_secs_f64()));
-
-    let t = Instant::now();
-    let settings = if opts.quick {
-        failure::Settings {
-            cells: 12,
-            strata: 6,
-            probes: 2,
-            f64_reference: false,
-        }
-    } else {
-        failure::Settings {
-            cells: 48,
-            strata: 12,
-            probes: 6,
-            f64_reference: true,
-        }
-    };
-    let grids = failure::measure(&settings, gpu.as_ref().map_err(Clone::clone));
-    let foot = prov.line(false);
-    let gpu_foot = prov.line(true);
-    for (stem, fig) in failure::figures(&grids, &foot, &gpu_foot, settings.strata * settings.strata)
-    {
-        summary.files.extend(figure::save(&fig, &opts.out, stem)?);
-    }
-    summary
-        .files
-        .push(failure::csv(&grids).save(&opts.out, "failure")?);
-    log(&format!(
-        "failure heatmaps ({0}×{0} cells): {1:.1} s",
-        settings.cells,
-        t.elapsed().as_secs_f64()
-    ));
-
-    let t = Instant::now();
-    let render_settings = renderers::Settings {
-        width: 64,
-        height: 48,
-        spps: vec![1, 2, 4, 8, 16, 32],
-        reference_spp: 256,
-    };
-    let curves = match &gpu {
-        Ok(ctx) => renderers::measure(ctx, &render_settings, &mut log).map_err(|e| e.to_string()),
-        Err(why) => Err(why.clone()),
-    };
-    if let Err(why) = &curves {
-        summary.skipped.push(format!("renderer chart: {why}"));
-    }
-    let fig = renderers::RendererFigure {
-        curves: curves.as_deref().map_err(Clone::clone),
-        foot: prov.line(true),
-        subtitle: format!(
-            "GPU path tracer, {}×{}, max depth 8; reference: MIS at {} spp (another seed; its noise adds ≈ √(1 + spp/ref spp) to each error); points at {:?} spp",
-            render_settings.width,
-            render_settings.height,
-            render_settings.reference_spp,
-            render_settings.spps
-        ),
-    };
-    summary
-        .files
-        .extend(figure::save(&fig, &opts.out, "renderers")?);
-    if let Ok(c) = &curves {
+    if want("approx") {
+        let t = Instant::now();
+        let settings = if opts.quick {
+            approx::Settings {
+                params: 3,
+                strata: 16,
+                reps: 1,
+            }
+        } else {
+            approx::Settings {
+                params: 10,
+                strata: 96,
+                reps: 5,
+            }
+        };
+        let fams = approx::measure(&settings);
+        let fig = approx::ApproxFigure {
+            families: &fams,
+            foot: prov.line(false),
+            subtitle: format!(
+                "Relative L2 of f·cos over the hemisphere (circles, solid) and worst directional-albedo difference (triangles, dashed) against the family's reference, over 8 view directions μo = (k+½)/8; {}² stratified samples each",
+                settings.strata
+            ),
+        };
         summary
             .files
-            .push(renderers::csv(c).save(&opts.out, "renderers")?);
+            .extend(figure::save(&fig, &opts.out, "brdf-approximations")?);
+        summary
+            .files
+            .push(approx::csv(&fams).save(&opts.out, "brdf-approximations")?);
+        log(&format!(
+            "BRDF approximations: {:.1} s",
+            t.elapsed().as_secs_f64()
+        ));
     }
-    log(&format!("renderers: {:.1} s", t.elapsed().as_secs_f64()));
 
-    if let Ok(ctx) = &gpu {
+    if want("samplers") {
+        let t = Instant::now();
+        let settings = if opts.quick {
+            samplers::Settings {
+                alphas: 3,
+                strata: 24,
+                reps: 1,
+            }
+        } else {
+            samplers::Settings {
+                alphas: 12,
+                strata: 128,
+                reps: 3,
+            }
+        };
+        let pts = samplers::measure(&settings);
+        let fig = samplers::SamplerFigure {
+            points: &pts,
+            foot: prov.line(false),
+            subtitle: format!(
+                "Conductor lobe, F = 1, Smith correlated masking, cos θo = {}; {} independent samples per point; time per sample includes eval (1 thread); points whose estimate misses the best sampler's by > 4 SE (the lobe never hit) are not drawn",
+                samplers::MU_O,
+                settings.strata * settings.strata
+            ),
+        };
+        summary
+            .files
+            .extend(figure::save(&fig, &opts.out, "samplers")?);
+        summary
+            .files
+            .push(samplers::csv(&pts).save(&opts.out, "samplers")?);
+        log(&format!("samplers: {:.1} s", t.elapsed().as_secs_f64()));
+    }
+
+    if want("failure") {
+        let t = Instant::now();
+        let settings = if opts.quick {
+            failure::Settings {
+                cells: 12,
+                strata: 6,
+                probes: 2,
+                f64_reference: false,
+            }
+        } else {
+            failure::Settings {
+                cells: 48,
+                strata: 12,
+                probes: 6,
+                f64_reference: true,
+            }
+        };
+        let grids = failure::measure(&settings, gpu.as_ref().map_err(Clone::clone));
+        let foot = prov.line(false);
+        let gpu_foot = prov.line(true);
+        for (stem, fig) in
+            failure::figures(&grids, &foot, &gpu_foot, settings.strata * settings.strata)
+        {
+            summary.files.extend(figure::save(&fig, &opts.out, stem)?);
+        }
+        summary
+            .files
+            .push(failure::csv(&grids).save(&opts.out, "failure")?);
+        log(&format!(
+            "failure heatmaps ({0}×{0} cells): {1:.1} s",
+            settings.cells,
+            t.elapsed().as_secs_f64()
+        ));
+    }
+
+    if want("renderers") {
+        let t = Instant::now();
+        let render_settings = renderers::Settings {
+            width: 64,
+            height: 48,
+            spps: vec![1, 2, 4, 8, 16, 32],
+            reference_spp: 256,
+            simplify_tol: RENDER_SIMPLIFY_TOL,
+            raster_frames: 5,
+        };
+        let curves = match &gpu {
+            Ok(ctx) => {
+                renderers::measure(ctx, &render_settings, &mut log).map_err(|e| e.to_string())
+            }
+            Err(why) => Err(why.clone()),
+        };
+        if let Err(why) = &curves {
+            summary.skipped.push(format!("renderer chart: {why}"));
+        }
+        let fig = renderers::RendererFigure {
+            curves: curves.as_deref().map_err(Clone::clone),
+            foot: prov.line(true),
+            subtitle: format!(
+                "GPU path tracer, {}×{}, max depth 8; reference: MIS at {} spp on the full materials (another seed; its noise adds ≈ √(1 + spp/ref spp) to each error); points at {:?} spp; simplified: --simplify {}; rasterizer: MSAA 4, 1024² shadow maps",
+                render_settings.width,
+                render_settings.height,
+                render_settings.reference_spp,
+                render_settings.spps,
+                render_settings.simplify_tol
+            ),
+        };
+        summary
+            .files
+            .extend(figure::save(&fig, &opts.out, "renderers")?);
+        if let Ok(c) = &curves {
+            summary
+                .files
+                .push(renderers::csv(c).save(&opts.out, "renderers")?);
+        }
+        log(&format!("renderers: {:.1} s", t.elapsed().as_secs_f64()));
+    }
+
+    if let (true, Ok(ctx)) = (want("stability"), &gpu) {
         let t = Instant::now();
         let report = specula_gpu::conformance::run_on(
             ctx,

@@ -26,4 +26,3 @@ pub fn log_space(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .map(|i| 10f64.powf(a + (b - a) * i as f64 / (n - 1) as f64))
         .collect()
 }
-

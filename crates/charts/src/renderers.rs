@@ -1,16 +1,24 @@
-//! Chart 4, renderers: error against a converged reference versus wall time, on the bundled
-//! scenes, for the GPU path tracer with BSDF sampling only and with MIS (BSDF sampling + next
-//! event estimation, power heuristic).
+//! Chart 3, renderers: error against a converged reference versus wall time, on the bundled
+//! scenes: the GPU path tracer with BSDF sampling only, with MIS (BSDF sampling + next event
+//! estimation, power heuristic), with MIS on the scene's materials simplified at a tolerance
+//! (`specula_scene::simplify`, its own kernel specialisation), and the rasterizer (direct +
+//! split-sum IBL) as one point.
 //!
 //! Error: relative RMSE of the luminance (`RenderImage::relative_rmse`) against a render of
-//! the same scene with MIS at `reference_spp` and another seed; the reference's own noise
-//! (∝ 1/√reference_spp) is a floor the curves flatten toward. Time: the sampling wall time
-//! of `PathTracer::render` (pipeline compile and upload excluded). The second panel is the
-//! equal-time error ratio BSDF-only / MIS, the BSDF-only curve interpolated in log–log at
-//! MIS's times.
+//! the full scene with MIS at `reference_spp` and another seed; the reference's own noise
+//! (∝ 1/√reference_spp) is a floor the curves flatten toward, and the simplified and raster
+//! renders flatten at their bias. Time: the sampling wall time of `PathTracer::render`
+//! (pipeline compile and upload excluded); for the rasterizer the mean frame time over
+//! `raster_frames` frames after a warm-up frame. The second panel is the equal-time error
+//! ratio of each method to MIS, the method's curve interpolated in log–log at MIS's times.
 //!
-//! Light-only sampling has no switch in the path tracer (its kernel has NEE on/off only), and
-//! the rasterizer is not in this tree yet: the chart says so in a line.
+//! Memory: one device for everything, one scene, tracer and reference alive at a time, each
+//! point's image dropped once its error is taken, and the device polled after each scene so
+//! wgpu frees what was dropped (the previous attempt grew to 5.5 GB RSS; `specula chart` now
+//! logs the RSS after each part).
+//!
+//! Light-only sampling has no switch in the path tracer (its kernel has NEE on/off only): the
+//! chart says so in a line.
 
 use crate::error::ChartError;
 use crate::figure::{
@@ -19,7 +27,10 @@ use crate::figure::{
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use specula_gpu::GpuContext;
-use specula_gpu::pathtrace::{Budget, GpuScene, PathTracer, RenderSettings};
+use specula_gpu::pathtrace::{
+    Budget, GpuScene, PathTracer, RenderImage, RenderSettings, luminance,
+};
+use specula_gpu::raster::{RasterSettings, Rasterizer};
 use specula_scene::Scene;
 use std::path::Path;
 
@@ -31,11 +42,16 @@ pub struct Settings {
     /// Sample counts of each curve's points.
     pub spps: Vec<u32>,
     pub reference_spp: u32,
+    /// TOL of the simplified curve (`--simplify TOL`).
+    pub simplify_tol: f64,
+    /// Frames averaged for the rasterizer's time.
+    pub raster_frames: u32,
 }
 
 /// One measured point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Point {
+    /// Samples per pixel (0 for the rasterizer).
     pub spp: u32,
     pub seconds: f64,
     pub rel_rmse: f64,
@@ -47,15 +63,19 @@ pub struct Curve {
     pub scene: String,
     pub method: &'static str,
     pub points: Vec<Point>,
-    /// Mean Msamples/s over the points.
+    /// Mean Msamples/s over the points (0 for the rasterizer).
     pub msamples_per_s: f64,
 }
 
 /// The bundled scenes (name, path), baked at compile time.
-pub const SCENES: [(&str, &str); 2] = [
+pub const SCENES: [(&str, &str); 3] = [
     (
         "showcase",
         concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/showcase.gltf"),
+    ),
+    (
+        "cornell",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/cornell.gltf"),
     ),
     (
         "furnace",
@@ -63,14 +83,113 @@ pub const SCENES: [(&str, &str); 2] = [
     ),
 ];
 
-/// The methods: (label, NEE on).
-pub const METHODS: [(&str, bool); 2] = [("BSDF sampling only", false), ("MIS (BSDF + NEE)", true)];
+/// Path-tracer methods: (label, NEE on, simplified materials).
+pub const METHODS: [(&str, bool, bool); 3] = [
+    ("BSDF sampling only", false, false),
+    ("MIS (BSDF + NEE)", true, false),
+    ("MIS, simplified materials", true, true),
+];
+/// The label of the rasterizer's point.
+pub const RASTER: &str = "rasterizer (direct + split-sum IBL)";
+/// The label of the reference method of the ratio panel.
+const MIS: &str = METHODS[1].0;
 
 fn gpu_err(what: &'static str) -> impl Fn(specula_gpu::GpuError) -> ChartError {
     move |source| ChartError::Gpu { what, source }
 }
 
-/// Renders every scene and method.
+fn load(path: &str) -> Result<Scene, ChartError> {
+    let scene_err = |e: String| ChartError::Scene {
+        path: Path::new(path).display().to_string(),
+        message: e,
+    };
+    let mut scene = Scene::load(path).map_err(|e| scene_err(e.to_string()))?;
+    scene
+        .apply_default_environment()
+        .map_err(|e| scene_err(e.to_string()))?;
+    Ok(scene)
+}
+
+/// The path tracer's curve of one method: one render per spp, only the error kept.
+fn curve(
+    ctx: &GpuContext,
+    (tracer, gpu): (&PathTracer, &GpuScene),
+    s: &Settings,
+    nee: bool,
+    reference: &RenderImage,
+) -> Result<(Vec<Point>, f64), ChartError> {
+    let mut points = Vec::new();
+    let mut rate = 0.0;
+    for &spp in &s.spps {
+        let (img, stats) = tracer
+            .render(
+                ctx,
+                gpu,
+                &RenderSettings {
+                    width: s.width,
+                    height: s.height,
+                    budget: Budget::Samples(spp),
+                    seed: 1,
+                    nee,
+                    ..RenderSettings::default()
+                },
+                |_| {},
+            )
+            .map_err(gpu_err("rendering"))?;
+        rate += stats.msamples_per_second(&img);
+        points.push(Point {
+            spp,
+            seconds: stats.elapsed.as_secs_f64(),
+            rel_rmse: img.relative_rmse(reference),
+        });
+    }
+    Ok((points, rate / s.spps.len().max(1) as f64))
+}
+
+/// The rasterizer's point: mean frame time after a warm-up frame, error of its HDR image.
+fn raster_point(
+    ctx: &GpuContext,
+    scene: &Scene,
+    s: &Settings,
+    reference: &RenderImage,
+) -> Result<Point, ChartError> {
+    let mut r = Rasterizer::new(
+        ctx,
+        scene,
+        RasterSettings {
+            width: s.width,
+            height: s.height,
+            ..RasterSettings::default()
+        },
+    )
+    .map_err(gpu_err("preparing the rasterizer"))?;
+    let img = r.render_hdr(ctx).map_err(gpu_err("rasterizing"))?;
+    let mut total = 0.0;
+    for _ in 0..s.raster_frames.max(1) {
+        total += r
+            .render_frame(ctx)
+            .map_err(gpu_err("rasterizing"))?
+            .as_secs_f64();
+    }
+    // The raster image as a one-sample render, so the one error measure applies.
+    let as_render = RenderImage {
+        width: img.width,
+        height: img.height,
+        spp: 1,
+        sum: img
+            .pixels
+            .iter()
+            .map(|p| [p[0], p[1], p[2], luminance(*p).powi(2)])
+            .collect(),
+    };
+    Ok(Point {
+        spp: 0,
+        seconds: total / f64::from(s.raster_frames.max(1)),
+        rel_rmse: as_render.relative_rmse(reference),
+    })
+}
+
+/// Renders every scene and method; `log` gets one line per scene.
 pub fn measure(
     ctx: &GpuContext,
     s: &Settings,
@@ -78,63 +197,67 @@ pub fn measure(
 ) -> Result<Vec<Curve>, ChartError> {
     let mut out = Vec::new();
     for (name, path) in SCENES {
-        let scene = Scene::load(path).map_err(|e| ChartError::Scene {
-            path: Path::new(path).display().to_string(),
-            message: e.to_string(),
-        })?;
-        let gpu = GpuScene::new(ctx, &scene).map_err(gpu_err("uploading a scene"))?;
-        let tracer =
-            PathTracer::new(ctx, gpu.spec).map_err(gpu_err("compiling the path tracer"))?;
-        let base = RenderSettings {
-            width: s.width,
-            height: s.height,
-            ..RenderSettings::default()
-        };
-        let (reference, _) = tracer
-            .render(
-                ctx,
-                &gpu,
-                &RenderSettings {
-                    budget: Budget::Samples(s.reference_spp),
-                    seed: 0x5eed,
-                    nee: true,
-                    ..base
-                },
-                |_| {},
-            )
-            .map_err(gpu_err("rendering the reference"))?;
-        log(&format!("  {name}: reference at {} spp", s.reference_spp));
-        for (method, nee) in METHODS {
-            let mut points = Vec::new();
-            let mut rate = 0.0;
-            for &spp in &s.spps {
-                let (img, stats) = tracer
-                    .render(
-                        ctx,
-                        &gpu,
-                        &RenderSettings {
-                            budget: Budget::Samples(spp),
-                            seed: 1,
-                            nee,
-                            ..base
-                        },
-                        |_| {},
-                    )
-                    .map_err(gpu_err("rendering"))?;
-                rate += stats.msamples_per_second(&img);
-                points.push(Point {
-                    spp,
-                    seconds: stats.elapsed.as_secs_f64(),
-                    rel_rmse: img.relative_rmse(&reference),
+        let scene = load(path)?;
+        let mut simple = scene.clone();
+        let changed = specula_scene::simplify::simplify_materials(&mut simple, s.simplify_tol)
+            .iter()
+            .filter(|r| r.result.decisions.iter().any(|d| d.accepted))
+            .count();
+        {
+            let gpu = GpuScene::new(ctx, &scene).map_err(gpu_err("uploading a scene"))?;
+            let tracer =
+                PathTracer::new(ctx, gpu.spec).map_err(gpu_err("compiling the path tracer"))?;
+            let (reference, _) = tracer
+                .render(
+                    ctx,
+                    &gpu,
+                    &RenderSettings {
+                        width: s.width,
+                        height: s.height,
+                        budget: Budget::Samples(s.reference_spp),
+                        seed: 0x5eed,
+                        nee: true,
+                        ..RenderSettings::default()
+                    },
+                    |_| {},
+                )
+                .map_err(gpu_err("rendering the reference"))?;
+            for (method, nee, simplified) in METHODS {
+                let (points, msamples_per_s) = if simplified {
+                    let sgpu = GpuScene::new(ctx, &simple).map_err(gpu_err("uploading a scene"))?;
+                    // Its own specialisation when the substitutions changed it.
+                    if tracer.serves(&sgpu.spec) && sgpu.spec == gpu.spec {
+                        curve(ctx, (&tracer, &sgpu), s, nee, &reference)?
+                    } else {
+                        let st = PathTracer::new(ctx, sgpu.spec)
+                            .map_err(gpu_err("compiling the path tracer"))?;
+                        curve(ctx, (&st, &sgpu), s, nee, &reference)?
+                    }
+                } else {
+                    curve(ctx, (&tracer, &gpu), s, nee, &reference)?
+                };
+                out.push(Curve {
+                    scene: name.to_string(),
+                    method,
+                    points,
+                    msamples_per_s,
                 });
             }
             out.push(Curve {
                 scene: name.to_string(),
-                method,
-                msamples_per_s: rate / s.spps.len().max(1) as f64,
-                points,
+                method: RASTER,
+                points: vec![raster_point(ctx, &scene, s, &reference)?],
+                msamples_per_s: 0.0,
             });
         }
+        // Let wgpu free the scene's buffers and pipelines before the next one.
+        specula_gpu::buffer::wait(ctx).map_err(gpu_err("waiting for the device"))?;
+        log(&format!(
+            "  {name}: reference {} spp, {} curves, {changed} material(s) simplified at TOL {}",
+            s.reference_spp,
+            METHODS.len() + 1,
+            s.simplify_tol
+        ));
     }
     Ok(out)
 }
@@ -187,7 +310,7 @@ pub struct RendererFigure<'a> {
 impl Figure for RendererFigure<'_> {
     fn size(&self) -> (u32, u32) {
         match self.curves {
-            Ok(_) => (1500, 52 + 22 + 30 + 480),
+            Ok(_) => (1500, 52 + 22 + 30 + 2 * 470),
             Err(_) => (1500, 52 + 22 + 40),
         }
     }
@@ -206,14 +329,14 @@ impl Figure for RendererFigure<'_> {
         let (line, grid) = body.split_vertically(30);
         text_panel(
             &line,
-            "Not shown: light-only sampling (the path tracer's kernel has NEE on/off only) and the rasterizer (not in this tree yet).",
+            "Not shown: light-only sampling (the path tracer's kernel has NEE on/off only, no light-only mode). The rasterizer is one point (its mean frame time); the simplified curve is measured against the full scene's reference.",
         )?;
-        let areas = grid.split_evenly((1, 3));
+        let areas = grid.split_evenly((2, 2));
         for (i, (scene, _)) in SCENES.iter().enumerate() {
             let cs: Vec<&Curve> = curves.iter().filter(|c| c.scene == *scene).collect();
             draw_curves(&areas[i], scene, &cs)?;
         }
-        draw_ratio(&areas[2], curves)
+        draw_ratio(&areas[3], curves)
     }
 }
 
@@ -257,10 +380,18 @@ fn draw_curves<DB: DrawingBackend>(
             .filter(|p| p.seconds > 0.0 && p.rel_rmse > 0.0)
             .map(|p| (p.seconds, p.rel_rmse))
             .collect();
+        if c.method == RASTER {
+            chart
+                .draw_series(line.iter().map(|&p| Cross::new(p, 6, col.stroke_width(2))))
+                .map_err(de)?
+                .label(c.method)
+                .legend(move |(x, y)| Cross::new((x + 8, y), 5, col.stroke_width(2)));
+            continue;
+        }
         chart
             .draw_series(LineSeries::new(line.clone(), col.stroke_width(2)))
             .map_err(de)?
-            .label(format!("{} ({:.1} Msamples/s)", c.method, c.msamples_per_s))
+            .label(format!("{} ({:.2} Msamples/s)", c.method, c.msamples_per_s))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(2)));
         chart
             .draw_series(line.iter().map(|&p| Circle::new(p, 3, col.filled())))
@@ -287,19 +418,18 @@ fn draw_curves<DB: DrawingBackend>(
 fn draw_ratio<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, curves: &[Curve]) -> DrawResult {
     let mut series = Vec::new();
     for (scene, _) in SCENES {
-        let find = |nee: bool| {
-            curves
-                .iter()
-                .find(|c| c.scene == scene && c.method == METHODS[usize::from(nee)].0)
-        };
-        if let (Some(bsdf), Some(mis)) = (find(false), find(true)) {
-            let pts: Vec<(f64, f64)> = mis
-                .points
-                .iter()
-                .filter_map(|p| error_at(bsdf, p.seconds).map(|e| (p.seconds, e / p.rel_rmse)))
-                .filter(|(t, r)| *t > 0.0 && r.is_finite() && *r > 0.0)
-                .collect();
-            series.push((scene, pts));
+        let find = |m: &str| curves.iter().find(|c| c.scene == scene && c.method == m);
+        let Some(mis) = find(MIS) else { continue };
+        for (method, _, _) in METHODS.iter().filter(|m| m.0 != MIS) {
+            if let Some(other) = find(method) {
+                let pts: Vec<(f64, f64)> = mis
+                    .points
+                    .iter()
+                    .filter_map(|p| error_at(other, p.seconds).map(|e| (p.seconds, e / p.rel_rmse)))
+                    .filter(|(t, r)| *t > 0.0 && r.is_finite() && *r > 0.0)
+                    .collect();
+                series.push((format!("{scene}: {method} / MIS"), pts));
+            }
         }
     }
     let all = || series.iter().flat_map(|(_, p)| p.iter());
@@ -317,7 +447,7 @@ fn draw_ratio<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, curves: &[Curve
     let y1 = all().map(|p| p.1).fold(1.0, f64::max) * 1.3;
     let mut chart = log_log(
         area,
-        "Equal-time error ratio (BSDF-only / MIS)",
+        "Equal-time error ratio to MIS",
         x0..x1,
         y0..y1,
         ("wall time (s)", "error ratio (> 1: MIS better)"),
@@ -326,12 +456,12 @@ fn draw_ratio<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, curves: &[Curve
     chart
         .draw_series(LineSeries::new(vec![(x0, 1.0), (x1, 1.0)], BLACK.mix(0.4)))
         .map_err(de)?;
-    for (i, (scene, pts)) in series.iter().enumerate() {
-        let col = series_colour(i + 2);
+    for (i, (label, pts)) in series.iter().enumerate() {
+        let col = series_colour(i + 3);
         chart
             .draw_series(LineSeries::new(pts.clone(), col.stroke_width(2)))
             .map_err(de)?
-            .label(*scene)
+            .label(label.as_str())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(2)));
         chart
             .draw_series(pts.iter().map(|&p| Circle::new(p, 3, col.filled())))

@@ -23,7 +23,9 @@
 mod adapter;
 
 use specula_brdf::{BsdfKind, MaterialDesc};
-use specula_gpu::pathtrace::{Budget, GpuScene, PathTracer, RenderImage, RenderSettings, luminance};
+use specula_gpu::pathtrace::{
+    Budget, GpuScene, PathTracer, RenderImage, RenderSettings, luminance,
+};
 use specula_scene::Scene;
 use specula_scene::simplify::simplify_materials;
 
@@ -57,7 +59,10 @@ fn render(ctx: &specula_gpu::GpuContext, scene: &Scene) -> RenderImage {
         seed: 3,
         ..RenderSettings::default()
     };
-    tracer.render(ctx, &gpu, &settings, |_| {}).expect("render").0
+    tracer
+        .render(ctx, &gpu, &settings, |_| {})
+        .expect("render")
+        .0
 }
 
 /// (block mean luminance, variance of that mean) per block, row-major.
@@ -89,7 +94,8 @@ fn simplified_render_stays_within_tol() {
     let mut rough = furnace(0.6);
     let kept = simplify_materials(&mut rough, TOL);
     assert!(
-        kept.iter().all(|r| r.result.desc.bsdf == BsdfKind::OrenNayar),
+        kept.iter()
+            .all(|r| r.result.desc.bsdf == BsdfKind::OrenNayar),
         "σ = 0.6 must stay Oren–Nayar at TOL {TOL}: {kept:?}"
     );
 
@@ -116,7 +122,9 @@ fn simplified_render_stays_within_tol() {
         let d = (ma - mb).abs();
         worst = worst.max(d);
         if d > bound {
-            failed.push(format!("block {i}: |{ma:.4} − {mb:.4}| = {d:.4} > {bound:.4}"));
+            failed.push(format!(
+                "block {i}: |{ma:.4} − {mb:.4}| = {d:.4} > {bound:.4}"
+            ));
         }
     }
     eprintln!("worst block difference {worst:.4} (allowed: TOL = {TOL} + 4 SE per block)");

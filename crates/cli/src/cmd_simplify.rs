@@ -1,14 +1,15 @@
 //! `specula simplify [SCENE] --tol TOL`: replaces each material of the scene by the cheapest
 //! model within TOL of it (`specula_brdf::simplify`: the error metric and the substitutions;
 //! `specula_scene::simplify`: the per-scene rules) and prints each decision with its measured
-//! error, then each material's CPU cost per `eval` before and after (one thread, best of 5
-//! passes over 48² direction pairs: `specula_brdf::simplify::ns_per_eval`).
+//! error and the CPU cost per `eval` it was decided by (a substitution that is slower is
+//! refused), then each material's cost before and after, re-measured (one thread, best of 9
+//! passes over 48² direction pairs: `specula_brdf::simplify::measured_cost`).
 //!
 //! `specula render --simplify TOL` and `specula raster --simplify TOL` call [`apply`].
 
 use crate::cmd_render::{load_scene, scene_path};
 use anyhow::bail;
-use specula_brdf::simplify::ns_per_eval;
+use specula_brdf::simplify::measured_cost;
 use specula_scene::Scene;
 use specula_scene::simplify::{MaterialSimplification, simplify_materials};
 use std::path::PathBuf;
@@ -76,14 +77,16 @@ fn print_material(r: &MaterialSimplification, tol: f64) {
             d.change,
             d.error.albedo,
             if d.accepted {
-                "kept".to_string()
+                format!("kept ({:.1} → {:.1} ns)", d.cost.0, d.cost.1)
+            } else if d.within(tol) {
+                format!("refused: slower ({:.1} → {:.1} ns)", d.cost.0, d.cost.1)
             } else {
-                format!("rejected (> {tol})")
+                format!("refused: error > {tol}")
             }
         );
     }
-    let before = ns_per_eval(&r.full.build(), 5);
-    let after = ns_per_eval(&r.result.desc.build(), 5);
+    let before = measured_cost(&r.full.build());
+    let after = measured_cost(&r.result.desc.build());
     println!(
         "  CPU eval: {before:.1} → {after:.1} ns ({:.2}× the speed)",
         before / after.max(1e-3)

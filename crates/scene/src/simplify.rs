@@ -9,7 +9,7 @@
 use crate::material::MaterialSource;
 use crate::scene::Scene;
 use rayon::prelude::*;
-use specula_brdf::simplify::{Constraints, STRATA, Simplified, simplify};
+use specula_brdf::simplify::{Constraints, STRATA, Simplified, measured_cost, simplify};
 
 /// What [`simplify_materials`] did to one material.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,7 +32,8 @@ pub fn constraints(m: &crate::material::SceneMaterial) -> Constraints {
 }
 
 /// Replaces every material of `scene` by its simplification within `tol`; returns one record
-/// per material, in order (measured in parallel, rayon).
+/// per material, in order (in parallel, rayon; each
+/// decision compares two timings taken back to back on one thread).
 pub fn simplify_materials(scene: &mut Scene, tol: f64) -> Vec<MaterialSimplification> {
     let out: Vec<MaterialSimplification> = scene
         .materials
@@ -42,7 +43,7 @@ pub fn simplify_materials(scene: &mut Scene, tol: f64) -> Vec<MaterialSimplifica
             index,
             name: m.name.clone(),
             full: m.desc.clone(),
-            result: simplify(&m.desc, tol, &constraints(m), STRATA),
+            result: simplify(&m.desc, tol, &constraints(m), STRATA, measured_cost),
         })
         .collect();
     for r in &out {
