@@ -59,6 +59,14 @@ pub fn rss_mib() -> f64 {
         .map_or(0.0, |kb| kb / 1024.0)
 }
 
+/// The 1-minute load average (/proc/loadavg), or "n/a".
+pub fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().map(str::to_string))
+        .unwrap_or_else(|| "n/a".into())
+}
+
 /// What [`run`] wrote.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Summary {
@@ -237,7 +245,7 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
             curves: curves.as_deref().map_err(Clone::clone),
             foot: prov.line(true),
             subtitle: format!(
-                "GPU path tracer, {}×{}, max depth 8; reference: MIS at {} spp on the full materials (another seed; its noise adds ≈ √(1 + spp/ref spp) to each error); points at {:?} spp; simplified: --simplify {}; rasterizer: MSAA 4, 1024² shadow maps",
+                "GPU path tracer, {}×{}, max depth 8; reference: MIS at {} spp on the full materials (another seed; its noise adds ≈ √(1 + spp/ref spp) to each error); points at {:?} spp; simplified: --simplify {}; rasterizer: MSAA 4, 1024² shadow maps; 1-min load average {load} (times are wall times on a shared CPU)",
                 render_settings.width,
                 render_settings.height,
                 render_settings.reference_spp,
