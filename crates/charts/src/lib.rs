@@ -83,17 +83,15 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
     })?;
     let started = Instant::now();
     let mut summary = Summary::default();
+    let needs_gpu = ["failure", "renderers", "stability"]
+        .iter()
+        .any(|p| opts.only.is_empty() || opts.only.iter().any(|o| o == p));
     let gpu = if opts.quick {
         Err("skipped in --quick".to_string())
+    } else if needs_gpu {
+        specula_gpu::GpuContext::new().map_err(|e| e.to_string())
     } else {
-        let needs_gpu = ["failure", "renderers", "stability"]
-            .iter()
-            .any(|p| opts.only.is_empty() || opts.only.iter().any(|o| o == p));
-        if needs_gpu {
-            specula_gpu::GpuContext::new().map_err(|e| e.to_string())
-        } else {
-            Err("not needed by the parts asked for".to_string())
-        }
+        Err("not needed by the parts asked for".to_string())
     };
     let prov = Provenance {
         cpu: format!(
@@ -110,7 +108,7 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
         date: figure::utc_now(),
         command: opts.command.clone(),
     };
-    if let Err(why) = &gpu {
+    if let (true, Err(why)) = (needs_gpu, &gpu) {
         summary.skipped.push(format!("GPU parts: {why}"));
     }
 
@@ -232,12 +230,14 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
             simplify_tol: RENDER_SIMPLIFY_TOL,
             raster_frames: 5,
         };
+        let load_before = load_average();
         let curves = match &gpu {
             Ok(ctx) => {
                 renderers::measure(ctx, &render_settings, &mut log).map_err(|e| e.to_string())
             }
             Err(why) => Err(why.clone()),
         };
+        let load = format!("{load_before} → {}", load_average());
         if let Err(why) = &curves {
             summary.skipped.push(format!("renderer chart: {why}"));
         }
