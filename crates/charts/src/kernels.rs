@@ -17,6 +17,7 @@
 
 use crate::error::ChartError;
 use crate::figure::{Csv, Field};
+use crate::renderers::{gpu_err, load_scene};
 use specula_gpu::GpuContext;
 use specula_gpu::pathtrace::{Budget, GpuScene, KernelSpec, PathTracer, RenderSettings};
 use specula_gpu::raster::{RasterSettings, Rasterizer};
@@ -57,10 +58,6 @@ impl Row {
     pub fn speedup(&self) -> f64 {
         self.rate_specialised / self.rate_generic.max(f64::MIN_POSITIVE)
     }
-}
-
-fn gpu_err(what: &'static str) -> impl Fn(specula_gpu::GpuError) -> ChartError {
-    move |source| ChartError::Gpu { what, source }
 }
 
 fn path_tracer_row(
@@ -174,16 +171,7 @@ pub fn measure(
 ) -> Result<Vec<Row>, ChartError> {
     let mut rows = Vec::new();
     for (name, path) in scenes {
-        let mut scene = Scene::load(path).map_err(|e| ChartError::Scene {
-            path: (*path).to_string(),
-            message: e.to_string(),
-        })?;
-        scene
-            .apply_default_environment()
-            .map_err(|e| ChartError::Scene {
-                path: (*path).to_string(),
-                message: e.to_string(),
-            })?;
+        let scene = load_scene(path)?;
         let pt = path_tracer_row(ctx, name, &scene, s)?;
         log(&pt);
         let spec = pt.spec.clone();

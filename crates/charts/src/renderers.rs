@@ -94,11 +94,14 @@ pub const RASTER: &str = "rasterizer (direct + split-sum IBL)";
 /// The label of the reference method of the ratio panel.
 const MIS: &str = METHODS[1].0;
 
-fn gpu_err(what: &'static str) -> impl Fn(specula_gpu::GpuError) -> ChartError {
+/// Maps a GPU error to a [`ChartError`] saying what was being done.
+pub(crate) fn gpu_err(what: &'static str) -> impl Fn(specula_gpu::GpuError) -> ChartError {
     move |source| ChartError::Gpu { what, source }
 }
 
-fn load(path: &str) -> Result<Scene, ChartError> {
+/// Loads a bundled scene, lit by the studio environment when it has no light (as
+/// `specula render` does).
+pub fn load_scene(path: &str) -> Result<Scene, ChartError> {
     let scene_err = |e: String| ChartError::Scene {
         path: Path::new(path).display().to_string(),
         message: e,
@@ -197,7 +200,7 @@ pub fn measure(
 ) -> Result<Vec<Curve>, ChartError> {
     let mut out = Vec::new();
     for (name, path) in SCENES {
-        let scene = load(path)?;
+        let scene = load_scene(path)?;
         let mut simple = scene.clone();
         let changed = specula_scene::simplify::simplify_materials(&mut simple, s.simplify_tol)
             .iter()

@@ -6,22 +6,6 @@
 use anyhow::Context;
 use specula_gpu::GpuContext;
 
-/// The bundled scenes measured, baked at compile time.
-const SCENES: [(&str, &str); 3] = [
-    (
-        "showcase",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/showcase.gltf"),
-    ),
-    (
-        "cornell",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/cornell.gltf"),
-    ),
-    (
-        "furnace",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/furnace.gltf"),
-    ),
-];
-
 #[derive(Debug, clap::Args)]
 pub struct KernelsArgs {
     #[arg(long, default_value_t = 160)]
@@ -64,7 +48,7 @@ pub fn run(args: &KernelsArgs) -> anyhow::Result<bool> {
     );
     let rows = specula_charts::kernels::measure(
         &ctx,
-        &SCENES,
+        &specula_charts::renderers::SCENES,
         &specula_charts::kernels::Settings {
             width: args.width,
             height: args.height,
