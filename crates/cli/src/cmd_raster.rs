@@ -46,7 +46,7 @@ pub struct RasterArgs {
     #[arg(long, value_enum, default_value_t = TonemapArg::Filmic)]
     pub tonemap: TonemapArg,
     /// Replace each material by the cheapest model within TOL (`specula simplify`).
-    #[arg(long, value_name = "TOL")]
+    #[arg(long, value_name = "TOL", allow_negative_numbers = true)]
     pub simplify: Option<f64>,
     /// Multisampling: 1 or 4 samples per pixel.
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=4))]

@@ -71,7 +71,7 @@ pub struct RenderArgs {
     #[arg(long, value_enum, default_value_t = TonemapArg::Filmic)]
     pub tonemap: TonemapArg,
     /// Replace each material by the cheapest model within TOL (`specula simplify`).
-    #[arg(long, value_name = "TOL")]
+    #[arg(long, value_name = "TOL", allow_negative_numbers = true)]
     pub simplify: Option<f64>,
 }
 

@@ -20,7 +20,7 @@ pub struct SimplifyArgs {
     pub scene: Option<PathBuf>,
     /// Largest accepted error (relative L2 of f·cos, angular spread in radians for a delta
     /// lobe, and absolute albedo difference), 0 < TOL ≤ 1.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub tol: f64,
 }
 
