@@ -120,28 +120,34 @@ pub fn write_pixels(
     display: Display,
 ) -> Result<(), OutputError> {
     let (w, h) = (width as usize, height as usize);
-    // Temporary file, fsync, rename, directory fsync: a killed process leaves the old file or
-    // the new one (`specula_scene::atomic`, tested by killing a writer mid-write).
-    specula_scene::atomic::write_atomic(out, |tmp| match format {
-        Format::Exr => exr::prelude::write_rgb_file(tmp, w, h, |x, y| {
-            let p = pixels[y * w + x];
-            (p[0], p[1], p[2])
-        })
-        .map_err(|e| write_error(out, e)),
-        Format::Png => image::save_buffer_with_format(
-            tmp,
+    // Encoded in memory, then written whole: an encoder writing through its own buffered file
+    // drops the error of its last flush (a full disk gave a 0-byte PNG and exit 0).
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    match format {
+        Format::Exr => {
+            use exr::prelude::*;
+            let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
+                let c = pixels[p.y() * w + p.x()];
+                (c[0], c[1], c[2])
+            });
+            Image::from_channels((w, h), channels)
+                .write()
+                .to_buffered(&mut bytes)
+                .map_err(|e| write_error(out, e))?;
+        }
+        Format::Png => image::write_buffer_with_format(
+            &mut bytes,
             &to_srgb8(pixels, display),
             width,
             height,
             image::ExtendedColorType::Rgb8,
             image::ImageFormat::Png,
         )
-        .map_err(|e| write_error(out, e)),
-    })
-    .map_err(|e| match e {
-        specula_scene::atomic::AtomicWriteError::Write(e) => e,
-        other => write_error(out, other),
-    })
+        .map_err(|e| write_error(out, e))?,
+    }
+    // Temporary file, fsync, rename, directory fsync: a killed process leaves the old file or
+    // the new one (`specula_scene::atomic`, tested by killing a writer mid-write).
+    specula_scene::atomic::write_bytes_atomic(out, bytes.get_ref()).map_err(|e| write_error(out, e))
 }
 
 #[cfg(test)]

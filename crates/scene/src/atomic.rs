@@ -57,3 +57,12 @@ pub fn write_atomic<E: std::error::Error + 'static>(
     }
     result
 }
+/// Writes `bytes` to `out` atomically (see [`write_atomic`]). Every write error reaches the
+/// caller, a full disk (ENOSPC) among them: encode into memory first and write with this, rather
+/// than through an encoder's buffered file writer, which may drop its final flush's error.
+pub fn write_bytes_atomic(
+    out: &Path,
+    bytes: &[u8],
+) -> Result<(), AtomicWriteError<std::io::Error>> {
+    write_atomic(out, |tmp| std::fs::write(tmp, bytes))
+}
