@@ -32,6 +32,12 @@
 // the pixel's accumulator in sample order, so the sum does not depend on how samples are
 // batched into dispatches.
 //
+// ## Non-finite samples
+// A sample that goes non-finite anywhere (the radiance sum, the throughput, a BSDF value or a
+// contribution of next-event estimation) is a numerical failure upstream: it is dropped (adds
+// zero) and counted in `nonfinite` (count, then the pixel index and the material of the first
+// sample recorded), which the host reads after a render and reports. A correct render counts 0.
+
 // ## Textures (scene/textures.wgsl fetches, material/surface.wgsl applies)
 // UV = barycentric interpolation of TEXCOORD_0. Scenes without textures take none of these
 // paths.
@@ -75,6 +81,20 @@ const PT_FLAG_NO_NEE: u32 = 1u;
 @group(1) @binding(0) var<uniform> params: Params;
 // Per pixel: Σ rgb over samples, Σ luminance².
 @group(1) @binding(1) var<storage, read_write> accum: array<vec4<f32>>;
+// Non-finite samples: [count, pixel index of the first recorded, its material, unused]
+// (Rust: crates/gpu/src/pathtrace/renderer.rs NonFinite).
+@group(1) @binding(2) var<storage, read_write> nonfinite: array<atomic<u32>, 4>;
+
+// PathSample.bad_material when the sample is finite.
+const PT_FINITE: u32 = 0xffffffffu;
+// PathSample.bad_material when the failure came before any surface (camera ray, environment).
+const PT_NO_MATERIAL: u32 = 0xfffffffeu;
+
+// One path's radiance, and the material at the vertex where it went non-finite.
+struct PathSample {
+    l: vec3<f32>,
+    bad_material: u32,
+}
 
 // MIS weight of the power heuristic, β = 2 (Veach 1997 eq. 9.13).
 fn power_heuristic(a: f32, b: f32) -> f32 {
@@ -93,7 +113,7 @@ fn sides_agree(wo: vec3<f32>, wi: vec3<f32>, ng: vec3<f32>, wo_l: vec3<f32>, wi_
     return geo_reflect == shade_reflect;
 }
 
-fn radiance(px: u32, py: u32, sample: u32) -> vec3<f32> {
+fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
     var rng = Rng(vec4<u32>(px, py, sample, params.seed), 0u);
     let nee = (params.flags & PT_FLAG_NO_NEE) == 0u;
     let have_env = scene_info.env_kind != ENV_NONE;
@@ -112,6 +132,10 @@ fn radiance(px: u32, py: u32, sample: u32) -> vec3<f32> {
     // (the camera ray counts as delta: emitters it sees get weight 1).
     var prev_pdf = 0.0;
     var prev_delta = true;
+    // Material of the current vertex (PT_NO_MATERIAL before the first hit), and of the vertex
+    // where a non-finite value was first seen (PT_FINITE: none).
+    var cur_mat = PT_NO_MATERIAL;
+    var bad = PT_FINITE;
     for (var segment = 1u; segment <= params.max_depth; segment += 1u) {
         let h = trace(o, d, PT_INF, false);
         if !h.found {
@@ -126,6 +150,7 @@ fn radiance(px: u32, py: u32, sample: u32) -> vec3<f32> {
         }
         let cr = triangle_cross(h.triangle);
         let tri = triangles[h.triangle];
+        cur_mat = tri.w;
         var uv = vec2<f32>(0.0);
         if textures_on() {
             uv = triangle_uv(tri, h.b1, h.b2);
@@ -178,10 +203,14 @@ fn radiance(px: u32, py: u32, sample: u32) -> vec3<f32> {
                 if sides_agree(wo, ls.wi, ng, wo_l, wi_l) {
                     let e = bsdf_eval_pdf(mat, wo_l, wi_l);
                     let f = e.f * abs(wi_l.z);
-                    if max3(f) > 0.0 {
-                        let contrib = beta * f * ls.radiance * (power_heuristic(ls.pdf, e.pdf) / ls.pdf);
+                    let contrib = beta * f * ls.radiance * (power_heuristic(ls.pdf, e.pdf) / ls.pdf);
+                    if !is_finite_vec3(contrib) {
+                        bad = cur_mat;
+                        break;
+                    }
+                    if max3(contrib) > 0.0 {
                         let so = offset_origin(v.p, ng, ls.wi);
-                        if max3(contrib) > 0.0 && is_finite_vec3(contrib) && !trace(so, ls.wi, ls.t_max, true).found {
+                        if !trace(so, ls.wi, ls.t_max, true).found {
                             l += contrib;
                         }
                     }
@@ -211,11 +240,26 @@ fn radiance(px: u32, py: u32, sample: u32) -> vec3<f32> {
             }
             beta /= q;
         }
-        if !is_finite_vec3(beta) || max3(beta) <= 0.0 {
+        if !is_finite_vec3(beta) || !is_finite_vec3(l) {
+            bad = cur_mat;
+            break;
+        }
+        if max3(beta) <= 0.0 {
             break;
         }
     }
-    return l;
+    if bad == PT_FINITE && !is_finite_vec3(l) {
+        bad = cur_mat;
+    }
+    return PathSample(l, bad);
+}
+
+// Counts a non-finite sample; the first one recorded also leaves its pixel and material.
+fn record_nonfinite(index: u32, material: u32) {
+    if atomicAdd(&nonfinite[0], 1u) == 0u {
+        atomicStore(&nonfinite[1], index);
+        atomicStore(&nonfinite[2], material);
+    }
 }
 
 @compute @workgroup_size(8, 8)
@@ -228,9 +272,11 @@ fn pathtrace_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let index = py * params.width + px;
     var acc = accum[index];
     for (var s = 0u; s < params.samples; s += 1u) {
-        var c = radiance(px, py, params.sample0 + s);
-        // A non-finite sample (a numerical failure upstream) is dropped, not accumulated.
-        if !is_finite_vec3(c) {
+        let r = radiance(px, py, params.sample0 + s);
+        var c = r.l;
+        // A non-finite sample (a numerical failure upstream) is dropped and counted.
+        if r.bad_material != PT_FINITE {
+            record_nonfinite(index, r.bad_material);
             c = vec3<f32>(0.0);
         }
         let y = luminance(c);

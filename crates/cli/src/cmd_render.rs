@@ -16,7 +16,7 @@ use specula_gpu::GpuContext;
 use specula_gpu::estimate::{Level, time_to_error};
 use specula_gpu::output::{Display, Tonemap, check_output, write_image};
 use specula_gpu::pathtrace::{
-    Budget, GpuScene, PathTracer, Progress, RenderImage, RenderSettings, RenderStats,
+    Budget, GpuScene, NonFinite, PathTracer, Progress, RenderImage, RenderSettings, RenderStats,
 };
 use specula_scene::{Environment, Scene};
 use std::path::{Path, PathBuf};
@@ -216,6 +216,28 @@ fn summary(image: &RenderImage, stats: &RenderStats, driver: &str) -> String {
     )
 }
 
+/// The one warning line for dropped non-finite samples (`None` when there were none), naming
+/// the first pixel and material recorded; `names` are the scene's material names by index.
+pub fn nonfinite_warning(nf: &NonFinite, names: &[String], samples: u64) -> Option<String> {
+    if nf.count == 0 {
+        return None;
+    }
+    let pixel = nf
+        .first_pixel
+        .map_or_else(String::new, |(x, y)| format!(", first at pixel ({x}, {y})"));
+    let material = match nf.first_material {
+        Some(m) => match names.get(m as usize) {
+            Some(n) if !n.is_empty() => format!(", material {m} \"{n}\""),
+            _ => format!(", material {m}"),
+        },
+        None => ", before any surface (camera ray or environment)".to_string(),
+    };
+    Some(format!(
+        "specula: warning: {} of {samples} samples were non-finite (NaN or infinite) and were dropped{pixel}{material}",
+        nf.count
+    ))
+}
+
 /// Width and height from the arguments and the camera's aspect ratio.
 pub fn resolution(width: Option<u32>, height: Option<u32>, aspect: Option<f32>) -> (u32, u32) {
     let aspect = aspect.filter(|a| a.is_finite() && *a > 0.0);
@@ -254,6 +276,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
         bail!("--width and --height must be at least 1");
     }
     let scene = load_scene(&path, args.env.as_deref())?;
+    let names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
     let (width, height) = resolution(args.width, args.height, scene.camera.aspect);
     let settings = RenderSettings {
         width,
@@ -285,6 +308,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     write_image(&image, &args.out, format, display)?;
     println!("wrote {}", args.out.display());
     println!("{}", summary(&image, &stats, &ctx.driver()));
+    let samples = u64::from(image.width) * u64::from(image.height) * u64::from(image.spp);
+    if let Some(w) = nonfinite_warning(&stats.nonfinite, &names, samples) {
+        eprintln!("{w}");
+    }
     Ok(true)
 }
 
@@ -402,5 +429,40 @@ mod tests {
         assert_eq!(resolution(None, None, Some(1.5)), (360, 240));
         assert_eq!(resolution(Some(100), None, Some(2.0)), (100, 50));
         assert_eq!(resolution(Some(7), Some(9), Some(2.0)), (7, 9));
+    }
+
+    #[test]
+    fn nonfinite_warning_names_pixel_and_material() {
+        let names = vec!["floor".to_string(), String::new()];
+        assert_eq!(nonfinite_warning(&NonFinite::default(), &names, 10), None);
+        let nf = NonFinite {
+            count: 3,
+            first_pixel: Some((4, 5)),
+            first_material: Some(0),
+        };
+        assert_eq!(
+            nonfinite_warning(&nf, &names, 100).as_deref(),
+            Some(
+                "specula: warning: 3 of 100 samples were non-finite (NaN or infinite) and were dropped, first at pixel (4, 5), material 0 \"floor\""
+            )
+        );
+        let nf = NonFinite {
+            first_material: Some(1),
+            ..nf
+        };
+        assert!(
+            nonfinite_warning(&nf, &names, 100)
+                .unwrap()
+                .ends_with("material 1")
+        );
+        let nf = NonFinite {
+            first_material: None,
+            ..nf
+        };
+        assert!(
+            nonfinite_warning(&nf, &names, 100)
+                .unwrap()
+                .contains("before any surface")
+        );
     }
 }

@@ -34,7 +34,7 @@ pub mod renderer;
 pub use gpu_scene::{GpuScene, KernelSpec};
 pub use image::{RenderImage, luminance};
 pub use progressive::{FrameStats, ProgressiveRender};
-pub use renderer::{Budget, PathTracer, Progress, RenderSettings, RenderStats};
+pub use renderer::{Budget, NonFinite, PathTracer, Progress, RenderSettings, RenderStats};
 
 use crate::device::GpuContext;
 use crate::error::GpuError;

@@ -32,7 +32,7 @@
 
 use super::gpu_scene::{GpuScene, Params};
 use super::image::RenderImage;
-use super::renderer::{Bound, PathTracer, RenderSettings};
+use super::renderer::{Bound, NonFinite, PathTracer, RenderSettings};
 use crate::buffer::read_buffer;
 use crate::device::GpuContext;
 use crate::error::GpuError;
@@ -176,6 +176,12 @@ impl ProgressiveRender {
         &self.bound.accum
     }
 
+    /// Non-finite samples dropped since the last restart (a readback: call it when the
+    /// viewport wants to report, not every frame).
+    pub fn nonfinite(&self, ctx: &GpuContext) -> Result<NonFinite, GpuError> {
+        NonFinite::read(ctx, &self.bound.nonfinite, self.params.width)
+    }
+
     /// Drops every sample (the next slice starts sample 0 at the top row).
     pub fn restart(&mut self, ctx: &GpuContext) {
         let mut enc = ctx
@@ -184,6 +190,7 @@ impl ProgressiveRender {
                 label: Some("pathtrace restart"),
             });
         enc.clear_buffer(&self.bound.accum, 0, None);
+        enc.clear_buffer(&self.bound.nonfinite, 0, None);
         ctx.queue.submit([enc.finish()]);
         self.spp = 0;
         self.row = 0;

@@ -21,9 +21,10 @@ use crate::shader::{PATHTRACE, PATHTRACE_ENTRY};
 use std::time::{Duration, Instant};
 
 /// The path tracer's own bindings, group 1 (`shaders/pathtrace.wgsl`).
-pub const PATHTRACE_BINDINGS: [BindingDecl; 2] = [
+pub const PATHTRACE_BINDINGS: [BindingDecl; 3] = [
     BindingDecl::uniform("params", 1, 0),
     BindingDecl::storage_rw("accum", 1, 1),
+    BindingDecl::storage_rw("nonfinite", 1, 2),
 ];
 
 /// The path tracer's bind groups: the scene (group 0), then its own (group 1).
@@ -85,6 +86,51 @@ pub struct Progress {
     pub elapsed: Duration,
 }
 
+/// Samples that went non-finite (NaN or ±∞) and were dropped (added as zero): the kernel's
+/// `nonfinite` counter (`shaders/pathtrace.wgsl`, "Non-finite samples"). A correct render has
+/// `count == 0`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NonFinite {
+    /// Non-finite samples dropped.
+    pub count: u32,
+    /// (x, y) of the first one recorded (`None` when `count == 0`).
+    pub first_pixel: Option<(u32, u32)>,
+    /// Scene material index at the vertex where that sample went non-finite (`None` when
+    /// `count == 0` or when it failed before any surface: camera ray or environment).
+    pub first_material: Option<u32>,
+}
+
+impl NonFinite {
+    /// The shader's value of `first_material` for a failure before any surface.
+    const NO_MATERIAL: u32 = 0xffff_fffe;
+
+    /// Decodes the counter buffer's four words for an image `width` pixels wide.
+    pub(crate) fn from_words(words: [u32; 4], width: u32) -> Self {
+        if words[0] == 0 {
+            return Self::default();
+        }
+        let w = width.max(1);
+        Self {
+            count: words[0],
+            first_pixel: Some((words[1] % w, words[1] / w)),
+            first_material: (words[2] != Self::NO_MATERIAL).then_some(words[2]),
+        }
+    }
+
+    /// Reads the counter of a render (`buffer` is [`Bound::nonfinite`]).
+    pub(crate) fn read(
+        ctx: &GpuContext,
+        buffer: &wgpu::Buffer,
+        width: u32,
+    ) -> Result<Self, GpuError> {
+        let words = read_buffer::<u32>(ctx, buffer, 4)?;
+        Ok(Self::from_words(
+            [words[0], words[1], words[2], words[3]],
+            width,
+        ))
+    }
+}
+
 /// Figures of one render.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderStats {
@@ -95,6 +141,8 @@ pub struct RenderStats {
     pub longest_dispatch: Duration,
     /// Bytes of every GPU buffer the render used (scene + accumulator + uniform).
     pub gpu_bytes: u64,
+    /// Non-finite samples dropped (zero for a correct render).
+    pub nonfinite: NonFinite,
 }
 
 impl RenderStats {
@@ -109,6 +157,8 @@ impl RenderStats {
 pub(crate) struct Bound {
     pub(crate) accum: wgpu::Buffer,
     pub(crate) uniform: wgpu::Buffer,
+    /// The kernel's `nonfinite` counter (4 u32, zeroed; see [`NonFinite`]).
+    pub(crate) nonfinite: wgpu::Buffer,
     pub(crate) groups: [wgpu::BindGroup; 2],
 }
 
@@ -219,6 +269,7 @@ impl PathTracer {
             true,
         );
         let uniform = uniform_buffer(ctx, "pathtrace params", params);
+        let nonfinite = storage_buffer(ctx, "non-finite samples", &[0u32; 4], true);
         let scene_group = self.kernel.bind_group(
             ctx,
             0,
@@ -234,12 +285,19 @@ impl PathTracer {
                 ("textures", &scene.textures),
             ],
         )?;
-        let own_group =
-            self.kernel
-                .bind_group(ctx, 1, &[("params", &uniform), ("accum", &accum)])?;
+        let own_group = self.kernel.bind_group(
+            ctx,
+            1,
+            &[
+                ("params", &uniform),
+                ("accum", &accum),
+                ("nonfinite", &nonfinite),
+            ],
+        )?;
         let bound = Bound {
             accum,
             uniform,
+            nonfinite,
             groups: [scene_group, own_group],
         };
         let warm = Params {
@@ -295,7 +353,8 @@ impl PathTracer {
         let mut params = self.frame_params(ctx, scene, settings, &scene.camera)?;
         let pixels = u64::from(w) * u64::from(h);
         let bound = self.bind(ctx, scene, &params)?;
-        let gpu_bytes = scene.bytes + bound.accum.size() + bound.uniform.size();
+        let gpu_bytes =
+            scene.bytes + bound.accum.size() + bound.uniform.size() + bound.nonfinite.size();
 
         let start = Instant::now();
         let target = settings.dispatch_target.as_secs_f64().max(1e-3);
@@ -351,6 +410,7 @@ impl PathTracer {
         }
         let elapsed = start.elapsed();
         let sum = read_buffer::<[f32; 4]>(ctx, &bound.accum, pixels as usize)?;
+        let nonfinite = NonFinite::read(ctx, &bound.nonfinite, w)?;
         Ok((
             RenderImage {
                 width: w,
@@ -363,7 +423,32 @@ impl PathTracer {
                 dispatches,
                 longest_dispatch: longest,
                 gpu_bytes,
+                nonfinite,
             },
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::NonFinite;
+
+    #[test]
+    fn nonfinite_words_decode() {
+        assert_eq!(
+            NonFinite::from_words([0, 7, 3, 0], 10),
+            NonFinite::default()
+        );
+        assert_eq!(
+            NonFinite::from_words([5, 23, 3, 0], 10),
+            NonFinite {
+                count: 5,
+                first_pixel: Some((3, 2)),
+                first_material: Some(3),
+            }
+        );
+        let before_surface = NonFinite::from_words([1, 0, NonFinite::NO_MATERIAL, 0], 10);
+        assert_eq!(before_surface.first_material, None);
+        assert_eq!(before_surface.first_pixel, Some((0, 0)));
     }
 }

@@ -8,7 +8,7 @@ use glam::Vec3;
 use specula_brdf::MaterialDesc;
 use specula_gpu::GpuContext;
 use specula_gpu::pathtrace::{
-    Budget, GpuScene, PathTracer, RenderImage, RenderSettings, luminance,
+    Budget, GpuScene, PathTracer, RenderImage, RenderSettings, RenderStats, luminance,
 };
 use specula_scene::material::{MaterialSource, SceneMaterial};
 use specula_scene::{Camera, Environment, MeshInput, Scene, SceneBuilder};
@@ -159,11 +159,23 @@ impl Renderer {
         Self { ctx, gpu, tracer }
     }
 
+    /// Renders and asserts that no sample went non-finite (the kernel drops and counts them:
+    /// any count is a numerical failure, whatever the image looks like).
     pub fn render(&self, settings: &RenderSettings) -> RenderImage {
+        let (img, stats) = self.render_with_stats(settings);
+        assert_eq!(
+            stats.nonfinite.count, 0,
+            "non-finite samples: {:?}",
+            stats.nonfinite
+        );
+        img
+    }
+
+    /// Renders, returning the statistics (non-finite count included) unchecked.
+    pub fn render_with_stats(&self, settings: &RenderSettings) -> (RenderImage, RenderStats) {
         self.tracer
             .render(&self.ctx, &self.gpu, settings, |_| {})
             .expect("render")
-            .0
     }
 }
 
