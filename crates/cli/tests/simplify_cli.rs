@@ -23,9 +23,15 @@ fn simplify_prints_each_decision_with_its_error_and_cost() {
         .lines()
         .find(|l| l.contains("exact Fresnel → Schlick"))
         .expect("Schlick tried on gold");
-    assert!(line.contains("rel. L2 1.4") && line.contains("albedo"), "{line}");
+    assert!(
+        line.contains("rel. L2 1.4") && line.contains("albedo"),
+        "{line}"
+    );
     assert!(gold.contains("CPU eval:"), "{gold}");
-    let on = text.split("material \"oren_nayar\"").nth(1).expect("listed");
+    let on = text
+        .split("material \"oren_nayar\"")
+        .nth(1)
+        .expect("listed");
     let line = on.lines().find(|l| l.contains("Lambert")).expect("tried");
     assert!(line.contains("refused: error > 0.02"), "{line}");
     assert!(out.stderr.is_empty() || !String::from_utf8_lossy(&out.stderr).contains("error"));
@@ -37,7 +43,10 @@ fn a_bad_tol_is_refused() {
         let out = specula(&["simplify", "assets/showcase.gltf", "--tol", tol]);
         assert!(!out.status.success(), "--tol {tol} accepted");
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains("--tol") && err.contains("0 < TOL ≤ 1"), "{err}");
+        assert!(
+            err.contains("--tol") && err.contains("0 < TOL ≤ 1"),
+            "{err}"
+        );
         assert!(out.stdout.is_empty());
     }
 }
