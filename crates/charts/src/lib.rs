@@ -237,7 +237,7 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
             }
             Err(why) => Err(why.clone()),
         };
-        let load = format!("{load_before} → {}", load_average());
+        let load = format!("{load_before} to {}", load_average());
         if let Err(why) = &curves {
             summary.skipped.push(format!("renderer chart: {why}"));
         }
@@ -245,7 +245,7 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
             curves: curves.as_deref().map_err(Clone::clone),
             foot: prov.line(true),
             subtitle: format!(
-                "GPU path tracer, {}×{}, max depth 8; reference: MIS at {} spp on the full materials (another seed; its noise adds ≈ √(1 + spp/ref spp) to each error); points at {:?} spp; simplified: --simplify {}; rasterizer: MSAA 4, 1024² shadow maps; 1-min load average {load} (times are wall times on a shared CPU)",
+                "GPU path tracer {}×{}, depth 8; reference: MIS at {} spp, full materials, other seed; points at {:?} spp; simplified: --simplify {}; rasterizer: MSAA 4; load average {load} (wall times on a shared CPU)",
                 render_settings.width,
                 render_settings.height,
                 render_settings.reference_spp,

@@ -332,7 +332,7 @@ impl Figure for RendererFigure<'_> {
         let (line, grid) = body.split_vertically(30);
         text_panel(
             &line,
-            "Not shown: light-only sampling (the path tracer's kernel has NEE on/off only, no light-only mode). The rasterizer is one point (its mean frame time); the simplified curve is measured against the full scene's reference.",
+            "Not shown: light-only sampling (the path tracer has NEE on/off only). Rasterizer: one point (mean frame time). Simplified: error against the full scene's reference. Errors include the reference's noise (factor ≈ √(1 + spp/256)).",
         )?;
         let areas = grid.split_evenly((2, 2));
         for (i, (scene, _)) in SCENES.iter().enumerate() {
