@@ -27,22 +27,16 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use specula_brdf::Bsdf;
 use specula_brdf::fresnel::FresnelMode;
-use specula_brdf::gpu_layout::GpuMaterial;
 use specula_brdf::masking::Masking;
 use specula_brdf::material::{BsdfKind, MaterialDesc};
 use specula_brdf::microfacet::{DistributionKind, LambdaMode};
 use specula_brdf::simplify::{approximation_error, ns_per_eval};
-use specula_gpu::GpuContext;
-use specula_gpu::kernel::{ConformanceKernel, Record};
 
 /// Measured figures of one variant at one parameter value.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Point {
     pub param: f64,
     pub ns_per_eval: f64,
-    /// GPU nanoseconds per conformance record (eval + pdf + sample of one direction pair, the
-    /// dispatch's time over its records), when a GPU was given.
-    pub gpu_ns_per_record: Option<f64>,
     pub rel_l2: f64,
     pub albedo_err: f64,
 }
@@ -176,34 +170,8 @@ pub struct Settings {
     pub reps: usize,
 }
 
-/// GPU nanoseconds per record of the conformance kernel for `bsdf`: 48² direction pairs (those
-/// of `ns_per_eval`) repeated 16 times, the best of 3 dispatches over their record count.
-fn gpu_cost(ctx: &GpuContext, kernel: &ConformanceKernel, bsdf: &Bsdf) -> Option<f64> {
-    let materials = [GpuMaterial::from_bsdf(bsdf)];
-    let pts = specula_brdf::simplify::stratified(48, 5);
-    let records: Vec<Record> = (0..16)
-        .flat_map(|_| pts.iter().enumerate())
-        .map(|(i, (uc, u))| {
-            let wo = specula_brdf::simplify::dir_from_mu(((i % 97) as f64 + 0.5) / 97.0);
-            let wi = specula_brdf::sampling::square_to_cosine_hemisphere(*u);
-            Record {
-                wo: wo.to_array(),
-                material: 0,
-                wi: wi.to_array(),
-                uc: *uc,
-                u: u.to_array(),
-                pad: [0.0; 2],
-            }
-        })
-        .collect();
-    (0..3)
-        .filter_map(|_| kernel.run(ctx, &materials, &records).ok())
-        .map(|(_, t, _)| t.as_secs_f64() * 1e9 / records.len() as f64)
-        .reduce(f64::min)
-}
-
-/// Measures every family; `gpu` adds the GPU cost of each point.
-pub fn measure(s: &Settings, gpu: Option<(&GpuContext, &ConformanceKernel)>) -> Vec<Family> {
+/// Measures every family.
+pub fn measure(s: &Settings) -> Vec<Family> {
     families()
         .into_iter()
         .map(|(title, param, models)| {
@@ -233,7 +201,6 @@ pub fn measure(s: &Settings, gpu: Option<(&GpuContext, &ConformanceKernel)>) -> 
                     series[i].points.push(Point {
                         param: v,
                         ns_per_eval: ns_per_eval(b, s.reps),
-                        gpu_ns_per_record: gpu.and_then(|(ctx, k)| gpu_cost(ctx, k, b)),
                         rel_l2,
                         albedo_err,
                     });
@@ -258,7 +225,6 @@ pub fn csv(families: &[Family]) -> Csv {
         "param",
         "value",
         "ns_per_eval",
-        "gpu_ns_per_record",
         "rel_l2_fcos",
         "albedo_error",
     ]);
@@ -271,7 +237,6 @@ pub fn csv(families: &[Family]) -> Csv {
                     Field::S(f.param.into()),
                     Field::F(p.param),
                     Field::F(p.ns_per_eval),
-                    Field::F(p.gpu_ns_per_record.unwrap_or(f64::NAN)),
                     Field::F(p.rel_l2),
                     Field::F(p.albedo_err),
                 ]);
@@ -317,9 +282,8 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
             .chain(&f.variants)
             .flat_map(|s| &s.points)
     };
-    let costs = || all().flat_map(|p| std::iter::once(p.ns_per_eval).chain(p.gpu_ns_per_record));
-    let xmin = costs().fold(f64::INFINITY, f64::min);
-    let xmax = costs().fold(0.0, f64::max);
+    let xmin = all().map(|p| p.ns_per_eval).fold(f64::INFINITY, f64::min);
+    let xmax = all().map(|p| p.ns_per_eval).fold(0.0, f64::max);
     let errs = || {
         f.variants
             .iter()
@@ -335,7 +299,7 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
         (xmin / 1.25)..(xmax * 1.25),
         ymin..ymax,
         (
-            "cost (ns): CPU eval, 1 thread (filled); GPU record (hollow squares)",
+            "CPU cost of eval (ns, 1 thread)",
             "error vs reference (log)",
         ),
         (&|v| format!("{v:.0}"), &|v| format!("{v:.0e}")),
@@ -397,22 +361,6 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
             .map_err(de)?
             .label(format!("{}: albedo error (abs.)", s.name))
             .legend(move |(x, y)| TriangleMarker::new((x + 7, y), 4, c.stroke_width(1)));
-        let gpu: Vec<(f64, f64)> = s
-            .points
-            .iter()
-            .filter_map(|p| p.gpu_ns_per_record.map(|g| (g, p.rel_l2.max(FLOOR))))
-            .collect();
-        if !gpu.is_empty() {
-            chart
-                .draw_series(gpu.iter().map(|&(x, y)| {
-                    EmptyElement::at((x, y)) + Rectangle::new([(-3, -3), (3, 3)], c.stroke_width(1))
-                }))
-                .map_err(de)?
-                .label(format!("{}: rel. L2 at GPU cost", s.name))
-                .legend(move |(x, y)| {
-                    Rectangle::new([(x + 4, y - 3), (x + 10, y + 3)], c.stroke_width(1))
-                });
-        }
         // Label the first and last parameter values on the L2 curve.
         for p in [s.points.first(), s.points.last()].into_iter().flatten() {
             chart

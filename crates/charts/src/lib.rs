@@ -83,7 +83,7 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
     })?;
     let started = Instant::now();
     let mut summary = Summary::default();
-    let needs_gpu = ["approx", "failure", "renderers", "stability"]
+    let needs_gpu = ["failure", "renderers", "stability"]
         .iter()
         .any(|p| opts.only.is_empty() || opts.only.iter().any(|o| o == p));
     let gpu = if opts.quick {
@@ -130,27 +130,13 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
                 reps: 5,
             }
         };
-        // The GPU cost column: the conformance kernel, generic (every kind), on the adapter.
-        let kernel = gpu.as_ref().ok().and_then(|ctx| {
-            specula_gpu::kernel::ConformanceKernel::new(
-                ctx,
-                specula_gpu::shader::Specialization::default(),
-            )
-            .ok()
-            .map(|k| (ctx, k))
-        });
-        let fams = approx::measure(&settings, kernel.as_ref().map(|(c, k)| (*c, k)));
+        let fams = approx::measure(&settings);
         let fig = approx::ApproxFigure {
             families: &fams,
-            foot: prov.line(kernel.is_some()),
+            foot: prov.line(false),
             subtitle: format!(
-                "Relative L2 of f·cos over the hemisphere (circles, solid) and worst directional-albedo difference (triangles, dashed) against the family's reference, over 8 view directions μo = (k+½)/8; {}² stratified samples each{}",
-                settings.strata,
-                if kernel.is_some() {
-                    "; hollow squares: the rel. L2 at the GPU's ns per conformance record (eval + pdf + sample, generic kernel, best of 3 dispatches of 36 864)"
-                } else {
-                    ""
-                }
+                "Relative L2 of f·cos over the hemisphere (circles, solid) and worst directional-albedo difference (triangles, dashed) against the family's reference, over 8 view directions μo = (k+½)/8; {}² stratified samples each",
+                settings.strata
             ),
         };
         summary
