@@ -9,12 +9,23 @@
 //   L += bsdf_eval(wo, wi) |cos θi| · radiance / d² · spot(θ) · shadow
 // with spot(θ) the glTF smoothstep between the outer and inner cone cosines and shadow the
 // 3 × 3 PCF of the light's shadow map (point lights: six 90° faces).
-// Emissive triangles (area lights), one-sided like the path tracer's emitters:
-//   L += Σ_k bsdf_eval(wo, wi_k) |cos θi_k| · Le · cos θl_k / d_k² · (A / n²)
-// over the centroids of the n² sub-triangles of a uniform barycentric subdivision (the
-// midpoint rule on the triangle; n = RasterFrame.area_subdiv). Unshadowed. This is the
-// documented cheaper stand-in for LTCs; its error against the path tracer is measured in
-// crates/gpu/tests/raster_agreement.rs and docs/raster-accuracy.md.
+// Emissive triangles (area lights), one-sided like the path tracer's emitters, unshadowed:
+// - Lambertian surfaces (f constant in wi): exactly, by the triangle's projected solid angle
+//   clipped to the surface's upper hemisphere (Lambert's polygon formula, Arvo 1995 eq. 7;
+//   the horizon clip of Heitz et al. 2016 §4):
+//     L += f · Le · Ω⊥,  Ω⊥ = ½ |Σ_edges θ_e (n · ĉ_e)|,  θ_e = ∠(v_e, v_e+1),
+//     ĉ_e = normalize(v_e × v_e+1), v the clipped polygon's vertices seen from p;
+//   one bsdf_eval per triangle (at the polygon's mean direction; any wi gives the same f).
+// - every other model: the midpoint rule on n² sub-triangles of a uniform barycentric
+//   subdivision (n = RasterFrame.area_subdiv), the exact bsdf_eval at each centroid:
+//     L += Σ_k bsdf_eval(wo, wi_k) |cos θi_k| · Le · cos θl_k / d_k² · (A / n²).
+// This is the documented cheaper stand-in for LTCs; its error against the path tracer is
+// measured in crates/gpu/tests/raster_agreement.rs and docs/raster-accuracy.md.
+//
+// Non-finite shaded values (NaN guard): the fragment outputs black with alpha −(1 + material)
+// instead of 1 (f16 holds the integers exactly; materials beyond 2046 read as 2046), so a
+// readback counts them and names the first pixel and its material
+// (crates/gpu/src/raster/readback.rs). Everything else writes alpha 1.
 
 #import common/math
 #import brdf/frame
@@ -62,6 +73,9 @@ const NO_SHADOW: u32 = 0xffffffffu;
 @group(0) @binding(9) var shadow_maps: texture_depth_2d_array;
 @group(0) @binding(10) var shadow_sampler: sampler_comparison;
 @group(0) @binding(11) var<storage, read> emission: array<vec4<f32>>;
+// Per material: a dielectric's reflection albedo E_R(μ) with its exact Fresnel
+// (crates/lighting reflection_albedo.rs); unused (E ≡ 1) for the other models.
+@group(0) @binding(12) var<storage, read> ibl_curves: array<EnergyCurve>;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -105,8 +119,16 @@ fn specular_dominant_dir(n: vec3<f32>, r: vec3<f32>, alpha: f32) -> vec3<f32> {
     return normalize(mix(n, r, s * (sqrt(s) + alpha)));
 }
 
+// E_R(μ) of material `index` (energy_curve_eval on the storage record, without copying it).
+fn ibl_curve_eval(index: u32, mu: f32) -> f32 {
+    let x = sqrt(clamp(mu, 0.0, 1.0)) * f32(ENERGY_NODES - 1u);
+    let i = min(u32(x), ENERGY_NODES - 2u);
+    let t = x - f32(i);
+    return ibl_curves[index].e[i] * (1.0 - t) + ibl_curves[index].e[i + 1u] * t;
+}
+
 // Split-sum IBL of one fragment (formulas at the top of shaders/raster/ibl.wgsl).
-fn ibl(mat: GpuMaterial, s: IblInputs) -> vec3<f32> {
+fn ibl(mat: GpuMaterial, index: u32, s: IblInputs) -> vec3<f32> {
     let irradiance = sh_irradiance(frame.sh, s.n);
     let mu = clamp(abs(s.mu_o), 0.0, 1.0);
     switch mat.kind {
@@ -130,16 +152,20 @@ fn ibl(mat: GpuMaterial, s: IblInputs) -> vec3<f32> {
         let diffuse_albedo = rho * ((1.0 - e_o) * (1.0 - mat.e_avg) / eta2) / (vec3<f32>(1.0) - rho * (1.0 - t_int));
         return spec_env * e_o + diffuse_albedo * irradiance * FRAC_1_PI;
     }
+    if mat.kind == KIND_DIELECTRIC {
+        let e_r = ibl_curve_eval(index, mu);
+        var spec = spec_env * e_r;
+        if (frame.flags & RASTER_FLAG_IBL_TRANSMISSION) != 0u {
+            spec += max(1.0 - e_r, 0.0) * prefiltered_radiance(-s.wo, alpha, distribution);
+        }
+        return spec;
+    }
     let ab = dfg_lookup(mu, alpha, distribution, material_masking(mat));
     let f0 = material_f0(mat);
     var spec = spec_env * (f0 * ab.x + ab.y);
     if mat.kind == KIND_CONDUCTOR && mat.multiscatter != 0u {
         let e_o = energy_curve_eval(material_energy_curve(mat), mu);
         spec += spec_env * mat.fms * (1.0 - e_o);
-    }
-    if mat.kind == KIND_DIELECTRIC && (frame.flags & RASTER_FLAG_IBL_TRANSMISSION) != 0u {
-        let t = max(vec3<f32>(1.0) - (f0 * ab.x + ab.y), vec3<f32>(0.0));
-        spec += t * prefiltered_radiance(-s.wo, alpha, distribution);
     }
     return spec;
 }
@@ -251,6 +277,67 @@ fn area_incident(tri: AreaTriangle, s: u32, n: u32, p: vec3<f32>) -> Incident {
     return Incident(wi, tri.emission * (cos_l * w / d2));
 }
 
+// Projected-solid-angle term θ (n · ĉ) of the polygon edge u → w (unit vectors), with
+// θ = atan2(|u × w|, u · w) (accurate for short edges, where acos(u · w) is not).
+fn edge_projected_angle(u: vec3<f32>, w: vec3<f32>, n: vec3<f32>) -> f32 {
+    let c = cross(u, w);
+    let s = length(c);
+    if s <= 0.0 {
+        return 0.0;
+    }
+    return atan2(s, dot(u, w)) * dot(c, n) / s;
+}
+
+// Emissive triangle `tri` seen from p on a Lambertian surface of shading normal n: the exact
+// irradiance Le Ω⊥ (formula at the top), as an Incident whose wi is the clipped polygon's mean
+// direction and whose radiance is Le Ω⊥ / cos θi, so that the caller's f |cos θi| · radiance
+// is f Le Ω⊥.
+fn area_incident_lambert(tri: AreaTriangle, p: vec3<f32>, n: vec3<f32>) -> Incident {
+    let none = Incident(n, vec3<f32>(0.0));
+    // One-sided emitter: it emits toward −(e1 × e2) (area_incident's cos θl = −nl · wi > 0).
+    let nl = cross(tri.e1, tri.e2);
+    let rel = tri.p0 - p;
+    if dot(nl, rel) >= 0.0 {
+        return none;
+    }
+    // Sutherland–Hodgman clip of the triangle to n · v ≥ 0 (at most 4 vertices).
+    var v = array<vec3<f32>, 3>(rel, rel + tri.e1, rel + tri.e2);
+    var c = array<vec3<f32>, 4>(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
+    var m = 0u;
+    for (var i = 0u; i < 3u; i += 1u) {
+        let a = v[i];
+        let b = v[(i + 1u) % 3u];
+        let da = dot(n, a);
+        let db = dot(n, b);
+        if da >= 0.0 {
+            c[m] = a;
+            m += 1u;
+        }
+        if (da >= 0.0) != (db >= 0.0) {
+            c[m] = a + (da / (da - db)) * (b - a);
+            m += 1u;
+        }
+    }
+    if m < 3u {
+        return none;
+    }
+    var sum = 0.0;
+    var mean = vec3<f32>(0.0);
+    for (var i = 0u; i < m; i += 1u) {
+        let u = normalize(c[i]);
+        let w = normalize(c[(i + 1u) % m]);
+        sum += edge_projected_angle(u, w, n);
+        mean += u;
+    }
+    let omega = 0.5 * abs(sum);
+    let wi = normalize(mean);
+    let cos_i = dot(n, wi);
+    if !(omega > 0.0) || !(cos_i > 1e-6) {
+        return none;
+    }
+    return Incident(wi, tri.emission * (omega / cos_i));
+}
+
 struct FragmentOut {
     @location(0) color: vec4<f32>,
 }
@@ -299,9 +386,11 @@ fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
         l += emission[in.material].xyz;
     }
     // One loop, one bsdf_eval call site (lavapipe inlines the dispatch per call site): the
-    // punctual lights first, then the n² quadrature points of every emissive triangle.
+    // punctual lights first, then every emissive triangle (one exact term on a Lambertian
+    // surface, else its n² quadrature points).
     let n = max(frame.area_subdiv, 1u);
-    let per_tri = n * n;
+    let lambert = mat.kind == KIND_DIFFUSE;
+    let per_tri = select(n * n, 1u, lambert);
     let count = frame.light_count + frame.area_count * per_tri;
     for (var k = 0u; k < count; k += 1u) {
         var inc: Incident;
@@ -309,6 +398,8 @@ fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
         if k < frame.light_count {
             inc = punctual_incident(lights[k], p);
             shadow_light = i32(k);
+        } else if lambert {
+            inc = area_incident_lambert(area_lights[k - frame.light_count], p, ns);
         } else {
             inc = area_incident(area_lights[(k - frame.light_count) / per_tri], (k - frame.light_count) % per_tri, n, p);
         }
@@ -328,10 +419,10 @@ fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
         l += f * inc.radiance * vis;
     }
     if (frame.flags & RASTER_FLAG_IBL) != 0u {
-        l += ibl(mat, IblInputs(ns, wo, wo_l.z));
+        l += ibl(mat, in.material, IblInputs(ns, wo, wo_l.z));
     }
     if !is_finite_vec3(l) {
-        l = vec3<f32>(0.0);
+        return FragmentOut(vec4<f32>(0.0, 0.0, 0.0, -1.0 - f32(min(in.material, 2046u))));
     }
     return FragmentOut(vec4<f32>(max(l, vec3<f32>(0.0)), 1.0));
 }

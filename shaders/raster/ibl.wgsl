@@ -14,8 +14,11 @@
 //   conductor     P (F0 A + B) [+ P F_ms (1 − E_ms(μo)) when compensated: the albedo of
 //                 the Kulla–Conty lobe, ∫ f_ms cos dωi = F_ms (1 − E(μo))]; F0 = F(μ = 1)
 //                 of the material's own Fresnel (exact, Schlick or none)
-//   dielectric    P (F0 A + B), F0 = F(μ = 1); plus, when RASTER_FLAG_IBL_TRANSMISSION,
-//                 (1 − F0 A − B) P(−wo, α): a thin-slab stand-in for refraction
+//   dielectric    P E_R(μo), E_R the reflection lobe's albedo with its own (exact) Fresnel at
+//                 its η (crates/lighting reflection_albedo.rs; F0 A + B assumes Schlick's
+//                 Fresnel, 8–11 % below the exact one's albedo for glass); plus, when
+//                 RASTER_FLAG_IBL_TRANSMISSION, (1 − E_R) P(−wo, α): a thin-slab stand-in
+//                 for refraction
 //   plastic       P E_coat(μo) + ρ (1 − E_coat(μo)) (1 − E_avg) / (η² (1 − ρ (1 − T_int))) E(n)/π,
 //                 the exact albedo of the plastic's diffuse lobe under a constant environment
 //                 (∫ (1 − E(μi)) cos dωi = π (1 − E_avg)), T_int = (1 − E_avg)/η²

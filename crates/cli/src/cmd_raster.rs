@@ -6,7 +6,13 @@
 //! transform (exposure, `--tonemap`, sRGB), written to a temporary name and renamed.
 //! Without `--frames` the image goes to `--out` (default `raster.png`); with `--frames` only
 //! when `--out` is given. `--json` prints one line
-//! `{"mean_ms": …, "p95_ms": …, "width": …, "height": …, "adapter": …}`.
+//! `{"mean_ms": …, "p95_ms": …, "cpu_ms": …, "width": …, "height": …, "adapter": …}`
+//! (`cpu_ms`: the process's CPU time per frame, summed over its threads — lavapipe's
+//! rasteriser threads included — a figure that other load on the machine does not inflate;
+//! null where `/proc` has no per-thread `schedstat`).
+//!
+//! The NaN guard: when the first frame has pixels whose shaded value was not finite, a
+//! `warning:` line names their count, the first pixel and its material (stderr).
 
 use crate::cmd_render::{TonemapArg, load_scene, resolution, scene_path};
 use anyhow::{Context, bail};
@@ -51,6 +57,23 @@ pub struct RasterArgs {
     /// Shadow-map resolution (0 disables shadows).
     #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(0..=8192))]
     pub shadow_size: u32,
+    /// Area-light quadrature: n² points per emissive triangle on non-Lambertian surfaces.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=16))]
+    pub area_subdiv: u32,
+    /// Turn off image-based lighting (for A/B frame-time measurements).
+    #[arg(long)]
+    pub no_ibl: bool,
+}
+
+/// CPU time of this process so far, summed over its threads (`/proc/self/task/*/schedstat`,
+/// first field: nanoseconds on a CPU), or `None` where that is not available.
+fn process_cpu_seconds() -> Option<f64> {
+    let mut ns = 0u64;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        ns += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(ns as f64 * 1e-9)
 }
 
 /// Mean and 95th percentile (nearest rank) of frame times in milliseconds.
@@ -92,6 +115,8 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
         tonemap: args.tonemap.into(),
         msaa: args.msaa,
         shadow_size: args.shadow_size,
+        area_subdiv: args.area_subdiv,
+        ibl: !args.no_ibl,
         ..RasterSettings::default()
     };
     let ctx = GpuContext::new().context("creating the GPU device")?;
@@ -99,6 +124,18 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
         .with_context(|| format!("{}: preparing the rasterizer", path.display()))?;
     drop(scene);
     let image = raster.render_hdr(&ctx).context("rendering")?;
+    let bad = image.non_finite;
+    if bad.count > 0 {
+        let (x, y) = bad.first_pixel.unwrap_or_default();
+        let material = bad
+            .first_material
+            .map_or_else(|| "unknown".to_string(), |m| m.to_string());
+        eprintln!(
+            "warning: {}: {} pixel(s) shaded to a non-finite value (drawn black); first at ({x}, {y}), material {material}",
+            path.display(),
+            bad.count
+        );
+    }
     if let (Some(out), Some(format)) = (&out, format) {
         let display = Display {
             exposure: args.exposure,
@@ -118,6 +155,7 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
     match args.frames {
         Some(n) => {
             let mut ms = Vec::with_capacity(n as usize);
+            let cpu0 = process_cpu_seconds();
             for _ in 0..n {
                 ms.push(
                     raster
@@ -128,20 +166,25 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
                 );
             }
             let (mean, p95) = frame_stats(&ms);
+            let cpu_ms = cpu0
+                .zip(process_cpu_seconds())
+                .map(|(a, b)| (b - a) * 1e3 / f64::from(n));
             if args.json {
                 println!(
                     "{}",
                     serde_json::json!({
                         "mean_ms": mean,
                         "p95_ms": p95,
+                        "cpu_ms": cpu_ms,
                         "width": width,
                         "height": height,
                         "adapter": ctx.describe(),
                     })
                 );
             } else {
+                let cpu = cpu_ms.map_or_else(String::new, |c| format!(", CPU {c:.1} ms/frame"));
                 println!(
-                    "{width}×{height}, {n} frames: mean {mean:.2} ms ({:.1} fps), p95 {p95:.2} ms, adapter {}",
+                    "{width}×{height}, {n} frames: mean {mean:.2} ms ({:.1} fps), p95 {p95:.2} ms{cpu}, adapter {}",
                     1e3 / mean.max(1e-9),
                     ctx.describe()
                 );

@@ -9,6 +9,8 @@
 //!   (Kulla & Conty 2017; Turquin 2019).
 //! - [`prefilter`]: the environment importance-sampled per distribution into a roughness mip
 //!   chain (Karis 2013, with Colbert & Křivánek 2007's filtered importance sampling).
+//! - [`reflection_albedo`]: a dielectric's reflection albedo with its exact Fresnel, for the
+//!   split-sum where Schlick's F0·A + B does not apply.
 //! - [`sh`]: diffuse irradiance by 9 spherical-harmonic coefficients (Ramamoorthi & Hanrahan
 //!   2001).
 //! - [`envsource`]: the environment as a filtered equirectangular pyramid (bilinear lookups),
@@ -22,6 +24,7 @@
 pub mod dfg;
 pub mod envsource;
 pub mod prefilter;
+pub mod reflection_albedo;
 pub mod sh;
 pub mod tonemap;
 

@@ -6,7 +6,11 @@
 //!   their packing from a scene, with the shadow-map matrices.
 //! - [`textures`]: the lighting tables of `specula-lighting` (prefiltered environment, DFG,
 //!   background, SH9) on the device.
-//! - [`renderer`]: the [`Rasterizer`] (pipelines, passes, the editor API, readback).
+//! - [`bindings`]: the bind-group layouts (one declaration per shader group) and bind groups.
+//! - [`pipelines`]: the main, background, shadow and display pipelines.
+//! - [`shadows`]: the shadow-map array and its depth passes.
+//! - [`readback`]: the linear image back to the host, with the NaN guard's count.
+//! - [`renderer`]: the [`Rasterizer`] (the frame, the editor API).
 //!
 //! What is shaded how, and the approximations with their sources, are documented at the top of
 //! `shaders/raster.wgsl` and `shaders/raster/ibl.wgsl`; the measured errors against the path
@@ -20,11 +24,22 @@
 //! let mut r = Rasterizer::new(&ctx, &scene, RasterSettings::default())?;
 //! let image = r.render_hdr(&ctx)?;
 //! println!("{}×{} in {:?}", image.width, image.height, r.last_frame_time());
+//! assert_eq!(image.non_finite.count, 0);
 //! # Ok::<(), specula_gpu::GpuError>(())
 //! ```
 
+pub mod bindings;
 pub mod gpu_raster;
+pub mod pipelines;
+pub mod readback;
 pub mod renderer;
+pub mod shadows;
 pub mod textures;
 
-pub use renderer::{HdrImage, RasterSettings, Rasterizer};
+pub use readback::{HdrImage, NonFinite};
+pub use renderer::{RasterSettings, Rasterizer};
+
+/// Colour format of the main pass (linear radiance).
+pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// Depth format of the main pass and the shadow maps.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;

@@ -1,0 +1,221 @@
+//! The rasterizer's render pipelines: the main pass (scene and background, specialised by the
+//! scene's [`KernelSpec`]), the shadow-map depth pass and the display pass.
+
+use super::gpu_raster::{RasterVertex, VERTEX_ATTRIBUTES};
+use super::{DEPTH_FORMAT, HDR_FORMAT};
+use crate::device::GpuContext;
+use crate::error::GpuError;
+use crate::pathtrace::KernelSpec;
+use crate::shader::{RASTER, RASTER_DISPLAY, RASTER_SHADOW};
+
+/// Pops a validation error scope into a typed error naming `operation`.
+pub fn scope(guard: wgpu::ErrorScopeGuard, operation: &'static str) -> Result<(), GpuError> {
+    match pollster::block_on(guard.pop()) {
+        Some(e) => Err(GpuError::Wgpu {
+            operation,
+            message: e.to_string(),
+        }),
+        None => Ok(()),
+    }
+}
+
+fn module(ctx: &GpuContext, label: &str, source: &'static str) -> wgpu::ShaderModule {
+    ctx.device
+        .create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        })
+}
+
+fn pipeline_layout(
+    ctx: &GpuContext,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+) -> wgpu::PipelineLayout {
+    ctx.device
+        .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &[Some(layout)],
+            immediate_size: 0,
+        })
+}
+
+fn depth_state(write: bool, compare: wgpu::CompareFunction) -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(compare),
+        stencil: Default::default(),
+        bias: Default::default(),
+    }
+}
+
+/// The main-pass pipelines of one specialisation.
+pub struct Pipelines {
+    pub spec: KernelSpec,
+    /// The scene: `raster_vs` / `raster_fs`, depth test `Less` with writes.
+    pub main: wgpu::RenderPipeline,
+    /// The environment behind the scene, drawn after it: a full-screen triangle at the far
+    /// plane with depth test `LessEqual` and no writes, so it shades only the pixels no
+    /// geometry covers (the depth buffer still holds its clear value 1 there).
+    pub background: wgpu::RenderPipeline,
+}
+
+/// Compiles the main-pass pipelines for `spec` at `msaa` samples.
+pub fn build_pipelines(
+    ctx: &GpuContext,
+    layout: &wgpu::BindGroupLayout,
+    spec: KernelSpec,
+    msaa: u32,
+) -> Result<Pipelines, GpuError> {
+    let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let m = module(ctx, "raster", RASTER.text);
+    let pl = pipeline_layout(ctx, "raster", layout);
+    let consts = spec.constants();
+    let options = wgpu::PipelineCompilationOptions {
+        constants: &consts,
+        ..Default::default()
+    };
+    let multisample = wgpu::MultisampleState {
+        count: msaa,
+        mask: !0,
+        alpha_to_coverage_enabled: false,
+    };
+    let target = [Some(wgpu::ColorTargetState {
+        format: HDR_FORMAT,
+        blend: None,
+        write_mask: wgpu::ColorWrites::ALL,
+    })];
+    let stride = std::mem::size_of::<RasterVertex>() as u64;
+    let main = ctx
+        .device
+        .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("raster main"),
+            layout: Some(&pl),
+            vertex: wgpu::VertexState {
+                module: &m,
+                entry_point: Some("raster_vs"),
+                compilation_options: options.clone(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: stride,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &VERTEX_ATTRIBUTES,
+                })],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                front_face: wgpu::FrontFace::Ccw,
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(depth_state(true, wgpu::CompareFunction::Less)),
+            multisample,
+            fragment: Some(wgpu::FragmentState {
+                module: &m,
+                entry_point: Some("raster_fs"),
+                compilation_options: options.clone(),
+                targets: &target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+    let background = ctx
+        .device
+        .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("raster background"),
+            layout: Some(&pl),
+            vertex: wgpu::VertexState {
+                module: &m,
+                entry_point: Some("background_vs"),
+                compilation_options: options.clone(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: Some(depth_state(false, wgpu::CompareFunction::LessEqual)),
+            multisample,
+            fragment: Some(wgpu::FragmentState {
+                module: &m,
+                entry_point: Some("background_fs"),
+                compilation_options: options,
+                targets: &target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+    scope(guard, "creating the raster pipelines")?;
+    Ok(Pipelines {
+        spec,
+        main,
+        background,
+    })
+}
+
+/// The depth-only shadow-map pipeline (positions only, slope-scaled depth bias).
+pub fn shadow_pipeline(ctx: &GpuContext, layout: &wgpu::BindGroupLayout) -> wgpu::RenderPipeline {
+    let m = module(ctx, "raster shadow", RASTER_SHADOW.text);
+    let pl = pipeline_layout(ctx, "raster shadow", layout);
+    ctx.device
+        .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("raster shadow"),
+            layout: Some(&pl),
+            vertex: wgpu::VertexState {
+                module: &m,
+                entry_point: Some("shadow_vs"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<RasterVertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &VERTEX_ATTRIBUTES[..1],
+                })],
+            },
+            primitive: Default::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                bias: wgpu::DepthBiasState {
+                    constant: 0,
+                    slope_scale: 1.5,
+                    clamp: 0.0,
+                },
+                ..depth_state(true, wgpu::CompareFunction::Less)
+            }),
+            multisample: Default::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        })
+}
+
+/// The display pipeline (exposure, tonemap, sRGB) into a target of `format`.
+pub fn display_pipeline(
+    ctx: &GpuContext,
+    layout: &wgpu::BindGroupLayout,
+    format: wgpu::TextureFormat,
+) -> wgpu::RenderPipeline {
+    let m = module(ctx, "raster display", RASTER_DISPLAY.text);
+    let pl = pipeline_layout(ctx, "raster display", layout);
+    ctx.device
+        .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("raster display"),
+            layout: Some(&pl),
+            vertex: wgpu::VertexState {
+                module: &m,
+                entry_point: Some("display_vs"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &m,
+                entry_point: Some("display_fs"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+}
