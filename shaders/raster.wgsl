@@ -15,7 +15,7 @@
 //   the horizon clip of Heitz et al. 2016 §4):
 //     L += f · Le · Ω⊥,  Ω⊥ = ½ |Σ_edges θ_e (n · ĉ_e)|,  θ_e = ∠(v_e, v_e+1),
 //     ĉ_e = normalize(v_e × v_e+1), v the clipped polygon's vertices seen from p;
-//   one bsdf_eval per triangle (at the polygon's mean direction; any wi gives the same f).
+//   one bsdf_eval per triangle (at wi = n: any wi above the horizon gives the same f).
 // - every other model: the midpoint rule on n² sub-triangles of a uniform barycentric
 //   subdivision (n = RasterFrame.area_subdiv), the exact bsdf_eval at each centroid:
 //     L += Σ_k bsdf_eval(wo, wi_k) |cos θi_k| · Le · cos θl_k / d_k² · (A / n²).
@@ -288,54 +288,68 @@ fn edge_projected_angle(u: vec3<f32>, w: vec3<f32>, n: vec3<f32>) -> f32 {
     return atan2(s, dot(u, w)) * dot(c, n) / s;
 }
 
+// The part of the edge a → b on or above the horizon n · v = 0, as the segment (p, q) (p = q:
+// none), and the point x where the edge crosses the horizon, leaving (a above, b below) or
+// entering (a below, b above). Branch-free, no arrays (lavapipe spills indexed locals).
+struct ClippedEdge {
+    p: vec3<f32>,
+    q: vec3<f32>,
+    x: vec3<f32>,
+    leaves: bool,
+    enters: bool,
+}
+
+fn clip_edge(a: vec3<f32>, b: vec3<f32>, n: vec3<f32>) -> ClippedEdge {
+    let da = dot(n, a);
+    let db = dot(n, b);
+    let a_up = da >= 0.0;
+    let b_up = db >= 0.0;
+    let denom = da - db;
+    let t = select(0.0, clamp(da / denom, 0.0, 1.0), a_up != b_up && denom != 0.0);
+    let x = a + t * (b - a);
+    let p = select(x, a, a_up);
+    let q = select(select(p, x, a_up), b, b_up);
+    return ClippedEdge(p, q, x, a_up && !b_up, !a_up && b_up);
+}
+
+// Projected solid angle term of the segment (p, q) seen from the origin (0 when p = q).
+fn segment_projected_angle(p: vec3<f32>, q: vec3<f32>, n: vec3<f32>) -> f32 {
+    return edge_projected_angle(normalize(p), normalize(q), n);
+}
+
 // Emissive triangle `tri` seen from p on a Lambertian surface of shading normal n: the exact
-// irradiance Le Ω⊥ (formula at the top), as an Incident whose wi is the clipped polygon's mean
-// direction and whose radiance is Le Ω⊥ / cos θi, so that the caller's f |cos θi| · radiance
-// is f Le Ω⊥.
+// irradiance Le Ω⊥ (formula at the top) over the triangle clipped to the upper hemisphere:
+// the clipped polygon's edges are the clipped triangle edges plus, when the triangle crosses
+// the horizon, the horizon segment from where it leaves to where it re-enters. Returned as an
+// Incident from wi = n (cos θi = 1) carrying Le Ω⊥, so that the caller's f |cos θi| · radiance
+// is f Le Ω⊥ (a Lambertian f is the same for every wi above the horizon).
 fn area_incident_lambert(tri: AreaTriangle, p: vec3<f32>, n: vec3<f32>) -> Incident {
     let none = Incident(n, vec3<f32>(0.0));
-    // One-sided emitter: it emits toward −(e1 × e2) (area_incident's cos θl = −nl · wi > 0).
+    // One-sided emitter: it emits toward −(e1 × e2) (area_incident's cos θl = −nl · wi > 0);
+    // strictly in front, so no vertex or edge point coincides with p.
     let nl = cross(tri.e1, tri.e2);
-    let rel = tri.p0 - p;
-    if dot(nl, rel) >= 0.0 {
+    let a = tri.p0 - p;
+    if dot(nl, a) >= 0.0 {
         return none;
     }
-    // Sutherland–Hodgman clip of the triangle to n · v ≥ 0 (at most 4 vertices).
-    var v = array<vec3<f32>, 3>(rel, rel + tri.e1, rel + tri.e2);
-    var c = array<vec3<f32>, 4>(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
-    var m = 0u;
-    for (var i = 0u; i < 3u; i += 1u) {
-        let a = v[i];
-        let b = v[(i + 1u) % 3u];
-        let da = dot(n, a);
-        let db = dot(n, b);
-        if da >= 0.0 {
-            c[m] = a;
-            m += 1u;
-        }
-        if (da >= 0.0) != (db >= 0.0) {
-            c[m] = a + (da / (da - db)) * (b - a);
-            m += 1u;
-        }
-    }
-    if m < 3u {
-        return none;
-    }
-    var sum = 0.0;
-    var mean = vec3<f32>(0.0);
-    for (var i = 0u; i < m; i += 1u) {
-        let u = normalize(c[i]);
-        let w = normalize(c[(i + 1u) % m]);
-        sum += edge_projected_angle(u, w, n);
-        mean += u;
+    let b = a + tri.e1;
+    let c = a + tri.e2;
+    let ab = clip_edge(a, b, n);
+    let bc = clip_edge(b, c, n);
+    let ca = clip_edge(c, a, n);
+    var sum = segment_projected_angle(ab.p, ab.q, n) + segment_projected_angle(bc.p, bc.q, n)
+        + segment_projected_angle(ca.p, ca.q, n);
+    // A plane cuts a triangle's boundary at most twice: one leaving and one entering edge.
+    let exit = select(select(ca.x, bc.x, bc.leaves), ab.x, ab.leaves);
+    let entry = select(select(ca.x, bc.x, bc.enters), ab.x, ab.enters);
+    if (ab.leaves || bc.leaves || ca.leaves) && (ab.enters || bc.enters || ca.enters) {
+        sum += segment_projected_angle(exit, entry, n);
     }
     let omega = 0.5 * abs(sum);
-    let wi = normalize(mean);
-    let cos_i = dot(n, wi);
-    if !(omega > 0.0) || !(cos_i > 1e-6) {
+    if !(omega > 0.0) || !is_finite_f32(omega) {
         return none;
     }
-    return Incident(wi, tri.emission * (omega / cos_i));
+    return Incident(n, tri.emission * omega);
 }
 
 struct FragmentOut {
