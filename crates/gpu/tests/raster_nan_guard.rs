@@ -31,7 +31,10 @@ fn bundled_scenes_shade_only_finite_values() {
         let img = r.render_hdr(&ctx).expect("render");
         assert_eq!(img.non_finite.count, 0, "{name}: {:?}", img.non_finite);
         assert!(
-            img.pixels.iter().flatten().all(|c| c.is_finite() && *c >= 0.0),
+            img.pixels
+                .iter()
+                .flatten()
+                .all(|c| c.is_finite() && *c >= 0.0),
             "{name}: a pixel is negative or not finite"
         );
     }

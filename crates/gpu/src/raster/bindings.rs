@@ -46,7 +46,10 @@ const MAIN_BINDINGS: [(S, B); 13] = [
         S::FRAGMENT,
         float_texture(wgpu::TextureViewDimension::D2Array, true),
     ),
-    (S::FRAGMENT, float_texture(wgpu::TextureViewDimension::D2, true)),
+    (
+        S::FRAGMENT,
+        float_texture(wgpu::TextureViewDimension::D2, true),
+    ),
     (S::FRAGMENT, B::Sampler(wgpu::SamplerBindingType::Filtering)),
     (
         S::FRAGMENT,

@@ -70,8 +70,8 @@ pub fn read_hdr(
     width: u32,
     height: u32,
 ) -> Result<HdrImage, GpuError> {
-    let row =
-        (8 * width).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let row = (8 * width).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+        * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("raster readback"),
         size: u64::from(row) * u64::from(height),
