@@ -65,7 +65,9 @@ mod tests {
     /// and F(0) = 1 (exact to f32 rounding at the nodes).
     #[test]
     fn smooth_glass_is_its_fresnel() {
-        let c = dielectric_reflection_albedo(&glass(r#"{"bsdf":"dielectric","int_ior":1.5}"#));
+        let c = dielectric_reflection_albedo(&glass(
+            r#"{"bsdf":"dielectric","int_ior":1.5,"alpha":0.0}"#,
+        ));
         assert!((c.e[ENERGY_NODES - 1] - 0.04).abs() < 1e-5, "{}", c.e[31]);
         assert!((c.e[0] - 1.0).abs() < 1e-4, "{}", c.e[0]);
     }

@@ -6,18 +6,8 @@ use super::{DEPTH_FORMAT, HDR_FORMAT};
 use crate::device::GpuContext;
 use crate::error::GpuError;
 use crate::pathtrace::KernelSpec;
+use crate::pipeline::pop_scope;
 use crate::shader::{RASTER, RASTER_DISPLAY, RASTER_SHADOW};
-
-/// Pops a validation error scope into a typed error naming `operation`.
-pub fn scope(guard: wgpu::ErrorScopeGuard, operation: &'static str) -> Result<(), GpuError> {
-    match pollster::block_on(guard.pop()) {
-        Some(e) => Err(GpuError::Wgpu {
-            operation,
-            message: e.to_string(),
-        }),
-        None => Ok(()),
-    }
-}
 
 fn module(ctx: &GpuContext, label: &str, source: &'static str) -> wgpu::ShaderModule {
     ctx.device
@@ -142,7 +132,7 @@ pub fn build_pipelines(
             multiview_mask: None,
             cache: None,
         });
-    scope(guard, "creating the raster pipelines")?;
+    pop_scope(guard, "creating the raster pipelines")?;
     Ok(Pipelines {
         spec,
         main,

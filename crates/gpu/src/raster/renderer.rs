@@ -24,11 +24,14 @@ use super::gpu_raster::{
     self, AreaTriangle, FLAG_BACKGROUND, FLAG_EMISSION, FLAG_IBL, FLAG_IBL_TRANSMISSION,
     FLAG_SHADOWS, RasterFrame, RasterLight,
 };
-use super::pipelines::{Pipelines, build_pipelines, display_pipeline, scope};
-use super::readback::{HdrImage, read_hdr};
+use super::pipelines::{Pipelines, build_pipelines, display_pipeline};
+use super::readback::read_hdr;
 use super::shadows::ShadowMaps;
 use super::textures::LightingTextures;
-use super::{DEPTH_FORMAT, HDR_FORMAT};
+use crate::pipeline::pop_scope;
+// The paths these had before the module split (`raster::renderer::…`), kept for callers.
+pub use super::readback::HdrImage;
+pub use super::{DEPTH_FORMAT, HDR_FORMAT};
 use crate::buffer::{storage_buffer, uniform_buffer, wait};
 use crate::device::GpuContext;
 use crate::error::GpuError;
@@ -333,7 +336,7 @@ impl Rasterizer {
             display_uniform: uniform_buffer(ctx, "raster display", &[0u32; 4]),
             last_frame: Duration::ZERO,
         };
-        scope(guard, "uploading the raster scene")?;
+        pop_scope(guard, "uploading the raster scene")?;
         Ok(r)
     }
 
@@ -549,7 +552,7 @@ impl Rasterizer {
         ctx.queue.submit([enc.finish()]);
         wait(ctx)?;
         self.last_frame = start.elapsed();
-        scope(guard, "rendering a raster frame")?;
+        pop_scope(guard, "rendering a raster frame")?;
         Ok(self.last_frame)
     }
 
