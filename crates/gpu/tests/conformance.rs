@@ -31,5 +31,24 @@ fn conformance_all_models() {
         specula_gpu::conformance::MODELS.len(),
         "every model runs"
     );
+    for m in &report.models {
+        // Every record of the full run (the random cases plus the sweep) and every record sent
+        // to a specialised pipeline came back once, and at least one specialisation ran.
+        assert!(m.cases >= opts.cases, "{}: {} records", m.name, m.cases);
+        assert_eq!(
+            m.compared,
+            m.cases + m.specialized_records,
+            "{}: records compared",
+            m.name
+        );
+        assert_eq!(m.missing, 0, "{}: results missing", m.name);
+        assert!(m.specializations >= 2, "{}: specialisations", m.name);
+        // The tails are compared at all (the old rule compared values below 1e-4 absolutely).
+        assert!(
+            m.tail_values > 0 || m.name == "diffuse",
+            "{}: no tail values",
+            m.name
+        );
+    }
     assert!(report.passed(), "{}", report.table());
 }

@@ -5,8 +5,11 @@
 //! For every record (material, wo, wi, uc, u) both sides compute `eval(wo, wi)`, `pdf(wo, wi)`
 //! and `sample(wo, uc, u)`.
 //! - **Values** (f per channel, pdf, sample f/pdf/weight): the error of a GPU value g against
-//!   the CPU value c is |g − c| / |c| where |c| > [`VALUE_FLOOR`] and |g − c| otherwise
-//!   (relative above the floor, absolute below); it must be ≤ [`TOLERANCE`].
+//!   the CPU value c is |g − c| / max(|c|, [`ZERO_FLOOR`]), and 0 when both |g| and |c| are at
+//!   or below [`ZERO_FLOOR`] (1e-20, where the GPU's flush-to-zero may reach the result); it
+//!   must be ≤ [`TOLERANCE`]. So lobe tails are compared relatively: a GPU returning 0 for a
+//!   CPU value of 1e-9 has error 1 and fails. The count of results must equal the count of
+//!   records ([`ModelStats::missing`] = 0).
 //! - **Sampled directions**: the angle between the CPU and GPU `wi` must be ≤
 //!   [`ANGLE_TOLERANCE`] rad. For a non-delta sample the GPU's f, pdf and weight are compared
 //!   with the CPU's `eval`/`pdf` at the GPU's own direction — the CPU sample's f is exactly its
@@ -23,7 +26,11 @@
 //! clamped to [0, 1)); for the support of `eval`/`pdf` (zero vs non-zero),
 //! `wi` rotated by 1e-5 rad toward ±x, ±y or ±z. So a lobe choice whose `uc` lies within 1e-5
 //! of the Fresnel or mixture threshold, or a facet that is back-facing within 1e-5 rad, is a
-//! tie; the two sides may round to different sides of it. A tie is counted, not failed.
+//! tie; the two sides may round to different sides of it. Support is "non-zero above
+//! [`ZERO_FLOOR`]". A tie is counted, not failed, up to [`max_ties`] =
+//! ⌈[`MAX_TIE_FRACTION`] · records⌉ per model (the derivation is at [`MAX_TIE_FRACTION`]); more
+//! ties fail the model, since they mean the two sides disagree near boundaries far more often
+//! than rounding explains.
 //!
 //! ## Specialisations
 //! The dispatch is run exactly as the renderers compile it: every record through the
@@ -45,7 +52,9 @@ pub mod compare;
 pub mod report;
 
 pub use cases::{MODELS, Model, SWEEP_ALPHAS, SWEEP_COS};
-pub use compare::{ANGLE_TOLERANCE, TIE_EPS, TOLERANCE, VALUE_FLOOR};
+pub use compare::{
+    ANGLE_TOLERANCE, MAX_TIE_FRACTION, TAIL, TIE_EPS, TOLERANCE, ZERO_FLOOR, max_ties,
+};
 pub use report::{Cell, ModelStats, Report, Worst};
 
 use crate::device::GpuContext;

@@ -1,7 +1,9 @@
 //! Conformance report: per-model statistics, the pass rule and the fixed-width table.
 
 use super::cases::SWEEP_COS;
-use super::compare::{ANGLE_TOLERANCE, TIE_EPS, TOLERANCE, VALUE_FLOOR};
+use super::compare::{
+    ANGLE_TOLERANCE, MAX_TIE_FRACTION, TAIL, TIE_EPS, TOLERANCE, ZERO_FLOOR, max_ties,
+};
 use crate::buffer::TimingSource;
 
 /// The worst record of a model, for diagnosis.
@@ -27,19 +29,28 @@ pub struct Cell {
 pub struct ModelStats {
     pub name: String,
     pub cases: usize,
-    /// Largest relative error of f over values with |f| > [`VALUE_FLOOR`].
+    /// Largest relative error of f (values not both at or below [`ZERO_FLOOR`]).
     pub max_rel_f: f64,
     /// Largest absolute error of f.
     pub max_abs_f: f64,
     pub max_rel_pdf: f64,
     pub max_abs_pdf: f64,
+    /// Largest relative error of the values in ([`ZERO_FLOOR`], [`TAIL`]] (lobe tails).
+    pub max_rel_tail: f64,
+    /// Values in ([`ZERO_FLOOR`], [`TAIL`]] compared.
+    pub tail_values: usize,
+    /// Records with a GPU result (every record of `cases` and `specialized_records` once).
+    pub compared: usize,
+    /// Records without a GPU result, or results without a record (a short or long result
+    /// vector).
+    pub missing: usize,
     /// Largest tolerance metric (relative above the floor, absolute below) of any value.
     pub max_err: f64,
     /// Largest angle between sampled directions, radians.
     pub max_angle: f64,
     /// Decisions (valid / flags / support) that differ away from ties.
     pub decision_mismatches: usize,
-    /// Decisions that differ at a tie (excused).
+    /// Decisions that differ at a tie (excused up to [`max_ties`] of `compared`).
     pub ties: usize,
     pub nonfinite_gpu: usize,
     /// Records the kernel never wrote (still the sentinel).
@@ -66,6 +77,8 @@ impl ModelStats {
         self.max_err <= TOLERANCE
             && self.max_angle <= ANGLE_TOLERANCE
             && self.decision_mismatches == 0
+            && self.ties <= max_ties(self.compared)
+            && self.missing == 0
             && self.nonfinite_gpu == 0
             && self.unwritten == 0
             && self.excluded_mismatches == 0
@@ -89,11 +102,12 @@ impl Report {
     pub fn table(&self) -> String {
         let mut s = format!("conformance on {}\n", self.adapter);
         s.push_str(&format!(
-            "{:<20} {:>8} {:>5} {:>9} {:>9} {:>9} {:>9} {:>9} {:>5} {:>5} {:>7} {:>7} {:>8} {:>8}  {}\n",
+            "{:<20} {:>8} {:>5} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>5} {:>5} {:>7} {:>7} {:>8} {:>8}  {}\n",
             "model",
             "cases",
             "specs",
             "rel f",
+            "rel tail",
             "abs f",
             "rel pdf",
             "abs pdf",
@@ -108,11 +122,12 @@ impl Report {
         ));
         for m in &self.models {
             s.push_str(&format!(
-                "{:<20} {:>8} {:>5} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>5} {:>5} {:>7} {:>7} {:>8.2} {:>8.2}  {}\n",
+                "{:<20} {:>8} {:>5} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>5} {:>5} {:>7} {:>7} {:>8.2} {:>8.2}  {}\n",
                 m.name,
                 m.cases,
                 m.specializations,
                 m.max_rel_f,
+                m.max_rel_tail,
                 m.max_abs_f,
                 m.max_rel_pdf,
                 m.max_abs_pdf,
@@ -127,9 +142,10 @@ impl Report {
             ));
         }
         s.push_str(&format!(
-            "tolerances: value {TOLERANCE:e} (relative where |c| > {VALUE_FLOOR:e}, else absolute), \
-             direction {ANGLE_TOLERANCE:e} rad, ties at ±{TIE_EPS:e}; specs = pipelines run \
-             (specialisations); dec = decision mismatches, nf = non-finite outputs\n"
+            "tolerances: value {TOLERANCE:e} relative (values at or below {ZERO_FLOOR:e} count as \
+             zero; rel tail = values in ({ZERO_FLOOR:e}, {TAIL:e}]), direction {ANGLE_TOLERANCE:e} \
+             rad, ties at ±{TIE_EPS:e} (at most {MAX_TIE_FRACTION:e} of the records); specs = \
+             pipelines run (specialisations); dec = decision mismatches, nf = non-finite outputs\n"
         ));
         s
     }
