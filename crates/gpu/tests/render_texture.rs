@@ -18,13 +18,12 @@
 
 mod render_common;
 
-use glam::Vec3;
-use render_common::{Renderer, context, quad, settings};
+use render_common::{Renderer, TexturedQuad, context, settings};
 use specula_brdf::MaterialDesc;
 use specula_gpu::pathtrace::gpu_scene::pack_textures;
 use specula_gpu::pathtrace::luminance;
 use specula_scene::material::{MaterialSource, SceneMaterial};
-use specula_scene::{Camera, Environment, Scene, SceneBuilder, Texture, TextureData, Wrap};
+use specula_scene::{Environment, Scene, Texture, TextureData, Wrap};
 
 const RHO: f32 = 0.5;
 const L: f32 = 0.5;
@@ -44,32 +43,11 @@ fn two_texel_texture() -> Texture {
 }
 
 fn textured_quad_scene() -> Scene {
-    let mut b = SceneBuilder::new("texture test");
-    let tex = b.textures.len() as u32;
-    b.textures.push(two_texel_texture());
     let desc = MaterialDesc::from_json_str(&format!(r#"{{"bsdf":"diffuse","reflectance":{RHO}}}"#))
         .expect("material JSON");
     let mut m = SceneMaterial::plain("textured", desc, MaterialSource::MetallicRoughness);
-    m.base_color_texture = Some(tex);
-    let m = b.add_material(m);
-    // Facing +Z (counter-clockwise seen from the camera); glTF UV (0, 0) is the top left.
-    let mut q = quad(
-        [-2.0, -2.0, 0.0],
-        [2.0, -2.0, 0.0],
-        [2.0, 2.0, 0.0],
-        [-2.0, 2.0, 0.0],
-        m,
-    );
-    q.uvs = Some(vec![[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]]);
-    b.add_mesh(q).expect("quad");
-    b.environment = Environment::constant([L; 3]);
-    b.camera = Some(Camera::look_at(
-        Vec3::new(0.0, 0.0, 3.0),
-        Vec3::ZERO,
-        Vec3::Y,
-        0.6,
-    ));
-    b.build()
+    m.base_color_texture = Some(0);
+    TexturedQuad::new(m, vec![two_texel_texture()], 2.0, (0.0, 1.0), L).scene()
 }
 
 #[test]

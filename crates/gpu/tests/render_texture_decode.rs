@@ -16,13 +16,12 @@
 
 mod render_common;
 
-use glam::Vec3;
-use render_common::{Renderer, context, quad, settings};
+use render_common::{Renderer, TexturedQuad, context, luminance_stats, quad_region, settings};
 use specula_brdf::MaterialDesc;
-use specula_gpu::pathtrace::{RenderImage, luminance};
+use specula_gpu::pathtrace::RenderImage;
 use specula_scene::material::{MaterialSource, SceneMaterial};
 use specula_scene::texture::srgb_to_linear;
-use specula_scene::{Camera, Environment, Scene, SceneBuilder, Texture, TextureData, Wrap};
+use specula_scene::{Scene, Texture, TextureData, Wrap};
 
 const L: f32 = 0.5;
 const W: u32 = 32;
@@ -32,79 +31,28 @@ const H: u32 = 32;
 const LEVELS: [u8; 4] = [64, 128, 188, 255];
 
 fn scene(uv_lo: f32, uv_hi: f32, wrap: Wrap) -> Scene {
-    let mut b = SceneBuilder::new("texture decode test");
-    let tex = b.textures.len() as u32;
-    b.textures.push(Texture {
+    let tex = Texture {
         name: "four greys".into(),
         width: 2,
         height: 2,
         srgb: true,
         wrap: [wrap; 2],
         data: TextureData::Rgba8(LEVELS.iter().map(|&v| [v, v, v, 255]).collect()),
-    });
+    };
     let desc = MaterialDesc::from_json_str(r#"{"bsdf":"diffuse","reflectance":1}"#)
         .expect("material JSON");
     let mut m = SceneMaterial::plain("textured", desc, MaterialSource::MetallicRoughness);
-    m.base_color_texture = Some(tex);
-    let m = b.add_material(m);
-    // The quad fills the view (camera at +3 Z, fov 0.6 → half-width 0.93 at z = 0): glTF UV
-    // (u_lo, v_lo) at the top left.
-    let mut q = quad(
-        [-0.9, -0.9, 0.0],
-        [0.9, -0.9, 0.0],
-        [0.9, 0.9, 0.0],
-        [-0.9, 0.9, 0.0],
-        m,
-    );
-    q.uvs = Some(vec![
-        [uv_lo, uv_hi],
-        [uv_hi, uv_hi],
-        [uv_hi, uv_lo],
-        [uv_lo, uv_lo],
-    ]);
-    b.add_mesh(q).expect("quad");
-    b.environment = Environment::constant([L; 3]);
-    b.camera = Some(Camera::look_at(
-        Vec3::new(0.0, 0.0, 3.0),
-        Vec3::ZERO,
-        Vec3::Y,
-        0.6,
-    ));
-    b.build()
+    m.base_color_texture = Some(0);
+    // The quad fills the view (half-width 0.93 at z = 0): glTF UV (u_lo, v_lo) at the top left.
+    TexturedQuad::new(m, vec![tex], 0.9, (uv_lo, uv_hi), L).scene()
 }
 
-/// Mean and SE of the luminance over the pixels whose footprint (plus half a pixel) lies in
-/// the UV rectangle [u0, u1] × [v0, v1], for a quad whose UV spans [lo, hi] on both axes.
-fn region(
-    img: &RenderImage,
-    lo: f32,
-    hi: f32,
-    (u0, u1, v0, v1): (f32, f32, f32, f32),
-) -> (f64, f64, usize) {
-    let mean = img.mean();
-    let var = img.luminance_variance();
-    let n = img.spp as f32;
-    let (w, h) = (img.width, img.height);
-    // The camera at +3 Z with fov 0.6 sees ±3·tan(0.3) ≈ ±0.928; the quad spans ±0.9.
-    let half = 3.0 * 0.3_f32.tan();
-    let to_uv = (hi - lo) / 1.8;
-    let margin = to_uv * 2.0 * half / w as f32; // one pixel, in UV units
-    let (mut s, mut v, mut k) = (0.0f64, 0.0f64, 0usize);
-    for y in 0..h {
-        for x in 0..w {
-            let wx = (2.0 * (x as f32 + 0.5) / w as f32 - 1.0) * half;
-            let wy = (1.0 - 2.0 * (y as f32 + 0.5) / h as f32) * half;
-            let (u, t) = (lo + (wx + 0.9) * to_uv, lo + (0.9 - wy) * to_uv);
-            if u < u0 + margin || u > u1 - margin || t < v0 + margin || t > v1 - margin {
-                continue;
-            }
-            let i = (y * w + x) as usize;
-            s += f64::from(luminance(mean[i]));
-            v += f64::from(var[i] / n);
-            k += 1;
-        }
-    }
-    (s / k.max(1) as f64, v.sqrt() / k.max(1) as f64, k)
+/// Mean and SE of the luminance over the pixels of the quad (half-size 0.9, UV over [lo, hi])
+/// whose footprint lies in the UV rectangle `r` ([`render_common::quad_region`]).
+fn region(img: &RenderImage, lo: f32, hi: f32, r: (f32, f32, f32, f32)) -> (f64, f64, usize) {
+    let px = quad_region(img, 0.9, (lo, hi), r);
+    let (m, se) = luminance_stats(img, &px);
+    (m, se, px.len())
 }
 
 fn expect(level: u8) -> f64 {
