@@ -7,7 +7,11 @@
 //! - Tangents (when a material has a normal map and the primitive has none): per-triangle UV
 //!   derivatives accumulated per vertex, Gram–Schmidt-orthogonalized against the normal, the sign
 //!   in `w` giving the bitangent `w · (n × t)` (Lengyel 2001, "Computing Tangent Space Basis
-//!   Vectors for an Arbitrary Mesh"). This is not MikkTSpace: normal maps baked against
+//!   Vectors for an Arbitrary Mesh"). The bitangent points *up the image*, along −∂p/∂v: glTF
+//!   normal maps have +Y up (glTF 2.0 §3.9.3) while glTF's v runs down the image (UV (0, 0) is
+//!   the top left), so Lengyel's +∂p/∂v, written for v up, is negated (the flip the Khronos
+//!   NormalTangentTest model shows, glTF-Sample-Models issue 174; B = n × t for an unmirrored
+//!   mapping, as the Khronos sample viewer's generated frame). This is not MikkTSpace: normal maps baked against
 //!   MikkTSpace can differ slightly across UV seams. Without UVs the tangent is any unit vector
 //!   orthogonal to the normal (Duff et al. 2017).
 
@@ -99,7 +103,8 @@ pub fn generate_tangents(
             let t = (tan[i] - nrm * nrm.dot(tan[i]))
                 .try_normalize()
                 .unwrap_or_else(|| nrm.any_orthonormal_vector());
-            let w = if nrm.cross(t).dot(bit[i]) < 0.0 {
+            // B must follow −∂p/∂v (up the image; see the module doc).
+            let w = if nrm.cross(t).dot(bit[i]) > 0.0 {
                 -1.0
             } else {
                 1.0
@@ -138,10 +143,16 @@ mod tests {
     fn tangents_follow_u() {
         let p = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0]];
         let n = [[0.0, 0.0, 1.0]; 3];
-        let uv = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+        // An image laid the usual way (v down the image, along −Y): B = n × t = +Y, up.
+        let uv = [[0.0, 1.0], [1.0, 1.0], [0.0, 0.0]];
         let t = generate_tangents(&p, &n, &uv, &[[0, 1, 2]]);
         assert_eq!(t[0], [1.0, 0.0, 0.0, 1.0]);
-        let t = generate_tangents(&p, &n, &[[0.0, 0.0], [1.0, 0.0], [0.0, -1.0]], &[[0, 1, 2]]);
-        assert_eq!(t[1][3], -1.0, "mirrored V gives a negative handedness");
+        // v up the geometry (the image upside down): the bitangent −∂p/∂v is −Y, w = −1.
+        let t = generate_tangents(&p, &n, &[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], &[[0, 1, 2]]);
+        assert_eq!(
+            t[1],
+            [1.0, 0.0, 0.0, -1.0],
+            "mirrored V gives a negative handedness"
+        );
     }
 }

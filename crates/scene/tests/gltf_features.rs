@@ -400,11 +400,13 @@ fn metallic_roughness_mapping_and_textures() {
     );
 
     // A normal map needs tangents: generated, unit, orthogonal to the normal, along +U = +X.
+    // Here v grows along +Y, and glTF's v runs down the image, so "up the image" (the normal
+    // map's +Y, the bitangent −∂p/∂v) is −Y = w · (n × t): w = −1.
     assert_eq!(s.tangents.len(), s.positions.len());
     for (t, n) in s.tangents.iter().zip(&s.normals) {
         let tv = Vec3::new(t[0], t[1], t[2]);
         assert!((tv.length() - 1.0).abs() < 1e-5 && tv.dot(v3(*n)).abs() < 1e-5);
-        assert!(close(tv, Vec3::X) && t[3] == 1.0, "{t:?}");
+        assert!(close(tv, Vec3::X) && t[3] == -1.0, "{t:?}");
     }
     let uvs: Vec<[f32; 2]> = s.uvs.iter().copied().take(3).collect();
     assert!(uvs.iter().all(|u| uv.contains(u)));
