@@ -41,21 +41,24 @@ fn smooth_glass_furnace_is_l() {
     assert_check("smooth glass", &check(&img, &all, 0.0), 0.0);
 }
 
-/// Rough glass (GGX α = 0.3) has no closed form: single-scattering microfacet transmission
-/// loses energy (never gains it). Asserted: no pixel brighter than L beyond noise (the 99%
-/// rule on the one-sided test m ≤ L + 5 SE), and the image mean between L·a⁴ and L, where a is
-/// the material's lowest directional albedo over θo (importance mode, from the CPU crate,
-/// 4k samples per θo, minus 5 SE) and 4 interactions bound the typical path through a sphere
-/// (enter, leave, one internal bounce each way) — a generous lower bound that still catches
-/// a lost transmission lobe or a missing 1/q (either halves the mean).
+/// Rough glass (GGX α = 0.3, η = 1.5) has no closed form: single-scattering microfacet
+/// reflection and transmission lose energy at every interaction. The expectation is computed
+/// here by an independent estimator: a CPU random walk through the same faceted sphere (the
+/// scene's CPU BVH, the `specula-brdf` dielectric, BSDF sampling only — no NEE, no MIS, no
+/// roulette — 64 segments as on the GPU, f64 accumulators), [`CPU_PATHS`] paths per tested
+/// pixel, jittered in the pixel as the GPU's camera rays are. Asserted: the GPU image mean over
+/// the pixels fully on the sphere equals the CPU walk's mean within 5 combined standard errors
+/// √(SE_gpu² + SE_cpu²) (the two estimators are independent), and no pixel is brighter than L
+/// beyond noise (the 99% rule on the one-sided test m ≤ L + 5 SE). This catches a lost
+/// transmission lobe, a wrong 1/η² (radiance vs importance), a missing 1/q in roulette or a
+/// biased NEE/MIS weight for rough transmission, each a change of the mean ≫ 5 SE.
 #[test]
-fn rough_glass_furnace_never_gains_energy() {
+fn rough_glass_furnace_matches_a_cpu_random_walk() {
     let Some(ctx) = context() else { return };
     let json = r#"{"bsdf":"dielectric","distribution":"ggx","alpha":0.3,"int_ior":1.5}"#;
     let bsdf = specula_brdf::MaterialDesc::from_json_str(json)
         .expect("material")
         .build();
-    let a_min = lowest_albedo(&bsdf, 1.5);
     let scene = furnace_scene(json, L);
     let cover = coverage(&scene, W, H);
     let r = Renderer::new(ctx, &scene);
@@ -65,10 +68,12 @@ fn rough_glass_furnace_never_gains_energy() {
     let n = img.spp as f32;
     let (mut tested, mut high) = (0usize, 0usize);
     let (mut sum, mut sum_var) = (0.0f64, 0.0f64);
+    let mut pixels = Vec::new();
     for i in 0..mean.len() {
         if cover[i] != Some(true) {
             continue;
         }
+        pixels.push(i);
         let m = luminance(mean[i]);
         tested += 1;
         if m > L + 5.0 * (var[i] / n).sqrt() + 1e-5 {
@@ -78,53 +83,90 @@ fn rough_glass_furnace_never_gains_energy() {
         sum_var += f64::from(var[i] / n);
     }
     let (m, se) = (sum / tested as f64, sum_var.sqrt() / tested as f64);
-    let lo = f64::from(L) * a_min.powi(4);
+    let (mc, sec) = cpu_walk_mean(&scene, &bsdf, &pixels, 64);
+    let bound = 5.0 * (se * se + sec * sec).sqrt();
     println!(
-        "rough glass: {high}/{tested} pixels above L, mean {m:.5} in [{lo:.4}, {L}] (SE {se:.1e}), a_min {a_min:.4}"
+        "rough glass: {high}/{tested} pixels above L; GPU mean {m:.5} (SE {se:.1e}), CPU walk \
+         {mc:.5} (SE {sec:.1e}), |Δ| {:.1e} ≤ {bound:.1e}",
+        (m - mc).abs()
     );
     assert!(tested > 100);
     assert!(
         high as f64 <= 0.01 * tested as f64,
         "{high}/{tested} pixels gain energy"
     );
-    assert!(m <= f64::from(L) + 5.0 * se, "mean {m} > L");
-    assert!(m >= lo - 5.0 * se, "mean {m} below L·a⁴ = {lo}");
+    assert!(
+        (m - mc).abs() <= bound,
+        "GPU mean {m} vs CPU random walk {mc} (bound {bound})"
+    );
 }
 
-/// Lowest directional albedo over θo ∈ {0°, 15°, …, 85°} on both sides, importance mode
-/// (radiance weight × η'² for transmission), minus 5 SE.
-fn lowest_albedo(b: &specula_brdf::Bsdf, eta: f32) -> f64 {
+/// Paths per tested pixel of the CPU random walk (SE of the mean ≈ 0.3·L/√(500·256) ≈ 4e-4·L).
+const CPU_PATHS: u32 = 256;
+
+/// Mean over `pixels` of the CPU random-walk estimate of the furnace radiance (environment L
+/// everywhere) through `scene` with every surface `bsdf`, at most `max_segments` segments, and
+/// its standard error (paths are independent: SE = √(Var/N)).
+fn cpu_walk_mean(
+    scene: &Scene,
+    bsdf: &specula_brdf::Bsdf,
+    pixels: &[usize],
+    max_segments: u32,
+) -> (f64, f64) {
     use rand::{Rng, SeedableRng};
+    use rayon::prelude::*;
     use specula_brdf::Bxdf;
-    let mut r = rand_pcg::Pcg64::seed_from_u64(5);
-    let mut lowest = 1.0_f64;
-    for k in 0..18 {
-        let t = (5.0 * k as f32).to_radians();
-        for side in [1.0_f32, -1.0] {
-            let wo = Vec3::new(t.sin(), 0.0, side * t.cos());
-            let (mut s, mut s2) = (0.0_f64, 0.0_f64);
-            let n = 4000;
-            for _ in 0..n {
-                let u = glam::Vec2::new(r.r#gen(), r.r#gen());
-                let w = b.sample(wo, r.r#gen(), u).map_or(0.0, |smp| {
-                    let etap = if !smp.is_transmission() {
-                        1.0
-                    } else if side > 0.0 {
-                        eta
-                    } else {
-                        1.0 / eta
+    use specula_brdf::frame::Frame;
+    let cam = scene.camera;
+    let aspect = W as f32 / H as f32;
+    let (s, s2) = pixels
+        .par_iter()
+        .map(|&i| {
+            let mut rng = rand_pcg::Pcg64::seed_from_u64(0x5eed ^ i as u64);
+            let (x, y) = ((i as u32 % W) as f32, (i as u32 / W) as f32);
+            let (mut s, mut s2) = (0.0f64, 0.0f64);
+            for _ in 0..CPU_PATHS {
+                let nx = 2.0 * (x + rng.r#gen::<f32>()) / W as f32 - 1.0;
+                let ny = 1.0 - 2.0 * (y + rng.r#gen::<f32>()) / H as f32;
+                let (mut o, mut d) = (cam.position, cam.ray_dir(nx, ny, aspect));
+                let mut throughput = 1.0f64;
+                let mut value = 0.0f64;
+                for _ in 0..max_segments {
+                    let Some(hit) = scene.intersect(o, d, f32::MAX) else {
+                        value = throughput * f64::from(L);
+                        break;
                     };
-                    f64::from(smp.weight.x * etap * etap)
-                });
-                s += w;
-                s2 += w * w;
+                    let [a, b, c] = scene.indices[hit.triangle as usize]
+                        .map(|k| Vec3::from_array(scene.positions[k as usize]));
+                    let p = o + d * hit.t;
+                    // The winding normal, outward (the sphere is centred at the origin).
+                    let mut ng = (b - a).cross(c - a).normalize();
+                    if ng.dot(p) < 0.0 {
+                        ng = -ng;
+                    }
+                    let frame = Frame::from_normal(ng);
+                    let wo = frame.to_local(-d);
+                    let u = glam::Vec2::new(rng.r#gen(), rng.r#gen());
+                    let Some(smp) = bsdf.sample(wo, rng.r#gen(), u) else {
+                        break;
+                    };
+                    throughput *= f64::from(smp.weight.x);
+                    if throughput == 0.0 {
+                        break;
+                    }
+                    d = frame.to_world(smp.wi).normalize();
+                    let scale = 2e-5 * (1.0 + p.abs().max_element());
+                    o = p + ng * if d.dot(ng) > 0.0 { scale } else { -scale };
+                }
+                s += value;
+                s2 += value * value;
             }
-            let m = s / n as f64;
-            let se = ((s2 / n as f64 - m * m).max(0.0) / n as f64).sqrt();
-            lowest = lowest.min(m - 5.0 * se);
-        }
-    }
-    lowest.clamp(0.0, 1.0)
+            (s, s2)
+        })
+        .reduce(|| (0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+    let n = (pixels.len() as f64) * f64::from(CPU_PATHS);
+    let m = s / n;
+    (m, ((s2 / n - m * m).max(0.0) / n).sqrt())
 }
 
 /// White plastic (ρ = 1) absorbs nothing: a smooth coat returns exactly L (its E = F), a
