@@ -52,6 +52,13 @@ fn smooth_glass_furnace_is_l() {
 /// beyond noise (the 99% rule on the one-sided test m ≤ L + 5 SE). This catches a lost
 /// transmission lobe, a wrong 1/η² (radiance vs importance), a missing 1/q in roulette or a
 /// biased NEE/MIS weight for rough transmission, each a change of the mean ≫ 5 SE.
+///
+/// The ≈ 0.74·L the sphere keeps is right: measured 2026-12-15 (lavapipe, Mesa 25.0.7), mean
+/// over the 500 pixels fully on the sphere, L = 0.5, 256 spp: GPU 0.37170, CPU walk 0.37154
+/// (SE 5e-4). With separable Smith masking (Mitsuba 3's `roughdielectric` G) the GPU gives
+/// 0.36983, the CPU walk 0.36981 and Mitsuba 3.9.1 (`scalar_rgb`, `path`, 2048 spp, the same
+/// faceted mesh: `python3 tests/reference/mitsuba_rough_glass.py 2048`) 0.37006; over the
+/// whole image (what the script prints) GPU 0.42319, Mitsuba 0.42333.
 #[test]
 fn rough_glass_furnace_matches_a_cpu_random_walk() {
     let Some(ctx) = context() else { return };
