@@ -124,6 +124,8 @@ mod tests {
         assert_eq!(etap, 1.5);
         let sin_i = 0.6_f32;
         let sin_t = sin2_theta(wt).sqrt();
+        // f32 rounding: O(1) values through a few operations, ε = 6e-8 each (≲ 10 ulps ≈ 6e-7 for
+        // Snell's law and the round trip); 1e-7 for η' = 1/1.5, one division (1 ulp ≈ 4e-8).
         assert!((sin_i - 1.5 * sin_t).abs() < 1e-6);
         assert!(wt.z < 0.0);
         let (back, etap2) = refract(wt, Vec3::Z, 1.5).unwrap();
@@ -148,6 +150,8 @@ mod tests {
             Vec3::X,
         ] {
             let f = Frame::from_normal(n);
+            // f32 rounding: O(1) values through a few operations, ε = 6e-8 each (dot products of
+            // normalised f32 vectors ≲ 3e-7; the cross product of two, ≲ 1e-6, so 1e-5 there).
             assert!(f.t.dot(f.b).abs() < 1e-6 && f.t.dot(n).abs() < 1e-6);
             assert!((f.t.cross(f.b) - n).length() < 1e-5);
             let v = Vec3::new(0.1, 0.7, -0.2);

@@ -197,6 +197,8 @@ mod tests {
     fn normal_incidence_matches_closed_form() {
         for eta in [1.0001_f32, 1.33, 1.5, 2.4] {
             let f = fresnel_dielectric(1.0, eta);
+            // f32 rounding: O(1) values through a few operations, ε = 6e-8 each: two forms of
+            // ((η−1)/(η+1))² agree to ≲ 10 ulps of 1 (6e-7).
             assert!((f - f0_from_ior(eta)).abs() < 1e-6, "eta {eta}: {f}");
             // and from inside: same reflectance at normal incidence
             assert!((fresnel_dielectric(-1.0, eta) - f).abs() < 1e-6);
@@ -208,6 +210,8 @@ mod tests {
         for eta in [1.33_f32, 1.5, 2.0] {
             let theta_b = eta.atan();
             let (rs, rp) = fresnel_dielectric_polarized(theta_b.cos(), eta);
+            // rp = ((η cos θi − cos θt)/(…))² vanishes at Brewster; f32 rounding of θ_B leaves a
+            // numerator ~1e-7, so rp ~1e-14 ≪ 1e-10, while rs there is ≥ 0.04 (η ≥ 1.33) > 0.01.
             assert!(rp < 1e-10, "rp at Brewster = {rp}");
             assert!(rs > 0.01);
             // and from inside, Brewster's angle is atan(1/η)
@@ -236,6 +240,8 @@ mod tests {
                 let c = i as f32 / 20.0;
                 let a = fresnel_complex(c, eta, 0.0);
                 let b = fresnel_dielectric(c, eta);
+                // The complex and the real form round differently: ≲ 30 ulps of 1 (2e-6), since the
+                // complex form squares intermediate magnitudes.
                 assert!((a - b).abs() < 2e-6, "eta {eta} cos {c}: {a} vs {b}");
             }
         }
@@ -245,6 +251,8 @@ mod tests {
     fn conductor_normal_incidence_and_grazing() {
         let (eta, k) = (Vec3::new(0.2, 0.9, 1.1), Vec3::new(3.9, 2.4, 2.1));
         let f = fresnel_conductor(1.0, eta, k);
+        // f32: the complex Fresnel at cos = 1 vs the closed form ((η−1)² + k²)/((η+1)² + k²), with
+        // k² ≈ 15 magnifying the ulps of the sums by ~16: ≲ 1e-5.
         assert!((f - f0_conductor(eta, k)).abs().max_element() < 1e-5);
         assert!(
             (fresnel_conductor(0.0, eta, k) - Vec3::ONE)

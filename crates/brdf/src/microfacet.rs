@@ -549,6 +549,8 @@ mod tests {
             let w = Vec3::new((1.0 - c * c).sqrt(), 0.0, c);
             let t2 = (1.0 - c * c) / (c * c);
             let naive = 0.5 * ((1.0 + 0.09 * t2).sqrt() - 1.0);
+            // f32 rounding: O(1) values through a few operations, ε = 6e-8 each: Λ ≲ 1 by the
+            // stable and the naive form (≲ 10 ulps).
             assert!((mf.lambda(w) - naive).abs() < 1e-6);
         }
     }
@@ -569,6 +571,8 @@ mod tests {
         let wf = mf.with_lambda(LambdaMode::Walter);
         for c in [0.05_f32, 0.2, 0.5, 0.8] {
             let w = Vec3::new((1.0 - c * c).sqrt(), 0.0, c);
+            // Walter's rational Λ is an approximation of Beckmann's, stated within ~1% of G1 (Walter
+            // et al. 2007 eq. 27): the bound is that 1%.
             assert!((mf.g1(w) - wf.g1(w)).abs() < 0.01, "c {c}");
         }
     }

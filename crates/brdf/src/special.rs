@@ -230,6 +230,7 @@ mod tests {
     #[test]
     fn gauss_legendre_integrates_polynomials() {
         let s: f32 = GL16_X.iter().zip(GL16_W).map(|(x, w)| w * x.powi(7)).sum();
+        // f32 rounding: O(1) values through a few operations, ε = 6e-8 each (≲ 10 ulps).
         assert!((s - 1.0 / 8.0).abs() < 1e-6);
     }
 }

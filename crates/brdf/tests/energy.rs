@@ -170,6 +170,8 @@ fn smooth_dielectric_reflects_with_fresnel_probability() {
                     let w = f64::from(smp.weight.x);
                     if smp.is_transmission() {
                         let want = rel_eta.powi(-2);
+                        // A delta weight is a product of a few f32 factors (≲ 10 ulps = 6e-7); 1e-5 relative
+                        // leaves a margin and catches any wrong factor (1/η² ≥ 0.18 off from 1).
                         assert!((w - want).abs() <= 1e-5 * want, "T weight {w} vs {want}");
                     } else {
                         k += 1;
@@ -205,6 +207,7 @@ fn smooth_conductor_weight_is_fresnel() {
                 .sample(wo, 0.3, glam::Vec2::new(0.2, 0.7))
                 .expect("mirror sample");
             assert!(smp.is_delta());
+            // The mirror direction is exact up to f32 rounding of the reflection (≲ 4 ulps of 1).
             assert!((smp.wi - Vec3::new(-wo.x, -wo.y, wo.z)).length() <= 1e-6);
             for c in 0..3 {
                 let want = fresnel_conductor_f64(f64::from(wo.z.abs()), eta[c], k[c]);

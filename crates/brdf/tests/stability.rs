@@ -129,6 +129,9 @@ fn index_matched_interface_passes_straight_through() {
                     for uc in [0.0_f32, 0.5, 0.999] {
                         let s = b.sample(wo, uc, Vec2::splat(0.3)).expect("a sample");
                         assert!(s.is_delta() && s.is_transmission(), "{json}");
+                        // η = 1: refraction is the identity up to f32 rounding of Snell's law at any cos
+                        // (≲ 1e-6 for |w| = 1, 1e-5 leaves margin near grazing); the weight is (1 − F) + F = 1
+                        // to ≲ 10 ulps (6e-7).
                         assert!((s.wi + wo).length() < 1e-5, "{json}: wi {} wo {wo}", s.wi);
                         assert!((s.weight - Vec3::ONE).abs().max_element() < 1e-6);
                     }
@@ -148,6 +151,7 @@ fn total_internal_reflection_reflects_everything() {
     for uc in [0.0_f32, 0.5, 0.99999] {
         let s = b.sample(wo, uc, Vec2::ZERO).unwrap();
         assert!(!s.is_transmission() && s.is_delta());
+        // TIR: the weight F = 1 exactly in exact arithmetic, 1 ± a few ulps in f32.
         assert!((s.weight - Vec3::ONE).abs().max_element() < 1e-6);
     }
     // and η < 1 from outside (ext 1.5, int 1.0) is the same configuration

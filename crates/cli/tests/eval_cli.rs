@@ -35,6 +35,8 @@ fn good_lines_exit_zero_and_normalise_directions() {
     assert!(ok);
     assert_eq!(out.len(), 2);
     let f = out[0]["f"].as_array().unwrap();
+    // f32 output of ρ/π ≈ 0.127 and cos/π ≈ 0.18: 1 ulp ≈ 1.5e-8, so 1e-7 is a few ulps
+    // (printed with enough digits to round-trip).
     assert!((f[1].as_f64().unwrap() - 0.4 / std::f64::consts::PI).abs() < 1e-7);
     let pdf = out[0]["pdf"].as_f64().unwrap();
     assert!((pdf - (1.0 / 3f64.sqrt()) / std::f64::consts::PI).abs() < 1e-7);

@@ -86,6 +86,7 @@ impl Case {
     fn rel_tol(&self) -> f64 {
         match self.kind {
             Kind::Lambert => 1e-6,
+            Kind::OrenNayar => 1e-4,
             _ if self.blinn || self.grazing_or_sharp => 1e-3,
             _ => 1e-4,
         }

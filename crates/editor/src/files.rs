@@ -222,6 +222,7 @@ mod tests {
         let r = m["pbrMetallicRoughness"]["roughnessFactor"]
             .as_f64()
             .unwrap();
+        // f32 rounding: O(1) values through a few operations, ε = 6e-8 each: r = √0.2 squared back (≲ 3 ulps).
         assert!((r * r - 0.2).abs() < 1e-6, "glTF α = r²: {r}");
         assert!(
             doc["extensionsUsed"]

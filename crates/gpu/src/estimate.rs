@@ -74,6 +74,8 @@ mod tests {
             })
             .collect();
         let t = time_to_error(&levels, n_ref, 0.5, 0.01);
+        // f64 arithmetic on exact inputs: rounding ≲ 1e-15 relative; the bounds are loose
+        // multiples of that for the values' magnitudes (σ² ~ 1e-2, spp 400, seconds 200).
         assert!((t.sigma2 - sigma2).abs() < 1e-12, "{t:?}");
         assert!((t.spp - 400.0).abs() < 1e-6, "{t:?}");
         assert!((t.seconds - 200.0).abs() < 1e-6, "{t:?}");

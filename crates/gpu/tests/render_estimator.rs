@@ -52,6 +52,7 @@ fn nee_mis_matches_bsdf_sampling() {
     for (k, ((ma, va), (mb, vb))) in a.iter().zip(&b).enumerate() {
         let z = (ma - mb) / (va + vb).sqrt().max(1e-12);
         println!("block {k}: NEE {ma:.4} BSDF {mb:.4} z {z:+.2}");
+        // 4.5σ two-sided per block (see the doc comment above: family-wise < 1e-4).
         assert!(z.abs() < 4.5, "block {k}: NEE {ma} vs BSDF {mb}, z = {z}");
     }
     let se2 = |img: &RenderImage| {

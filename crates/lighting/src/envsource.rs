@@ -164,6 +164,9 @@ mod tests {
         let mean = |l: &EnvLevel| l.texels.iter().copied().sum::<Vec3>() / l.texels.len() as f32;
         let m0 = mean(&p.levels[0]);
         for l in &p.levels {
+            // The texels are small integers and every average divides by 4 or by a power of two,
+            // so each mean is exact in f32 (dyadic values, sums far below 2²⁴); 1e-5 only allows
+            // for a future non-dyadic input.
             assert!((mean(l) - m0).abs().max_element() < 1e-5);
         }
     }

@@ -207,6 +207,8 @@ mod tests {
         assert_eq!(d.cdf, vec![0.0, 0.25, 0.25, 1.0]);
         let (x, pdf, i) = d.sample(0.5);
         assert_eq!(i, 2);
+        // f32 rounding: O(1) values through a few operations, ε = 6e-8 each (≲ 10 ulps of
+        // values ≤ 3).
         assert!((pdf - 3.0 / (4.0 / 3.0)).abs() < 1e-6);
         assert!((x - (2.0 + 1.0 / 3.0) / 3.0).abs() < 1e-6);
         assert_eq!(d.sample(0.25).2, 2, "zero-width bin is skipped");
@@ -231,6 +233,8 @@ mod tests {
             let u = [(k as f32 * 0.618).fract(), (k as f32 * 0.377).fract()];
             let (p, pdf, [c, r]) = d.sample(u);
             assert!(f[r * 3 + c] > 0.0);
+            // The pdf returned by sample() and by pdf() are two f32 evaluations of the same product
+            // (marginal × conditional): ≲ 10 ulps relative; 1e-5 leaves margin.
             assert!((d.pdf(p) - pdf).abs() <= 1e-5 * pdf);
         }
     }

@@ -419,6 +419,8 @@ mod tests {
         ] {
             let d = d.normalize();
             let back = uv_to_dir(dir_to_uv(d));
+            // dir → uv → dir through atan2/acos/sin/cos in f32: ≲ 1e-6 near the equator, up to
+            // ~1e-5 near the poles where acos is ill-conditioned; exact uv of the axes to ≲ 1e-6.
             assert!((back - d).length() < 1e-5, "{d} -> {back}");
         }
         assert!((dir_to_uv(Vec3::NEG_Z) - Vec2::new(0.5, 0.5)).length() < 1e-6);

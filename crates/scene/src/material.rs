@@ -266,6 +266,7 @@ mod tests {
         assert_eq!(d.reflectance, Some([0.8, 0.5, 0.2]));
         let (d, _) = desc_from_pbr(&pbr(0.49, 0.1));
         assert_eq!(d.bsdf, BsdfKind::Plastic);
+        // η from F0 = ((η−1)/(η+1))² and back through a square root in f32: ≲ 1e-6; 1e-5.
         assert!((d.int_ior - 1.5).abs() < 1e-5);
         let (d, _) = desc_from_pbr(&PbrParams {
             transmission: 1.0,
@@ -309,6 +310,7 @@ mod tests {
             ..UvTransform::default()
         };
         let [u, v] = t.apply([1.0, 0.0]);
+        // A rotation by π/2 in f32: sin/cos of π/2 round to ≲ 1e-7; ≲ 1e-6 after the transform.
         assert!(u.abs() < 1e-6 && (v + 1.0).abs() < 1e-6, "{u} {v}");
         let t = UvTransform {
             offset: [0.5, 0.25],

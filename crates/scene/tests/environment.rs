@@ -41,6 +41,7 @@ fn check_sample_matches_pdf(env: &Environment) {
     let mut mismatches = 0;
     for _ in 0..n {
         let s = env.sample(Vec2::new(rng.r#gen(), rng.r#gen()));
+        // A unit vector from sin/cos in f32: |d| = 1 to ≲ 1e-6.
         assert!((s.dir.length() - 1.0).abs() < 1e-5);
         assert!(s.pdf > 0.0 && s.pdf.is_finite(), "pdf {}", s.pdf);
         let p = env.pdf(s.dir);
@@ -229,7 +230,9 @@ fn exr_and_hdr_load_the_same_texels() {
     let EnvironmentKind::Map(m) = &env.kind else {
         panic!("map expected")
     };
-    // RGBE keeps 8 mantissa bits of the largest component.
+    // RGBE keeps 8 mantissa bits of the largest component: the texel's shared exponent (from
+    // 13 < 16) gives every channel a step of 2^(4−8) = 1/16, so each is within 1/16 < 0.1
+    // (0.5 = 8/16 even exactly).
     assert!((m.texels[13][0] - 13.0).abs() < 0.1 && (m.texels[13][2] - 0.5).abs() < 0.1);
     std::fs::remove_dir_all(dir).ok();
 }
@@ -273,6 +276,8 @@ fn studio_is_neutral_and_lit_from_above() {
             / n as f64
     };
     let (upper, lower) = (row_mean(0..m.height / 2), row_mean(m.height / 2..m.height));
+    // Design properties of the bundled map, not tolerances: "lit from above" taken as the
+    // upper half at least 1.5× the lower, "order 1" as a mean radiance in [0.3, 3).
     assert!(upper > 1.5 * lower, "upper {upper} lower {lower}");
     let mean = row_mean(0..m.height);
     assert!((0.3..3.0).contains(&mean), "mean radiance {mean}");

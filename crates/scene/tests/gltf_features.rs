@@ -370,6 +370,8 @@ fn metallic_roughness_mapping_and_textures() {
     assert_eq!(m[0].desc.alpha, [0.25, 0.25]);
     assert_eq!(m[1].desc.bsdf, BsdfKind::Dielectric);
     assert_eq!(m[1].desc.int_ior, 1.33);
+    // α = r² = 0.2² in f32 (one product, 1 ulp ≈ 4e-9); η from F0 = 0.02 through a square
+    // root and a division (≲ 1e-6 relative of η ≈ 1.33; 1e-4 absolute is a loose bound).
     assert!((m[1].desc.alpha[0] - 0.04).abs() < 1e-6);
     assert_eq!(m[2].desc.bsdf, BsdfKind::Plastic);
     let sq = (0.04f32 * 0.5).sqrt();

@@ -28,6 +28,8 @@ fn one_million_triangles() {
         total.as_secs_f64() * 1e3,
         peak.map(|p| p / (1 << 20))
     );
+    // The design budget (crates/scene/src/scene.rs module doc: ≈ 64 B per triangle measured),
+    // not a tolerance.
     assert!(per_tri < 100.0, "{per_tri} bytes per triangle");
     if let Some(p) = peak {
         assert!(p < 1 << 30, "peak resident set {p} bytes exceeds 1 GiB");
@@ -37,7 +39,9 @@ fn one_million_triangles() {
     assert!(stats.max_leaf_size <= specula_scene::bvh::MAX_LEAF_SIZE);
 
     // Rays straight down hit the sheet at its height y = 0.05 (sin 7x + cos 5z), to within the
-    // linear interpolation error of the fine grid.
+    // linear interpolation error of the fine grid: cells of h = 2/708 ≈ 2.8e-3, so the error of
+    // the piecewise-linear surface is ≤ h² · max|∇²y| ≈ 7.9e-6 · 0.05 · (49 + 25) ≈ 3e-5,
+    // plus f32 rounding of y ≈ 1e-7; 1e-4 is 3× that.
     for k in 0..100 {
         let (x, z) = (-0.95 + 0.019 * k as f32, 0.9 - 0.017 * k as f32);
         let hit = s

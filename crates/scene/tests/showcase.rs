@@ -45,13 +45,17 @@ fn showcase_loads_with_every_model() {
     // The area light: a 1.2 × 1.2 quad, emission (1, 0.95, 0.9) × strength 10, facing down.
     assert_eq!(s.emitters.len(), 2);
     let area: f32 = s.emitters.emitters.iter().map(|e| e.area).sum();
+    // f32 cross products and sums of O(1) values: rounding ≲ 1e-6; 1e-4 is 100× that and
+    // far below a wrong quad (a missing triangle halves the area).
     assert!((area - 1.44).abs() < 1e-4, "{area}");
     let lum = 10.0 * (0.2126 + 0.7152 * 0.95 + 0.0722 * 0.9);
+    // Φ = π A L_lum ≈ 43: f32 rounding ≲ 1e-5; 1e-3 (2e-5 relative) leaves 100× margin.
     assert!((s.emitters.total_power - std::f32::consts::PI * 1.44 * lum).abs() < 1e-3);
     for e in &s.emitters.emitters {
         let [a, b, c] =
             s.indices[e.triangle as usize].map(|i| Vec3::from_array(s.positions[i as usize]));
         let n = (b - a).cross(c - a).normalize();
+        // Normals and camera vectors from normalised f32 products: ≲ 1e-6; 1e-5 leaves margin.
         assert!((n - Vec3::NEG_Y).length() < 1e-5, "light faces down: {n}");
         assert_eq!(s.material_ids[e.triangle as usize], 6);
         assert_eq!(s.emitters.pmf_of_triangle(e.triangle), 0.5);
@@ -74,6 +78,7 @@ fn showcase_loads_with_every_model() {
         s.gpu_bytes_per_triangle()
     );
     for n in &s.normals {
+        // Generated normals are normalised in f32: |n| = 1 to ≲ 1e-6.
         assert!((Vec3::from_array(*n).length() - 1.0).abs() < 1e-5);
     }
     assert!(s.tangents.is_empty(), "no normal map, no tangents");
@@ -84,6 +89,9 @@ fn showcase_loads_with_every_model() {
         .unwrap();
     assert_eq!(s.material_ids[hit.triangle as usize], 2);
     let p = s.camera.position + s.camera.forward * hit.t;
+    // A facet of the 48 × 24 UV sphere (quads of π/24 × π/24) lies inside the sphere by at
+    // most r(1 − cos²(π/48)) ≈ 0.5 · 4.3e-3 = 2.1e-3 at its centre; 0.01 is that plus margin,
+    // and still far from the next surface the ray could hit (the floor, 0.5 below).
     assert!(
         ((p - Vec3::new(0.0, 0.5, 0.0)).length() - 0.5).abs() < 0.01,
         "{p}"
@@ -93,6 +101,9 @@ fn showcase_loads_with_every_model() {
         .intersect(Vec3::new(-1.2, 2.0, 0.0), Vec3::NEG_Y, f32::MAX)
         .unwrap();
     assert_eq!(s.material_ids[hit.triangle as usize], 1);
+    // The ray passes through the pole vertex at y = 1 (t = 1 to f32 rounding of the
+    // transformed vertex, ~1e-7); the first ring below it sits at 1 − 0.5(1 − cos(π/24)) =
+    // 0.9957, so 1e-3 tells the pole from a facet under it.
     assert!((hit.t - 1.0).abs() < 1e-3, "{}", hit.t);
 }
 
@@ -145,6 +156,7 @@ fn furnace_is_one_white_lambert_sphere_in_a_white_environment() {
     assert_eq!(s.environment.kind, EnvironmentKind::Constant([1.0; 3]));
     assert_eq!(s.camera.source, CameraSource::Gltf(0));
     let (lo, hi) = s.bounds();
+    // The unit box's corners through the node transform in f32: ≲ 1e-6.
     assert!((lo + Vec3::ONE).length() < 1e-5 && (hi - Vec3::ONE).length() < 1e-5);
     s.bvh.validate(&s.positions, &s.indices).unwrap();
 }
