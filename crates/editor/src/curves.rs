@@ -186,8 +186,10 @@ mod tests {
 
     #[test]
     fn multiscatter_restores_the_energy_of_a_white_rough_conductor() {
-        // F ≡ 1 conductor at α = 1: single scattering loses ~20–40 % at normal incidence
-        // (Kulla & Conty 2017 fig. 3); with compensation E ≈ 1. The stratified estimate's error
+        // F ≡ 1 conductor at α = 1: single scattering loses ≈ 69 % at normal incidence (E =
+        // 0.307 by the f64 quadrature of crates/gpu/tests/render_texture_material.rs: with
+        // α = 1, D = 1/π and half the facet normals reflect below the horizon, so E < 1/2);
+        // with compensation E ≈ 1. The stratified estimate's error
         // is well under the 3 % margin (24² samples of a weight in [0, 1]).
         let d = MaterialDesc::from_json_str(r#"{"bsdf":"conductor","alpha":1.0}"#).unwrap();
         let c = compute(&d, 30.0, false);
