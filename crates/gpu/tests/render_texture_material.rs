@@ -76,6 +76,21 @@ fn mapped(json: &str) -> SceneMaterial {
     SceneMaterial::plain("textured", desc, MaterialSource::MetallicRoughness)
 }
 
+/// A glTF-mapped metal (Schlick, F0 = 1 × baseColor) of roughness factor `r` (α = r²) on the
+/// quad seen from [`DISTANCE`], with one texture that `set` assigns.
+fn metal_quad(r: f32, tex: Texture, set: impl FnOnce(&mut SceneMaterial)) -> TexturedQuad {
+    let mut m = mapped(&format!(
+        r#"{{"bsdf":"conductor","fresnel":"schlick","reflectance":1,"alpha":{}}}"#,
+        r * r
+    ));
+    m.metallic_factor = 1.0;
+    m.roughness_factor = r;
+    set(&mut m);
+    let mut q = TexturedQuad::new(m, vec![tex], 0.9, (0.0, 1.0), L);
+    q.distance = DISTANCE;
+    q
+}
+
 /// Renders `q`; gives the device back for the next render.
 fn render(ctx: GpuContext, q: &TexturedQuad, seed: u32) -> (RenderImage, GpuContext) {
     let r = Renderer::new(ctx, &q.scene());
@@ -137,12 +152,9 @@ fn metallic_roughness_green_sets_alpha() {
     let r = [255u8, 208, 96, 160];
     let b = [160u8, 255, 160, 96];
     let texels = [0, 1, 2, 3].map(|i| [r[i], g[i], b[i], 255]);
-    let mut m = mapped(r#"{"bsdf":"conductor","fresnel":"schlick","reflectance":1,"alpha":1}"#);
-    m.roughness_factor = 1.0;
-    m.metallic_factor = 1.0;
-    m.metallic_roughness_texture = Some(0);
-    let mut q = TexturedQuad::new(m, vec![texture(texels, false)], 0.9, (0.0, 1.0), L);
-    q.distance = DISTANCE;
+    let q = metal_quad(1.0, texture(texels, false), |m| {
+        m.metallic_roughness_texture = Some(0);
+    });
     let (img, _) = render(ctx, &q, 41);
     let e = |alpha: f64, theta: f64| {
         let d = format!(r#"{{"bsdf":"conductor","fresnel":"none","alpha":{alpha}}}"#);
@@ -192,12 +204,9 @@ fn base_color_scales_f0_per_channel() {
         [188, 255, 128, 255],
         [128, 64, 188, 255],
     ];
-    let mut m = mapped(r#"{"bsdf":"conductor","fresnel":"schlick","reflectance":1,"alpha":0}"#);
-    m.metallic_factor = 1.0;
-    m.roughness_factor = 0.0;
-    m.base_color_texture = Some(0);
-    let mut q = TexturedQuad::new(m, vec![texture(texels, true)], 0.9, (0.0, 1.0), L);
-    q.distance = DISTANCE;
+    let q = metal_quad(0.0, texture(texels, true), |m| {
+        m.base_color_texture = Some(0)
+    });
     let (img, _) = render(ctx, &q, 42);
     let mean = img.mean();
     let decode = |c: u8| {

@@ -419,7 +419,7 @@ mod tests {
                 rec(
                     0,
                     dir(0.5, 0.0),
-                    dir(t.abs(), if t < 0.0 { 0.0 } else { 3.14 }),
+                    dir(t.abs(), if t < 0.0 { 0.0 } else { std::f32::consts::PI }),
                     0.3,
                     [0.4, 0.6],
                 )
@@ -563,7 +563,7 @@ mod tests {
         let b = batch(vec![rec(
             0,
             dir(0.5, 0.0),
-            dir(0.5, 3.14159),
+            dir(0.5, std::f32::consts::PI),
             0.3,
             [0.4, 0.6],
         )]);
