@@ -45,13 +45,20 @@ fn check_against_one_shot(
         assert!(frames < 100_000, "no progress");
     }
     let got = view.image(&r.ctx).expect("readback");
+    let nonfinite = view.nonfinite(&r.ctx).expect("non-finite counter");
+    assert_eq!(nonfinite.count, 0, "non-finite samples: {nonfinite:?}");
     let done = view.spp();
     let ahead = view.rows_ahead();
     let full = |n| {
-        tracer
+        let (img, stats) = tracer
             .render(&r.ctx, gpu, &settings(W, H, n, 4, 3), |_| {})
-            .expect("render")
-            .0
+            .expect("render");
+        assert_eq!(
+            stats.nonfinite.count, 0,
+            "non-finite: {:?}",
+            stats.nonfinite
+        );
+        img
     };
     assert_eq!(
         bits(&got, ahead..H),
