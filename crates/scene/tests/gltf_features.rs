@@ -370,6 +370,8 @@ fn metallic_roughness_mapping_and_textures() {
     assert_eq!(m[0].desc.alpha, [0.25, 0.25]);
     assert_eq!(m[1].desc.bsdf, BsdfKind::Dielectric);
     assert_eq!(m[1].desc.int_ior, 1.33);
+    // α = r² = 0.2² in f32 (one product, 1 ulp ≈ 4e-9); η from F0 = 0.02 through a square
+    // root and a division (≲ 1e-6 relative of η ≈ 1.33; 1e-4 absolute is a loose bound).
     assert!((m[1].desc.alpha[0] - 0.04).abs() < 1e-6);
     assert_eq!(m[2].desc.bsdf, BsdfKind::Plastic);
     let sq = (0.04f32 * 0.5).sqrt();
@@ -400,11 +402,13 @@ fn metallic_roughness_mapping_and_textures() {
     );
 
     // A normal map needs tangents: generated, unit, orthogonal to the normal, along +U = +X.
+    // Here v grows along +Y, and glTF's v runs down the image, so "up the image" (the normal
+    // map's +Y, the bitangent −∂p/∂v) is −Y = w · (n × t): w = −1.
     assert_eq!(s.tangents.len(), s.positions.len());
     for (t, n) in s.tangents.iter().zip(&s.normals) {
         let tv = Vec3::new(t[0], t[1], t[2]);
         assert!((tv.length() - 1.0).abs() < 1e-5 && tv.dot(v3(*n)).abs() < 1e-5);
-        assert!(close(tv, Vec3::X) && t[3] == 1.0, "{t:?}");
+        assert!(close(tv, Vec3::X) && t[3] == -1.0, "{t:?}");
     }
     let uvs: Vec<[f32; 2]> = s.uvs.iter().copied().take(3).collect();
     assert!(uvs.iter().all(|u| uv.contains(u)));
