@@ -136,8 +136,42 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
     // where a non-finite value was first seen (PT_FINITE: none).
     var cur_mat = PT_NO_MATERIAL;
     var bad = PT_FINITE;
-    for (var segment = 1u; segment <= params.max_depth; segment += 1u) {
-        let h = trace(o, d, PT_INF, false);
+    // The one `trace` call site (one inlined copy of the traversal and its stack): an
+    // iteration traces either the path's next segment or the shadow ray that next-event
+    // estimation left pending, whose contribution is added when nothing occludes it. The random
+    // numbers are drawn in the same order as with a shadow ray traced on the spot, so the image
+    // does not depend on this schedule.
+    var segment = 1u;
+    var shadow = false;
+    var shadow_o = vec3<f32>(0.0);
+    var shadow_d = vec3<f32>(0.0);
+    var shadow_t = 0.0;
+    var shadow_l = vec3<f32>(0.0);
+    // False once the path has ended (its pending shadow ray, if any, is still traced).
+    var alive = true;
+    loop {
+        var ray_o = o;
+        var ray_d = d;
+        var ray_t = PT_INF;
+        if shadow {
+            ray_o = shadow_o;
+            ray_d = shadow_d;
+            ray_t = shadow_t;
+        }
+        let h = trace(ray_o, ray_d, ray_t, shadow);
+        if shadow {
+            shadow = false;
+            if !h.found {
+                l += shadow_l;
+            }
+            if !alive {
+                break;
+            }
+            continue;
+        }
+        if segment > params.max_depth {
+            break;
+        }
         if !h.found {
             if have_env {
                 var w = 1.0;
@@ -209,44 +243,61 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
                         break;
                     }
                     if max3(contrib) > 0.0 {
-                        let so = offset_origin(v.p, ng, ls.wi);
-                        if !trace(so, ls.wi, ls.t_max, true).found {
-                            l += contrib;
-                        }
+                        shadow = true;
+                        shadow_o = offset_origin(v.p, ng, ls.wi);
+                        shadow_d = ls.wi;
+                        shadow_t = ls.t_max;
+                        shadow_l = contrib;
                     }
                 }
             }
         }
 
         // BSDF sampling continues the path.
-        let ub = rng_next4(&rng);
-        let s = bsdf_sample(mat, wo_l, ub.x, ub.yz);
-        if !s.valid {
-            break;
-        }
-        let wi = frame_to_world(frame, s.wi);
-        if !sides_agree(wo, wi, ng, wo_l, s.wi) {
-            break;
-        }
-        beta *= s.weight;
-        prev_delta = (s.flags & FLAG_DELTA) != 0u;
-        prev_pdf = s.pdf;
-        o = offset_origin(v.p, ng, wi);
-        d = normalize3(wi);
-        if segment >= params.rr_depth {
-            let q = min(max3(beta), 0.95);
-            if !(ub.w < q) {
+        // (a one-pass loop: `break` ends the path, after its pending shadow ray)
+        loop {
+            let ub = rng_next4(&rng);
+            let s = bsdf_sample(mat, wo_l, ub.x, ub.yz);
+            if !s.valid {
+                alive = false;
                 break;
             }
-            beta /= q;
-        }
-        if !is_finite_vec3(beta) || !is_finite_vec3(l) {
-            bad = cur_mat;
+            let wi = frame_to_world(frame, s.wi);
+            if !sides_agree(wo, wi, ng, wo_l, s.wi) {
+                alive = false;
+                break;
+            }
+            beta *= s.weight;
+            prev_delta = (s.flags & FLAG_DELTA) != 0u;
+            prev_pdf = s.pdf;
+            o = offset_origin(v.p, ng, wi);
+            d = normalize3(wi);
+            if segment >= params.rr_depth {
+                let q = min(max3(beta), 0.95);
+                if !(ub.w < q) {
+                    alive = false;
+                    break;
+                }
+                beta /= q;
+            }
+            if !is_finite_vec3(beta) || !is_finite_vec3(l) {
+                bad = cur_mat;
+                alive = false;
+                break;
+            }
+            if max3(beta) <= 0.0 {
+                alive = false;
+                break;
+            }
             break;
         }
-        if max3(beta) <= 0.0 {
+        if !alive {
+            if shadow {
+                continue;
+            }
             break;
         }
+        segment += 1u;
     }
     if bad == PT_FINITE && !is_finite_vec3(l) {
         bad = cur_mat;

@@ -9,9 +9,13 @@
 const TEXTURE_SRGB: u32 = 1u;
 const TEXTURE_F32: u32 = 2u;
 
-// Does the scene bind textures and carry UVs?
+// False compiles every texture path out (a pipeline for scenes without textures: the path
+// tracer's `PathTracer::for_scene`, ≈ 2 s less LLVM compile on lavapipe).
+override TEXTURES_COMPILED: bool = true;
+
+// Does the scene bind textures and carry UVs (and is texture code compiled in)?
 fn textures_on() -> bool {
-    return (scene_info.flags & SCENE_TEXTURES) != 0u;
+    return TEXTURES_COMPILED && (scene_info.flags & SCENE_TEXTURES) != 0u;
 }
 
 // Texel index along one axis of n texels (mode 0 repeat, 1 clamp to edge, 2 mirrored repeat).

@@ -291,7 +291,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     let gpu = GpuScene::new(&ctx, &scene)
         .with_context(|| format!("{}: uploading the scene to the GPU", path.display()))?;
     drop(scene);
-    let tracer = PathTracer::new(&ctx, gpu.spec).context("compiling the path tracer")?;
+    let tracer = PathTracer::for_scene(&ctx, &gpu).context("compiling the path tracer")?;
     let bar = progress_bar(&settings);
     let (image, stats) = tracer
         .render(&ctx, &gpu, &settings, |p: &Progress| {
@@ -336,7 +336,7 @@ pub fn run_bench(args: &BenchRenderArgs) -> anyhow::Result<bool> {
     let ctx = GpuContext::new().context("creating the GPU device")?;
     let gpu = GpuScene::new(&ctx, &scene).context("uploading the scene to the GPU")?;
     drop(scene);
-    let tracer = PathTracer::new(&ctx, gpu.spec).context("compiling the path tracer")?;
+    let tracer = PathTracer::for_scene(&ctx, &gpu).context("compiling the path tracer")?;
     let base = RenderSettings {
         width: args.width,
         height: args.height,

@@ -456,6 +456,11 @@ impl GpuScene {
 }
 
 impl GpuScene {
+    /// True when the scene binds textures ([`FLAG_TEXTURES`]).
+    pub fn uses_textures(&self) -> bool {
+        self.info.flags & FLAG_TEXTURES != 0
+    }
+
     /// Replaces material `index` on the device (one buffer write; nothing is recompiled).
     /// Fails, changing nothing, when `index` is out of range or `tracer` cannot render the
     /// scene with the new material ([`PathTracer::serves`]).

@@ -21,7 +21,7 @@
 //! let ctx = GpuContext::new()?;
 //! let scene = specula_scene::Scene::load("assets/showcase.gltf").expect("scene");
 //! let gpu = GpuScene::new(&ctx, &scene)?;
-//! let (image, stats) = PathTracer::new(&ctx, gpu.spec)?.render(&ctx, &gpu, &RenderSettings::default(), |_| {})?;
+//! let (image, stats) = PathTracer::for_scene(&ctx, &gpu)?.render(&ctx, &gpu, &RenderSettings::default(), |_| {})?;
 //! println!("{} spp in {:?}", image.spp, stats.elapsed);
 //! # Ok::<(), specula_gpu::GpuError>(())
 //! ```
@@ -48,5 +48,5 @@ pub fn render_scene(
     progress: impl FnMut(&Progress),
 ) -> Result<(RenderImage, RenderStats), GpuError> {
     let gpu = GpuScene::new(ctx, scene)?;
-    PathTracer::new(ctx, gpu.spec)?.render(ctx, &gpu, settings, progress)
+    PathTracer::for_scene(ctx, &gpu)?.render(ctx, &gpu, settings, progress)
 }

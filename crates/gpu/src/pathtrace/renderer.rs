@@ -166,21 +166,41 @@ pub(crate) struct Bound {
 pub struct PathTracer {
     kernel: ComputeKernel,
     spec: KernelSpec,
+    /// Texture paths compiled in (`TEXTURES_COMPILED` of `shaders/scene/textures.wgsl`).
+    textures: bool,
 }
 
 impl PathTracer {
     /// Compiles `shaders/pathtrace.wgsl` specialised to `spec` (use the scene's
     /// [`GpuScene::spec`]; [`KernelSpec::GENERIC`] serves every scene).
+    /// Texture code is compiled in (it serves textured scenes too); [`Self::for_scene`]
+    /// leaves it out when the scene has none.
     pub fn new(ctx: &GpuContext, spec: KernelSpec) -> Result<Self, GpuError> {
+        Self::compile(ctx, spec, true)
+    }
+
+    /// The pipeline for `scene`: its [`GpuScene::spec`], and texture code only when the scene
+    /// binds textures (≈ 2 s less driver compile on lavapipe; docs/PERFORMANCE-render.md).
+    pub fn for_scene(ctx: &GpuContext, scene: &GpuScene) -> Result<Self, GpuError> {
+        Self::compile(ctx, scene.spec, scene.uses_textures())
+    }
+
+    fn compile(ctx: &GpuContext, spec: KernelSpec, textures: bool) -> Result<Self, GpuError> {
+        let mut constants = spec.constants();
+        constants.push(("TEXTURES_COMPILED", if textures { 1.0 } else { 0.0 }));
         let kernel = ComputeKernel::new(
             ctx,
             "pathtrace",
             &PATHTRACE,
             PATHTRACE_ENTRY,
             &PATHTRACE_GROUPS,
-            &spec.constants(),
+            &constants,
         )?;
-        Ok(Self { kernel, spec })
+        Ok(Self {
+            kernel,
+            spec,
+            textures,
+        })
     }
 
     /// The specialisation this pipeline was compiled with.
@@ -191,6 +211,11 @@ impl PathTracer {
     /// True when this pipeline's specialisation covers a scene needing `s`.
     pub fn serves(&self, s: &KernelSpec) -> bool {
         self.spec.serves(s)
+    }
+
+    /// True when this pipeline can render `scene` (its materials, and its textures if any).
+    pub fn serves_scene(&self, scene: &GpuScene) -> bool {
+        self.spec.serves(&scene.spec) && (self.textures || !scene.uses_textures())
     }
 
     /// Checks that this pipeline serves `scene` and that `settings` can be rendered, and
@@ -208,6 +233,11 @@ impl PathTracer {
                 "pipeline specialised to {:?} cannot render a scene needing {:?}",
                 self.spec, scene.spec
             )));
+        }
+        if !self.serves_scene(scene) {
+            return Err(GpuError::InvalidInput(
+                "pipeline compiled without textures cannot render a textured scene".into(),
+            ));
         }
         if w == 0 || h == 0 {
             return Err(GpuError::InvalidInput(format!("image size {w}×{h}")));

@@ -155,7 +155,7 @@ pub struct Renderer {
 impl Renderer {
     pub fn new(ctx: GpuContext, scene: &Scene) -> Self {
         let gpu = GpuScene::new(&ctx, scene).expect("upload");
-        let tracer = PathTracer::new(&ctx, gpu.spec).expect("pipeline");
+        let tracer = PathTracer::for_scene(&ctx, &gpu).expect("pipeline");
         Self { ctx, gpu, tracer }
     }
 
