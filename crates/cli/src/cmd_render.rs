@@ -27,6 +27,9 @@ const DEFAULT_SCENE: &str = "assets/showcase.gltf";
 /// The bundled default scene, baked at compile time (works from anywhere in the repo).
 const BAKED_SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/showcase.gltf");
 
+/// Default samples per pixel (the quick-start render; README "Quick start").
+const DEFAULT_SPP: u32 = 64;
+
 /// Default image height; the width follows the camera's aspect ratio when the file gives one
 /// (else 4:3, i.e. 320×240).
 const DEFAULT_HEIGHT: u32 = 240;
@@ -35,7 +38,8 @@ const DEFAULT_HEIGHT: u32 = 240;
 pub struct RenderArgs {
     /// glTF scene (.gltf/.glb); default: the bundled assets/showcase.gltf.
     pub scene: Option<PathBuf>,
-    /// Samples per pixel [default: 16].
+    /// Samples per pixel [default: 64: the showcase renders clean enough to look at in
+    /// ≈ 11 s of sampling on 2 cores with lavapipe (docs/PERFORMANCE-render.md)].
     #[arg(long, conflicts_with = "time")]
     pub spp: Option<u32>,
     /// Render for this many seconds instead of a fixed spp (whole sample passes).
@@ -270,7 +274,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
         (_, Some(t)) => Budget::Time(Duration::from_secs_f64(t)),
         (Some(0), _) => bail!("--spp must be at least 1"),
         (Some(n), None) => Budget::Samples(n),
-        (None, None) => Budget::Samples(16),
+        (None, None) => Budget::Samples(DEFAULT_SPP),
     };
     if args.width == Some(0) || args.height == Some(0) {
         bail!("--width and --height must be at least 1");
