@@ -294,6 +294,37 @@ pub fn pack_textures(scene: &Scene, limit: u64) -> (Vec<u32>, Vec<String>) {
     (words, warnings)
 }
 
+/// Probability that next-event estimation samples the environment rather than an emissive
+/// triangle, by power (pbrt-v4's `PowerLightSampler`): Φ_env / (Φ_env + Φ_tri), with
+/// Φ_tri = Σ π A L̄ (the scene's emitter table) and Φ_env = π R² ∫ L̄(ω) dω (pbrt-v4
+/// `ImageInfiniteLight::Phi`; R the radius of the scene's bounding sphere, L̄ luminance;
+/// ∫ L̄ dω = 2π² ∫∫ L̄ sin θ du dv for the equirectangular map, 4π L̄ for a constant).
+/// Clamped to [0.05, 0.95] so that neither strategy is starved when the power estimate is
+/// poor for the shading point (a bright sky over a room lit by a lamp); MIS keeps the
+/// estimator unbiased for any value in (0, 1).
+fn env_probability(scene: &Scene) -> f32 {
+    use std::f64::consts::PI;
+    let integral = match &scene.environment.kind {
+        EnvironmentKind::Constant(c) => {
+            4.0 * PI * f64::from(specula_scene::environment::luminance(*c))
+        }
+        EnvironmentKind::Map(m) => 2.0 * PI * PI * f64::from(m.distribution.integral),
+        _ => 0.0,
+    };
+    let radius = scene.bvh.nodes.first().map_or(0.0, |n| {
+        let d: f64 = (0..3).map(|k| f64::from(n.max[k] - n.min[k]).powi(2)).sum();
+        0.5 * d.sqrt()
+    });
+    let phi_env = PI * radius * radius * integral;
+    let phi_tri = f64::from(scene.emitters.total_power);
+    let p = phi_env / (phi_env + phi_tri);
+    if p.is_finite() {
+        p.clamp(0.05, 0.95) as f32
+    } else {
+        0.5
+    }
+}
+
 /// The environment's flat array and its part of [`SceneInfo`].
 fn pack_environment(scene: &Scene, p: &mut SceneInfo) -> Result<Vec<f32>, GpuError> {
     let too_big = |n: usize| GpuError::InvalidInput(format!("environment table of {n} floats"));
@@ -408,7 +439,7 @@ impl GpuScene {
         base.emitter_count = lights.len() as u32;
         let env = pack_environment(scene, &mut base)?;
         base.p_env = match (base.env_kind != ENV_NONE, !lights.is_empty()) {
-            (true, true) => 0.5,
+            (true, true) => env_probability(scene),
             (true, false) => 1.0,
             _ => 0.0,
         };
@@ -499,6 +530,46 @@ impl GpuScene {
 mod tests {
     use super::*;
     use std::mem::{offset_of, size_of};
+
+    /// A 2 × 2 emissive quad (L = 1, one-sided) at y = 0 under a constant environment of
+    /// luminance Y: Φ_tri = π · 4 · 1, the bounds are 2 × 0 × 2 so R = √8 / 2 = √2 and
+    /// Φ_env = π R² · 4π Y = 8π² Y; p_env = 8π²Y / (8π²Y + 4π), then the [0.05, 0.95] clamp.
+    #[test]
+    fn env_probability_follows_power() {
+        use specula_brdf::MaterialDesc;
+        use specula_scene::material::{MaterialSource, SceneMaterial};
+        use specula_scene::{Environment, MeshInput, SceneBuilder};
+        let scene = |y: f32| {
+            let mut b = SceneBuilder::new("power");
+            let desc = MaterialDesc::from_json_str(r#"{"bsdf":"diffuse"}"#).unwrap();
+            let mut m = SceneMaterial::plain("light", desc, MaterialSource::Extras);
+            m.emission = [1.0; 3];
+            let m = b.add_material(m);
+            b.add_mesh(MeshInput {
+                positions: vec![
+                    [-1.0, 0.0, 1.0],
+                    [1.0, 0.0, 1.0],
+                    [1.0, 0.0, -1.0],
+                    [-1.0, 0.0, -1.0],
+                ],
+                indices: vec![[0, 1, 2], [0, 2, 3]],
+                material: m,
+                ..Default::default()
+            })
+            .unwrap();
+            b.environment = Environment::constant([y; 3]);
+            b.build()
+        };
+        let pi = std::f64::consts::PI;
+        for y in [0.05f32, 0.1, 0.3] {
+            let phi_env = 8.0 * pi * pi * f64::from(y);
+            let want = (phi_env / (phi_env + 4.0 * pi)).clamp(0.05, 0.95);
+            let got = f64::from(env_probability(&scene(y)));
+            assert!((got - want).abs() < 1e-5, "Y {y}: {got} vs {want}");
+        }
+        assert_eq!(env_probability(&scene(100.0)), 0.95, "clamped");
+        assert_eq!(env_probability(&scene(1e-6)), 0.05, "clamped");
+    }
 
     #[test]
     fn record_sizes() {
