@@ -26,9 +26,11 @@
 // transmission) carries no light: sampled directions are rejected, NEE contributes zero.
 //
 // ## Determinism
-// Random numbers are a counter-based hash, pcg4d (Jarzynski & Olano 2020, "Hash Functions for
-// GPU Rendering", JCGT 9(3)) of (pixel x, pixel y, sample index, seed ⊕ dimension), so a
-// sample's value depends on nothing but its coordinates; each invocation adds its samples to
+// Random numbers are Owen-scrambled Sobol points (common/rng.wgsl `ld_next4`, Burley 2020): each
+// 4D draw of a path (camera jitter; NEE choice and point; BSDF lobe, direction and roulette)
+// is a padded sequence over the pixel's sample index, scrambled by a pcg4d hash (Jarzynski &
+// Olano 2020) of (pixel x, pixel y, seed, draw number), so a sample's value depends on nothing
+// but its coordinates; each invocation adds its samples to
 // the pixel's accumulator in sample order, so the sum does not depend on how samples are
 // batched into dispatches.
 //
@@ -77,6 +79,8 @@ struct Params {
 
 // Params.flags: no next-event estimation (BSDF sampling only).
 const PT_FLAG_NO_NEE: u32 = 1u;
+// Params.flags: independent samples (the hash alone) instead of Owen-scrambled Sobol.
+const PT_FLAG_INDEPENDENT: u32 = 2u;
 
 @group(1) @binding(0) var<uniform> params: Params;
 // Per pixel: Σ rgb over samples, Σ luminance².
@@ -116,11 +120,12 @@ fn sides_agree(wo: vec3<f32>, wi: vec3<f32>, ng: vec3<f32>, wo_l: vec3<f32>, wi_
 fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
     var rng = Rng(vec4<u32>(px, py, sample, params.seed), 0u);
     let nee = (params.flags & PT_FLAG_NO_NEE) == 0u;
+    let independent = (params.flags & PT_FLAG_INDEPENDENT) != 0u;
     let have_env = scene_info.env_kind != ENV_NONE;
     let have_tri = scene_info.emitter_count > 0u;
     let p_env = scene_info.p_env;
 
-    let jitter = rng_next4(&rng);
+    let jitter = ld_next4(&rng, independent);
     let ndc_x = 2.0 * (f32(px) + jitter.x) / f32(params.width) - 1.0;
     let ndc_y = 1.0 - 2.0 * (f32(py) + jitter.y) / f32(params.height);
     var d = normalize(params.cam_forward + params.cam_right * (ndc_x * params.tan_half_fov * params.aspect) + params.cam_up * (ndc_y * params.tan_half_fov));
@@ -224,7 +229,7 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
 
         // Next-event estimation (one more segment: allowed since segment < max_depth).
         if nee && (have_env || have_tri) {
-            let ul = rng_next4(&rng);
+            let ul = ld_next4(&rng, independent);
             var ls: LightSample;
             if have_env && (!have_tri || ul.x < p_env) {
                 let es = env_sample(ul.yz);
@@ -256,7 +261,7 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
         // BSDF sampling continues the path.
         // (a one-pass loop: `break` ends the path, after its pending shadow ray)
         loop {
-            let ub = rng_next4(&rng);
+            let ub = ld_next4(&rng, independent);
             let s = bsdf_sample(mat, wo_l, ub.x, ub.yz);
             if !s.valid {
                 alive = false;

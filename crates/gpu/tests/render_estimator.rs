@@ -88,11 +88,23 @@ fn nee_mis_matches_bsdf_sampling() {
 /// pixels, whose relative standard error (heavy-tailed pixels included) is ≲ 10%, i.e. ≲ 5% on
 /// the RMSE, and a 5% error at either end of a ln 64 = 4.16 baseline moves the slope by
 /// ≤ 0.05/4.16·√2 ≈ 0.02; ±0.1 leaves a margin of about 5 such errors.
+///
+/// The 1/√n premise holds for independent samples, so the reference and the slope renders use
+/// `independent: true` (the kernel's estimator with the pcg4d hash alone). The default
+/// Owen-scrambled Sobol sampler converges faster (slope ≈ −0.7 here, measured), so it is held
+/// to "never worse than independent sampling": at each level its RMSE against the same
+/// reference must be ≤ 1.2 × the independent render's — two RMSEs with ≲ 5% relative error
+/// each differ by ≲ 7% (1σ), so 1.2 is ≈ 3σ; a sampler whose draws were correlated or biased
+/// (an error floor) would exceed it by 512 spp.
 #[test]
 fn rmse_falls_as_inverse_sqrt_spp() {
     let Some(ctx) = context() else { return };
     let r = Renderer::new(ctx, &lit_scene());
-    let reference = r.render(&settings(W, H, 2048, 6, 99));
+    let mc = |spp, seed| RenderSettings {
+        independent: true,
+        ..settings(W, H, spp, 6, seed)
+    };
+    let reference = r.render(&mc(2048, 99));
     let ref_noise: f64 = reference
         .luminance_variance()
         .iter()
@@ -101,12 +113,18 @@ fn rmse_falls_as_inverse_sqrt_spp() {
         / reference.sum.len() as f64;
     let mut pts = Vec::new();
     for spp in [8u32, 32, 128, 512] {
-        let img = r.render(&settings(W, H, spp, 6, 5));
+        let img = r.render(&mc(spp, 5));
         let mse = img.rmse(&reference).powi(2) - ref_noise;
+        let sobol = r.render(&settings(W, H, spp, 6, 5)).rmse(&reference);
         println!(
-            "{spp:>4} spp: RMSE {:.5} (corrected {:.5})",
+            "{spp:>4} spp: RMSE {:.5} (corrected {:.5}), Sobol {sobol:.5}",
             img.rmse(&reference),
             mse.max(0.0).sqrt()
+        );
+        assert!(
+            sobol <= 1.2 * img.rmse(&reference),
+            "{spp} spp: Sobol RMSE {sobol} above independent {}",
+            img.rmse(&reference)
         );
         assert!(mse > 0.0, "{spp} spp: MSE below the reference noise");
         pts.push((f64::from(spp).ln(), 0.5 * mse.ln()));

@@ -47,6 +47,8 @@ pub const MAX_BVH_DEPTH: usize = 62;
 
 /// `Params::flags` bit: no next-event estimation (BSDF sampling only).
 pub const FLAG_NO_NEE: u32 = 1;
+/// `Params::flags` bit: independent samples (pcg4d) instead of Owen-scrambled Sobol.
+pub const FLAG_INDEPENDENT: u32 = 2;
 /// `SceneInfo::flags` bit: the vertex buffer carries UVs and the textures are bound.
 pub const FLAG_TEXTURES: u32 = 2;
 /// `SceneInfo::flags` bit: the vertex buffer carries tangents after the UVs.
@@ -82,7 +84,7 @@ pub struct Params {
     pub cam_forward: [f32; 3],
     pub aspect: f32,
     pub cam_right: [f32; 3],
-    /// [`FLAG_NO_NEE`].
+    /// [`FLAG_NO_NEE`], [`FLAG_INDEPENDENT`].
     pub flags: u32,
     pub cam_up: [f32; 3],
     pub rr_depth: u32,

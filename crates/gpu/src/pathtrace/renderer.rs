@@ -11,7 +11,9 @@
 //! sample's random numbers depend only on (pixel, sample index, seed), the image is the same
 //! bit for bit however the timing turned out.
 
-use super::gpu_scene::{FLAG_NO_NEE, GpuScene, KernelSpec, Params, SCENE_BINDINGS};
+use super::gpu_scene::{
+    FLAG_INDEPENDENT, FLAG_NO_NEE, GpuScene, KernelSpec, Params, SCENE_BINDINGS,
+};
 use super::image::RenderImage;
 use crate::buffer::{read_buffer, storage_buffer, uniform_buffer};
 use crate::device::GpuContext;
@@ -55,6 +57,10 @@ pub struct RenderSettings {
     pub seed: u32,
     /// Next-event estimation with MIS (false: BSDF sampling only).
     pub nee: bool,
+    /// Independent uniform samples (the pcg4d hash alone) instead of the default
+    /// Owen-scrambled Sobol points: plain Monte Carlo, for tests whose premise is the 1/√n
+    /// error of independent samples.
+    pub independent: bool,
     /// Aimed duration of one dispatch.
     pub dispatch_target: Duration,
 }
@@ -69,6 +75,7 @@ impl Default for RenderSettings {
             rr_depth: 5,
             seed: 0,
             nee: true,
+            independent: false,
             dispatch_target: Duration::from_millis(250),
         }
     }
@@ -277,7 +284,12 @@ impl PathTracer {
             aspect: w as f32 / h as f32,
             cam_right: cam.right().to_array(),
             cam_up: cam.up.to_array(),
-            flags: if settings.nee { 0 } else { FLAG_NO_NEE },
+            flags: if settings.nee { 0 } else { FLAG_NO_NEE }
+                | if settings.independent {
+                    FLAG_INDEPENDENT
+                } else {
+                    0
+                },
             ..Params::default()
         })
     }
