@@ -26,9 +26,11 @@
 // transmission) carries no light: sampled directions are rejected, NEE contributes zero.
 //
 // ## Determinism
-// Random numbers are a counter-based hash, pcg4d (Jarzynski & Olano 2020, "Hash Functions for
-// GPU Rendering", JCGT 9(3)) of (pixel x, pixel y, sample index, seed ⊕ dimension), so a
-// sample's value depends on nothing but its coordinates; each invocation adds its samples to
+// Random numbers are Owen-scrambled Sobol points (common/rng.wgsl `ld_next4`, Burley 2020): each
+// 4D draw of a path (camera jitter; NEE choice and point; BSDF lobe, direction and roulette)
+// is a padded sequence over the pixel's sample index, scrambled by a pcg4d hash (Jarzynski &
+// Olano 2020) of (pixel x, pixel y, seed, draw number), so a sample's value depends on nothing
+// but its coordinates; each invocation adds its samples to
 // the pixel's accumulator in sample order, so the sum does not depend on how samples are
 // batched into dispatches.
 //
@@ -77,6 +79,8 @@ struct Params {
 
 // Params.flags: no next-event estimation (BSDF sampling only).
 const PT_FLAG_NO_NEE: u32 = 1u;
+// Params.flags: independent samples (the hash alone) instead of Owen-scrambled Sobol.
+const PT_FLAG_INDEPENDENT: u32 = 2u;
 
 @group(1) @binding(0) var<uniform> params: Params;
 // Per pixel: Σ rgb over samples, Σ luminance².
@@ -116,11 +120,12 @@ fn sides_agree(wo: vec3<f32>, wi: vec3<f32>, ng: vec3<f32>, wo_l: vec3<f32>, wi_
 fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
     var rng = Rng(vec4<u32>(px, py, sample, params.seed), 0u);
     let nee = (params.flags & PT_FLAG_NO_NEE) == 0u;
+    let independent = (params.flags & PT_FLAG_INDEPENDENT) != 0u;
     let have_env = scene_info.env_kind != ENV_NONE;
     let have_tri = scene_info.emitter_count > 0u;
     let p_env = scene_info.p_env;
 
-    let jitter = rng_next4(&rng);
+    let jitter = ld_next4(&rng, independent);
     let ndc_x = 2.0 * (f32(px) + jitter.x) / f32(params.width) - 1.0;
     let ndc_y = 1.0 - 2.0 * (f32(py) + jitter.y) / f32(params.height);
     var d = normalize(params.cam_forward + params.cam_right * (ndc_x * params.tan_half_fov * params.aspect) + params.cam_up * (ndc_y * params.tan_half_fov));
@@ -136,8 +141,42 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
     // where a non-finite value was first seen (PT_FINITE: none).
     var cur_mat = PT_NO_MATERIAL;
     var bad = PT_FINITE;
-    for (var segment = 1u; segment <= params.max_depth; segment += 1u) {
-        let h = trace(o, d, PT_INF, false);
+    // The one `trace` call site (one inlined copy of the traversal and its stack): an
+    // iteration traces either the path's next segment or the shadow ray that next-event
+    // estimation left pending, whose contribution is added when nothing occludes it. The random
+    // numbers are drawn in the same order as with a shadow ray traced on the spot, so the image
+    // does not depend on this schedule.
+    var segment = 1u;
+    var shadow = false;
+    var shadow_o = vec3<f32>(0.0);
+    var shadow_d = vec3<f32>(0.0);
+    var shadow_t = 0.0;
+    var shadow_l = vec3<f32>(0.0);
+    // False once the path has ended (its pending shadow ray, if any, is still traced).
+    var alive = true;
+    loop {
+        var ray_o = o;
+        var ray_d = d;
+        var ray_t = PT_INF;
+        if shadow {
+            ray_o = shadow_o;
+            ray_d = shadow_d;
+            ray_t = shadow_t;
+        }
+        let h = trace(ray_o, ray_d, ray_t, shadow);
+        if shadow {
+            shadow = false;
+            if !h.found {
+                l += shadow_l;
+            }
+            if !alive {
+                break;
+            }
+            continue;
+        }
+        if segment > params.max_depth {
+            break;
+        }
         if !h.found {
             if have_env {
                 var w = 1.0;
@@ -190,7 +229,7 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
 
         // Next-event estimation (one more segment: allowed since segment < max_depth).
         if nee && (have_env || have_tri) {
-            let ul = rng_next4(&rng);
+            let ul = ld_next4(&rng, independent);
             var ls: LightSample;
             if have_env && (!have_tri || ul.x < p_env) {
                 let es = env_sample(ul.yz);
@@ -209,44 +248,61 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
                         break;
                     }
                     if max3(contrib) > 0.0 {
-                        let so = offset_origin(v.p, ng, ls.wi);
-                        if !trace(so, ls.wi, ls.t_max, true).found {
-                            l += contrib;
-                        }
+                        shadow = true;
+                        shadow_o = offset_origin(v.p, ng, ls.wi);
+                        shadow_d = ls.wi;
+                        shadow_t = ls.t_max;
+                        shadow_l = contrib;
                     }
                 }
             }
         }
 
         // BSDF sampling continues the path.
-        let ub = rng_next4(&rng);
-        let s = bsdf_sample(mat, wo_l, ub.x, ub.yz);
-        if !s.valid {
-            break;
-        }
-        let wi = frame_to_world(frame, s.wi);
-        if !sides_agree(wo, wi, ng, wo_l, s.wi) {
-            break;
-        }
-        beta *= s.weight;
-        prev_delta = (s.flags & FLAG_DELTA) != 0u;
-        prev_pdf = s.pdf;
-        o = offset_origin(v.p, ng, wi);
-        d = normalize3(wi);
-        if segment >= params.rr_depth {
-            let q = min(max3(beta), 0.95);
-            if !(ub.w < q) {
+        // (a one-pass loop: `break` ends the path, after its pending shadow ray)
+        loop {
+            let ub = ld_next4(&rng, independent);
+            let s = bsdf_sample(mat, wo_l, ub.x, ub.yz);
+            if !s.valid {
+                alive = false;
                 break;
             }
-            beta /= q;
-        }
-        if !is_finite_vec3(beta) || !is_finite_vec3(l) {
-            bad = cur_mat;
+            let wi = frame_to_world(frame, s.wi);
+            if !sides_agree(wo, wi, ng, wo_l, s.wi) {
+                alive = false;
+                break;
+            }
+            beta *= s.weight;
+            prev_delta = (s.flags & FLAG_DELTA) != 0u;
+            prev_pdf = s.pdf;
+            o = offset_origin(v.p, ng, wi);
+            d = normalize3(wi);
+            if segment >= params.rr_depth {
+                let q = min(max3(beta), 0.95);
+                if !(ub.w < q) {
+                    alive = false;
+                    break;
+                }
+                beta /= q;
+            }
+            if !is_finite_vec3(beta) || !is_finite_vec3(l) {
+                bad = cur_mat;
+                alive = false;
+                break;
+            }
+            if max3(beta) <= 0.0 {
+                alive = false;
+                break;
+            }
             break;
         }
-        if max3(beta) <= 0.0 {
+        if !alive {
+            if shadow {
+                continue;
+            }
             break;
         }
+        segment += 1u;
     }
     if bad == PT_FINITE && !is_finite_vec3(l) {
         bad = cur_mat;

@@ -11,7 +11,9 @@
 //! sample's random numbers depend only on (pixel, sample index, seed), the image is the same
 //! bit for bit however the timing turned out.
 
-use super::gpu_scene::{FLAG_NO_NEE, GpuScene, KernelSpec, Params, SCENE_BINDINGS};
+use super::gpu_scene::{
+    FLAG_INDEPENDENT, FLAG_NO_NEE, GpuScene, KernelSpec, Params, SCENE_BINDINGS,
+};
 use super::image::RenderImage;
 use crate::buffer::{read_buffer, storage_buffer, uniform_buffer};
 use crate::device::GpuContext;
@@ -55,6 +57,10 @@ pub struct RenderSettings {
     pub seed: u32,
     /// Next-event estimation with MIS (false: BSDF sampling only).
     pub nee: bool,
+    /// Independent uniform samples (the pcg4d hash alone) instead of the default
+    /// Owen-scrambled Sobol points: plain Monte Carlo, for tests whose premise is the 1/√n
+    /// error of independent samples.
+    pub independent: bool,
     /// Aimed duration of one dispatch.
     pub dispatch_target: Duration,
 }
@@ -69,6 +75,7 @@ impl Default for RenderSettings {
             rr_depth: 5,
             seed: 0,
             nee: true,
+            independent: false,
             dispatch_target: Duration::from_millis(250),
         }
     }
@@ -166,21 +173,41 @@ pub(crate) struct Bound {
 pub struct PathTracer {
     kernel: ComputeKernel,
     spec: KernelSpec,
+    /// Texture paths compiled in (`TEXTURES_COMPILED` of `shaders/scene/textures.wgsl`).
+    textures: bool,
 }
 
 impl PathTracer {
     /// Compiles `shaders/pathtrace.wgsl` specialised to `spec` (use the scene's
     /// [`GpuScene::spec`]; [`KernelSpec::GENERIC`] serves every scene).
+    /// Texture code is compiled in (it serves textured scenes too); [`Self::for_scene`]
+    /// leaves it out when the scene has none.
     pub fn new(ctx: &GpuContext, spec: KernelSpec) -> Result<Self, GpuError> {
+        Self::compile(ctx, spec, true)
+    }
+
+    /// The pipeline for `scene`: its [`GpuScene::spec`], and texture code only when the scene
+    /// binds textures (≈ 2 s less driver compile on lavapipe; docs/PERFORMANCE-render.md).
+    pub fn for_scene(ctx: &GpuContext, scene: &GpuScene) -> Result<Self, GpuError> {
+        Self::compile(ctx, scene.spec, scene.uses_textures())
+    }
+
+    fn compile(ctx: &GpuContext, spec: KernelSpec, textures: bool) -> Result<Self, GpuError> {
+        let mut constants = spec.constants();
+        constants.push(("TEXTURES_COMPILED", if textures { 1.0 } else { 0.0 }));
         let kernel = ComputeKernel::new(
             ctx,
             "pathtrace",
             &PATHTRACE,
             PATHTRACE_ENTRY,
             &PATHTRACE_GROUPS,
-            &spec.constants(),
+            &constants,
         )?;
-        Ok(Self { kernel, spec })
+        Ok(Self {
+            kernel,
+            spec,
+            textures,
+        })
     }
 
     /// The specialisation this pipeline was compiled with.
@@ -191,6 +218,11 @@ impl PathTracer {
     /// True when this pipeline's specialisation covers a scene needing `s`.
     pub fn serves(&self, s: &KernelSpec) -> bool {
         self.spec.serves(s)
+    }
+
+    /// True when this pipeline can render `scene` (its materials, and its textures if any).
+    pub fn serves_scene(&self, scene: &GpuScene) -> bool {
+        self.spec.serves(&scene.spec) && (self.textures || !scene.uses_textures())
     }
 
     /// Checks that this pipeline serves `scene` and that `settings` can be rendered, and
@@ -208,6 +240,11 @@ impl PathTracer {
                 "pipeline specialised to {:?} cannot render a scene needing {:?}",
                 self.spec, scene.spec
             )));
+        }
+        if !self.serves_scene(scene) {
+            return Err(GpuError::InvalidInput(
+                "pipeline compiled without textures cannot render a textured scene".into(),
+            ));
         }
         if w == 0 || h == 0 {
             return Err(GpuError::InvalidInput(format!("image size {w}×{h}")));
@@ -247,7 +284,12 @@ impl PathTracer {
             aspect: w as f32 / h as f32,
             cam_right: cam.right().to_array(),
             cam_up: cam.up.to_array(),
-            flags: if settings.nee { 0 } else { FLAG_NO_NEE },
+            flags: if settings.nee { 0 } else { FLAG_NO_NEE }
+                | if settings.independent {
+                    FLAG_INDEPENDENT
+                } else {
+                    0
+                },
             ..Params::default()
         })
     }
