@@ -16,7 +16,9 @@
 //!   Newton iteration, the lobe choice — so they stay scalar here).
 
 use crate::bsdf::{Bsdf, Bxdf};
-use crate::conductor::GgxConductor;
+use crate::conductor::{ConductorLanes, RoughConductor};
+use crate::dielectric::{DielectricLanes, RoughDielectric};
+use crate::microfacet::{BeckmannNdf, GgxNdf};
 use crate::lambert::Lambert;
 use crate::lane::{F32s, LANES, V3};
 use glam::{Vec2, Vec3};
@@ -96,23 +98,25 @@ impl<'a> Dirs<'a> {
         )
     }
 
-    /// LANES directions from `j`, or the remainder padded with +z.
+    /// LANES directions from `j` (j + LANES ≤ len).
     #[inline(always)]
     fn lanes(&self, j: usize) -> V3<F32s> {
-        let n = self.len();
-        if j + LANES <= n {
-            V3::new(load(&self.x[j..]), load(&self.y[j..]), load(&self.z[j..]))
-        } else {
-            let pad =
-                |s: &[f32], v: f32| F32s(std::array::from_fn(|i| s.get(j + i).map_or(v, |x| *x)));
-            V3::new(pad(self.x, 0.0), pad(self.y, 0.0), pad(self.z, 1.0))
-        }
+        V3::new(load(self.x, j), load(self.y, j), load(self.z, j))
+    }
+
+    /// The directions from `j` to the end (fewer than LANES), padded with +z.
+    #[inline(always)]
+    fn lanes_tail(&self, j: usize) -> V3<F32s> {
+        let pad = |s: &[f32], v: f32| F32s(std::array::from_fn(|i| s.get(j + i).map_or(v, |x| *x)));
+        V3::new(pad(self.x, 0.0), pad(self.y, 0.0), pad(self.z, 1.0))
     }
 }
 
+/// `s[j..j + LANES]` as one lane value (one bounds check, one vector load).
 #[inline(always)]
-fn load(s: &[f32]) -> F32s {
-    F32s(std::array::from_fn(|i| s[i]))
+fn load(s: &[f32], j: usize) -> F32s {
+    let a: &[f32; LANES] = s[j..j + LANES].try_into().expect("LANES elements");
+    F32s(*a)
 }
 
 /// Owned directions in structure-of-arrays layout.
@@ -204,13 +208,23 @@ impl<'a> EvalPdfOut<'a> {
         )
     }
 
+    /// Stores LANES results at `j` (j + LANES ≤ len): fixed-size copies, so vector stores.
     #[inline(always)]
     fn store(&mut self, j: usize, f: V3<F32s>, pdf: F32s) {
-        let m = LANES.min(self.pdf.len() - j);
-        self.f[0][j..j + m].copy_from_slice(&f.x.0[..m]);
-        self.f[1][j..j + m].copy_from_slice(&f.y.0[..m]);
-        self.f[2][j..j + m].copy_from_slice(&f.z.0[..m]);
-        self.pdf[j..j + m].copy_from_slice(&pdf.0[..m]);
+        self.f[0][j..j + LANES].copy_from_slice(&f.x.0);
+        self.f[1][j..j + LANES].copy_from_slice(&f.y.0);
+        self.f[2][j..j + LANES].copy_from_slice(&f.z.0);
+        self.pdf[j..j + LANES].copy_from_slice(&pdf.0);
+    }
+
+    /// Stores the first `len − j` (< LANES) results at `j`.
+    #[inline(always)]
+    fn store_tail(&mut self, j: usize, f: V3<F32s>, pdf: F32s) {
+        let m = self.pdf.len() - j;
+        self.f[0][j..].copy_from_slice(&f.x.0[..m]);
+        self.f[1][j..].copy_from_slice(&f.y.0[..m]);
+        self.f[2][j..].copy_from_slice(&f.z.0[..m]);
+        self.pdf[j..].copy_from_slice(&pdf.0[..m]);
     }
 
     #[inline]
@@ -264,7 +278,8 @@ impl EvalPdfBuf {
 }
 
 /// The lane loop shared by every kernel; inlined into each multiversioned clone so that the
-/// kernel is compiled for that clone's instruction set.
+/// kernel is compiled for that clone's instruction set. Full groups of LANES first (fixed-size
+/// loads and stores), then one padded group for the remainder.
 #[inline(always)]
 fn lane_loop(
     kernel: impl Fn(V3<F32s>, V3<F32s>) -> (V3<F32s>, F32s),
@@ -273,27 +288,47 @@ fn lane_loop(
     out: &mut EvalPdfOut,
 ) {
     let n = wo.len();
+    let full = n - n % LANES;
     let mut j = 0;
-    while j < n {
+    while j < full {
         let (f, p) = kernel(wo.lanes(j), wi.lanes(j));
         out.store(j, f, p);
         j += LANES;
     }
+    if j < n {
+        let (f, p) = kernel(wo.lanes_tail(j), wi.lanes_tail(j));
+        out.store_tail(j, f, p);
+    }
 }
 
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
-fn ggx_conductor_batch(k: &GgxConductor, wo: Dirs, wi: Dirs, out: &mut EvalPdfOut) {
-    lane_loop(|a, b| k.eval_pdf(a, b), wo, wi, out);
+/// One multiversioned batch function per lane kernel (AVX-512, AVX2 + FMA, baseline).
+macro_rules! batch_fn {
+    ($name:ident, $k:ty, |$kk:ident, $a:ident, $b:ident| $body:expr) => {
+        #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+        fn $name($kk: &$k, wo: Dirs, wi: Dirs, out: &mut EvalPdfOut) {
+            lane_loop(|$a, $b| $body, wo, wi, out);
+        }
+    };
 }
 
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
-fn lambert_batch(l: &Lambert, wo: Dirs, wi: Dirs, out: &mut EvalPdfOut) {
-    lane_loop(|a, b| l.eval_pdf_lanes(a, b), wo, wi, out);
+/// A scalar f as an RGB triple.
+#[inline(always)]
+fn grey((f, p): (F32s, F32s)) -> (V3<F32s>, F32s) {
+    (V3::new(f, f, f), p)
 }
+
+batch_fn!(conductor_ggx_batch, RoughConductor<GgxNdf>, |k, a, b| k.eval_pdf(a, b));
+batch_fn!(conductor_beckmann_batch, RoughConductor<BeckmannNdf>, |k, a, b| k.eval_pdf(a, b));
+batch_fn!(dielectric_ggx_batch, RoughDielectric<GgxNdf>, |k, a, b| grey(k.eval_pdf(a, b)));
+batch_fn!(dielectric_beckmann_batch, RoughDielectric<BeckmannNdf>, |k, a, b| grey(
+    k.eval_pdf(a, b)
+));
+batch_fn!(lambert_batch, Lambert, |l, a, b| l.eval_pdf_lanes(a, b));
 
 /// Which lane kernel, if any, a BSDF runs in a batch.
 enum Kernel<'a> {
-    Ggx(&'a GgxConductor),
+    Conductor(&'a ConductorLanes),
+    Dielectric(DielectricLanes),
     Lambert(&'a Lambert),
     Scalar,
 }
@@ -302,8 +337,9 @@ fn kernel_of(bsdf: &Bsdf) -> Kernel<'_> {
     match bsdf {
         Bsdf::Diffuse(l) => Kernel::Lambert(l),
         Bsdf::Conductor(c) if c.ms.is_none() && !c.mf.effectively_smooth() => {
-            c.ggx.as_ref().map_or(Kernel::Scalar, Kernel::Ggx)
+            c.lanes.as_ref().map_or(Kernel::Scalar, Kernel::Conductor)
         }
+        Bsdf::Dielectric(d) => DielectricLanes::new(d).map_or(Kernel::Scalar, Kernel::Dielectric),
         _ => Kernel::Scalar,
     }
 }
@@ -334,7 +370,14 @@ pub fn simd_target() -> &'static str {
 
 fn eval_pdf_unchecked(bsdf: &Bsdf, wo: Dirs, wi: Dirs, out: &mut EvalPdfOut) {
     match kernel_of(bsdf) {
-        Kernel::Ggx(k) => ggx_conductor_batch(k, wo, wi, out),
+        Kernel::Conductor(ConductorLanes::Ggx(k)) => conductor_ggx_batch(k, wo, wi, out),
+        Kernel::Conductor(ConductorLanes::Beckmann(k)) => {
+            conductor_beckmann_batch(k, wo, wi, out)
+        }
+        Kernel::Dielectric(DielectricLanes::Ggx(k)) => dielectric_ggx_batch(&k, wo, wi, out),
+        Kernel::Dielectric(DielectricLanes::Beckmann(k)) => {
+            dielectric_beckmann_batch(&k, wo, wi, out)
+        }
         Kernel::Lambert(l) => lambert_batch(l, wo, wi, out),
         Kernel::Scalar => {
             for j in 0..wo.len() {

@@ -20,12 +20,11 @@ use crate::fresnel::{
 };
 use crate::lane::{Lane, V3};
 use crate::masking::Masking;
-use crate::microfacet::{DistributionKind, Microfacet, SamplingMode, ggx_d_h, ggx_lambda_len};
+use crate::microfacet::{BeckmannNdf, GgxNdf, LaneNdf, Microfacet, NdfLanes};
 use crate::multiscatter::{EnergyCurve, fresnel_average, multiscatter_eval};
 use crate::reflection::{reflection_dg, reflection_pdf_m, reflection_sample};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use glam::{Vec2, Vec3};
-use std::f32::consts::FRAC_1_PI;
 
 /// A named metal: (symbol, η, k) per linear-sRGB channel.
 pub type MetalPreset = (&'static str, [f32; 3], [f32; 3]);
@@ -180,54 +179,32 @@ impl FresnelConsts {
     }
 }
 
-/// Per-material constants of the rough GGX conductor with Smith height-correlated masking:
-/// the fused eval + pdf kernel [`GgxConductor::eval_pdf`], one definition for the scalar path
-/// (`f32`) and the batch path (`F32s`).
+/// The fused eval + pdf kernel of a rough conductor with Smith height-correlated masking and
+/// visible-normal sampling for a distribution `N` ([`GgxNdf`] or [`BeckmannNdf`]): one
+/// definition for the scalar path (`f32`) and the batch path (`F32s`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GgxConductor {
-    pub inv_ax: f32,
-    pub inv_ay: f32,
-    pub ax2: f32,
-    pub ay2: f32,
-    /// 1/(π αx αy).
-    pub d_norm: f32,
+pub struct RoughConductor<N> {
+    pub ndf: N,
     pub fresnel: FresnelConsts,
 }
 
-impl GgxConductor {
-    /// The kernel of a conductor, when it has one (rough GGX, Smith correlated, visible-normal
-    /// sampling).
-    pub fn new(mf: &Microfacet, masking: Masking, fresnel: &ConductorFresnel) -> Option<Self> {
-        if mf.kind != DistributionKind::Ggx
-            || masking != Masking::SmithCorrelated
-            || mf.sampling != SamplingMode::Visible
-            || mf.effectively_smooth()
-        {
-            return None;
-        }
-        let (ax, ay) = (mf.alpha_x, mf.alpha_y);
-        Some(Self {
-            inv_ax: 1.0 / ax,
-            inv_ay: 1.0 / ay,
-            ax2: ax * ax,
-            ay2: ay * ay,
-            d_norm: FRAC_1_PI / (ax * ay),
-            fresnel: FresnelConsts::new(fresnel),
-        })
-    }
+/// The GGX conductor kernel.
+pub type GgxConductor = RoughConductor<GgxNdf>;
 
+impl<N: LaneNdf> RoughConductor<N> {
     /// Fused f(wo, wi) and the visible-normal pdf, two-sided (each pair is mirrored to the
     /// upper hemisphere; x, y are unchanged by the mirror). With h = wo + wi (unnormalised),
-    /// c_o = |cos θo|, c_i = |cos θi|, ℓ from [`ggx_lambda_len`]:
+    /// c_o = |cos θo|, c_i = |cos θi| and (Vd, Pd) of [`LaneNdf::vis_pdf_den`]:
     ///
     /// ```text
-    /// f   = F(wo·h/|h|) D(h) V,   V = G2/(4 c_o c_i) = 1/(2(ℓo c_i + ℓi c_o))
-    /// pdf = G1(wo) D / (4 c_o) = D / (2(c_o + ℓo))
+    /// f   = F(wo·h/|h|) D(h) / Vd,   1/Vd = G2/(4 c_o c_i)
+    /// pdf = D / Pd,                  1/Pd = G1(wo)/(4 c_o)
     /// ```
     ///
     /// (Walter et al. 2007 eqs. 14 and 20; Heitz 2018 eq. 3 for the visible-normal pdf, where
-    /// the |wo·m| of D_wo cancels the Jacobian 1/(4 wo·m)). Both 0 for pairs on opposite sides
-    /// or on the horizon; the pdf also 0 where wo·h ≤ 0.
+    /// the |wo·m| of D_wo cancels the Jacobian 1/(4 wo·m)). For GGX, Vd = 2(ℓo c_i + ℓi c_o)
+    /// and Pd = 2(c_o + ℓo). Both 0 for pairs on opposite sides or on the horizon; the pdf also
+    /// 0 where wo·h ≤ 0.
     #[inline(always)]
     pub fn eval_pdf<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (V3<L>, L) {
         let zero = L::splat(0.0);
@@ -240,17 +217,51 @@ impl GgxConductor {
         // a front-facing facet, wo·h > 0 (it is 1 + wo·wi ≥ 0 for unit vectors).
         let valid = (wo.z * wi.z).gt(zero);
         let valid_pdf = valid & oh.gt(zero);
-        let d = ggx_d_h(self.inv_ax, self.inv_ay, self.d_norm, h, len2);
-        let lo = ggx_lambda_len(self.ax2, self.ay2, V3::new(wo.x, wo.y, co));
-        let li = ggx_lambda_len(self.ax2, self.ay2, V3::new(wi.x, wi.y, ci));
-        let dv = d / (L::splat(2.0) * (lo * ci + li * co));
-        let pdf = d / (L::splat(2.0) * (co + lo));
+        let d = self.ndf.d(h, len2);
+        let (vd, pd) = self
+            .ndf
+            .vis_pdf_den(V3::new(wo.x, wo.y, co), V3::new(wi.x, wi.y, ci));
+        let dv = d / vd;
+        let pdf = d / pd;
         let fr = self.fresnel.eval(oh / len2.sqrt());
         let f = V3::new(fr.x * dv, fr.y * dv, fr.z * dv);
         (
             V3::select(valid, f, V3::splat([0.0; 3])),
             L::select(valid_pdf, pdf, zero),
         )
+    }
+}
+
+/// The lane kernel of a conductor, when it has one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ConductorLanes {
+    Ggx(RoughConductor<GgxNdf>),
+    Beckmann(RoughConductor<BeckmannNdf>),
+}
+
+impl ConductorLanes {
+    /// The kernel of a rough conductor with Smith correlated masking, visible-normal sampling
+    /// and a distribution with a lane form ([`Microfacet::lanes`]).
+    pub fn new(mf: &Microfacet, masking: Masking, fresnel: &ConductorFresnel) -> Option<Self> {
+        if masking != Masking::SmithCorrelated {
+            return None;
+        }
+        let fresnel = FresnelConsts::new(fresnel);
+        Some(match mf.lanes()? {
+            NdfLanes::Ggx(ndf) => ConductorLanes::Ggx(RoughConductor { ndf, fresnel }),
+            NdfLanes::Beckmann(ndf) => ConductorLanes::Beckmann(RoughConductor { ndf, fresnel }),
+        })
+    }
+
+    /// The kernel on one lane.
+    #[inline]
+    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        let (wo, wi) = (V3::from_vec3(wo), V3::from_vec3(wi));
+        let (f, p) = match self {
+            ConductorLanes::Ggx(k) => k.eval_pdf(wo, wi),
+            ConductorLanes::Beckmann(k) => k.eval_pdf(wo, wi),
+        };
+        (f.to_vec3(), p)
     }
 }
 
@@ -270,9 +281,9 @@ pub struct Conductor {
     pub fresnel: ConductorFresnel,
     /// Kulla–Conty compensation, when enabled and the lobe is rough.
     pub ms: Option<Compensation>,
-    /// The fused GGX kernel's constants (rough GGX with Smith correlated masking), derived
-    /// from the fields above by [`Conductor::new`].
-    pub ggx: Option<GgxConductor>,
+    /// The fused lane kernel (rough GGX or Beckmann with Smith correlated masking and
+    /// visible-normal sampling), derived from the fields above by [`Conductor::new`].
+    pub lanes: Option<ConductorLanes>,
 }
 
 impl Conductor {
@@ -291,7 +302,7 @@ impl Conductor {
             }
         });
         Self {
-            ggx: GgxConductor::new(&mf, masking, &fresnel),
+            lanes: ConductorLanes::new(&mf, masking, &fresnel),
             mf,
             masking,
             fresnel,
@@ -309,11 +320,8 @@ impl Conductor {
     /// Fused f and pdf of the rough lobes (specular + compensation) for directions already in
     /// the upper hemisphere.
     fn lobes_eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
-        let (mut f, spec) = match &self.ggx {
-            Some(k) => {
-                let (f, p) = k.eval_pdf(V3::from_vec3(wo), V3::from_vec3(wi));
-                (f.to_vec3(), p)
-            }
+        let (mut f, spec) = match &self.lanes {
+            Some(k) => k.eval_pdf(wo, wi),
             None => match reflection_dg(&self.mf, self.masking, wo, wi) {
                 Some((dg, m)) => (
                     self.fresnel.eval(wo.dot(m)) * dg,

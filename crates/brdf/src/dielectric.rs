@@ -27,8 +27,10 @@ use crate::fresnel::{
     FresnelMode, f0_from_ior, fresnel_dielectric_mode, fresnel_dielectric_transmittance,
     fresnel_schlick,
 };
+use crate::fresnel::fresnel_dielectric;
+use crate::lane::{Lane, V3};
 use crate::masking::{Masking, g2};
-use crate::microfacet::Microfacet;
+use crate::microfacet::{BeckmannNdf, GgxNdf, LaneNdf, Microfacet, NdfLanes};
 use glam::{Vec2, Vec3};
 
 /// A dielectric interface with relative IOR `eta = η_inside / η_outside` (inside = −z).
@@ -85,7 +87,12 @@ impl Dielectric {
         Some((m, etap, reflect))
     }
 
-    fn eval_rough(&self, wo: Vec3, wi: Vec3) -> (f32, f32) {
+    /// f (one channel) and pdf of the rough lobe: the lane kernel where there is one
+    /// ([`DielectricLanes`]), else the general form below.
+    pub fn eval_rough(&self, wo: Vec3, wi: Vec3) -> (f32, f32) {
+        if let Some(k) = DielectricLanes::new(self) {
+            return k.eval_pdf(wo, wi);
+        }
         let Some((m, etap, reflect)) = self.half_vector(wo, wi) else {
             return (0.0, 0.0);
         };
@@ -124,6 +131,123 @@ impl Dielectric {
             let v = d * tv * g * (im * om / (ci * co * denom)).abs() / (etap * etap);
             let pdf = pdf_m * im.abs() / denom * t / (r + t);
             (v, pdf)
+        }
+    }
+}
+
+/// The fused eval + pdf kernel of a rough dielectric with exact Fresnel, Smith height-correlated
+/// masking and visible-normal sampling for a distribution `N` ([`GgxNdf`] or [`BeckmannNdf`]):
+/// one definition for the scalar path (`f32`, [`Dielectric::eval_rough`]) and the batch path
+/// (`F32s`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoughDielectric<N> {
+    pub ndf: N,
+    /// η = η_inside/η_outside and 1/η.
+    pub eta: f32,
+    pub inv_eta: f32,
+}
+
+impl<N: LaneNdf> RoughDielectric<N> {
+    /// f and pdf of the module's formulas, branch-free per lane: with η' = η(wi side)/η(wo side)
+    /// (1 for reflection), h = η' wi + wo flipped to h_z ≥ 0, m = h/|h|, (Vd, Pd) of
+    /// [`LaneNdf::vis_pdf_den`] (1/Vd = G2/(4 c_o c_i), 1/Pd = G1(wo)/(4 c_o)), F = F(wo·m):
+    ///
+    /// ```text
+    /// reflection:    f = F D / Vd,                          pdf = F D / Pd
+    /// transmission:  f = 4 D T |wi·m| |wo·m| / (Vd s η'²),  pdf = 4 (1 − F) D |wo·m| |wi·m| / (Pd s)
+    ///                s = (wi·m + wo·m/η')²,  T = the transmittance from both facet cosines
+    /// ```
+    ///
+    /// (Walter et al. 2007 eqs. 14, 17, 20, 21: the visible-normal pdf G1 D |wo·m|/c_o times the
+    /// Jacobians, times the lobe probability F or 1 − F). Both 0 when a direction is on the
+    /// horizon, h = 0, the facet is back-facing for either direction, or s = 0.
+    #[inline(always)]
+    pub fn eval_pdf<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (L, L) {
+        let zero = L::splat(0.0);
+        let one = L::splat(1.0);
+        let reflect = (wo.z * wi.z).gt(zero);
+        let from_out = wo.z.gt(zero);
+        let etap = L::select(
+            reflect,
+            one,
+            L::select(from_out, L::splat(self.eta), L::splat(self.inv_eta)),
+        );
+        let inv_etap = L::select(
+            reflect,
+            one,
+            L::select(from_out, L::splat(self.inv_eta), L::splat(self.eta)),
+        );
+        let h = V3::new(
+            wi.x * etap + wo.x,
+            wi.y * etap + wo.y,
+            wi.z * etap + wo.z,
+        );
+        let len2 = h.dot(h);
+        let h = V3::select(h.z.lt(zero), V3::new(-h.x, -h.y, -h.z), h);
+        let inv_len = one / len2.sqrt();
+        let om = wo.dot(h) * inv_len;
+        let im = wi.dot(h) * inv_len;
+        let ok = wo.z.ne(zero)
+            & wi.z.ne(zero)
+            & len2.gt(zero)
+            & !(im * wi.z).lt(zero)
+            & !(om * wo.z).lt(zero);
+        let (co, ci) = (wo.z.abs(), wi.z.abs());
+        let d = self.ndf.d(h, len2);
+        let (vd, pd) = self
+            .ndf
+            .vis_pdf_den(V3::new(wo.x, wo.y, co), V3::new(wi.x, wi.y, ci));
+        let fr = fresnel_dielectric(om, self.eta);
+        // Reflection.
+        let fd = fr * d;
+        let f_r = fd / vd;
+        let p_r = fd / pd;
+        // Transmission.
+        let sq = im + om * inv_etap;
+        let s = sq * sq;
+        let (oma, ima) = (om.abs(), im.abs());
+        let tv = fresnel_dielectric_transmittance(om, im, etap);
+        let dm = L::splat(4.0) * d * oma * ima;
+        let f_t = dm * tv / (vd * s * etap * etap);
+        let p_t = dm * (one - fr) / (pd * s);
+        let ok_t = ok & s.gt(zero);
+        let f = L::select(reflect, L::select(ok, f_r, zero), L::select(ok_t, f_t, zero));
+        let p = L::select(reflect, L::select(ok, p_r, zero), L::select(ok_t, p_t, zero));
+        (f, p)
+    }
+}
+
+/// The lane kernel of a dielectric, when it has one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DielectricLanes {
+    Ggx(RoughDielectric<GgxNdf>),
+    Beckmann(RoughDielectric<BeckmannNdf>),
+}
+
+impl DielectricLanes {
+    /// The kernel of a rough (η ≠ 1) dielectric with exact Fresnel, Smith correlated masking
+    /// and a distribution with a lane form ([`Microfacet::lanes`]).
+    pub fn new(d: &Dielectric) -> Option<Self> {
+        if d.is_specular() || d.masking != Masking::SmithCorrelated || d.fresnel != FresnelMode::Exact
+        {
+            return None;
+        }
+        let (eta, inv_eta) = (d.eta, 1.0 / d.eta);
+        Some(match d.mf.lanes()? {
+            NdfLanes::Ggx(ndf) => DielectricLanes::Ggx(RoughDielectric { ndf, eta, inv_eta }),
+            NdfLanes::Beckmann(ndf) => {
+                DielectricLanes::Beckmann(RoughDielectric { ndf, eta, inv_eta })
+            }
+        })
+    }
+
+    /// The kernel on one lane.
+    #[inline]
+    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (f32, f32) {
+        let (wo, wi) = (V3::from_vec3(wo), V3::from_vec3(wi));
+        match self {
+            DielectricLanes::Ggx(k) => k.eval_pdf(wo, wi),
+            DielectricLanes::Beckmann(k) => k.eval_pdf(wo, wi),
         }
     }
 }

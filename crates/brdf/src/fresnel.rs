@@ -27,31 +27,32 @@ pub enum FresnelMode {
 
 /// Perpendicular (s) and parallel (p) reflectances |r_s|², |r_p|² of a dielectric interface.
 /// `cos_i` is the cosine of the incident angle (negative when arriving from inside) and
-/// `eta = η_inside / η_outside`. Returns (1, 1) under total internal reflection.
-#[inline]
-pub fn fresnel_dielectric_polarized(cos_i: f32, eta: f32) -> (f32, f32) {
-    let mut cos_i = cos_i.clamp(-1.0, 1.0);
-    let mut eta = eta;
-    if cos_i < 0.0 {
-        eta = 1.0 / eta;
-        cos_i = -cos_i;
-    }
-    let sin2_i = (1.0 - cos_i * cos_i).max(0.0);
+/// `eta = η_inside / η_outside`. Returns (1, 1) under total internal reflection. On lanes
+/// (branch-free: both sides and TIR are selected per lane).
+#[inline(always)]
+pub fn fresnel_dielectric_polarized<L: Lane>(cos_i: L, eta: f32) -> (L, L) {
+    let one = L::splat(1.0);
+    let zero = L::splat(0.0);
+    let c = cos_i.clamp(-1.0, 1.0);
+    let eta = L::select(c.lt(zero), L::splat(1.0 / eta), L::splat(eta));
+    let c = c.abs();
+    let sin2_i = (one - c * c).max(zero);
     let sin2_t = sin2_i / (eta * eta);
-    if sin2_t >= 1.0 {
-        return (1.0, 1.0);
-    }
-    let cos_t = (1.0 - sin2_t).max(0.0).sqrt();
-    let r_parl = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
-    let r_perp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
-    (r_perp * r_perp, r_parl * r_parl)
+    let tir = sin2_t.ge(one);
+    let cos_t = (one - sin2_t).max(zero).sqrt();
+    let r_parl = (eta * c - cos_t) / (eta * c + cos_t);
+    let r_perp = (c - eta * cos_t) / (c + eta * cos_t);
+    (
+        L::select(tir, one, r_perp * r_perp),
+        L::select(tir, one, r_parl * r_parl),
+    )
 }
 
 /// Unpolarized dielectric Fresnel reflectance, (|r_s|² + |r_p|²) / 2.
-#[inline]
-pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+#[inline(always)]
+pub fn fresnel_dielectric<L: Lane>(cos_i: L, eta: f32) -> L {
     let (rs, rp) = fresnel_dielectric_polarized(cos_i, eta);
-    0.5 * (rs + rp)
+    L::splat(0.5) * (rs + rp)
 }
 
 /// Exact unpolarized transmittance 1 − F of a dielectric interface from both cosines
@@ -59,16 +60,16 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
 /// T = (t_s + t_p)/2). `cos_i`, `cos_t` are |cosines| on the incident and transmitted sides and
 /// `eta = ηt / ηi`. Unlike 1 − F with cos θt rederived by Snell's law, it has no cancellation
 /// near the critical angle, and it is symmetric under swapping the two sides (reciprocity).
-#[inline]
-pub fn fresnel_dielectric_transmittance(cos_i: f32, cos_t: f32, eta: f32) -> f32 {
+/// On lanes.
+#[inline(always)]
+pub fn fresnel_dielectric_transmittance<L: Lane>(cos_i: L, cos_t: L, eta: L) -> L {
+    let zero = L::splat(0.0);
     let (ci, ct) = (cos_i.abs(), cos_t.abs());
     let a = ci + eta * ct;
     let b = eta * ci + ct;
-    if a <= 0.0 || b <= 0.0 {
-        return 0.0;
-    }
-    let num = 4.0 * eta * ci * ct;
-    (0.5 * (num / (a * a) + num / (b * b))).clamp(0.0, 1.0)
+    let num = L::splat(4.0) * eta * ci * ct;
+    let t = (L::splat(0.5) * (num / (a * a) + num / (b * b))).clamp(0.0, 1.0);
+    L::select(a.gt(zero) & b.gt(zero), t, zero)
 }
 
 /// Normal-incidence reflectance of a dielectric interface, ((η − 1)/(η + 1))².

@@ -40,6 +40,12 @@ pub trait Lane:
     fn lt(self, o: Self) -> Self::Mask;
     fn le(self, o: Self) -> Self::Mask;
     fn gt(self, o: Self) -> Self::Mask;
+    fn ge(self, o: Self) -> Self::Mask;
+    /// `self != o` per lane (true for NaN, as IEEE-754 `!=`).
+    fn ne(self, o: Self) -> Self::Mask;
+    /// 2ⁿ per lane for an integer-valued `self` = n in [−126, 127] (built from the exponent
+    /// bits: exact, no rounding); n is clamped to that range first.
+    fn pow2i(self) -> Self;
     /// Per lane: `a` where `m` is set, else `b`.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
 
@@ -85,9 +91,29 @@ impl Lane for f32 {
         self > o
     }
     #[inline(always)]
+    fn ge(self, o: Self) -> bool {
+        self >= o
+    }
+    #[inline(always)]
+    fn ne(self, o: Self) -> bool {
+        self != o
+    }
+    #[inline(always)]
+    fn pow2i(self) -> Self {
+        pow2i_one(self)
+    }
+    #[inline(always)]
     fn select(m: bool, a: Self, b: Self) -> Self {
         if m { a } else { b }
     }
+}
+
+/// 2ⁿ from the exponent bits (n integer-valued, in [−126, 127]; clamped there so that a
+/// caller's out-of-range lane cannot build a NaN bit pattern).
+#[inline(always)]
+fn pow2i_one(n: f32) -> f32 {
+    let e = (n.clamp(-126.0, 127.0) as i32 + 127) as u32;
+    f32::from_bits(e << 23)
 }
 
 /// [`LANES`] f32 values (structure of arrays).
@@ -184,6 +210,18 @@ impl Lane for F32s {
     #[inline(always)]
     fn gt(self, o: Self) -> Mask32 {
         Mask32(std::array::from_fn(|i| flag(self.0[i] > o.0[i])))
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> Mask32 {
+        Mask32(std::array::from_fn(|i| flag(self.0[i] >= o.0[i])))
+    }
+    #[inline(always)]
+    fn ne(self, o: Self) -> Mask32 {
+        Mask32(std::array::from_fn(|i| flag(self.0[i] != o.0[i])))
+    }
+    #[inline(always)]
+    fn pow2i(self) -> Self {
+        F32s(self.0.map(pow2i_one))
     }
     #[inline(always)]
     fn select(m: Mask32, a: Self, b: Self) -> Self {

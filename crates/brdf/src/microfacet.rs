@@ -30,7 +30,7 @@
 
 use crate::frame::{cos_theta, sin2_theta};
 use crate::lane::{Lane, V3};
-use crate::special::{GL16_LN_X, GL16_W, erf_inv, erf_inv_1p, erfc, expm1};
+use crate::special::{GL16_LN_X, GL16_W, erf_inv, erf_inv_1p, erfc, exp, expm1};
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
@@ -146,12 +146,13 @@ impl Microfacet {
                 V3::from_vec3(m),
                 1.0,
             ),
-            DistributionKind::Beckmann => {
-                let sx = m.x / ax;
-                let sy = m.y / ay;
-                let e = (sx * sx + sy * sy) / z2;
-                (-e).exp() / (PI * ax * ay * z2 * z2)
-            }
+            DistributionKind::Beckmann => beckmann_d_h(
+                1.0 / ax,
+                1.0 / ay,
+                FRAC_1_PI / (ax * ay),
+                V3::from_vec3(m),
+                1.0,
+            ),
             DistributionKind::Blinn => {
                 let n = blinn_exponent(ax);
                 (n + 2.0) * 0.5 * FRAC_1_PI * blinn_log_cos_pow(n, m.x * m.x + m.y * m.y, z2).exp()
@@ -279,18 +280,138 @@ pub fn ggx_lambda_len<L: Lane>(ax2: f32, ay2: f32, w: V3<L>) -> L {
     (L::splat(ax2) * w.x * w.x + L::splat(ay2) * w.y * w.y + w.z * w.z).sqrt()
 }
 
-/// Exact Beckmann Λ for |cos θ| = `c` and s2 = αx²ωx² + αy²ωy² (so a = c/√s2).
-fn beckmann_lambda(c: f32, s2: f32) -> f32 {
-    if s2 == 0.0 {
-        return 0.0;
+/// Per-material constants of a microfacet width (αx, αy) for the fused lane kernels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlphaConsts {
+    pub inv_ax: f32,
+    pub inv_ay: f32,
+    pub ax2: f32,
+    pub ay2: f32,
+    /// 1/(π αx αy).
+    pub d_norm: f32,
+}
+
+impl AlphaConsts {
+    pub fn new(ax: f32, ay: f32) -> Self {
+        Self {
+            inv_ax: 1.0 / ax,
+            inv_ay: 1.0 / ay,
+            ax2: ax * ax,
+            ay2: ay * ay,
+            d_norm: FRAC_1_PI / (ax * ay),
+        }
     }
+}
+
+/// A distribution with Smith height-correlated masking and visible-normal sampling, as the
+/// fused lane kernels of the conductor and the dielectric use it: D from the unnormalised half
+/// vector, and the two masking terms as denominators,
+///
+/// ```text
+/// G2(wo, wi)/(4 c_o c_i) = 1/Vd,   G1(wo)/(4 c_o) = 1/Pd
+/// ```
+///
+/// (Heitz 2014 eqs. 98–99; the visible-normal pdf of a reflection is D/Pd, Heitz 2018 eq. 3
+/// with the Jacobian 1/(4 wo·m) of Walter et al. 2007 eq. 14).
+pub trait LaneNdf: Copy {
+    /// D(h/|h|) from h (any sign of h_z) and |h|².
+    fn d<L: Lane>(&self, h: V3<L>, len2: L) -> L;
+    /// (Vd, Pd) for wo, wi with z = c_o, c_i ≥ 0 (the absolute cosines).
+    fn vis_pdf_den<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (L, L);
+}
+
+/// GGX: Vd = 2(ℓo c_i + ℓi c_o), Pd = 2(c_o + ℓo), ℓ from [`ggx_lambda_len`] (sums of positive
+/// terms only).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GgxNdf(pub AlphaConsts);
+
+impl LaneNdf for GgxNdf {
+    #[inline(always)]
+    fn d<L: Lane>(&self, h: V3<L>, len2: L) -> L {
+        ggx_d_h(self.0.inv_ax, self.0.inv_ay, self.0.d_norm, h, len2)
+    }
+    #[inline(always)]
+    fn vis_pdf_den<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (L, L) {
+        let lo = ggx_lambda_len(self.0.ax2, self.0.ay2, wo);
+        let li = ggx_lambda_len(self.0.ax2, self.0.ay2, wi);
+        let two = L::splat(2.0);
+        (two * (lo * wi.z + li * wo.z), two * (wo.z + lo))
+    }
+}
+
+/// Beckmann with the exact Λ ([`beckmann_lambda`]): Vd = 4 c_o c_i (1 + Λo + Λi),
+/// Pd = 4 c_o (1 + Λo).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeckmannNdf(pub AlphaConsts);
+
+impl LaneNdf for BeckmannNdf {
+    #[inline(always)]
+    fn d<L: Lane>(&self, h: V3<L>, len2: L) -> L {
+        beckmann_d_h(self.0.inv_ax, self.0.inv_ay, self.0.d_norm, h, len2)
+    }
+    #[inline(always)]
+    fn vis_pdf_den<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (L, L) {
+        let s2 = |w: V3<L>| L::splat(self.0.ax2) * w.x * w.x + L::splat(self.0.ay2) * w.y * w.y;
+        let lo = beckmann_lambda(wo.z, s2(wo));
+        let li = beckmann_lambda(wi.z, s2(wi));
+        let one = L::splat(1.0);
+        let four_co = L::splat(4.0) * wo.z;
+        (four_co * wi.z * (one + lo + li), four_co * (one + lo))
+    }
+}
+
+/// The lane form of a distribution, when it has one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum NdfLanes {
+    Ggx(GgxNdf),
+    Beckmann(BeckmannNdf),
+}
+
+impl Microfacet {
+    /// The lane form for a rough lobe that samples visible normals (GGX; Beckmann with the
+    /// exact Λ); the caller checks that the masking is Smith height-correlated.
+    pub fn lanes(&self) -> Option<NdfLanes> {
+        if self.sampling != SamplingMode::Visible || self.effectively_smooth() {
+            return None;
+        }
+        let a = AlphaConsts::new(self.alpha_x, self.alpha_y);
+        match (self.kind, self.lambda_mode) {
+            (DistributionKind::Ggx, _) => Some(NdfLanes::Ggx(GgxNdf(a))),
+            (DistributionKind::Beckmann, LambdaMode::Exact) => {
+                Some(NdfLanes::Beckmann(BeckmannNdf(a)))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// Beckmann D(m) for m = h/|h| from the unnormalised h and `len2` = |h|² (Walter et al. 2007,
+/// eq. 25, written in h): with e = ((hx/αx)² + (hy/αy)²)/hz² and r = |h|²/hz² = 1/mz²,
+/// D = d_norm exp(−e) r², `d_norm` = 1/(π αx αy). 0 where hz = 0 or r overflows (there
+/// exp(−e) = 0: e ≥ r − 1 for α ≤ 1). The exponential is [`exp`] (≤ 1 ulp).
+#[inline(always)]
+pub fn beckmann_d_h<L: Lane>(inv_ax: f32, inv_ay: f32, d_norm: f32, h: V3<L>, len2: L) -> L {
+    let sx = h.x * L::splat(inv_ax);
+    let sy = h.y * L::splat(inv_ay);
+    let z2 = h.z * h.z;
+    let e = (sx * sx + sy * sy) / z2;
+    let r = len2 / z2;
+    let d = L::splat(d_norm) * (exp(-e) * r) * r;
+    let ok = z2.gt(L::splat(0.0)) & r.lt(L::splat(f32::INFINITY));
+    L::select(ok, d, L::splat(0.0))
+}
+
+/// Exact Beckmann Λ for |cos θ| = `c` and s2 = αx²ωx² + αy²ωy² (so a = c/√s2), on lanes:
+/// Λ = (exp(−a²)/(a√π) − erfc(a))/2 (Heitz 2014, eq. 80), 0 where s2 = 0 (the normal) or
+/// a > 9 (exp(−81) underflows the remaining terms: Λ < 1e-37), clamped at 0.
+#[inline(always)]
+pub fn beckmann_lambda<L: Lane>(c: L, s2: L) -> L {
+    let zero = L::splat(0.0);
     let a = c / s2.sqrt();
-    if a > 9.0 {
-        // exp(−81) underflows the remaining terms: Λ < 1e-37.
-        return 0.0;
-    }
-    let l = 0.5 * ((-a * a).exp() / (a * PI.sqrt()) - erfc(a));
-    l.max(0.0)
+    let live = s2.gt(zero) & a.le(L::splat(9.0));
+    let a = L::select(live, a, L::splat(1.0));
+    let l = L::splat(0.5) * (exp(-a * a) / (a * L::splat(PI.sqrt())) - erfc(a));
+    L::select(live, l.max(zero), zero)
 }
 
 /// Walter et al. 2007 eq. 27 as a Λ (pbrt-v3 `BeckmannDistribution::Lambda`).

@@ -1,5 +1,6 @@
 //! Special functions with stated accuracy, shared by the models. Twin: `shaders/brdf/special.wgsl`.
 //!
+//! - `exp`: Cephes `expf` on lanes (≤ 1 ulp), the one exponential of the lane kernels.
 //! - `erfc`: Chebyshev fit of Press et al., *Numerical Recipes* (2nd ed., §6.2, `erfcc`),
 //!   fractional error < 1.2·10⁻⁷ everywhere. `erf = 1 − erfc`.
 //! - `erf_inv`: Giles 2010, "Approximating the erfinv function" (GPU Computing Gems Jade,
@@ -13,6 +14,8 @@
 //!
 //! Published coefficients are written as the shortest decimal that rounds to the same f32
 //! (clippy's `excessive_precision`); the values, and those of the WGSL twin, are unchanged.
+
+use crate::lane::Lane;
 
 /// 16-point Gauss–Legendre nodes on [0, 1].
 pub const GL16_X: [f32; 16] = [
@@ -75,21 +78,57 @@ pub const GL16_LN_X: [f32; 16] = [
     -0.005_313_601,
 ];
 
-/// Complementary error function (Numerical Recipes `erfcc`, fractional error < 1.2e-7).
-#[inline]
-pub fn erfc(x: f32) -> f32 {
+/// eˣ on lanes (Cephes `expf`, S. L. Moshier: Cody–Waite reduction x = n ln 2 + r with
+/// |r| ≤ ln 2 / 2, ln 2 split as C1 + C2 so that n·C1 is exact, then a degree-5 minimax
+/// polynomial for (eʳ − 1 − r)/r² and the scaling 2ⁿ from the exponent bits). n is rounded to
+/// nearest with the 1.5·2²³ shifter, so every step is one correctly rounded +, −, × and the
+/// result is bit-identical on `f32` and on every lane of `F32s`.
+///
+/// Accuracy (tested against f64 in `exp_relative_error`): relative error < 1.2·10⁻⁷ = 2⁻²³
+/// (≤ 1 ulp; 8.0·10⁻⁸ measured on a 200k-point grid) on [−87.3, 88.3]; below −87.3 the result is 0 (the true value < 1.2·10⁻³⁸, the smallest
+/// normal f32), above 88.3 it is +∞ (the true value > 2·10³⁸, within 1.7× of `f32::MAX`).
+/// NaN gives NaN.
+#[inline(always)]
+pub fn exp<L: Lane>(x: L) -> L {
+    const LO: f32 = -87.3;
+    const HI: f32 = 88.3;
+    const SHIFT: f32 = 12_582_912.0; // 1.5·2²³: adding it rounds to an integer.
+    let xc = x.clamp(LO, HI);
+    let t = xc * L::splat(std::f32::consts::LOG2_E) + L::splat(SHIFT);
+    let n = t - L::splat(SHIFT);
+    let r = xc - n * L::splat(0.693_359_375) - n * L::splat(-2.121_944_4e-4);
+    let mut p = L::splat(1.987_569_1e-4);
+    p = p * r + L::splat(1.398_2e-3);
+    p = p * r + L::splat(8.333_452e-3);
+    p = p * r + L::splat(4.166_579_6e-2);
+    p = p * r + L::splat(0.166_666_65);
+    p = p * r + L::splat(0.5);
+    let y = p * (r * r) + r + L::splat(1.0);
+    let e = y * n.pow2i();
+    let e = L::select(x.lt(L::splat(LO)), L::splat(0.0), e);
+    let e = L::select(x.gt(L::splat(HI)), L::splat(f32::INFINITY), e);
+    // NaN: every compare is false and the clamp maps NaN to LO; give NaN back.
+    L::select(x.ne(x), x, e)
+}
+
+/// Complementary error function (Numerical Recipes `erfcc`, fractional error < 1.2e-7), on
+/// lanes; the exponential is [`exp`] (≤ 1 ulp, so the fit's bound still dominates).
+#[inline(always)]
+pub fn erfc<L: Lane>(x: L) -> L {
     let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let poly = -z * z - 1.265_512_2
-        + t * (1.000_023_7
-            + t * (0.374_091_96
-                + t * (0.096_784_18
-                    + t * (-0.186_288_06
-                        + t * (0.278_868_07
-                            + t * (-1.135_204
-                                + t * (1.488_515_9 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
-    let ans = t * poly.exp();
-    if x >= 0.0 { ans } else { 2.0 - ans }
+    let t = L::splat(1.0) / (L::splat(1.0) + L::splat(0.5) * z);
+    let c = |v: f32| L::splat(v);
+    let poly = -z * z - c(1.265_512_2)
+        + t * (c(1.000_023_7)
+            + t * (c(0.374_091_96)
+                + t * (c(0.096_784_18)
+                    + t * (c(-0.186_288_06)
+                        + t * (c(0.278_868_07)
+                            + t * (c(-1.135_204)
+                                + t * (c(1.488_515_9)
+                                    + t * (c(-0.822_152_23) + t * c(0.170_872_77)))))))));
+    let ans = t * exp(poly);
+    L::select(x.ge(L::splat(0.0)), ans, L::splat(2.0) - ans)
 }
 
 /// Error function, 1 − erfc(x) (absolute error < 1.2e-7).
@@ -201,6 +240,30 @@ mod tests {
             let neg = erfc(-x as f32) as f64;
             assert!((neg - (2.0 - exact)).abs() < 3e-6, "x -{x}");
         }
+    }
+
+    #[test]
+    fn exp_relative_error() {
+        // The doc's bound 2⁻²³ (one ulp at the coarsest relative spacing: Cephes' reduction and
+        // polynomial add < 0.5 ulp to the rounding of the result; 8.0e-8 was measured) on
+        // [−87.3, 88.3], against f64 on a 200k-point grid; the flush to 0 below, +∞ above, NaN.
+        let n = 200_000;
+        let mut worst = 0.0_f64;
+        for i in 0..=n {
+            let x = -87.3 + (88.3 + 87.3) * i as f32 / n as f32;
+            let exact = (x as f64).exp();
+            let got = exp(x) as f64;
+            worst = worst.max(((got - exact) / exact).abs());
+            // The lanes compute the same bits.
+            let l = exp(crate::lane::F32s::splat(x));
+            assert_eq!(l.0[3].to_bits(), exp(x).to_bits());
+        }
+        assert!(worst < 1.2e-7, "worst relative error {worst}");
+        assert_eq!(exp(-87.4_f32), 0.0);
+        assert_eq!(exp(f32::NEG_INFINITY), 0.0);
+        assert_eq!(exp(88.4_f32), f32::INFINITY);
+        assert!(exp(f32::NAN).is_nan());
+        assert_eq!(exp(0.0_f32), 1.0);
     }
 
     #[test]
