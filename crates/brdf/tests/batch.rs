@@ -25,6 +25,10 @@ const EXTRA: &[&str] = &[
     r#"{"bsdf":"conductor","alpha":0.2,"eta":[1.0,0.001,1.5],"k":[0,0,0.001]}"#,
     r#"{"bsdf":"conductor","alpha":0.0,"metal":"Au"}"#,
     r#"{"bsdf":"diffuse","reflectance":[0.2,0.5,0.9]}"#,
+    r#"{"bsdf":"conductor","distribution":"beckmann","alpha":[0.02,0.8],"metal":"Cu"}"#,
+    r#"{"bsdf":"dielectric","alpha":[0.05,0.5],"int_ior":1.33}"#,
+    r#"{"bsdf":"dielectric","distribution":"beckmann","alpha":0.002,"int_ior":1.0,"ext_ior":1.5}"#,
+    r#"{"bsdf":"dielectric","alpha":0.4,"int_ior":1.0001}"#,
 ];
 
 fn bsdfs() -> Vec<(String, Bsdf)> {
@@ -72,7 +76,7 @@ fn pairs() -> (DirBuf, DirBuf) {
 #[test]
 fn eval_pdf_batch_equals_scalar_bit_for_bit() {
     let all = bsdfs();
-    assert!(all.iter().filter(|(_, b)| has_lane_kernel(b)).count() >= 6);
+    assert!(all.iter().filter(|(_, b)| has_lane_kernel(b)).count() >= 14);
     let (wo, wi) = pairs();
     let n = wo.len();
     for (name, b) in &all {

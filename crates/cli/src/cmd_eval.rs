@@ -79,12 +79,165 @@ fn direction(name: &str, v: [f64; 3]) -> Result<Vec3, String> {
     ))
 }
 
-/// One parsed input line: the material text and the normalised directions.
+/// One parsed input line: the material text and the normalised directions (serde_json, the
+/// reference parser: every line the fast path declines goes here).
 fn parse_line(text: &str) -> Result<(&str, Vec3, Vec3), String> {
     let line: Line = serde_json::from_str(text).map_err(|e| format!("invalid input line: {e}"))?;
     let wo = direction("wo", line.wo)?;
     let wi = direction("wi", line.wi)?;
     Ok((line.material.get(), wo, wi))
+}
+
+/// The fast path for the canonical line shape `{"material": {…}, "wo": [x, y, z],
+/// "wi": [x, y, z]}` (keys in that order, JSON whitespace anywhere between tokens): the
+/// material object's extent is found by brace matching outside strings (its text is validated
+/// when it is built, see [`eval_block`]), and the six numbers are checked against the JSON
+/// number grammar and converted by `str::parse::<f64>` (correctly rounded, as serde_json's
+/// float parser). `None` for anything else — another key order, a string escape outside the
+/// material, a malformed number — and the caller parses the line with [`parse_line`], so both
+/// paths accept the same lines with the same values.
+fn parse_fast(text: &str) -> Option<(&str, [f64; 3], [f64; 3])> {
+    let mut p = Scan {
+        b: text.as_bytes(),
+        i: 0,
+    };
+    p.byte(b'{')?;
+    p.key(b"material")?;
+    let material = p.object()?;
+    p.byte(b',')?;
+    p.key(b"wo")?;
+    let wo = p.triple()?;
+    p.byte(b',')?;
+    p.key(b"wi")?;
+    let wi = p.triple()?;
+    p.byte(b'}')?;
+    p.ws();
+    if p.i != p.b.len() {
+        return None;
+    }
+    Some((&text[material.0..material.1], wo, wi))
+}
+
+/// A cursor over one line for [`parse_fast`].
+struct Scan<'a> {
+    b: &'a [u8],
+    i: usize,
+}
+
+impl Scan<'_> {
+    fn ws(&mut self) {
+        while matches!(self.b.get(self.i), Some(b' ' | b'\t' | b'\n' | b'\r')) {
+            self.i += 1;
+        }
+    }
+
+    /// Whitespace, then exactly `c`.
+    fn byte(&mut self, c: u8) -> Option<()> {
+        self.ws();
+        (self.b.get(self.i) == Some(&c)).then(|| self.i += 1)
+    }
+
+    /// `"name"` then `:`.
+    fn key(&mut self, name: &[u8]) -> Option<()> {
+        self.byte(b'"')?;
+        let end = self.i + name.len();
+        if self.b.get(self.i..end)? != name || self.b.get(end) != Some(&b'"') {
+            return None;
+        }
+        self.i = end + 1;
+        self.byte(b':')
+    }
+
+    /// A `{…}` value's byte range: braces and brackets balanced outside strings, strings
+    /// skipped with their escapes. Its content is not validated here.
+    fn object(&mut self) -> Option<(usize, usize)> {
+        self.ws();
+        let start = self.i;
+        if self.b.get(self.i) != Some(&b'{') {
+            return None;
+        }
+        let mut depth = 0usize;
+        while let Some(&c) = self.b.get(self.i) {
+            self.i += 1;
+            match c {
+                b'{' | b'[' => depth += 1,
+                b'}' | b']' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        return (c == b'}').then_some((start, self.i));
+                    }
+                }
+                b'"' => loop {
+                    match *self.b.get(self.i)? {
+                        b'\\' => self.i += 2,
+                        b'"' => {
+                            self.i += 1;
+                            break;
+                        }
+                        _ => self.i += 1,
+                    }
+                },
+                _ => {}
+            }
+        }
+        None
+    }
+
+    /// `[n, n, n]`.
+    fn triple(&mut self) -> Option<[f64; 3]> {
+        self.byte(b'[')?;
+        let x = self.number()?;
+        self.byte(b',')?;
+        let y = self.number()?;
+        self.byte(b',')?;
+        let z = self.number()?;
+        self.byte(b']')?;
+        Some([x, y, z])
+    }
+
+    /// A JSON number: -?(0|[1-9][0-9]*)(.[0-9]+)?([eE][+-]?[0-9]+)?
+    fn number(&mut self) -> Option<f64> {
+        self.ws();
+        let b = self.b;
+        let start = self.i;
+        let mut i = self.i;
+        let digits = |i: &mut usize| {
+            let s = *i;
+            while b.get(*i).is_some_and(u8::is_ascii_digit) {
+                *i += 1;
+            }
+            *i > s
+        };
+        if b.get(i) == Some(&b'-') {
+            i += 1;
+        }
+        match b.get(i)? {
+            b'0' => i += 1,
+            b'1'..=b'9' => {
+                digits(&mut i);
+            }
+            _ => return None,
+        }
+        if b.get(i) == Some(&b'.') {
+            i += 1;
+            if !digits(&mut i) {
+                return None;
+            }
+        }
+        if matches!(b.get(i), Some(b'e' | b'E')) {
+            i += 1;
+            if matches!(b.get(i), Some(b'+' | b'-')) {
+                i += 1;
+            }
+            if !digits(&mut i) {
+                return None;
+            }
+        }
+        self.i = i;
+        // ASCII by construction. Out of f64 range: serde_json reports it, so decline.
+        let v: f64 = std::str::from_utf8(&b[start..i]).ok()?.parse().ok()?;
+        v.is_finite().then_some(v)
+    }
 }
 
 /// A run of consecutive lines with one material, gathered for the batch path.
@@ -180,7 +333,20 @@ fn eval_block(cache: &Cache, block: &[u8], first_line: usize) -> (Vec<u8>, bool)
         let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
         let parsed = std::str::from_utf8(raw)
             .map_err(|e| format!("invalid input line: {e}"))
-            .and_then(parse_line);
+            .and_then(|text| match parse_fast(text) {
+                // The fast path's material text is only known to be valid JSON once it built
+                // (the cache holds it from then on); a material that fails goes through serde
+                // so that the line gets serde's error, exactly as without the fast path.
+                Some((m, wo, wi))
+                    if run
+                        .as_ref()
+                        .is_some_and(|r| r.material == m && r.built.is_ok())
+                        || cache.get(m).is_ok() =>
+                {
+                    Ok((m, direction("wo", wo)?, direction("wi", wi)?))
+                }
+                _ => parse_line(text),
+            });
         match parsed {
             Ok((material, wo, wi)) => {
                 if run.as_ref().is_some_and(|r| r.material != material) {
@@ -300,4 +466,59 @@ pub fn run(_args: &EvalArgs) -> anyhow::Result<bool> {
     }
     out.flush().context("writing stdout")?;
     Ok(ok)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Lines the fast path must accept, with serde_json's values (bit for bit: both parsers
+    /// round correctly; serde_json is built with `float_roundtrip`).
+    const CANONICAL: &[&str] = &[
+        r#"{"material":{"bsdf":"diffuse","reflectance":0.5},"wo":[0,0,1],"wi":[0.3,-0.2,0.9]}"#,
+        r#" { "material" : { "bsdf" : "conductor" , "metal" : "Au" , "alpha" : [0.1, 0.2] } , "wo" : [ -0.0 , 1e-3 , 0.5E+2 ] , "wi" : [1, 2.5e0, 3] } "#,
+        "{\"material\":{\"bsdf\":\"diffuse\",\"name\":\"a}\\\"]{\"},\"wo\":[0.1,0.2,0.3],\"wi\":[0.7,0.1,0.70710678118654757]}\r",
+        r#"{"material":{"bsdf":"diffuse"},"wo":[123456789012345678901234567890,1,1],"wi":[1e-300,0,1]}"#,
+    ];
+
+    /// Lines it must decline (serde_json then accepts or reports them).
+    const DECLINED: &[&str] = &[
+        r#"{"wo":[0,0,1],"material":{"bsdf":"diffuse"},"wi":[0,0,1]}"#,
+        r#"{"material":{"bsdf":"diffuse"},"wo":[01,0,1],"wi":[0,0,1]}"#,
+        r#"{"material":{"bsdf":"diffuse"},"wo":[1.,0,1],"wi":[0,0,1]}"#,
+        r#"{"material":{"bsdf":"diffuse"},"wo":[+1,0,1],"wi":[0,0,1]}"#,
+        r#"{"material":{"bsdf":"diffuse"},"wo":[1e400,0,1],"wi":[0,0,1]}"#,
+        r#"{"material":{"bsdf":"diffuse"},"wo":[inf,0,1],"wi":[0,0,1]}"#,
+        r#"{"material":{"bsdf":"diffuse"},"wo":[0,0,1],"wi":[0,0,1]} x"#,
+        r#"{"material":{"bsdf":"diffuse"},"wo":[0,0,1],"wi":[0,0,1],"x":1}"#,
+        r#"{"material":{"bsdf":"diffuse"],"wo":[0,0,1],"wi":[0,0,1]}"#,
+        r#"{"material":{"bsdf":"diffuse"},"wo":[0,0],"wi":[0,0,1]}"#,
+        r#"{"material":{"bsdf":"diffuse"},"wo":[0,0,1,2],"wi":[0,0,1]}"#,
+        r#"{"material":{"bsdf":"diff"#,
+    ];
+
+    #[test]
+    fn fast_path_agrees_with_serde() {
+        for line in CANONICAL {
+            let (m, wo, wi) = parse_fast(line).unwrap_or_else(|| panic!("declined {line}"));
+            let l: Line = serde_json::from_str(line).expect(line);
+            assert_eq!(m, l.material.get(), "{line}");
+            assert_eq!(wo.map(f64::to_bits), l.wo.map(f64::to_bits), "{line}");
+            assert_eq!(wi.map(f64::to_bits), l.wi.map(f64::to_bits), "{line}");
+        }
+        for line in DECLINED {
+            assert!(parse_fast(line).is_none(), "accepted {line}");
+        }
+    }
+
+    #[test]
+    fn invalid_material_json_gets_serdes_error() {
+        // Balanced braces but not JSON: the fast path finds the extent, the build fails, and
+        // the line is reported by serde_json as without the fast path.
+        let line = br#"{"material":{"bsdf" "diffuse"},"wo":[0,0,1],"wi":[0,0,1]}"#;
+        let (out, ok) = eval_block(&Cache::default(), line, 1);
+        assert!(!ok);
+        let text = String::from_utf8(out).unwrap();
+        assert!(text.contains("line 1: invalid input line"), "{text}");
+    }
 }
