@@ -90,17 +90,14 @@ fn parse_line(text: &str) -> Result<(&str, Vec3, Vec3), String> {
 
 /// The fast path for the canonical line shape `{"material": {…}, "wo": [x, y, z],
 /// "wi": [x, y, z]}` (keys in that order, JSON whitespace anywhere between tokens): the
-/// material object's extent is found by brace matching outside strings (its text is validated
-/// when it is built, see [`eval_block`]), and the six numbers are checked against the JSON
-/// number grammar and converted by `str::parse::<f64>` (correctly rounded, as serde_json's
-/// float parser). `None` for anything else — another key order, a string escape outside the
-/// material, a malformed number — and the caller parses the line with [`parse_line`], so both
-/// paths accept the same lines with the same values.
-fn parse_fast(text: &str) -> Option<(&str, [f64; 3], [f64; 3])> {
-    let mut p = Scan {
-        b: text.as_bytes(),
-        i: 0,
-    };
+/// material object's extent is found by brace matching outside strings (its bytes are checked
+/// as UTF-8 and JSON when it is built, see [`eval_block`]; everything else on the line is ASCII
+/// tokens checked here), and the six numbers are checked against the JSON number grammar and
+/// converted by [`Scan::number`] (correctly rounded, as serde_json with `float_roundtrip`).
+/// `None` for anything else — another key order, a malformed number — and the caller parses
+/// the line with [`parse_line`], so both paths accept the same lines with the same values.
+fn parse_fast(text: &[u8]) -> Option<(&[u8], [f64; 3], [f64; 3])> {
+    let mut p = Scan { b: text, i: 0 };
     p.byte(b'{')?;
     p.key(b"material")?;
     let material = p.object()?;
@@ -117,6 +114,12 @@ fn parse_fast(text: &str) -> Option<(&str, [f64; 3], [f64; 3])> {
     }
     Some((&text[material.0..material.1], wo, wi))
 }
+
+/// 10ᵏ for k ≤ 22: every one is exact in f64.
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
 
 /// A cursor over one line for [`parse_fast`].
 struct Scan<'a> {
@@ -195,47 +198,92 @@ impl Scan<'_> {
         Some([x, y, z])
     }
 
-    /// A JSON number: -?(0|[1-9][0-9]*)(.[0-9]+)?([eE][+-]?[0-9]+)?
+    /// A JSON number: -?(0|[1-9][0-9]*)(.[0-9]+)?([eE][+-]?[0-9]+)?, as serde_json gives it
+    /// to an f64 field. With at most 19 significant digits m and a decimal exponent |e| ≤ 22
+    /// and m < 2⁵³, v = m × 10ᵉ or m / 10⁻ᵉ is one correctly rounded operation on exact
+    /// operands (Clinger 1990, the fast path of every correct parser); otherwise the text goes
+    /// to `str::parse::<f64>` (correctly rounded). Out of f64 range: `None` (serde_json
+    /// reports it).
     fn number(&mut self) -> Option<f64> {
         self.ws();
         let b = self.b;
         let start = self.i;
         let mut i = self.i;
-        let digits = |i: &mut usize| {
-            let s = *i;
-            while b.get(*i).is_some_and(u8::is_ascii_digit) {
-                *i += 1;
-            }
-            *i > s
-        };
-        if b.get(i) == Some(&b'-') {
+        let neg = b.get(i) == Some(&b'-');
+        if neg {
             i += 1;
         }
-        match b.get(i)? {
+        let mut m: u64 = 0;
+        let mut sig = 0u32; // significant digits seen (m holds the first 19)
+        let mut e10: i64 = 0;
+        let mut digit = |c: u8, frac: bool| {
+            if m == 0 && c == b'0' {
+                // A leading zero: no significant digit yet.
+            } else {
+                if sig < 19 {
+                    m = m * 10 + u64::from(c - b'0');
+                }
+                sig += 1;
+            }
+            if frac {
+                e10 -= 1;
+            }
+        };
+        match *b.get(i)? {
             b'0' => i += 1,
             b'1'..=b'9' => {
-                digits(&mut i);
+                while let Some(&c) = b.get(i).filter(|c| c.is_ascii_digit()) {
+                    digit(c, false);
+                    i += 1;
+                }
             }
             _ => return None,
         }
         if b.get(i) == Some(&b'.') {
             i += 1;
-            if !digits(&mut i) {
+            let s = i;
+            while let Some(&c) = b.get(i).filter(|c| c.is_ascii_digit()) {
+                digit(c, true);
+                i += 1;
+            }
+            if i == s {
                 return None;
             }
         }
         if matches!(b.get(i), Some(b'e' | b'E')) {
             i += 1;
-            if matches!(b.get(i), Some(b'+' | b'-')) {
+            let eneg = match b.get(i) {
+                Some(b'-') => {
+                    i += 1;
+                    true
+                }
+                Some(b'+') => {
+                    i += 1;
+                    false
+                }
+                _ => false,
+            };
+            let s = i;
+            let mut e: i64 = 0;
+            while let Some(&c) = b.get(i).filter(|c| c.is_ascii_digit()) {
+                e = (e * 10 + i64::from(c - b'0')).min(1 << 40);
                 i += 1;
             }
-            if !digits(&mut i) {
+            if i == s {
                 return None;
             }
+            e10 += if eneg { -e } else { e };
         }
         self.i = i;
-        // ASCII by construction. Out of f64 range: serde_json reports it, so decline.
-        let v: f64 = std::str::from_utf8(&b[start..i]).ok()?.parse().ok()?;
+        let v = if sig <= 19 && m < (1 << 53) && (-22..=22).contains(&e10) {
+            let x = m as f64;
+            let k = e10.unsigned_abs() as usize;
+            let v = if e10 < 0 { x / POW10[k] } else { x * POW10[k] };
+            if neg { -v } else { v }
+        } else {
+            // ASCII by construction.
+            std::str::from_utf8(&b[start..i]).ok()?.parse().ok()?
+        };
         v.is_finite().then_some(v)
     }
 }
@@ -331,22 +379,28 @@ fn eval_block(cache: &Cache, block: &[u8], first_line: usize) -> (Vec<u8>, bool)
         rest = r;
         let raw = raw.strip_suffix(b"\n").unwrap_or(raw);
         let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
-        let parsed = std::str::from_utf8(raw)
-            .map_err(|e| format!("invalid input line: {e}"))
-            .and_then(|text| match parse_fast(text) {
-                // The fast path's material text is only known to be valid JSON once it built
-                // (the cache holds it from then on); a material that fails goes through serde
-                // so that the line gets serde's error, exactly as without the fast path.
-                Some((m, wo, wi))
-                    if run
-                        .as_ref()
-                        .is_some_and(|r| r.material == m && r.built.is_ok())
-                        || cache.get(m).is_ok() =>
-                {
-                    Ok((m, direction("wo", wo)?, direction("wi", wi)?))
+        let fast = parse_fast(raw).and_then(|(mb, wo, wi)| {
+            // The fast path's material bytes are valid (UTF-8 and JSON) once they built: the
+            // current run's material, or the cache's verdict. A material that fails goes
+            // through serde so that the line gets serde's error, exactly as without the fast
+            // path.
+            let m = match run.as_ref() {
+                Some(r) if r.material.as_bytes() == mb && r.built.is_ok() => r.material,
+                _ => {
+                    let m = std::str::from_utf8(mb).ok()?;
+                    cache.get(m).is_ok().then_some(m)?
                 }
-                _ => parse_line(text),
-            });
+            };
+            Some((m, wo, wi))
+        });
+        let parsed = match fast {
+            Some((m, wo, wi)) => {
+                direction("wo", wo).and_then(|wo| Ok((m, wo, direction("wi", wi)?)))
+            }
+            None => std::str::from_utf8(raw)
+                .map_err(|e| format!("invalid input line: {e}"))
+                .and_then(parse_line),
+        };
         match parsed {
             Ok((material, wo, wi)) => {
                 if run.as_ref().is_some_and(|r| r.material != material) {
@@ -413,30 +467,30 @@ fn blocks(chunk: &[u8], first_line: usize) -> (Vec<(&[u8], usize)>, usize) {
     (out, line)
 }
 
+/// Appends up to `want` bytes from `input` to `buf` (into its spare capacity, no zeroing);
+/// sets `eof` when the input ended.
+fn fill(input: &mut impl Read, buf: &mut Vec<u8>, want: usize, eof: &mut bool) -> anyhow::Result<()> {
+    let n = input
+        .take(want as u64)
+        .read_to_end(buf)
+        .context("reading stdin")?;
+    *eof |= n < want;
+    Ok(())
+}
+
 pub fn run(_args: &EvalArgs) -> anyhow::Result<bool> {
     let cache = Cache::default();
-    let stdin = std::io::stdin();
-    let mut input = stdin.lock();
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
+    let mut input = std::io::stdin();
+    let mut out = std::io::stdout();
     let mut ok = true;
     let mut buf: Vec<u8> = Vec::with_capacity(CHUNK + (64 << 10));
+    let mut next: Vec<u8> = Vec::with_capacity(CHUNK + (64 << 10));
+    let mut pending: Vec<(Vec<u8>, bool)> = Vec::new();
     let mut line_no = 1usize;
     let mut eof = false;
-    let mut read_more = |buf: &mut Vec<u8>, eof: &mut bool| -> anyhow::Result<()> {
-        let start = buf.len();
-        buf.resize(start + (64 << 10), 0);
-        let n = input.read(&mut buf[start..]).context("reading stdin")?;
-        buf.truncate(start + n);
-        *eof |= n == 0;
-        Ok(())
-    };
+    fill(&mut input, &mut buf, CHUNK, &mut eof)?;
     loop {
-        // Fill the chunk up to CHUNK bytes, then cut after its last newline; the partial line
-        // moves to the next chunk.
-        while buf.len() < CHUNK && !eof {
-            read_more(&mut buf, &mut eof)?;
-        }
+        // Cut the chunk after its last newline; the partial line starts the next chunk.
         let cut = if eof {
             buf.len()
         } else {
@@ -444,7 +498,7 @@ pub fn run(_args: &EvalArgs) -> anyhow::Result<bool> {
                 Some(p) => p + 1,
                 None => {
                     // A line longer than the chunk: keep reading into it.
-                    read_more(&mut buf, &mut eof)?;
+                    fill(&mut input, &mut buf, 64 << 10, &mut eof)?;
                     continue;
                 }
             }
@@ -452,17 +506,38 @@ pub fn run(_args: &EvalArgs) -> anyhow::Result<bool> {
         if cut == 0 {
             break;
         }
+        next.clear();
+        next.extend_from_slice(&buf[cut..]);
         let (parts, next_line) = blocks(&buf[..cut], line_no);
-        let results: Vec<(Vec<u8>, bool)> = parts
-            .par_iter()
-            .map(|(b, first)| eval_block(&cache, b, *first))
-            .collect();
-        for (bytes, good) in &results {
-            ok &= good;
-            out.write_all(bytes).context("writing stdout")?;
-        }
+        // Evaluate this chunk in parallel while the previous chunk's output is written and
+        // the next chunk is read (two chunks in memory at most, each with its output).
+        let (results, io) = rayon::join(
+            || {
+                parts
+                    .par_iter()
+                    .map(|(b, first)| eval_block(&cache, b, *first))
+                    .collect::<Vec<_>>()
+            },
+            || -> anyhow::Result<()> {
+                for (bytes, _) in &pending {
+                    out.write_all(bytes).context("writing stdout")?;
+                }
+                if !eof {
+                    let want = CHUNK.saturating_sub(next.len());
+                    fill(&mut input, &mut next, want, &mut eof)?;
+                }
+                Ok(())
+            },
+        );
+        io?;
+        ok &= pending.iter().all(|r| r.1);
+        pending = results;
         line_no = next_line;
-        buf.drain(..cut);
+        std::mem::swap(&mut buf, &mut next);
+    }
+    for (bytes, good) in &pending {
+        ok &= good;
+        out.write_all(bytes).context("writing stdout")?;
     }
     out.flush().context("writing stdout")?;
     Ok(ok)
@@ -479,6 +554,8 @@ mod tests {
         r#" { "material" : { "bsdf" : "conductor" , "metal" : "Au" , "alpha" : [0.1, 0.2] } , "wo" : [ -0.0 , 1e-3 , 0.5E+2 ] , "wi" : [1, 2.5e0, 3] } "#,
         "{\"material\":{\"bsdf\":\"diffuse\",\"name\":\"a}\\\"]{\"},\"wo\":[0.1,0.2,0.3],\"wi\":[0.7,0.1,0.70710678118654757]}\r",
         r#"{"material":{"bsdf":"diffuse"},"wo":[123456789012345678901234567890,1,1],"wi":[1e-300,0,1]}"#,
+        r#"{"material":{"bsdf":"diffuse"},"wo":[-0,-0.0,0e5],"wi":[9007199254740993,0.1e-22,1.7976931348623157e308]}"#,
+        r#"{"material":{"bsdf":"diffuse"},"wo":[0.000000000000000000000000123456,12345678901234567890e-30,-5],"wi":[2.2250738585072014e-308,4.9e-324,1E22]}"#,
     ];
 
     /// Lines it must decline (serde_json then accepts or reports them).
@@ -500,14 +577,39 @@ mod tests {
     #[test]
     fn fast_path_agrees_with_serde() {
         for line in CANONICAL {
-            let (m, wo, wi) = parse_fast(line).unwrap_or_else(|| panic!("declined {line}"));
+            let (m, wo, wi) =
+                parse_fast(line.as_bytes()).unwrap_or_else(|| panic!("declined {line}"));
             let l: Line = serde_json::from_str(line).expect(line);
-            assert_eq!(m, l.material.get(), "{line}");
+            assert_eq!(m, l.material.get().as_bytes(), "{line}");
             assert_eq!(wo.map(f64::to_bits), l.wo.map(f64::to_bits), "{line}");
             assert_eq!(wi.map(f64::to_bits), l.wi.map(f64::to_bits), "{line}");
         }
         for line in DECLINED {
-            assert!(parse_fast(line).is_none(), "accepted {line}");
+            assert!(parse_fast(line.as_bytes()).is_none(), "accepted {line}");
+        }
+    }
+
+    #[test]
+    fn fast_numbers_equal_serde_bit_for_bit() {
+        // 30k values spanning 10⁻³⁰…10³⁰ in three notations (shortest round trip, scientific,
+        // 9 fixed decimals) on both sides of the fast path's limits (19 digits, |e| ≤ 22).
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..10_000 {
+            let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
+            let e = (next() % 61) as i32 - 30;
+            let v = (u - 0.5) * 10f64.powi(e);
+            for t in [format!("{v}"), format!("{v:e}"), format!("{v:.9}")] {
+                let line = format!(r#"{{"material":{{}},"wo":[{t},0,1],"wi":[0,0,1]}}"#);
+                let (_, wo, _) = parse_fast(line.as_bytes()).expect(&line);
+                let l: Line = serde_json::from_str(&line).expect(&line);
+                assert_eq!(wo[0].to_bits(), l.wo[0].to_bits(), "{t}");
+            }
         }
     }
 
