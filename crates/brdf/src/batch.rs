@@ -277,36 +277,30 @@ impl EvalPdfBuf {
     }
 }
 
-/// The lane loop shared by every kernel; inlined into each multiversioned clone so that the
-/// kernel is compiled for that clone's instruction set. Full groups of LANES first (fixed-size
-/// loads and stores), then one padded group for the remainder.
-#[inline(always)]
-fn lane_loop(
-    kernel: impl Fn(V3<F32s>, V3<F32s>) -> (V3<F32s>, F32s),
-    wo: Dirs,
-    wi: Dirs,
-    out: &mut EvalPdfOut,
-) {
-    let n = wo.len();
-    let full = n - n % LANES;
-    let mut j = 0;
-    while j < full {
-        let (f, p) = kernel(wo.lanes(j), wi.lanes(j));
-        out.store(j, f, p);
-        j += LANES;
-    }
-    if j < n {
-        let (f, p) = kernel(wo.lanes_tail(j), wi.lanes_tail(j));
-        out.store_tail(j, f, p);
-    }
-}
-
-/// One multiversioned batch function per lane kernel (AVX-512, AVX2 + FMA, baseline).
+/// One multiversioned batch function per lane kernel (AVX-512, AVX2 + FMA, baseline): full
+/// groups of LANES first (fixed-size loads and stores), then one padded group for the
+/// remainder. The kernel expression is written into the loop itself, not passed as a closure:
+/// a closure is a function of its own, compiled without the clone's target features (it ran
+/// SSE2 code under the AVX-512 clone), while the `#[inline(always)]` kernels inlined here are
+/// compiled for the clone's instruction set.
 macro_rules! batch_fn {
     ($name:ident, $k:ty, |$kk:ident, $a:ident, $b:ident| $body:expr) => {
         #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
         fn $name($kk: &$k, wo: Dirs, wi: Dirs, out: &mut EvalPdfOut) {
-            lane_loop(|$a, $b| $body, wo, wi, out);
+            let n = wo.len();
+            let full = n - n % LANES;
+            let mut j = 0;
+            while j < full {
+                let ($a, $b) = (wo.lanes(j), wi.lanes(j));
+                let (f, p) = $body;
+                out.store(j, f, p);
+                j += LANES;
+            }
+            if j < n {
+                let ($a, $b) = (wo.lanes_tail(j), wi.lanes_tail(j));
+                let (f, p) = $body;
+                out.store_tail(j, f, p);
+            }
         }
     };
 }

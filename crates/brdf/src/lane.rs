@@ -108,12 +108,16 @@ impl Lane for f32 {
     }
 }
 
-/// 2ⁿ from the exponent bits (n integer-valued, in [−126, 127]; clamped there so that a
-/// caller's out-of-range lane cannot build a NaN bit pattern).
+/// 2ⁿ from the exponent bits (n integer-valued, clamped to [−126, 127]; NaN maps to −126):
+/// k = n + 127 ∈ [1, 254] sits in the low mantissa bits of the exact sum 1.5·2²³ + k, and
+/// shifting those bits left by 23 drops the sum's own exponent and leading bit, leaving k as
+/// the biased exponent of 2ⁿ. Only float adds, compares and an integer shift: no float → int
+/// conversion, which does not vectorize with Rust's saturating `as`.
 #[inline(always)]
 fn pow2i_one(n: f32) -> f32 {
-    let e = (n.clamp(-126.0, 127.0) as i32 + 127) as u32;
-    f32::from_bits(e << 23)
+    let c = if n > -126.0 { n } else { -126.0 };
+    let c = if c < 127.0 { c } else { 127.0 };
+    f32::from_bits((c + 12_583_039.0).to_bits() << 23)
 }
 
 /// [`LANES`] f32 values (structure of arrays).
