@@ -18,9 +18,9 @@
 use crate::bsdf::{Bsdf, Bxdf};
 use crate::conductor::{ConductorLanes, RoughConductor};
 use crate::dielectric::{DielectricLanes, RoughDielectric};
-use crate::microfacet::{BeckmannNdf, GgxNdf};
 use crate::lambert::Lambert;
 use crate::lane::{F32s, LANES, V3};
+use crate::microfacet::{BeckmannNdf, GgxNdf};
 use glam::{Vec2, Vec3};
 use multiversion::multiversion;
 
@@ -311,12 +311,21 @@ fn grey((f, p): (F32s, F32s)) -> (V3<F32s>, F32s) {
     (V3::new(f, f, f), p)
 }
 
-batch_fn!(conductor_ggx_batch, RoughConductor<GgxNdf>, |k, a, b| k.eval_pdf(a, b));
-batch_fn!(conductor_beckmann_batch, RoughConductor<BeckmannNdf>, |k, a, b| k.eval_pdf(a, b));
-batch_fn!(dielectric_ggx_batch, RoughDielectric<GgxNdf>, |k, a, b| grey(k.eval_pdf(a, b)));
-batch_fn!(dielectric_beckmann_batch, RoughDielectric<BeckmannNdf>, |k, a, b| grey(
-    k.eval_pdf(a, b)
-));
+batch_fn!(conductor_ggx_batch, RoughConductor<GgxNdf>, |k, a, b| k
+    .eval_pdf(a, b));
+batch_fn!(
+    conductor_beckmann_batch,
+    RoughConductor<BeckmannNdf>,
+    |k, a, b| k.eval_pdf(a, b)
+);
+batch_fn!(dielectric_ggx_batch, RoughDielectric<GgxNdf>, |k, a, b| {
+    grey(k.eval_pdf(a, b))
+});
+batch_fn!(
+    dielectric_beckmann_batch,
+    RoughDielectric<BeckmannNdf>,
+    |k, a, b| grey(k.eval_pdf(a, b))
+);
 batch_fn!(lambert_batch, Lambert, |l, a, b| l.eval_pdf_lanes(a, b));
 
 /// Which lane kernel, if any, a BSDF runs in a batch.
@@ -365,9 +374,7 @@ pub fn simd_target() -> &'static str {
 fn eval_pdf_unchecked(bsdf: &Bsdf, wo: Dirs, wi: Dirs, out: &mut EvalPdfOut) {
     match kernel_of(bsdf) {
         Kernel::Conductor(ConductorLanes::Ggx(k)) => conductor_ggx_batch(k, wo, wi, out),
-        Kernel::Conductor(ConductorLanes::Beckmann(k)) => {
-            conductor_beckmann_batch(k, wo, wi, out)
-        }
+        Kernel::Conductor(ConductorLanes::Beckmann(k)) => conductor_beckmann_batch(k, wo, wi, out),
         Kernel::Dielectric(DielectricLanes::Ggx(k)) => dielectric_ggx_batch(&k, wo, wi, out),
         Kernel::Dielectric(DielectricLanes::Beckmann(k)) => {
             dielectric_beckmann_batch(&k, wo, wi, out)

@@ -23,11 +23,11 @@
 
 use crate::bsdf::{Bxdf, FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION, Sample};
 use crate::frame::refract;
+use crate::fresnel::fresnel_dielectric;
 use crate::fresnel::{
     FresnelMode, f0_from_ior, fresnel_dielectric_mode, fresnel_dielectric_transmittance,
     fresnel_schlick,
 };
-use crate::fresnel::fresnel_dielectric;
 use crate::lane::{Lane, V3};
 use crate::masking::{Masking, g2};
 use crate::microfacet::{BeckmannNdf, GgxNdf, LaneNdf, Microfacet, NdfLanes};
@@ -177,11 +177,7 @@ impl<N: LaneNdf> RoughDielectric<N> {
             one,
             L::select(from_out, L::splat(self.inv_eta), L::splat(self.eta)),
         );
-        let h = V3::new(
-            wi.x * etap + wo.x,
-            wi.y * etap + wo.y,
-            wi.z * etap + wo.z,
-        );
+        let h = V3::new(wi.x * etap + wo.x, wi.y * etap + wo.y, wi.z * etap + wo.z);
         let len2 = h.dot(h);
         let h = V3::select(h.z.lt(zero), V3::new(-h.x, -h.y, -h.z), h);
         let inv_len = one / len2.sqrt();
@@ -211,8 +207,16 @@ impl<N: LaneNdf> RoughDielectric<N> {
         let f_t = dm * tv / (vd * s * etap * etap);
         let p_t = dm * (one - fr) / (pd * s);
         let ok_t = ok & s.gt(zero);
-        let f = L::select(reflect, L::select(ok, f_r, zero), L::select(ok_t, f_t, zero));
-        let p = L::select(reflect, L::select(ok, p_r, zero), L::select(ok_t, p_t, zero));
+        let f = L::select(
+            reflect,
+            L::select(ok, f_r, zero),
+            L::select(ok_t, f_t, zero),
+        );
+        let p = L::select(
+            reflect,
+            L::select(ok, p_r, zero),
+            L::select(ok_t, p_t, zero),
+        );
         (f, p)
     }
 }
@@ -228,7 +232,9 @@ impl DielectricLanes {
     /// The kernel of a rough (η ≠ 1) dielectric with exact Fresnel, Smith correlated masking
     /// and a distribution with a lane form ([`Microfacet::lanes`]).
     pub fn new(d: &Dielectric) -> Option<Self> {
-        if d.is_specular() || d.masking != Masking::SmithCorrelated || d.fresnel != FresnelMode::Exact
+        if d.is_specular()
+            || d.masking != Masking::SmithCorrelated
+            || d.fresnel != FresnelMode::Exact
         {
             return None;
         }

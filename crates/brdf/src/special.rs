@@ -96,7 +96,8 @@ pub fn exp<L: Lane>(x: L) -> L {
     let xc = x.clamp(LO, HI);
     let t = xc * L::splat(std::f32::consts::LOG2_E) + L::splat(SHIFT);
     let n = t - L::splat(SHIFT);
-    let r = xc - n * L::splat(0.693_359_375) - n * L::splat(-2.121_944_4e-4);
+    // ln 2 = C1 + C2 with C1 = 355/512 (9 bits, so n·C1 is exact for |n| ≤ 2¹⁵).
+    let r = xc - n * L::splat(355.0 / 512.0) - n * L::splat(-2.121_944_4e-4);
     let mut p = L::splat(1.987_569_1e-4);
     p = p * r + L::splat(1.398_2e-3);
     p = p * r + L::splat(8.333_452e-3);

@@ -469,7 +469,12 @@ fn blocks(chunk: &[u8], first_line: usize) -> (Vec<(&[u8], usize)>, usize) {
 
 /// Appends up to `want` bytes from `input` to `buf` (into its spare capacity, no zeroing);
 /// sets `eof` when the input ended.
-fn fill(input: &mut impl Read, buf: &mut Vec<u8>, want: usize, eof: &mut bool) -> anyhow::Result<()> {
+fn fill(
+    input: &mut impl Read,
+    buf: &mut Vec<u8>,
+    want: usize,
+    eof: &mut bool,
+) -> anyhow::Result<()> {
     let n = input
         .take(want as u64)
         .read_to_end(buf)
