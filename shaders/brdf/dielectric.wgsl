@@ -101,7 +101,9 @@ fn dielectric_eval_rough(b: Dielectric, wo: vec3<f32>, wi: vec3<f32>) -> vec2<f3
     }
     let im = dot3(wi, m);
     let om = dot3(wo, m);
-    let denom = (im + om / etap) * (im + om / etap);
+    // (wi·m + wo·m/η')² = |η' wi + wo|²/η'² exactly (m = ±h/|h|, h = η' wi + wo): the sum
+    // cancels when written out, the squared length does not.
+    let denom = length_squared3(wi * etap + wo) / (etap * etap);
     if denom == 0.0 {
         return vec2<f32>(0.0);
     }

@@ -113,7 +113,9 @@ impl Dielectric {
         } else {
             let im = wi.dot(m);
             let om = wo.dot(m);
-            let denom = (im + om / etap) * (im + om / etap);
+            // (wi·m + wo·m/η')² = |η' wi + wo|²/η'² exactly (m = ±h/|h|, h = η' wi + wo):
+            // the sum cancels when written out, the squared length does not.
+            let denom = (wi * etap + wo).length_squared() / (etap * etap);
             if denom == 0.0 {
                 return (0.0, 0.0);
             }
@@ -155,7 +157,7 @@ impl<N: LaneNdf> RoughDielectric<N> {
     /// ```text
     /// reflection:    f = F D / Vd,                          pdf = F D / Pd
     /// transmission:  f = 4 D T |wi·m| |wo·m| / (Vd s η'²),  pdf = 4 (1 − F) D |wo·m| |wi·m| / (Pd s)
-    ///                s = (wi·m + wo·m/η')²,  T = the transmittance from both facet cosines
+    ///                s = (wi·m + wo·m/η')² = |h|²/η'²,  T = the transmittance from both facet cosines
     /// ```
     ///
     /// (Walter et al. 2007 eqs. 14, 17, 20, 21: the visible-normal pdf G1 D |wo·m|/c_o times the
@@ -172,17 +174,16 @@ impl<N: LaneNdf> RoughDielectric<N> {
             one,
             L::select(from_out, L::splat(self.eta), L::splat(self.inv_eta)),
         );
-        let inv_etap = L::select(
-            reflect,
-            one,
-            L::select(from_out, L::splat(self.inv_eta), L::splat(self.eta)),
-        );
         let h = V3::new(wi.x * etap + wo.x, wi.y * etap + wo.y, wi.z * etap + wo.z);
         let len2 = h.dot(h);
         let h = V3::select(h.z.lt(zero), V3::new(-h.x, -h.y, -h.z), h);
-        let inv_len = one / len2.sqrt();
-        let om = wo.dot(h) * inv_len;
-        let im = wi.dot(h) * inv_len;
+        // m = h/|h| divided out per component, as the WGSL twin does: near the critical angle
+        // F(wo·m) is ill-conditioned (1 − F in the transmission pdf amplifies an ulp of wo·m
+        // ~10³ times), so both twins round wo·m identically.
+        let len = len2.sqrt();
+        let m = V3::new(h.x / len, h.y / len, h.z / len);
+        let om = wo.dot(m);
+        let im = wi.dot(m);
         let ok = wo.z.ne(zero)
             & wi.z.ne(zero)
             & len2.gt(zero)
@@ -199,8 +200,8 @@ impl<N: LaneNdf> RoughDielectric<N> {
         let f_r = fd / vd;
         let p_r = fd / pd;
         // Transmission.
-        let sq = im + om * inv_etap;
-        let s = sq * sq;
+        // s = (wi·m + wo·m/η')² = |h|²/η'² exactly: no cancellation (the WGSL twin's form).
+        let s = len2 / (etap * etap);
         let (oma, ima) = (om.abs(), im.abs());
         let tv = fresnel_dielectric_transmittance(om, im, etap);
         let dm = L::splat(4.0) * d * oma * ima;
