@@ -40,6 +40,12 @@ pub trait Lane:
     fn lt(self, o: Self) -> Self::Mask;
     fn le(self, o: Self) -> Self::Mask;
     fn gt(self, o: Self) -> Self::Mask;
+    fn ge(self, o: Self) -> Self::Mask;
+    /// `self != o` per lane (true for NaN, as IEEE-754 `!=`).
+    fn ne(self, o: Self) -> Self::Mask;
+    /// 2ⁿ per lane for an integer-valued `self` = n in [−126, 127] (built from the exponent
+    /// bits: exact, no rounding); n is clamped to that range first.
+    fn pow2i(self) -> Self;
     /// Per lane: `a` where `m` is set, else `b`.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
 
@@ -85,9 +91,33 @@ impl Lane for f32 {
         self > o
     }
     #[inline(always)]
+    fn ge(self, o: Self) -> bool {
+        self >= o
+    }
+    #[inline(always)]
+    fn ne(self, o: Self) -> bool {
+        self != o
+    }
+    #[inline(always)]
+    fn pow2i(self) -> Self {
+        pow2i_one(self)
+    }
+    #[inline(always)]
     fn select(m: bool, a: Self, b: Self) -> Self {
         if m { a } else { b }
     }
+}
+
+/// 2ⁿ from the exponent bits (n integer-valued, clamped to [−126, 127]; NaN maps to −126):
+/// k = n + 127 ∈ [1, 254] sits in the low mantissa bits of the exact sum 1.5·2²³ + k, and
+/// shifting those bits left by 23 drops the sum's own exponent and leading bit, leaving k as
+/// the biased exponent of 2ⁿ. Only float adds, compares and an integer shift: no float → int
+/// conversion, which does not vectorize with Rust's saturating `as`.
+#[inline(always)]
+fn pow2i_one(n: f32) -> f32 {
+    let c = if n > -126.0 { n } else { -126.0 };
+    let c = if c < 127.0 { c } else { 127.0 };
+    f32::from_bits((c + 12_583_039.0).to_bits() << 23)
 }
 
 /// [`LANES`] f32 values (structure of arrays).
@@ -184,6 +214,18 @@ impl Lane for F32s {
     #[inline(always)]
     fn gt(self, o: Self) -> Mask32 {
         Mask32(std::array::from_fn(|i| flag(self.0[i] > o.0[i])))
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> Mask32 {
+        Mask32(std::array::from_fn(|i| flag(self.0[i] >= o.0[i])))
+    }
+    #[inline(always)]
+    fn ne(self, o: Self) -> Mask32 {
+        Mask32(std::array::from_fn(|i| flag(self.0[i] != o.0[i])))
+    }
+    #[inline(always)]
+    fn pow2i(self) -> Self {
+        F32s(self.0.map(pow2i_one))
     }
     #[inline(always)]
     fn select(m: Mask32, a: Self, b: Self) -> Self {
