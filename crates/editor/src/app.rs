@@ -7,9 +7,11 @@ use crate::history::History;
 use crate::material_panel::{MaterialPanel, validate};
 use crate::plots::PlotsPanel;
 use crate::presets::{GROUPS, PRESETS};
-use crate::viewport::{
-    EnvChoice, OrbitCamera, PathTracedViewport, PreviewObject, ViewImage, ViewJob, Viewport,
-};
+use crate::compare::{ErrorPoint, ErrorSeries, relative_rmse};
+use crate::panes::{GpuView, PaneKey, Slot, SplitMode, ViewMode};
+pub use crate::panes::ViewStats;
+use crate::plots::PlotKind;
+use crate::viewport::{EnvChoice, OrbitCamera, PreviewObject, ToneChoice, ViewJob};
 use eframe::{egui, egui_wgpu};
 use egui::{Key, KeyboardShortcut, Modifiers, Ui};
 use glam::Vec3;
@@ -107,28 +109,6 @@ impl ScreenshotPlan {
     }
 }
 
-/// The GPU side of the viewport (absent in UI tests and without a wgpu renderer).
-struct GpuView {
-    renderer: Box<dyn Viewport>,
-    render_state: egui_wgpu::RenderState,
-    texture: Option<(wgpu::Texture, egui::TextureId)>,
-    last_job: Option<ViewJob>,
-    last: Option<ViewStats>,
-    /// Jobs sent to the renderer.
-    sent: u64,
-    /// The newest displayed image shows the newest job.
-    current: bool,
-}
-
-/// Figures of the newest viewport image.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ViewStats {
-    pub spp: u32,
-    pub msamples_per_s: f64,
-    pub seconds: f64,
-    pub slices: u32,
-}
-
 const SHORTCUT_SAVE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
 const SHORTCUT_OPEN: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
 const SHORTCUT_UNDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
@@ -146,6 +126,16 @@ pub struct EditorApp {
     pub env: EnvChoice,
     /// Exposure in stops.
     pub exposure: f32,
+    pub tonemap: ToneChoice,
+    /// Draw the environment behind the object (raster viewport).
+    pub background: bool,
+    /// Raster (default) or path traced.
+    pub mode: ViewMode,
+    pub split: SplitMode,
+    /// The split's divider, as a fraction of the viewport's width.
+    pub divider: f32,
+    /// Material B of the A | B split (the panel edits A; "Swap A↔B" edits B).
+    pub material_b: MaterialDesc,
     /// Render resolution relative to the viewport's pixels.
     pub resolution_scale: f32,
     pub max_spp: u32,
@@ -171,6 +161,9 @@ pub struct EditorApp {
     /// The viewport's rectangle in points, last frame.
     #[serde(skip)]
     pub viewport_rect: Option<egui::Rect>,
+    /// Raster-vs-path-traced error of the current view (the "Error" plot).
+    #[serde(skip)]
+    pub error_series: ErrorSeries,
 }
 
 impl Default for EditorApp {
@@ -183,6 +176,13 @@ impl Default for EditorApp {
             object: PreviewObject::Sphere,
             env: EnvChoice::Sky,
             exposure: 0.0,
+            tonemap: ToneChoice::Filmic,
+            background: true,
+            mode: ViewMode::Raster,
+            split: SplitMode::Off,
+            divider: 0.5,
+            material_b: MaterialDesc::from_json_str(PRESETS[1 % PRESETS.len()].json)
+                .unwrap_or_default(),
             resolution_scale: 0.5,
             max_spp: 4096,
             file_path: "material.json".into(),
@@ -195,6 +195,7 @@ impl Default for EditorApp {
             bounds: None,
             gpu: None,
             viewport_rect: None,
+            error_series: ErrorSeries::default(),
         }
     }
 }
@@ -213,28 +214,52 @@ impl EditorApp {
         app
     }
 
-    /// Starts the path-traced viewport on `rs`'s device.
+    /// Runs the viewport's renderers on `rs`'s device (each on its own worker thread,
+    /// started when its pane is first shown).
     pub fn attach_gpu(&mut self, rs: egui_wgpu::RenderState, ctx: egui::Context) {
-        let gpu = specula_gpu::GpuContext::from_existing(
-            rs.adapter.clone(),
-            rs.device.clone(),
-            rs.queue.clone(),
-        );
-        let renderer = PathTracedViewport::new(gpu, move || ctx.request_repaint());
-        self.gpu = Some(GpuView {
-            renderer: Box::new(renderer),
-            render_state: rs,
-            texture: None,
-            last_job: None,
-            last: None,
-            sent: 0,
-            current: false,
-        });
+        self.gpu = Some(GpuView::new(rs, ctx));
     }
 
-    /// Figures of the newest viewport image.
+    /// The panes shown: left (or only) and right of the divider.
+    pub fn shown_panes(&self) -> (PaneKey, Option<PaneKey>) {
+        match self.split {
+            SplitMode::Off => ((self.mode, Slot::A), None),
+            SplitMode::Materials => ((self.mode, Slot::A), Some((self.mode, Slot::B))),
+            SplitMode::Renderers => (
+                (ViewMode::Raster, Slot::A),
+                Some((ViewMode::PathTraced, Slot::A)),
+            ),
+        }
+    }
+
+    /// Figures of the newest image of the left (or only) pane.
     pub fn view_stats(&self) -> Option<ViewStats> {
-        self.gpu.as_ref().and_then(|g| g.last)
+        let key = self.shown_panes().0;
+        self.gpu
+            .as_ref()
+            .and_then(|g| g.panes.get(&key))
+            .and_then(|p| p.last)
+    }
+
+    /// Every shown pane has an image of its newest job.
+    fn shown_current(&self) -> bool {
+        let Some(g) = &self.gpu else {
+            return false;
+        };
+        let (l, r) = self.shown_panes();
+        [Some(l), r]
+            .into_iter()
+            .flatten()
+            .all(|k| g.panes.get(&k).is_some_and(|p| p.current && p.last.is_some()))
+    }
+
+    /// Swaps materials A and B (one undo step for A).
+    pub fn swap_ab(&mut self) {
+        let b = self.material_b.clone();
+        let a = self.material.clone();
+        if self.set_material(b, None) {
+            self.material_b = a;
+        }
     }
 
     fn info(&mut self, text: impl Into<String>) {
@@ -304,7 +329,13 @@ impl EditorApp {
                     self.bounds = Some(s.bounds());
                     self.object = PreviewObject::Gltf(path.to_path_buf());
                     self.export_path = path.display().to_string();
-                    self.frame_object();
+                    if matches!(s.camera.source, specula_scene::CameraSource::Gltf(_)) {
+                        // The file's own camera, orbiting the scene's centre.
+                        let (lo, hi) = s.bounds();
+                        self.camera = OrbitCamera::from_camera(&s.camera, (lo + hi) * 0.5);
+                    } else {
+                        self.frame_object();
+                    }
                     Ok(format!(
                         "scene {} ({} triangles; every material shows the edited one)",
                         path.display(),
@@ -353,6 +384,10 @@ impl EditorApp {
             _ => (Vec3::splat(-1.0), Vec3::splat(1.0)),
         };
         self.camera.frame(min, max);
+        if self.object == PreviewObject::Plane {
+            // A plane seen edge-on shows nothing: look down at it.
+            self.camera.pitch = self.camera.pitch.max(0.6);
+        }
     }
 
     fn shortcuts(&mut self, ctx: &egui::Context) {
@@ -444,12 +479,18 @@ impl EditorApp {
             });
             ui.menu_button("View", |ui| {
                 ui.label("Object");
-                if ui
-                    .selectable_label(self.object == PreviewObject::Sphere, "Sphere")
-                    .clicked()
-                {
-                    self.object = PreviewObject::Sphere;
-                    self.frame_object();
+                for (o, name) in [
+                    (PreviewObject::Sphere, "Sphere"),
+                    (PreviewObject::MaterialBall, "Material ball"),
+                    (PreviewObject::Plane, "Plane"),
+                ] {
+                    if ui.selectable_label(self.object == o, name).clicked() {
+                        self.object = o;
+                        self.frame_object();
+                    }
+                }
+                if let PreviewObject::Gltf(p) = &self.object {
+                    ui.label(format!("glTF: {}", p.display()));
                 }
                 ui.separator();
                 ui.label("Environment");
@@ -522,15 +563,113 @@ impl EditorApp {
         }
     }
 
-    fn viewport_ui(&mut self, ui: &mut Ui) {
+    /// The viewport's toolbar: mode, split, A/B slots, environment.
+    fn viewport_toolbar(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
+            ui.label("Viewport");
+            for m in [ViewMode::Raster, ViewMode::PathTraced] {
+                ui.selectable_value(&mut self.mode, m, m.label());
+            }
+            ui.separator();
+            egui::ComboBox::from_label("Split")
+                .selected_text(self.split.label())
+                .show_ui(ui, |ui| {
+                    for s in [SplitMode::Off, SplitMode::Materials, SplitMode::Renderers] {
+                        ui.selectable_value(&mut self.split, s, s.label());
+                    }
+                });
+            if self.split == SplitMode::Materials {
+                if ui
+                    .button("Copy A→B")
+                    .on_hover_text("B becomes the edited material A")
+                    .clicked()
+                {
+                    self.material_b = self.material.clone();
+                }
+                if ui
+                    .button("Swap A↔B")
+                    .on_hover_text("the panel edits A: swap to edit B")
+                    .clicked()
+                {
+                    self.swap_ab();
+                }
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("Environment");
+            let name = match &self.env {
+                EnvChoice::Sky => "Sky (generated)".to_string(),
+                EnvChoice::White => "White furnace".to_string(),
+                EnvChoice::File(p) => p
+                    .file_name()
+                    .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into()),
+            };
+            egui::ComboBox::from_id_salt("environment")
+                .selected_text(name)
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut self.env, EnvChoice::Sky, "Sky (generated)");
+                    ui.selectable_value(&mut self.env, EnvChoice::White, "White furnace");
+                });
             ui.add(egui::Slider::new(&mut self.exposure, -8.0..=8.0).text("Exposure (EV)"));
+            egui::ComboBox::from_label("Tonemap")
+                .selected_text(match self.tonemap {
+                    ToneChoice::Filmic => "Filmic",
+                    ToneChoice::Clamp => "Clamp",
+                })
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut self.tonemap, ToneChoice::Filmic, "Filmic");
+                    ui.selectable_value(&mut self.tonemap, ToneChoice::Clamp, "Clamp");
+                });
+            ui.checkbox(&mut self.background, "Background");
             ui.add(egui::Slider::new(&mut self.resolution_scale, 0.125..=1.0).text("Resolution"));
         });
-        let stats = self.view_stats();
+    }
+
+    /// The job of slot `slot` at `rect`'s size.
+    fn job(&self, slot: Slot, rect: egui::Rect, ppp: f32, linear: bool) -> ViewJob {
+        ViewJob {
+            material: match slot {
+                Slot::A => self.material.clone(),
+                Slot::B => self.material_b.clone(),
+            },
+            camera: self.camera,
+            object: self.object.clone(),
+            env: self.env.clone(),
+            width: ((rect.width() * ppp * self.resolution_scale) as u32).max(8),
+            height: ((rect.height() * ppp * self.resolution_scale) as u32).max(8),
+            exposure: self.exposure,
+            tonemap: self.tonemap,
+            background: self.background,
+            max_spp: self.max_spp,
+            linear,
+        }
+    }
+
+    fn viewport_ui(&mut self, ui: &mut Ui) {
+        self.viewport_toolbar(ui);
         let (rect, response) =
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
         self.viewport_rect = Some(rect);
+        let (left, right) = self.shown_panes();
+        // The divider: a handle over the viewport (added after it, so it takes the drag).
+        let mut split_x = rect.max.x;
+        if right.is_some() {
+            self.divider = self.divider.clamp(0.02, 0.98);
+            split_x = rect.min.x + self.divider * rect.width();
+            let handle = egui::Rect::from_center_size(
+                egui::pos2(split_x, rect.center().y),
+                egui::vec2(12.0, rect.height()),
+            );
+            let id = ui.scope_id().with("divider");
+            let h = ui
+                .interact(handle, id, egui::Sense::drag())
+                .on_hover_cursor(egui::CursorIcon::ResizeHorizontal);
+            if h.dragged() {
+                self.divider =
+                    (self.divider + h.drag_delta().x / rect.width().max(1.0)).clamp(0.02, 0.98);
+                split_x = rect.min.x + self.divider * rect.width();
+            }
+        }
         // Camera: left-drag orbits, right/middle-drag or Shift+drag pans, scroll zooms.
         let d = response.drag_delta();
         let pan = response.dragged_by(egui::PointerButton::Secondary)
@@ -549,18 +688,22 @@ impl EditorApp {
             }
         }
         let ppp = ui.ctx().pixels_per_point();
-        let job = ViewJob {
-            material: self.material.clone(),
-            camera: self.camera,
-            object: self.object.clone(),
-            env: self.env.clone(),
-            width: ((rect.width() * ppp * self.resolution_scale) as u32).max(8),
-            height: ((rect.height() * ppp * self.resolution_scale) as u32).max(8),
-            exposure: self.exposure,
-            max_spp: self.max_spp,
-        };
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, egui::Color32::from_gray(24));
+        // The error plot needs raster and path-traced images of material A, linear.
+        let want_error = self.plots.kind == PlotKind::Error;
+        let mut wanted: Vec<(PaneKey, ViewJob)> = Vec::new();
+        for key in [Some(left), right].into_iter().flatten() {
+            let linear = want_error && key.1 == Slot::A;
+            wanted.push((key, self.job(key.1, rect, ppp, linear)));
+        }
+        if want_error {
+            for mode in [ViewMode::Raster, ViewMode::PathTraced] {
+                if !wanted.iter().any(|(k, _)| *k == (mode, Slot::A)) {
+                    wanted.push(((mode, Slot::A), self.job(Slot::A, rect, ppp, true)));
+                }
+            }
+        }
         let Some(gpu) = self.gpu.as_mut() else {
             painter.text(
                 rect.center(),
@@ -571,48 +714,80 @@ impl EditorApp {
             );
             return;
         };
-        if gpu.last_job.as_ref() != Some(&job) {
-            gpu.renderer.restart(job.clone());
-            gpu.last_job = Some(job);
-            gpu.sent += 1;
-            gpu.current = false;
+        let changed = gpu.drive(&wanted);
+        if want_error {
+            update_error(gpu, &changed, &mut self.error_series);
         }
-        if let Some(img) = gpu.renderer.poll() {
-            upload(gpu, &img);
-            gpu.current = img.job == gpu.sent;
-            gpu.last = Some(ViewStats {
-                spp: img.spp,
-                msamples_per_s: img.msamples_per_s,
-                seconds: img.elapsed.as_secs_f64(),
-                slices: img.slices,
-            });
-        }
-        if let Some((_, id)) = &gpu.texture {
-            painter.image(
-                *id,
-                rect,
-                egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
-                egui::Color32::WHITE,
+        let sides = [
+            (left, egui::Rect::from_min_max(rect.min, egui::pos2(split_x, rect.max.y))),
+            (
+                right.unwrap_or(left),
+                egui::Rect::from_min_max(egui::pos2(split_x, rect.min.y), rect.max),
+            ),
+        ];
+        for (i, (key, part)) in sides.iter().enumerate() {
+            if i == 1 && right.is_none() {
+                break;
+            }
+            let Some(pane) = gpu.panes.get(key) else {
+                continue;
+            };
+            if let Some(id) = pane.texture_id() {
+                // The part of the full-view image under this side of the divider.
+                let u0 = (part.min.x - rect.min.x) / rect.width().max(1.0);
+                let u1 = (part.max.x - rect.min.x) / rect.width().max(1.0);
+                painter.image(
+                    id,
+                    *part,
+                    egui::Rect::from_min_max(egui::pos2(u0, 0.0), egui::pos2(u1, 1.0)),
+                    egui::Color32::WHITE,
+                );
+            }
+            let name = pane.renderer.name();
+            let slot = if right.is_some() && self.split == SplitMode::Materials {
+                match key.1 {
+                    Slot::A => "A · ",
+                    Slot::B => "B · ",
+                }
+            } else {
+                ""
+            };
+            let text = match (pane.renderer.error(), pane.last) {
+                (Some(e), _) => format!("{slot}{name}: {e}"),
+                (None, Some(s)) if key.0 == ViewMode::Raster => format!(
+                    "{slot}{name} · {:.0} ms/frame · {}×{}",
+                    s.seconds * 1e3,
+                    pane.job().map_or(0, |j| j.width),
+                    pane.job().map_or(0, |j| j.height),
+                ),
+                (None, Some(s)) => format!(
+                    "{slot}{name} · {} spp · {:.2} Msamples/s · {:.1} s",
+                    s.spp, s.msamples_per_s, s.seconds
+                ),
+                (None, None) => format!("{slot}{name} · starting…"),
+            };
+            let at = if i == 0 {
+                part.left_top() + egui::vec2(8.0, 8.0)
+            } else {
+                part.left_top() + egui::vec2(14.0, 8.0)
+            };
+            painter.text(
+                at,
+                egui::Align2::LEFT_TOP,
+                text,
+                egui::FontId::monospace(12.0),
+                egui::Color32::from_gray(230),
             );
         }
-        let text = match (gpu.renderer.error(), stats) {
-            (Some(e), _) => format!("{}: {e}", gpu.renderer.name()),
-            (None, Some(s)) => format!(
-                "{} · {} spp · {:.2} Msamples/s · {:.1} s",
-                gpu.renderer.name(),
-                s.spp,
-                s.msamples_per_s,
-                s.seconds
-            ),
-            (None, None) => format!("{} · starting…", gpu.renderer.name()),
-        };
-        painter.text(
-            rect.left_top() + egui::vec2(8.0, 8.0),
-            egui::Align2::LEFT_TOP,
-            text,
-            egui::FontId::monospace(12.0),
-            egui::Color32::from_gray(230),
-        );
+        if right.is_some() {
+            painter.line_segment(
+                [
+                    egui::pos2(split_x, rect.min.y),
+                    egui::pos2(split_x, rect.max.y),
+                ],
+                egui::Stroke::new(2.0, egui::Color32::from_gray(230)),
+            );
+        }
     }
 
     /// Drives `--screenshot`: request the window image once enough viewport images arrived,
@@ -629,10 +804,7 @@ impl EditorApp {
             if let Some(t) = b.last_frame.replace(now) {
                 b.frame_ms.push(now.duration_since(t).as_secs_f64() * 1e3);
             }
-            let current = self
-                .gpu
-                .as_ref()
-                .is_some_and(|g| g.current && g.last.is_some());
+            let current = self.shown_current();
             let mut edit = None;
             if b.done_latency < LATENCY_EDITS {
                 match b.pending {
@@ -683,20 +855,36 @@ impl EditorApp {
                 return;
             }
         }
+        // Ready: every shown pane shows its newest job, and a path-traced pane has rendered
+        // `frames` slices of it (the raster renders each job once).
+        let shown = {
+            let (l, r) = self.shown_panes();
+            [Some(l), r]
+        };
         let Some(plan) = self.screenshot.as_mut() else {
             return;
         };
         plan.bench = bench;
-        let slices = self
-            .gpu
+        let panes = self.gpu.as_ref().map(|g| {
+            shown
+                .iter()
+                .flatten()
+                .filter_map(|k| g.panes.get(k).map(|p| (k.0, p)))
+                .collect::<Vec<_>>()
+        });
+        let gpu_failed = panes
             .as_ref()
-            .and_then(|g| g.last)
-            .map_or(0, |s| s.slices);
-        let gpu_failed = self
-            .gpu
-            .as_ref()
-            .is_some_and(|g| g.renderer.error().is_some());
-        let ready = slices >= plan.frames
+            .is_some_and(|ps| ps.iter().any(|(_, p)| p.renderer.error().is_some()));
+        let all_ready = panes.as_ref().is_some_and(|ps| {
+            ps.len() == shown.iter().flatten().count()
+                && ps.iter().all(|(mode, p)| {
+                    p.current
+                        && p.last.is_some_and(|s| {
+                            *mode == ViewMode::Raster || s.slices >= plan.frames
+                        })
+                })
+        });
+        let ready = all_ready
             || gpu_failed
             || (self.gpu.is_none() && plan.ui_frames >= plan.frames);
         if ready && !plan.requested {
@@ -816,67 +1004,39 @@ impl EditorApp {
             .show(ui, |ui| {
                 ui.heading("Plots");
                 let m = self.material.clone();
-                self.plots.ui(ui, &m);
+                self.plots.ui(ui, &m, &self.error_series);
             });
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
         self.screenshot_step(&ctx, started);
     }
 }
 
-/// Copies an image into the viewport's wgpu texture (recreated when the size changes) and
-/// registers it with egui_wgpu once per texture.
-fn upload(gpu: &mut GpuView, img: &ViewImage) {
-    let rs = &gpu.render_state;
-    let size = wgpu::Extent3d {
-        width: img.width,
-        height: img.height,
-        depth_or_array_layers: 1,
+/// Adds a point to the error curve when a new path-traced image of material A arrived and
+/// the raster image of the same view is current (both linear); clears the curve when the
+/// path tracer restarted.
+fn update_error(gpu: &GpuView, changed: &[PaneKey], series: &mut ErrorSeries) {
+    let (Some(r), Some(p)) = (
+        gpu.panes.get(&(ViewMode::Raster, Slot::A)),
+        gpu.panes.get(&(ViewMode::PathTraced, Slot::A)),
+    ) else {
+        return;
     };
-    let same = gpu.texture.as_ref().is_some_and(|(t, _)| t.size() == size);
-    if !same {
-        let tex = rs.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("specula viewport"),
-            size,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        let view = tex.create_view(&wgpu::TextureViewDescriptor::default());
-        let mut renderer = rs.renderer.write();
-        let id = match gpu.texture.take() {
-            Some((old, id)) => {
-                renderer.update_egui_texture_from_wgpu_texture(
-                    &rs.device,
-                    &view,
-                    wgpu::FilterMode::Linear,
-                    id,
-                );
-                old.destroy();
-                id
-            }
-            None => renderer.register_native_texture(&rs.device, &view, wgpu::FilterMode::Linear),
-        };
-        gpu.texture = Some((tex, id));
+    if !changed.contains(&(ViewMode::PathTraced, Slot::A)) || !p.current || !r.current {
+        return;
     }
-    let (tex, _) = gpu.texture.as_ref().expect("created above");
-    rs.queue.write_texture(
-        wgpu::TexelCopyTextureInfo {
-            texture: tex,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        &img.rgba,
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(4 * img.width),
-            rows_per_image: Some(img.height),
-        },
-        size,
-    );
+    let (Some(rl), Some(pl), Some(stats)) = (&r.linear, &p.linear, p.last) else {
+        return;
+    };
+    if series.points.last().is_some_and(|l| l.spp >= stats.spp) {
+        series.clear();
+    }
+    if let Some(error) = relative_rmse(rl, pl) {
+        series.push(ErrorPoint {
+            spp: stats.spp,
+            seconds: stats.seconds,
+            error,
+        });
+    }
 }
 
 /// Writes an egui screenshot as PNG through a temporary file and a rename.

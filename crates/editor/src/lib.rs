@@ -7,12 +7,16 @@
 //! [`app::EditorApp`] ties them together; the binary only parses arguments.
 
 pub mod app;
+pub mod compare;
 pub mod curves;
 pub mod files;
 pub mod history;
 pub mod material_panel;
 pub mod plots;
+pub mod meshes;
+pub mod panes;
 pub mod presets;
+pub mod raster_view;
 pub mod viewport;
 
 pub use app::EditorApp;

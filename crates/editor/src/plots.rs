@@ -1,7 +1,9 @@
 //! The plot panel: BRDF slice (polar), directional albedo with and without multiscatter, and
 //! the D, G, F curves, all from [`crate::curves`]. Curves are cached per (material, incidence
-//! angle, scale): a frame whose inputs did not change draws the cached points.
+//! angle, scale): a frame whose inputs did not change draws the cached points. The "Error"
+//! plot draws the raster-vs-path-traced error curve the app collects ([`ErrorSeries`]).
 
+use crate::compare::ErrorSeries;
 use crate::curves::{self, Curves};
 use eframe::egui;
 use egui::{Color32, Slider, Ui};
@@ -18,6 +20,8 @@ pub enum PlotKind {
     Distribution,
     Masking,
     Fresnel,
+    /// Raster vs path traced relative RMSE of the current view ([`crate::compare`]).
+    Error,
 }
 
 /// Persisted plot settings and the transient cache.
@@ -63,7 +67,37 @@ impl PlotsPanel {
         &self.cache.as_ref().expect("just filled").1
     }
 
-    pub fn ui(&mut self, ui: &mut Ui, desc: &MaterialDesc) {
+    /// Relative RMSE of the raster view against the progressive path-traced one, vs spp.
+    fn error_ui(ui: &mut Ui, error: &ErrorSeries) {
+        match error.points.last() {
+            Some(p) => ui.label(format!(
+                "raster vs path traced: relative RMSE {:.3} at {} spp ({:.1} s); it levels off \
+                 at the raster's own error as the path tracer converges",
+                p.error, p.spp, p.seconds
+            )),
+            None => ui.label("raster vs path traced: waiting for both images of this view…"),
+        };
+        let pts: Vec<[f64; 2]> = error
+            .points
+            .iter()
+            .map(|p| [f64::from(p.spp), p.error])
+            .collect();
+        Plot::new("plot error")
+            .legend(Legend::default())
+            .height(ui.available_height().max(120.0))
+            .allow_scroll(false)
+            .x_axis_label("path-traced spp")
+            .include_y(0.0)
+            .show(ui, |p| {
+                p.line(line(
+                    "relative RMSE (raster vs path traced)",
+                    &pts,
+                    Color32::from_rgb(230, 80, 70),
+                ));
+            });
+    }
+
+    pub fn ui(&mut self, ui: &mut Ui, desc: &MaterialDesc, error: &ErrorSeries) {
         ui.horizontal(|ui| {
             for (k, name) in [
                 (PlotKind::Slice, "BRDF slice"),
@@ -71,6 +105,7 @@ impl PlotsPanel {
                 (PlotKind::Distribution, "D"),
                 (PlotKind::Masking, "G"),
                 (PlotKind::Fresnel, "F"),
+                (PlotKind::Error, "Raster error"),
             ] {
                 ui.selectable_value(&mut self.kind, k, name);
             }
@@ -82,6 +117,10 @@ impl PlotsPanel {
             });
         }
         let kind = self.kind;
+        if kind == PlotKind::Error {
+            Self::error_ui(ui, error);
+            return;
+        }
         let c = self.curves(desc).clone();
         let plot = Plot::new(("plot", kind as u8))
             .legend(Legend::default())
@@ -150,6 +189,7 @@ impl PlotsPanel {
                         p.line(line("F blue", &c.f[2], blue));
                     });
             }
+            PlotKind::Error => {}
         }
     }
 }

@@ -8,6 +8,7 @@
 //! boundary and restarts from zero samples. The UI thread never waits on the GPU or on the
 //! pipeline compile (on the worker, once per scene specialisation `KernelSpec`).
 
+use crate::meshes;
 use glam::Vec3;
 use specula_brdf::MaterialDesc;
 use specula_gpu::GpuContext;
@@ -15,7 +16,9 @@ use specula_gpu::pathtrace::{Budget, GpuScene, KernelSpec, PathTracer, RenderSet
 use specula_scene::{
     Camera, Environment, MaterialSource, MeshInput, Scene, SceneBuilder, SceneMaterial,
 };
+use specula_lighting::tonemap::Tonemap;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::time::{Duration, Instant};
 
@@ -76,6 +79,21 @@ impl OrbitCamera {
         self.distance = 1.15 * r / (0.5 * self.yfov).sin();
     }
 
+    /// The orbit camera at `camera`'s eye, looking the same way, orbiting the point of the
+    /// view ray nearest to `pivot` (world +Y up; a rolled camera loses its roll).
+    pub fn from_camera(camera: &Camera, pivot: Vec3) -> Self {
+        let f = camera.forward.try_normalize().unwrap_or(Vec3::NEG_Z);
+        let distance = (pivot - camera.position).dot(f).max(0.05);
+        let back = -f;
+        Self {
+            yaw: back.x.atan2(back.z),
+            pitch: back.y.clamp(-1.0, 1.0).asin().clamp(-PITCH_LIMIT, PITCH_LIMIT),
+            distance,
+            target: (camera.position + f * distance).to_array(),
+            yfov: camera.yfov,
+        }
+    }
+
     pub fn eye(&self) -> Vec3 {
         let dir = Vec3::new(
             self.pitch.cos() * self.yaw.sin(),
@@ -101,8 +119,32 @@ pub enum PreviewObject {
     /// A unit sphere on a grey floor.
     #[default]
     Sphere,
+    /// The material ball ([`meshes::material_ball`]) on a grey floor.
+    MaterialBall,
+    /// A square of the material (grazing views show the microfacet highlights' shape).
+    Plane,
     /// Every material of the glTF replaced by the edited one.
     Gltf(PathBuf),
+}
+
+/// The display curve (the rasterizer's display pass and the path tracer's CPU tonemap both
+/// apply `specula_lighting::tonemap`'s definition).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum ToneChoice {
+    /// Hill's ACES fit.
+    #[default]
+    Filmic,
+    /// Clamp only.
+    Clamp,
+}
+
+impl From<ToneChoice> for Tonemap {
+    fn from(t: ToneChoice) -> Self {
+        match t {
+            ToneChoice::Filmic => Tonemap::Filmic,
+            ToneChoice::Clamp => Tonemap::Clamp,
+        }
+    }
 }
 
 /// The environment lighting the preview.
@@ -132,21 +174,57 @@ pub struct ViewJob {
     pub width: u32,
     pub height: u32,
     pub exposure: f32,
+    pub tonemap: ToneChoice,
+    /// Draw the environment behind the object (the raster viewport; the path tracer always
+    /// shows what camera rays see).
+    pub background: bool,
     /// Stop after this many samples per pixel.
     pub max_spp: u32,
+    /// Also deliver the linear radiance (for the raster-vs-path-traced error).
+    pub linear: bool,
 }
 
-/// The latest image of a viewport (sRGB RGBA8, row-major).
+impl Default for ViewJob {
+    fn default() -> Self {
+        Self {
+            material: MaterialDesc::default(),
+            camera: OrbitCamera::default(),
+            object: PreviewObject::Sphere,
+            env: EnvChoice::Sky,
+            width: 64,
+            height: 64,
+            exposure: 0.0,
+            tonemap: ToneChoice::Filmic,
+            background: true,
+            max_spp: 4096,
+            linear: false,
+        }
+    }
+}
+
+/// Pixels of a viewport image.
+#[derive(Clone, Debug)]
+pub enum ViewPixels {
+    /// sRGB RGBA8, row-major (uploaded by the UI thread).
+    Rgba(Vec<u8>),
+    /// A texture the renderer drew into on the shared device (`Rgba8UnormSrgb`, sampled by
+    /// egui directly; later frames may overwrite it in queue order).
+    Texture(wgpu::Texture),
+}
+
+/// The latest image of a viewport.
 pub struct ViewImage {
     pub width: u32,
     pub height: u32,
-    pub rgba: Vec<u8>,
+    pub pixels: ViewPixels,
+    /// Linear radiance, row-major, when the job asked for it.
+    pub linear: Option<Arc<Vec<[f32; 3]>>>,
     pub spp: u32,
     /// Sampling time since the job started.
     pub elapsed: Duration,
     /// Millions of pixel samples per second over the job so far.
     pub msamples_per_s: f64,
-    /// Slices delivered since the job started.
+    /// Slices (path tracer) or frames (raster) delivered since the job started.
     pub slices: u32,
     /// Jobs the worker had received when it rendered this image (compare with the number of
     /// `restart` calls to tell whether the image shows the newest job).
@@ -159,86 +237,90 @@ pub trait Viewport {
     fn name(&self) -> &'static str;
     /// Starts rendering `job`, abandoning the current one.
     fn restart(&mut self, job: ViewJob);
+    /// Stops rendering (the pane is hidden); the next `restart` resumes.
+    fn stop(&mut self);
     /// The newest image, if one arrived since the last call.
     fn poll(&mut self) -> Option<ViewImage>;
     /// The last error, if the renderer failed.
     fn error(&self) -> Option<&str>;
 }
 
-/// A UV sphere of radius 1 at the origin (`rings` × `segments` quads), with normals.
-pub fn uv_sphere(rings: u32, segments: u32, material: u32) -> MeshInput {
-    let mut positions = Vec::new();
-    let mut normals = Vec::new();
-    for r in 0..=rings {
-        let theta = std::f32::consts::PI * r as f32 / rings as f32;
-        for s in 0..=segments {
-            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
-            let n = [
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                -theta.sin() * phi.sin(),
-            ];
-            positions.push(n);
-            normals.push(n);
-        }
-    }
-    let row = segments + 1;
-    let mut indices = Vec::new();
-    for r in 0..rings {
-        for s in 0..segments {
-            let a = r * row + s;
-            let b = a + row;
-            if r != 0 {
-                indices.push([a, b, a + 1]);
-            }
-            if r != rings - 1 {
-                indices.push([a + 1, b, b + 1]);
-            }
-        }
-    }
-    MeshInput {
-        positions,
-        normals: Some(normals),
-        indices,
-        material,
-        ..Default::default()
-    }
+/// Name of the scene materials that show the edited material.
+pub const EDITED: &str = "edited";
+
+/// Indices of the materials that show the edited one.
+pub fn edited_materials(scene: &Scene) -> Vec<usize> {
+    scene
+        .materials
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| m.name == EDITED)
+        .map(|(i, _)| i)
+        .collect()
 }
 
-/// Builds the preview scene of a job.
-pub fn build_scene(job: &ViewJob) -> Result<Scene, String> {
-    let env = match &job.env {
+/// The environment of a job.
+pub fn load_env(env: &EnvChoice) -> Result<Environment, String> {
+    Ok(match env {
         EnvChoice::Sky => {
             Environment::load(sky_path()).unwrap_or_else(|_| Environment::constant([1.0; 3]))
         }
         EnvChoice::White => Environment::constant([1.0; 3]),
         EnvChoice::File(p) => Environment::load(p).map_err(|e| e.to_string())?,
+    })
+}
+
+/// Builds the preview scene of a job: the object (materials named [`EDITED`] show the edited
+/// material) under the job's environment, seen by the job's camera.
+pub fn build_scene(job: &ViewJob) -> Result<Scene, String> {
+    let env = load_env(&job.env)?;
+    let builtin = |name: &str| {
+        let mut b = SceneBuilder::new(name);
+        let m = b.add_material(SceneMaterial::plain(
+            EDITED,
+            job.material.clone(),
+            MaterialSource::Extras,
+        ));
+        let grey = b.add_material(SceneMaterial::plain(
+            "floor",
+            MaterialDesc {
+                reflectance: Some([0.35; 3]),
+                ..MaterialDesc::default()
+            },
+            MaterialSource::Extras,
+        ));
+        (b, m, grey)
+    };
+    let floor = |material: u32| {
+        let (y, s) = (-1.0, 6.0);
+        MeshInput {
+            positions: vec![[-s, y, -s], [s, y, -s], [s, y, s], [-s, y, s]],
+            normals: Some(vec![[0.0, 1.0, 0.0]; 4]),
+            indices: vec![[0, 2, 1], [0, 3, 2]],
+            material,
+            ..Default::default()
+        }
     };
     let mut scene = match &job.object {
         PreviewObject::Sphere => {
-            let mut b = SceneBuilder::new("preview sphere");
-            let m = b.add_material(SceneMaterial::plain(
-                "edited",
-                job.material.clone(),
-                MaterialSource::Extras,
-            ));
-            let floor = b.add_material(SceneMaterial::plain(
-                "floor",
-                MaterialDesc {
-                    reflectance: Some([0.35; 3]),
-                    ..MaterialDesc::default()
-                },
-                MaterialSource::Extras,
-            ));
-            b.add_mesh(uv_sphere(48, 96, m))?;
-            let (y, s) = (-1.0, 6.0);
-            b.add_mesh(MeshInput {
-                positions: vec![[-s, y, -s], [s, y, -s], [s, y, s], [-s, y, s]],
-                normals: Some(vec![[0.0, 1.0, 0.0]; 4]),
-                indices: vec![[0, 2, 1], [0, 3, 2]],
-                material: floor,
-                ..Default::default()
-            })?;
+            let (mut b, m, grey) = builtin("preview sphere");
+            b.add_mesh(meshes::uv_sphere(48, 96, m))?;
+            b.add_mesh(floor(grey))?;
+            b.environment = env;
+            b.build()
+        }
+        PreviewObject::MaterialBall => {
+            let (mut b, m, grey) = builtin("preview material ball");
+            for mesh in meshes::material_ball(m, grey) {
+                b.add_mesh(mesh)?;
+            }
+            b.add_mesh(floor(grey))?;
+            b.environment = env;
+            b.build()
+        }
+        PreviewObject::Plane => {
+            let (mut b, m, _) = builtin("preview plane");
+            b.add_mesh(meshes::plane(m))?;
             b.environment = env;
             b.build()
         }
@@ -247,6 +329,7 @@ pub fn build_scene(job: &ViewJob) -> Result<Scene, String> {
             for m in &mut s.materials {
                 m.desc = job.material.clone();
                 m.source = MaterialSource::Extras;
+                m.name = EDITED.to_string();
             }
             s.environment = env;
             s
@@ -256,19 +339,22 @@ pub fn build_scene(job: &ViewJob) -> Result<Scene, String> {
     Ok(scene)
 }
 
-/// Accumulated sums → sRGB RGBA8: the per-pixel mean, then `specula_gpu::output::to_srgb8`
-/// (2^EV exposure, clamp, sRGB transfer), the same display transform as `specula render` PNGs.
-pub fn tonemap(sum: &[[f32; 4]], spp: u32, exposure: f32, out: &mut Vec<u8>) {
+/// Accumulated sums → the per-pixel mean (linear radiance).
+pub fn mean_image(sum: &[[f32; 4]], spp: u32) -> Vec<[f32; 3]> {
     let inv = 1.0 / spp.max(1) as f32;
-    let mean: Vec<[f32; 3]> = sum
-        .iter()
+    sum.iter()
         .map(|p| [p[0] * inv, p[1] * inv, p[2] * inv])
-        .collect();
+        .collect()
+}
+
+/// Linear radiance → sRGB RGBA8 through `specula_gpu::output::to_srgb8` (2^EV exposure, the
+/// tonemap curve, sRGB transfer), the same display transform as `specula render` PNGs.
+pub fn tonemap(mean: &[[f32; 3]], exposure: f32, curve: ToneChoice, out: &mut Vec<u8>) {
     let display = specula_gpu::output::Display {
         exposure,
-        ..Default::default()
+        tonemap: curve.into(),
     };
-    let rgb = specula_gpu::output::to_srgb8(&mean, display);
+    let rgb = specula_gpu::output::to_srgb8(mean, display);
     out.clear();
     for px in rgb.chunks_exact(3) {
         out.extend_from_slice(px);
@@ -279,14 +365,14 @@ pub fn tonemap(sum: &[[f32; 4]], spp: u32, exposure: f32, out: &mut Vec<u8>) {
 /// Samples per pixel of one slice (small: a new job waits at most one slice).
 pub const SLICE_SPP: u32 = 2;
 
-enum Msg {
+pub(crate) enum Msg {
     Image(ViewImage),
     Error(String),
 }
 
 /// The progressive path tracer on a worker thread.
 pub struct PathTracedViewport {
-    jobs: Sender<ViewJob>,
+    jobs: Sender<Command>,
     results: Receiver<Msg>,
     error: Option<String>,
 }
@@ -295,7 +381,7 @@ impl PathTracedViewport {
     /// Spawns the worker on `ctx` (clones of eframe's device and queue). `repaint` is called
     /// when an image is ready (e.g. `egui::Context::request_repaint`).
     pub fn new(ctx: GpuContext, repaint: impl Fn() + Send + 'static) -> Self {
-        let (jobs, job_rx) = channel::<ViewJob>();
+        let (jobs, job_rx) = channel::<Command>();
         let (tx, results) = channel();
         std::thread::Builder::new()
             .name("specula path tracer".into())
@@ -316,7 +402,11 @@ impl Viewport for PathTracedViewport {
 
     fn restart(&mut self, job: ViewJob) {
         self.error = None;
-        let _ = self.jobs.send(job);
+        let _ = self.jobs.send(Some(job));
+    }
+
+    fn stop(&mut self) {
+        let _ = self.jobs.send(None);
     }
 
     fn poll(&mut self) -> Option<ViewImage> {
@@ -335,28 +425,45 @@ impl Viewport for PathTracedViewport {
     }
 }
 
-/// Takes the newest of the queued jobs (`block`: wait for one).
-fn latest(rx: &Receiver<ViewJob>, block: bool, count: &mut u64) -> Result<Option<ViewJob>, ()> {
-    let mut job = if block {
-        let j = rx.recv().map_err(|_| ())?;
-        *count += 1;
-        Some(j)
-    } else {
-        None
-    };
+/// What the UI sends a worker: a job to render, or `None` = stop.
+pub(crate) type Command = Option<ViewJob>;
+
+/// Takes the newest of the queued commands without waiting (`Ok(None)`: nothing queued;
+/// `Err`: the UI side is gone). `count` counts the jobs received.
+pub(crate) fn latest(rx: &Receiver<Command>, count: &mut u64) -> Result<Option<Command>, ()> {
+    let mut newest = None;
     loop {
         match rx.try_recv() {
-            Ok(j) => {
-                *count += 1;
-                job = Some(j);
+            Ok(c) => {
+                *count += u64::from(c.is_some());
+                newest = Some(c);
             }
-            Err(TryRecvError::Empty) => return Ok(job),
+            Err(TryRecvError::Empty) => return Ok(newest),
             Err(TryRecvError::Disconnected) => return Err(()),
         }
     }
 }
 
-fn worker(ctx: GpuContext, rx: Receiver<ViewJob>, tx: Sender<Msg>, repaint: impl Fn()) {
+/// Waits for the next job (skipping stops), then takes any newer one; `None` when the UI
+/// side is gone.
+pub(crate) fn next_job(rx: &Receiver<Command>, count: &mut u64) -> Option<ViewJob> {
+    let mut job = None;
+    loop {
+        if job.is_none() {
+            let c = rx.recv().ok()?;
+            *count += u64::from(c.is_some());
+            job = c;
+        }
+        match latest(rx, count) {
+            Err(()) => return None,
+            Ok(Some(c)) => job = c,
+            Ok(None) if job.is_some() => return job,
+            Ok(None) => {}
+        }
+    }
+}
+
+fn worker(ctx: GpuContext, rx: Receiver<Command>, tx: Sender<Msg>, repaint: impl Fn()) {
     // One pipeline per specialisation, compiled on first use: lavapipe runs a kernel
     // specialised to the scene's BSDF kinds and tags several times faster than the generic one
     // and compiles it faster too (see docs/PERFORMANCE-render.md).
@@ -366,9 +473,9 @@ fn worker(ctx: GpuContext, rx: Receiver<ViewJob>, tx: Sender<Msg>, repaint: impl
     loop {
         let job = match pending.take() {
             Some(j) => j,
-            None => match latest(&rx, true, &mut received) {
-                Ok(Some(j)) => j,
-                _ => return,
+            None => match next_job(&rx, &mut received) {
+                Some(j) => j,
+                None => return,
             },
         };
         let result = (|| -> Result<Option<ViewJob>, String> {
@@ -415,12 +522,14 @@ fn worker(ctx: GpuContext, rx: Receiver<ViewJob>, tx: Sender<Msg>, repaint: impl
                 }
                 slices += 1;
                 sampling += stats.elapsed;
-                tonemap(&sum, spp, job.exposure, &mut rgba);
+                let mean = mean_image(&sum, spp);
+                tonemap(&mean, job.exposure, job.tonemap, &mut rgba);
                 let paths = f64::from(w) * f64::from(h) * f64::from(spp);
                 let msg = ViewImage {
                     width: w,
                     height: h,
-                    rgba: rgba.clone(),
+                    pixels: ViewPixels::Rgba(rgba.clone()),
+                    linear: job.linear.then(|| Arc::new(mean)),
                     spp,
                     elapsed: start.elapsed(),
                     msamples_per_s: paths / sampling.as_secs_f64().max(1e-9) / 1e6,
@@ -431,8 +540,9 @@ fn worker(ctx: GpuContext, rx: Receiver<ViewJob>, tx: Sender<Msg>, repaint: impl
                     return Ok(None);
                 }
                 repaint();
-                match latest(&rx, false, &mut received) {
-                    Ok(Some(next)) => return Ok(Some(next)),
+                match latest(&rx, &mut received) {
+                    // A new job restarts; a stop abandons this one.
+                    Ok(Some(next)) => return Ok(next),
                     Ok(None) => {}
                     Err(()) => return Ok(None),
                 }
@@ -455,7 +565,7 @@ mod tests {
 
     #[test]
     fn sphere_is_closed_and_the_scene_builds() {
-        let m = uv_sphere(8, 16, 0);
+        let m = meshes::uv_sphere(8, 16, 0);
         // Every vertex is on the unit sphere, normals equal positions.
         for p in &m.positions {
             let l = Vec3::from_array(*p).length();
@@ -463,18 +573,39 @@ mod tests {
         }
         // 2 triangles per quad, minus the degenerate ones at both poles.
         assert_eq!(m.indices.len(), (2 * 8 * 16 - 2 * 16) as usize);
-        let job = ViewJob {
-            material: MaterialDesc::default(),
-            camera: OrbitCamera::default(),
-            object: PreviewObject::Sphere,
+        let mut job = ViewJob {
             env: EnvChoice::White,
             width: 16,
             height: 16,
-            exposure: 0.0,
             max_spp: 1,
+            ..ViewJob::default()
         };
         let s = build_scene(&job).unwrap();
         assert_eq!(s.materials.len(), 2);
+        assert_eq!(edited_materials(&s), vec![0]);
+        for object in [PreviewObject::MaterialBall, PreviewObject::Plane] {
+            job.object = object;
+            let s = build_scene(&job).unwrap();
+            assert_eq!(edited_materials(&s), vec![0]);
+            assert!(s.triangle_count() > 0);
+        }
+    }
+
+    #[test]
+    fn orbit_camera_from_a_camera_reproduces_it() {
+        // An orbit camera built from a look-at camera gives back the same eye, view
+        // direction and field of view (up to f32 rounding of asin/atan2: 1e-4).
+        let c = Camera::look_at(
+            Vec3::new(1.0, 2.0, 3.0),
+            Vec3::new(0.0, 0.5, 0.0),
+            Vec3::Y,
+            0.7,
+        );
+        let o = OrbitCamera::from_camera(&c, Vec3::new(0.0, 0.5, 0.0));
+        let back = o.camera();
+        assert!((back.position - c.position).length() < 1e-4, "{back:?}");
+        assert!((back.forward - c.forward).length() < 1e-4);
+        assert_eq!(back.yfov, 0.7);
     }
 
     #[test]
@@ -491,12 +622,8 @@ mod tests {
     #[test]
     fn tonemap_maps_black_and_bright() {
         let mut out = Vec::new();
-        tonemap(
-            &[[0.0; 4], [1e9, 1e9, 1e9, 0.0], [f32::NAN, 0.0, 0.0, 0.0]],
-            1,
-            0.0,
-            &mut out,
-        );
+        let mean = mean_image(&[[0.0; 4], [1e9, 1e9, 1e9, 0.0], [f32::NAN, 0.0, 0.0, 0.0]], 1);
+        tonemap(&mean, 0.0, ToneChoice::Filmic, &mut out);
         assert_eq!(&out[0..4], &[0, 0, 0, 255]);
         assert_eq!(out[4], 255);
         assert_eq!(out[8], 0);

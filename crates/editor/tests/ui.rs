@@ -216,3 +216,95 @@ fn invalid_combination_is_refused_with_the_schema_message() {
             .contains("`multiscatter`")
     );
 }
+
+#[test]
+fn mode_switch_and_split_view() {
+    use specula_editor::panes::{Slot, SplitMode, ViewMode};
+    let mut h = harness(gold());
+    // Raster is the default; the switch goes to path traced and back.
+    assert_eq!(h.state().mode, ViewMode::Raster);
+    assert_eq!(h.state().shown_panes(), ((ViewMode::Raster, Slot::A), None));
+    h.get_by_label("Path traced").click();
+    h.run();
+    assert_eq!(h.state().mode, ViewMode::PathTraced);
+    assert_eq!(
+        h.state().shown_panes(),
+        ((ViewMode::PathTraced, Slot::A), None)
+    );
+
+    // Split A | B: materials side by side in the chosen mode; Copy and Swap fill slot B.
+    choose(&mut h, "Split", "A | B materials");
+    assert_eq!(h.state().split, SplitMode::Materials);
+    assert_eq!(
+        h.state().shown_panes(),
+        (
+            (ViewMode::PathTraced, Slot::A),
+            Some((ViewMode::PathTraced, Slot::B))
+        )
+    );
+    h.get_by_label("Copy A→B").click();
+    h.run();
+    assert_eq!(h.state().material_b, h.state().material);
+    h.get_by_role_and_label(Role::Slider, "Roughness α")
+        .set_value_accesskit(0.3);
+    h.run();
+    let (a, b) = (h.state().material.clone(), h.state().material_b.clone());
+    assert_eq!(a.alpha, [0.3, 0.3]);
+    assert_eq!(b.alpha, [0.04, 0.04]);
+    h.get_by_label("Swap A↔B").click();
+    h.run();
+    assert_eq!(h.state().material, b);
+    assert_eq!(h.state().material_b, a);
+    // The swap is one undo step of A.
+    h.get_by_label("Undo").click();
+    h.run();
+    assert_eq!(h.state().material, a);
+
+    // The divider follows a drag: +100 points moves it by 100 / viewport width.
+    let rect = h.state().viewport_rect.expect("viewport drawn");
+    let before = h.state().divider;
+    let start = egui::pos2(rect.min.x + before * rect.width(), rect.center().y);
+    h.drag_at(start);
+    h.run();
+    h.hover_at(start + egui::vec2(50.0, 0.0));
+    h.run();
+    h.hover_at(start + egui::vec2(100.0, 0.0));
+    h.run();
+    h.drop_at(start + egui::vec2(100.0, 0.0));
+    h.run();
+    let moved = h.state().divider - before;
+    // egui reports the whole pointer motion as drag deltas (f32 positions: 1e-4 slack).
+    assert!(
+        (moved - 100.0 / rect.width()).abs() < 1e-4,
+        "divider moved by {moved}, expected {}",
+        100.0 / rect.width()
+    );
+    // The drag moved the divider, not the camera.
+    assert_eq!(h.state().camera, specula_editor::viewport::OrbitCamera::default());
+
+    // Raster | path traced of material A.
+    choose(&mut h, "Split", "Raster | Path traced");
+    assert_eq!(
+        h.state().shown_panes(),
+        (
+            (ViewMode::Raster, Slot::A),
+            Some((ViewMode::PathTraced, Slot::A))
+        )
+    );
+}
+
+#[test]
+fn preview_objects_tonemap_and_background() {
+    use specula_editor::viewport::{PreviewObject, ToneChoice};
+    let mut h = harness(gold());
+    h.get_by_label("View").click();
+    h.run();
+    h.get_by_label("Material ball").click();
+    h.run();
+    assert_eq!(h.state().object, PreviewObject::MaterialBall);
+    choose(&mut h, "Tonemap", "Clamp");
+    assert_eq!(h.state().tonemap, ToneChoice::Clamp);
+    h.get_by_label("Background").click();
+    h.run();
+    assert!(!h.state().background);
+}
