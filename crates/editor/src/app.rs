@@ -134,7 +134,7 @@ pub struct EditorApp {
     pub split: SplitMode,
     /// The split's divider, as a fraction of the viewport's width.
     pub divider: f32,
-    /// Material B of the A | B split (the panel edits A; "Swap A↔B" edits B).
+    /// Material B of the A | B split (the panel edits A; "Swap A/B" edits B).
     pub material_b: MaterialDesc,
     /// Render resolution relative to the viewport's pixels.
     pub resolution_scale: f32,
@@ -487,6 +487,7 @@ impl EditorApp {
                     if ui.selectable_label(self.object == o, name).clicked() {
                         self.object = o;
                         self.frame_object();
+                        ui.close();
                     }
                 }
                 if let PreviewObject::Gltf(p) = &self.object {
@@ -565,7 +566,7 @@ impl EditorApp {
 
     /// The viewport's toolbar: mode, split, A/B slots, environment.
     fn viewport_toolbar(&mut self, ui: &mut Ui) {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label("Viewport");
             for m in [ViewMode::Raster, ViewMode::PathTraced] {
                 ui.selectable_value(&mut self.mode, m, m.label());
@@ -580,14 +581,14 @@ impl EditorApp {
                 });
             if self.split == SplitMode::Materials {
                 if ui
-                    .button("Copy A→B")
+                    .button("Copy A to B")
                     .on_hover_text("B becomes the edited material A")
                     .clicked()
                 {
                     self.material_b = self.material.clone();
                 }
                 if ui
-                    .button("Swap A↔B")
+                    .button("Swap A/B")
                     .on_hover_text("the panel edits A: swap to edit B")
                     .clicked()
                 {
@@ -595,8 +596,7 @@ impl EditorApp {
                 }
             }
         });
-        ui.horizontal(|ui| {
-            ui.label("Environment");
+        ui.horizontal_wrapped(|ui| {
             let name = match &self.env {
                 EnvChoice::Sky => "Sky (generated)".to_string(),
                 EnvChoice::White => "White furnace".to_string(),
@@ -604,7 +604,7 @@ impl EditorApp {
                     .file_name()
                     .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into()),
             };
-            egui::ComboBox::from_id_salt("environment")
+            egui::ComboBox::from_label("Environment")
                 .selected_text(name)
                 .show_ui(ui, |ui| {
                     ui.selectable_value(&mut self.env, EnvChoice::Sky, "Sky (generated)");
@@ -664,9 +664,9 @@ impl EditorApp {
             let h = ui
                 .interact(handle, id, egui::Sense::drag())
                 .on_hover_cursor(egui::CursorIcon::ResizeHorizontal);
-            if h.dragged() {
-                self.divider =
-                    (self.divider + h.drag_delta().x / rect.width().max(1.0)).clamp(0.02, 0.98);
+            // The divider follows the pointer while dragged.
+            if let (true, Some(p)) = (h.dragged(), h.interact_pointer_pos()) {
+                self.divider = ((p.x - rect.min.x) / rect.width().max(1.0)).clamp(0.02, 0.98);
                 split_x = rect.min.x + self.divider * rect.width();
             }
         }

@@ -242,7 +242,7 @@ fn mode_switch_and_split_view() {
             Some((ViewMode::PathTraced, Slot::B))
         )
     );
-    h.get_by_label("Copy A→B").click();
+    h.get_by_label("Copy A to B").click();
     h.run();
     assert_eq!(h.state().material_b, h.state().material);
     h.get_by_role_and_label(Role::Slider, "Roughness α")
@@ -251,7 +251,7 @@ fn mode_switch_and_split_view() {
     let (a, b) = (h.state().material.clone(), h.state().material_b.clone());
     assert_eq!(a.alpha, [0.3, 0.3]);
     assert_eq!(b.alpha, [0.04, 0.04]);
-    h.get_by_label("Swap A↔B").click();
+    h.get_by_label("Swap A/B").click();
     h.run();
     assert_eq!(h.state().material, b);
     assert_eq!(h.state().material_b, a);
@@ -273,7 +273,7 @@ fn mode_switch_and_split_view() {
     h.drop_at(start + egui::vec2(100.0, 0.0));
     h.run();
     let moved = h.state().divider - before;
-    // egui reports the whole pointer motion as drag deltas (f32 positions: 1e-4 slack).
+    // The divider follows the pointer (f32 positions: 1e-4 slack).
     assert!(
         (moved - 100.0 / rect.width()).abs() < 1e-4,
         "divider moved by {moved}, expected {}",
@@ -304,7 +304,8 @@ fn preview_objects_tonemap_and_background() {
     assert_eq!(h.state().object, PreviewObject::MaterialBall);
     choose(&mut h, "Tonemap", "Clamp");
     assert_eq!(h.state().tonemap, ToneChoice::Clamp);
-    h.get_by_label("Background").click();
+    assert!(h.state().background);
+    h.get_by_role_and_label(Role::CheckBox, "Background").click();
     h.run();
     assert!(!h.state().background);
 }
