@@ -596,33 +596,35 @@ impl EditorApp {
                 }
             }
         });
-        ui.horizontal_wrapped(|ui| {
-            let name = match &self.env {
-                EnvChoice::Sky => "Sky (generated)".to_string(),
-                EnvChoice::White => "White furnace".to_string(),
-                EnvChoice::File(p) => p
-                    .file_name()
-                    .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into()),
-            };
-            egui::ComboBox::from_label("Environment")
-                .selected_text(name)
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut self.env, EnvChoice::Sky, "Sky (generated)");
-                    ui.selectable_value(&mut self.env, EnvChoice::White, "White furnace");
-                });
-            ui.add(egui::Slider::new(&mut self.exposure, -8.0..=8.0).text("Exposure (EV)"));
-            egui::ComboBox::from_label("Tonemap")
-                .selected_text(match self.tonemap {
-                    ToneChoice::Filmic => "Filmic",
-                    ToneChoice::Clamp => "Clamp",
-                })
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut self.tonemap, ToneChoice::Filmic, "Filmic");
-                    ui.selectable_value(&mut self.tonemap, ToneChoice::Clamp, "Clamp");
-                });
-            ui.checkbox(&mut self.background, "Background");
-            ui.add(egui::Slider::new(&mut self.resolution_scale, 0.125..=1.0).text("Resolution"));
-        });
+    }
+
+    /// The environment panel: lighting, exposure, tonemap, background, resolution.
+    fn environment_ui(&mut self, ui: &mut Ui) {
+        let name = match &self.env {
+            EnvChoice::Sky => "Sky (generated)".to_string(),
+            EnvChoice::White => "White furnace".to_string(),
+            EnvChoice::File(p) => p
+                .file_name()
+                .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into()),
+        };
+        egui::ComboBox::from_label("Environment")
+            .selected_text(name)
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut self.env, EnvChoice::Sky, "Sky (generated)");
+                ui.selectable_value(&mut self.env, EnvChoice::White, "White furnace");
+            });
+        ui.add(egui::Slider::new(&mut self.exposure, -8.0..=8.0).text("Exposure (EV)"));
+        egui::ComboBox::from_label("Tonemap")
+            .selected_text(match self.tonemap {
+                ToneChoice::Filmic => "Filmic",
+                ToneChoice::Clamp => "Clamp",
+            })
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut self.tonemap, ToneChoice::Filmic, "Filmic");
+                ui.selectable_value(&mut self.tonemap, ToneChoice::Clamp, "Clamp");
+            });
+        ui.checkbox(&mut self.background, "Background");
+        ui.add(egui::Slider::new(&mut self.resolution_scale, 0.125..=1.0).text("Resolution"));
     }
 
     /// The job of slot `slot` at `rect`'s size.
@@ -918,6 +920,15 @@ impl EditorApp {
                             (r.height() * ppp).round()
                         );
                     }
+                    let key = self.shown_panes().0;
+                    if let Some(j) = self
+                        .gpu
+                        .as_ref()
+                        .and_then(|g| g.panes.get(&key))
+                        .and_then(|p| p.job())
+                    {
+                        println!("viewport_image {} {} {}", j.width, j.height, key.0.label());
+                    }
                     if let Some(b) = &plan_bench {
                         println!(
                             "ui frames {} frame_interval_ms mean {:.1} p95 {:.1}",
@@ -996,6 +1007,9 @@ impl EditorApp {
                     self.file_row(ui);
                     ui.separator();
                     self.material_ui(ui);
+                    ui.separator();
+                    ui.heading("Environment");
+                    self.environment_ui(ui);
                 });
             });
         egui::Panel::right("plots")

@@ -4,11 +4,12 @@ use anyhow::{Context, bail};
 use clap::Parser;
 use eframe::{egui, egui_wgpu, wgpu};
 use specula_editor::app::{EditBench, ScreenshotPlan};
+use specula_editor::panes::ViewMode;
 use specula_editor::{EditorApp, files};
 use std::path::PathBuf;
 use std::sync::Arc;
 
-/// Specula's material editor: tweak a material and watch it path traced live.
+/// Specula's material editor: tweak a material and watch it live (raster or path traced).
 #[derive(Parser, Debug)]
 #[command(version)]
 struct Args {
@@ -32,9 +33,32 @@ struct Args {
     /// edits one per frame) and print frame times, latency and resident memory.
     #[arg(long, requires = "screenshot")]
     bench_edits: Option<u32>,
+    /// Viewport renderer (default: the saved choice, raster for a fresh start).
+    #[arg(long, value_enum)]
+    mode: Option<ModeArg>,
+    /// Render resolution relative to the viewport's pixels, 0.125 to 1.
+    #[arg(long, value_parser = parse_resolution)]
+    resolution: Option<f32>,
     /// Window size in points, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x800")]
     size: String,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum ModeArg {
+    Raster,
+    PathTraced,
+}
+
+fn parse_resolution(s: &str) -> Result<f32, String> {
+    let v: f32 = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number (allowed: 0.125 to 1)"))?;
+    if (0.125..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is out of range (allowed: 0.125 to 1)"))
+    }
 }
 
 fn parse_size(s: &str) -> anyhow::Result<[f32; 2]> {
@@ -73,6 +97,7 @@ fn main() -> anyhow::Result<()> {
     let frames = args.frames;
     let bench_edits = args.bench_edits;
     let (scene, env) = (args.scene.clone(), args.env.clone());
+    let (mode, resolution) = (args.mode, args.resolution);
 
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
     // The path tracer binds 9 storage buffers (more than wgpu's default limit of 8): ask for
@@ -112,6 +137,14 @@ fn main() -> anyhow::Result<()> {
             };
             if let Some(m) = material {
                 app.material = m;
+            }
+            match mode {
+                Some(ModeArg::Raster) => app.mode = ViewMode::Raster,
+                Some(ModeArg::PathTraced) => app.mode = ViewMode::PathTraced,
+                None => {}
+            }
+            if let Some(r) = resolution {
+                app.resolution_scale = r;
             }
             if let Some(p) = scene {
                 app.open_path(&p);

@@ -230,7 +230,8 @@ fn upload(rs: &egui_wgpu::RenderState, pane: &mut Pane, img: &ViewImage) {
                     mip_level_count: 1,
                     sample_count: 1,
                     dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::Rgba8UnormSrgb,
+                    // sRGB-encoded bytes, sampled as such by egui (see `VIEW_FORMAT`).
+                    format: crate::raster_view::VIEW_FORMAT,
                     usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
                     view_formats: &[],
                 });

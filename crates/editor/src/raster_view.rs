@@ -22,8 +22,11 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::time::Instant;
 
-/// Format of the texture the raster viewport hands to egui.
-pub const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Format of the texture the raster viewport hands to egui: egui 0.37 samples user textures
+/// as sRGB-encoded values (its shader multiplies and blends in gamma space), so the texture
+/// holds the encoded bytes in a plain `Unorm` format and the display pass encodes in the
+/// shader (an `*Srgb` view would hand egui linear values: a too-dark image).
+pub const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 /// The raster viewport (see the module docs).
 pub struct RasterViewport {
@@ -194,7 +197,7 @@ fn frame(
         pixels: ViewPixels::Texture(s.texture.clone()),
         linear,
         spp: 1,
-        elapsed: start.elapsed(),
+        elapsed: frame_time,
         msamples_per_s: f64::from(w) * f64::from(h) / frame_time.as_secs_f64().max(1e-9) / 1e6,
         slices: 1,
         job: received,

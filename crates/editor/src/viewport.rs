@@ -207,7 +207,7 @@ impl Default for ViewJob {
 pub enum ViewPixels {
     /// sRGB RGBA8, row-major (uploaded by the UI thread).
     Rgba(Vec<u8>),
-    /// A texture the renderer drew into on the shared device (`Rgba8UnormSrgb`, sampled by
+    /// A texture the renderer drew into on the shared device (`raster_view::VIEW_FORMAT`, sampled by
     /// egui directly; later frames may overwrite it in queue order).
     Texture(wgpu::Texture),
 }
