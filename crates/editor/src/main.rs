@@ -4,7 +4,7 @@ use anyhow::{Context, bail};
 use clap::Parser;
 use eframe::{egui, egui_wgpu, wgpu};
 use specula_editor::app::{EditBench, ScreenshotPlan};
-use specula_editor::panes::ViewMode;
+use specula_editor::panes::{SplitMode, ViewMode};
 use specula_editor::{EditorApp, files};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -36,6 +36,9 @@ struct Args {
     /// Viewport renderer (default: the saved choice, raster for a fresh start).
     #[arg(long, value_enum)]
     mode: Option<ModeArg>,
+    /// Split view: none, materials A | B, or raster | path traced.
+    #[arg(long, value_enum)]
+    split: Option<SplitArg>,
     /// Render resolution relative to the viewport's pixels, 0.125 to 1.
     #[arg(long, value_parser = parse_resolution)]
     resolution: Option<f32>,
@@ -48,6 +51,13 @@ struct Args {
 enum ModeArg {
     Raster,
     PathTraced,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum SplitArg {
+    Off,
+    Materials,
+    Renderers,
 }
 
 fn parse_resolution(s: &str) -> Result<f32, String> {
@@ -97,7 +107,7 @@ fn main() -> anyhow::Result<()> {
     let frames = args.frames;
     let bench_edits = args.bench_edits;
     let (scene, env) = (args.scene.clone(), args.env.clone());
-    let (mode, resolution) = (args.mode, args.resolution);
+    let (mode, resolution, split) = (args.mode, args.resolution, args.split);
 
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
     // The path tracer binds 9 storage buffers (more than wgpu's default limit of 8): ask for
@@ -141,6 +151,12 @@ fn main() -> anyhow::Result<()> {
             match mode {
                 Some(ModeArg::Raster) => app.mode = ViewMode::Raster,
                 Some(ModeArg::PathTraced) => app.mode = ViewMode::PathTraced,
+                None => {}
+            }
+            match split {
+                Some(SplitArg::Off) => app.split = SplitMode::Off,
+                Some(SplitArg::Materials) => app.split = SplitMode::Materials,
+                Some(SplitArg::Renderers) => app.split = SplitMode::Renderers,
                 None => {}
             }
             if let Some(r) = resolution {
