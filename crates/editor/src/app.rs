@@ -2,15 +2,15 @@
 //! viewport plumbing. Panels are small structs with `ui(&mut self, ui, …)` (egui demo style);
 //! the persisted state is `#[serde(default)]` and transient fields are `#[serde(skip)]`.
 
+use crate::compare::{ErrorPoint, ErrorSeries, relative_rmse};
 use crate::files::{self, FileKind};
 use crate::history::History;
 use crate::material_panel::{MaterialPanel, validate};
+pub use crate::panes::ViewStats;
+use crate::panes::{GpuView, PaneKey, Slot, SplitMode, ViewMode};
+use crate::plots::PlotKind;
 use crate::plots::PlotsPanel;
 use crate::presets::{GROUPS, PRESETS};
-use crate::compare::{ErrorPoint, ErrorSeries, relative_rmse};
-use crate::panes::{GpuView, PaneKey, Slot, SplitMode, ViewMode};
-pub use crate::panes::ViewStats;
-use crate::plots::PlotKind;
 use crate::viewport::{EnvChoice, OrbitCamera, PreviewObject, ToneChoice, ViewJob};
 use eframe::{egui, egui_wgpu};
 use egui::{Key, KeyboardShortcut, Modifiers, Ui};
@@ -247,10 +247,11 @@ impl EditorApp {
             return false;
         };
         let (l, r) = self.shown_panes();
-        [Some(l), r]
-            .into_iter()
-            .flatten()
-            .all(|k| g.panes.get(&k).is_some_and(|p| p.current && p.last.is_some()))
+        [Some(l), r].into_iter().flatten().all(|k| {
+            g.panes
+                .get(&k)
+                .is_some_and(|p| p.current && p.last.is_some())
+        })
     }
 
     /// Swaps materials A and B (one undo step for A).
@@ -721,7 +722,10 @@ impl EditorApp {
             update_error(gpu, &changed, &mut self.error_series);
         }
         let sides = [
-            (left, egui::Rect::from_min_max(rect.min, egui::pos2(split_x, rect.max.y))),
+            (
+                left,
+                egui::Rect::from_min_max(rect.min, egui::pos2(split_x, rect.max.y)),
+            ),
             (
                 right.unwrap_or(left),
                 egui::Rect::from_min_max(egui::pos2(split_x, rect.min.y), rect.max),
@@ -881,14 +885,12 @@ impl EditorApp {
             ps.len() == shown.iter().flatten().count()
                 && ps.iter().all(|(mode, p)| {
                     p.current
-                        && p.last.is_some_and(|s| {
-                            *mode == ViewMode::Raster || s.slices >= plan.frames
-                        })
+                        && p.last
+                            .is_some_and(|s| *mode == ViewMode::Raster || s.slices >= plan.frames)
                 })
         });
-        let ready = all_ready
-            || gpu_failed
-            || (self.gpu.is_none() && plan.ui_frames >= plan.frames);
+        let ready =
+            all_ready || gpu_failed || (self.gpu.is_none() && plan.ui_frames >= plan.frames);
         if ready && !plan.requested {
             plan.requested = true;
             let slot = plan.image.clone();

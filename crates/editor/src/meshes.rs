@@ -205,7 +205,10 @@ mod tests {
             winds_outward(m);
             for p in &m.positions {
                 // The box [-1, 1]³ (the plane reaches 1.2 in x and z by design).
-                assert!(p[1].abs() <= 1.0 + 1e-5 && p[0].abs() <= 1.2 + 1e-5, "{p:?}");
+                assert!(
+                    p[1].abs() <= 1.0 + 1e-5 && p[0].abs() <= 1.2 + 1e-5,
+                    "{p:?}"
+                );
             }
             for t in &m.indices {
                 assert!(t.iter().all(|&i| (i as usize) < m.positions.len()));

@@ -13,10 +13,10 @@ use glam::Vec3;
 use specula_brdf::MaterialDesc;
 use specula_gpu::GpuContext;
 use specula_gpu::pathtrace::{Budget, GpuScene, KernelSpec, PathTracer, RenderSettings};
+use specula_lighting::tonemap::Tonemap;
 use specula_scene::{
     Camera, Environment, MaterialSource, MeshInput, Scene, SceneBuilder, SceneMaterial,
 };
-use specula_lighting::tonemap::Tonemap;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
@@ -87,7 +87,11 @@ impl OrbitCamera {
         let back = -f;
         Self {
             yaw: back.x.atan2(back.z),
-            pitch: back.y.clamp(-1.0, 1.0).asin().clamp(-PITCH_LIMIT, PITCH_LIMIT),
+            pitch: back
+                .y
+                .clamp(-1.0, 1.0)
+                .asin()
+                .clamp(-PITCH_LIMIT, PITCH_LIMIT),
             distance,
             target: (camera.position + f * distance).to_array(),
             yfov: camera.yfov,
@@ -622,7 +626,10 @@ mod tests {
     #[test]
     fn tonemap_maps_black_and_bright() {
         let mut out = Vec::new();
-        let mean = mean_image(&[[0.0; 4], [1e9, 1e9, 1e9, 0.0], [f32::NAN, 0.0, 0.0, 0.0]], 1);
+        let mean = mean_image(
+            &[[0.0; 4], [1e9, 1e9, 1e9, 0.0], [f32::NAN, 0.0, 0.0, 0.0]],
+            1,
+        );
         tonemap(&mean, 0.0, ToneChoice::Filmic, &mut out);
         assert_eq!(&out[0..4], &[0, 0, 0, 255]);
         assert_eq!(out[4], 255);

@@ -80,13 +80,23 @@ fn raster_viewport_matches_headless_specula_raster() {
             .arg(&material)
             .arg("--scene")
             .arg(&scene)
-            .args(["--mode", "raster", "--resolution", "1", "--size", "1280x800"])
+            .args([
+                "--mode",
+                "raster",
+                "--resolution",
+                "1",
+                "--size",
+                "1280x800",
+            ])
             .output()
             .expect("running specula-editor"),
     );
     let rect = numbers(&stdout, "viewport ");
     let size = numbers(&stdout, "viewport_image ");
-    assert!(stdout.contains("viewport_image") && stdout.contains("Raster"), "{stdout}");
+    assert!(
+        stdout.contains("viewport_image") && stdout.contains("Raster"),
+        "{stdout}"
+    );
     let (x0, y0, w, h) = (rect[0], rect[1], size[0], size[1]);
     // The image fills the viewport 1:1 (resolution 1, 1 pixel per point under Xvfb).
     assert!(
@@ -135,10 +145,17 @@ fn raster_viewport_matches_headless_specula_raster() {
     let n = diffs.len() as f64;
     let mean = diffs.iter().map(|&d| f64::from(d)).sum::<f64>() / n;
     let within = diffs.iter().filter(|&&d| d <= 8).count() as f64 / n;
-    eprintln!("mean |diff| {mean:.3}, {:.2}% within 8 levels", within * 100.0);
+    eprintln!(
+        "mean |diff| {mean:.3}, {:.2}% within 8 levels",
+        within * 100.0
+    );
     assert!(sum_ref as f64 / n > 20.0, "the reference is (nearly) black");
     assert!(mean < 2.0, "mean |diff| {mean:.3} levels (bound 2)");
-    assert!(within > 0.95, "only {:.2}% of channels within 8 levels", within * 100.0);
+    assert!(
+        within > 0.95,
+        "only {:.2}% of channels within 8 levels",
+        within * 100.0
+    );
 }
 
 #[test]
@@ -153,7 +170,14 @@ fn path_traced_screenshot_viewport_is_not_empty() {
         &editor(dir.path())
             .args(["--screenshot"])
             .arg(&out)
-            .args(["--frames", "1", "--size", "900x560", "--mode", "path-traced"])
+            .args([
+                "--frames",
+                "1",
+                "--size",
+                "900x560",
+                "--mode",
+                "path-traced",
+            ])
             .output()
             .expect("running specula-editor"),
     );

@@ -280,7 +280,10 @@ fn mode_switch_and_split_view() {
         100.0 / rect.width()
     );
     // The drag moved the divider, not the camera.
-    assert_eq!(h.state().camera, specula_editor::viewport::OrbitCamera::default());
+    assert_eq!(
+        h.state().camera,
+        specula_editor::viewport::OrbitCamera::default()
+    );
 
     // Raster | path traced of material A.
     choose(&mut h, "Split", "Raster | Path traced");
@@ -305,7 +308,8 @@ fn preview_objects_tonemap_and_background() {
     choose(&mut h, "Tonemap", "Clamp");
     assert_eq!(h.state().tonemap, ToneChoice::Clamp);
     assert!(h.state().background);
-    h.get_by_role_and_label(Role::CheckBox, "Background").click();
+    h.get_by_role_and_label(Role::CheckBox, "Background")
+        .click();
     h.run();
     assert!(!h.state().background);
 }
