@@ -23,27 +23,34 @@ pub fn uv_sphere(rings: u32, segments: u32, material: u32) -> MeshInput {
             normals.push(n);
         }
     }
-    let row = segments + 1;
+    MeshInput {
+        positions,
+        normals: Some(normals),
+        indices: grid_indices(rings, segments, true),
+        material,
+        ..Default::default()
+    }
+}
+
+/// Two triangles per cell of a (`rows` + 1) × (`cols` + 1) vertex grid, wound outward for the
+/// sphere and torus parametrisations; `poles` drops the degenerate triangle of each cell in
+/// the first and last row (a UV sphere's poles).
+fn grid_indices(rows: u32, cols: u32, poles: bool) -> Vec<[u32; 3]> {
+    let row = cols + 1;
     let mut indices = Vec::new();
-    for r in 0..rings {
-        for s in 0..segments {
-            let a = r * row + s;
+    for r in 0..rows {
+        for c in 0..cols {
+            let a = r * row + c;
             let b = a + row;
-            if r != 0 {
+            if !(poles && r == 0) {
                 indices.push([a, b, a + 1]);
             }
-            if r != rings - 1 {
+            if !(poles && r == rows - 1) {
                 indices.push([a + 1, b, b + 1]);
             }
         }
     }
-    MeshInput {
-        positions,
-        normals: Some(normals),
-        indices,
-        material,
-        ..Default::default()
-    }
+    indices
 }
 
 /// `m` scaled by `scale`, rotated by `rot` and moved by `offset` (normals rotated).
@@ -75,20 +82,10 @@ pub fn torus(major: f32, minor: f32, rings: u32, segments: u32, material: u32) -
             normals.push(n.to_array());
         }
     }
-    let row = segments + 1;
-    let mut indices = Vec::new();
-    for i in 0..rings {
-        for j in 0..segments {
-            let a = i * row + j;
-            let b = a + row;
-            indices.push([a, b, a + 1]);
-            indices.push([a + 1, b, b + 1]);
-        }
-    }
     MeshInput {
         positions,
         normals: Some(normals),
-        indices,
+        indices: grid_indices(rings, segments, false),
         material,
         ..Default::default()
     }

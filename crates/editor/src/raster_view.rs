@@ -13,13 +13,13 @@
 //! HDR target back.
 
 use crate::viewport::{
-    Command, Msg, ToneChoice, ViewImage, ViewJob, ViewPixels, Viewport, build_scene,
+    Command, Msg, ToneChoice, ViewImage, ViewJob, ViewPixels, WorkerViewport, build_scene,
     edited_materials, next_job,
 };
 use specula_gpu::GpuContext;
 use specula_gpu::raster::{RasterSettings, Rasterizer};
 use std::sync::Arc;
-use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::mpsc::{Receiver, Sender};
 use std::time::Instant;
 
 /// Format of the texture the raster viewport hands to egui: egui 0.37 samples user textures
@@ -29,57 +29,19 @@ use std::time::Instant;
 pub const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 /// The raster viewport (see the module docs).
-pub struct RasterViewport {
-    jobs: Sender<Command>,
-    results: Receiver<Msg>,
-    error: Option<String>,
-}
+pub struct RasterViewport;
 
 impl RasterViewport {
     /// Spawns the worker on `ctx` (clones of eframe's device and queue). `repaint` is called
     /// when a frame is ready.
-    pub fn new(ctx: GpuContext, repaint: impl Fn() + Send + 'static) -> Self {
-        let (jobs, job_rx) = channel::<Command>();
-        let (tx, results) = channel();
-        std::thread::Builder::new()
-            .name("specula rasterizer".into())
-            .spawn(move || worker(ctx, job_rx, tx, repaint))
-            .expect("spawning the rasterizer thread");
-        Self {
-            jobs,
-            results,
-            error: None,
-        }
-    }
-}
-
-impl Viewport for RasterViewport {
-    fn name(&self) -> &'static str {
-        "Raster"
-    }
-
-    fn restart(&mut self, job: ViewJob) {
-        self.error = None;
-        let _ = self.jobs.send(Some(job));
-    }
-
-    fn stop(&mut self) {
-        let _ = self.jobs.send(None);
-    }
-
-    fn poll(&mut self) -> Option<ViewImage> {
-        let mut newest = None;
-        while let Ok(m) = self.results.try_recv() {
-            match m {
-                Msg::Image(i) => newest = Some(i),
-                Msg::Error(e) => self.error = Some(e),
-            }
-        }
-        newest
-    }
-
-    fn error(&self) -> Option<&str> {
-        self.error.as_deref()
+    #[expect(
+        clippy::new_ret_no_self,
+        reason = "a constructor of the worker viewport"
+    )]
+    pub fn new(ctx: GpuContext, repaint: impl Fn() + Send + 'static) -> WorkerViewport {
+        WorkerViewport::spawn("Raster", "specula rasterizer", move |rx, tx| {
+            worker(ctx, rx, tx, repaint)
+        })
     }
 }
 

@@ -374,24 +374,30 @@ pub(crate) enum Msg {
     Error(String),
 }
 
-/// The progressive path tracer on a worker thread.
-pub struct PathTracedViewport {
+/// A renderer on its own worker thread: jobs go in over a channel, images and errors come
+/// back over another; the UI side never waits.
+pub struct WorkerViewport {
+    name: &'static str,
     jobs: Sender<Command>,
     results: Receiver<Msg>,
     error: Option<String>,
 }
 
-impl PathTracedViewport {
-    /// Spawns the worker on `ctx` (clones of eframe's device and queue). `repaint` is called
-    /// when an image is ready (e.g. `egui::Context::request_repaint`).
-    pub fn new(ctx: GpuContext, repaint: impl Fn() + Send + 'static) -> Self {
+impl WorkerViewport {
+    /// Spawns `body(commands, results)` on a thread called `thread`.
+    pub(crate) fn spawn(
+        name: &'static str,
+        thread: &str,
+        body: impl FnOnce(Receiver<Command>, Sender<Msg>) + Send + 'static,
+    ) -> Self {
         let (jobs, job_rx) = channel::<Command>();
         let (tx, results) = channel();
         std::thread::Builder::new()
-            .name("specula path tracer".into())
-            .spawn(move || worker(ctx, job_rx, tx, repaint))
-            .expect("spawning the path-tracer thread");
+            .name(thread.into())
+            .spawn(move || body(job_rx, tx))
+            .expect("spawning a viewport worker thread");
         Self {
+            name,
             jobs,
             results,
             error: None,
@@ -399,9 +405,9 @@ impl PathTracedViewport {
     }
 }
 
-impl Viewport for PathTracedViewport {
+impl Viewport for WorkerViewport {
     fn name(&self) -> &'static str {
-        "Path traced"
+        self.name
     }
 
     fn restart(&mut self, job: ViewJob) {
@@ -415,17 +421,34 @@ impl Viewport for PathTracedViewport {
 
     fn poll(&mut self) -> Option<ViewImage> {
         let mut newest = None;
-        loop {
-            match self.results.try_recv() {
-                Ok(Msg::Image(i)) => newest = Some(i),
-                Ok(Msg::Error(e)) => self.error = Some(e),
-                Err(_) => return newest,
+        while let Ok(m) = self.results.try_recv() {
+            match m {
+                Msg::Image(i) => newest = Some(i),
+                Msg::Error(e) => self.error = Some(e),
             }
         }
+        newest
     }
 
     fn error(&self) -> Option<&str> {
         self.error.as_deref()
+    }
+}
+
+/// The progressive path tracer on a worker thread.
+pub struct PathTracedViewport;
+
+impl PathTracedViewport {
+    /// Spawns the worker on `ctx` (clones of eframe's device and queue). `repaint` is called
+    /// when an image is ready (e.g. `egui::Context::request_repaint`).
+    #[expect(
+        clippy::new_ret_no_self,
+        reason = "a constructor of the worker viewport"
+    )]
+    pub fn new(ctx: GpuContext, repaint: impl Fn() + Send + 'static) -> WorkerViewport {
+        WorkerViewport::spawn("Path traced", "specula path tracer", move |rx, tx| {
+            worker(ctx, rx, tx, repaint)
+        })
     }
 }
 
