@@ -959,6 +959,14 @@ impl EditorApp {
                         );
                         println!("history entries {}", self.history.len());
                     }
+                    if let Some(e) = self.error_series.points.last() {
+                        println!(
+                            "raster_error spp {} relative_rmse {:.4} points {}",
+                            e.spp,
+                            e.error,
+                            self.error_series.points.len()
+                        );
+                    }
                     if let Some(s) = self.view_stats() {
                         println!(
                             "spp {} msamples_per_s {:.3} seconds {:.2}",

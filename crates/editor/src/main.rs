@@ -39,6 +39,9 @@ struct Args {
     /// Split view: none, materials A | B, or raster | path traced.
     #[arg(long, value_enum)]
     split: Option<SplitArg>,
+    /// Show the raster-vs-path-traced error plot (runs both renderers on material A).
+    #[arg(long)]
+    error_plot: bool,
     /// Render resolution relative to the viewport's pixels, 0.125 to 1.
     #[arg(long, value_parser = parse_resolution)]
     resolution: Option<f32>,
@@ -108,6 +111,7 @@ fn main() -> anyhow::Result<()> {
     let bench_edits = args.bench_edits;
     let (scene, env) = (args.scene.clone(), args.env.clone());
     let (mode, resolution, split) = (args.mode, args.resolution, args.split);
+    let error_plot = args.error_plot;
 
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
     // The path tracer binds 9 storage buffers (more than wgpu's default limit of 8): ask for
@@ -158,6 +162,9 @@ fn main() -> anyhow::Result<()> {
                 Some(SplitArg::Materials) => app.split = SplitMode::Materials,
                 Some(SplitArg::Renderers) => app.split = SplitMode::Renderers,
                 None => {}
+            }
+            if error_plot {
+                app.plots.kind = specula_editor::plots::PlotKind::Error;
             }
             if let Some(r) = resolution {
                 app.resolution_scale = r;

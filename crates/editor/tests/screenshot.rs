@@ -1,5 +1,6 @@
 //! `specula-editor --screenshot` opens the real window (under Xvfb when there is no display)
-//! and saves a PNG. The path-traced viewport must show the sphere, not the empty background;
+//! and saves a PNG. The raster | path-traced split must show the sphere, not the empty
+//! background, and its error plot a raster-vs-path-traced error below 1;
 //! the raster viewport must match the headless `specula raster` of the same material and
 //! scene. GPU tests: run when `CI` is set.
 
@@ -159,7 +160,7 @@ fn raster_viewport_matches_headless_specula_raster() {
 }
 
 #[test]
-fn path_traced_screenshot_viewport_is_not_empty() {
+fn split_screenshot_is_not_empty_and_has_an_error_curve() {
     if std::env::var_os("CI").is_none() {
         eprintln!("skipped: GPU/GUI test (set CI=true)");
         return;
@@ -172,12 +173,13 @@ fn path_traced_screenshot_viewport_is_not_empty() {
             .arg(&out)
             .args([
                 "--frames",
-                "1",
+                "2",
                 "--size",
-                "900x560",
-                "--mode",
-                "path-traced",
+                "1280x800",
+                "--split",
+                "renderers",
             ])
+            .arg("--error-plot")
             .output()
             .expect("running specula-editor"),
     );
@@ -213,4 +215,19 @@ fn path_traced_screenshot_viewport_is_not_empty() {
     );
     assert!(sd > 10.0, "viewport luminance spread {sd:.1} (flat image)");
     assert!(stdout.contains("spp "), "{stdout}");
+    // The error plot got points: raster vs path traced of the same view. The relative RMSE
+    // of two images of the same lit sphere is the raster's approximation error plus the
+    // path tracer's noise at a few spp (0.3–0.7 measured, falling with spp); a black image on
+    // either side gives ≥ 1 (black raster: exactly 1) and a broken one a non-finite value.
+    let err = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("raster_error "))
+        .unwrap_or_else(|| panic!("no raster_error line in\n{stdout}"));
+    let e: f64 = err
+        .split(' ')
+        .skip_while(|w| *w != "relative_rmse")
+        .nth(1)
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!(e.is_finite() && e > 0.0 && e < 1.0, "relative RMSE {e}");
 }
