@@ -5,6 +5,7 @@ use clap::Parser;
 use eframe::{egui, egui_wgpu, wgpu};
 use specula_editor::app::{EditBench, ScreenshotPlan};
 use specula_editor::panes::{SplitMode, ViewMode};
+use specula_editor::viewport::PreviewObject;
 use specula_editor::{EditorApp, files};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -39,6 +40,9 @@ struct Args {
     /// Split view: none, materials A | B, or raster | path traced.
     #[arg(long, value_enum)]
     split: Option<SplitArg>,
+    /// Preview object (`--scene` replaces it by a glTF).
+    #[arg(long, value_enum)]
+    object: Option<ObjectArg>,
     /// Show the raster-vs-path-traced error plot (runs both renderers on material A).
     #[arg(long)]
     error_plot: bool,
@@ -54,6 +58,13 @@ struct Args {
 enum ModeArg {
     Raster,
     PathTraced,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum ObjectArg {
+    Sphere,
+    Ball,
+    Plane,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -111,7 +122,7 @@ fn main() -> anyhow::Result<()> {
     let bench_edits = args.bench_edits;
     let (scene, env) = (args.scene.clone(), args.env.clone());
     let (mode, resolution, split) = (args.mode, args.resolution, args.split);
-    let error_plot = args.error_plot;
+    let (error_plot, object) = (args.error_plot, args.object);
 
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
     // The path tracer binds 9 storage buffers (more than wgpu's default limit of 8): ask for
@@ -162,6 +173,14 @@ fn main() -> anyhow::Result<()> {
                 Some(SplitArg::Materials) => app.split = SplitMode::Materials,
                 Some(SplitArg::Renderers) => app.split = SplitMode::Renderers,
                 None => {}
+            }
+            if let Some(o) = object {
+                app.object = match o {
+                    ObjectArg::Sphere => PreviewObject::Sphere,
+                    ObjectArg::Ball => PreviewObject::MaterialBall,
+                    ObjectArg::Plane => PreviewObject::Plane,
+                };
+                app.frame_object();
             }
             if error_plot {
                 app.plots.kind = specula_editor::plots::PlotKind::Error;

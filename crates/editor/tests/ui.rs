@@ -313,3 +313,18 @@ fn preview_objects_tonemap_and_background() {
     h.run();
     assert!(!h.state().background);
 }
+
+#[test]
+fn f_frames_the_object() {
+    use specula_editor::viewport::OrbitCamera;
+    let mut h = harness(gold());
+    h.state_mut().camera.target = [3.0, -2.0, 1.0];
+    h.state_mut().camera.distance = 40.0;
+    h.key_press(Key::F);
+    h.run();
+    // Framing the unit box [-1, 1]³: centred on the origin at 1.15 r / sin(fov/2), r = √3.
+    let c = h.state().camera;
+    let want = 1.15 * 3f32.sqrt() / (0.5 * OrbitCamera::default().yfov).sin();
+    assert_eq!(c.target, [0.0, 0.0, 0.0]);
+    assert!((c.distance - want).abs() < 1e-4, "{} vs {want}", c.distance);
+}
