@@ -4,11 +4,13 @@ use anyhow::{Context, bail};
 use clap::Parser;
 use eframe::{egui, egui_wgpu, wgpu};
 use specula_editor::app::{EditBench, ScreenshotPlan};
+use specula_editor::panes::{SplitMode, ViewMode};
+use specula_editor::viewport::PreviewObject;
 use specula_editor::{EditorApp, files};
 use std::path::PathBuf;
 use std::sync::Arc;
 
-/// Specula's material editor: tweak a material and watch it path traced live.
+/// Specula's material editor: tweak a material and watch it live (raster or path traced).
 #[derive(Parser, Debug)]
 #[command(version)]
 struct Args {
@@ -32,9 +34,55 @@ struct Args {
     /// edits one per frame) and print frame times, latency and resident memory.
     #[arg(long, requires = "screenshot")]
     bench_edits: Option<u32>,
+    /// Viewport renderer (default: the saved choice, raster for a fresh start).
+    #[arg(long, value_enum)]
+    mode: Option<ModeArg>,
+    /// Split view: none, materials A | B, or raster | path traced.
+    #[arg(long, value_enum)]
+    split: Option<SplitArg>,
+    /// Preview object (`--scene` replaces it by a glTF).
+    #[arg(long, value_enum)]
+    object: Option<ObjectArg>,
+    /// Show the raster-vs-path-traced error plot (runs both renderers on material A).
+    #[arg(long)]
+    error_plot: bool,
+    /// Render resolution relative to the viewport's pixels, 0.125 to 1.
+    #[arg(long, value_parser = parse_resolution)]
+    resolution: Option<f32>,
     /// Window size in points, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x800")]
     size: String,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum ModeArg {
+    Raster,
+    PathTraced,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum ObjectArg {
+    Sphere,
+    Ball,
+    Plane,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum SplitArg {
+    Off,
+    Materials,
+    Renderers,
+}
+
+fn parse_resolution(s: &str) -> Result<f32, String> {
+    let v: f32 = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number (allowed: 0.125 to 1)"))?;
+    if (0.125..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is out of range (allowed: 0.125 to 1)"))
+    }
 }
 
 fn parse_size(s: &str) -> anyhow::Result<[f32; 2]> {
@@ -73,6 +121,8 @@ fn main() -> anyhow::Result<()> {
     let frames = args.frames;
     let bench_edits = args.bench_edits;
     let (scene, env) = (args.scene.clone(), args.env.clone());
+    let (mode, resolution, split) = (args.mode, args.resolution, args.split);
+    let (error_plot, object) = (args.error_plot, args.object);
 
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
     // The path tracer binds 9 storage buffers (more than wgpu's default limit of 8): ask for
@@ -112,6 +162,31 @@ fn main() -> anyhow::Result<()> {
             };
             if let Some(m) = material {
                 app.material = m;
+            }
+            match mode {
+                Some(ModeArg::Raster) => app.mode = ViewMode::Raster,
+                Some(ModeArg::PathTraced) => app.mode = ViewMode::PathTraced,
+                None => {}
+            }
+            match split {
+                Some(SplitArg::Off) => app.split = SplitMode::Off,
+                Some(SplitArg::Materials) => app.split = SplitMode::Materials,
+                Some(SplitArg::Renderers) => app.split = SplitMode::Renderers,
+                None => {}
+            }
+            if let Some(o) = object {
+                app.object = match o {
+                    ObjectArg::Sphere => PreviewObject::Sphere,
+                    ObjectArg::Ball => PreviewObject::MaterialBall,
+                    ObjectArg::Plane => PreviewObject::Plane,
+                };
+                app.frame_object();
+            }
+            if error_plot {
+                app.plots.kind = specula_editor::plots::PlotKind::Error;
+            }
+            if let Some(r) = resolution {
+                app.resolution_scale = r;
             }
             if let Some(p) = scene {
                 app.open_path(&p);
