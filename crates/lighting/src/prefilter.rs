@@ -168,6 +168,8 @@ mod tests {
             let p = PrefilteredEnv::compute(&env, kind);
             assert_eq!(p.levels.len(), level_count(p.width));
             for lvl in &p.levels {
+                // Normalised weights: each texel is the constant times Σw/Σw, off by f32
+                // rounding of a 96-term sum (≤ 96 · 2⁻²⁴ ≈ 5.7e-6 relative, below 1e-5 · 2 here).
                 for c in lvl {
                     assert!(
                         (c[0] - 0.5).abs() < 1e-5
@@ -201,11 +203,21 @@ mod tests {
         for k in 0..p.levels.len() {
             let alpha = level_alpha(k, p.levels.len());
             let top = p.lookup(Vec3::Y, alpha).x;
-            assert!(top <= prev + 1e-3 && top > 1.0, "level {k}: {top}");
             let horizon = p.lookup(Vec3::X, alpha).x;
-            assert!((horizon - 1.0).abs() < 0.02, "level {k}: horizon {horizon}");
+            // Strictly darker than the level before: the exact value 1 + ⟨l·r⟩ falls by ≥ 0.026
+            // per level here (measured drops 0.0267–0.206, GGX), far above the f32 and
+            // Hammersley error of a linear integrand, so no slack is needed.
+            assert!(top < prev && top > 1.0, "level {k}: {top} after {prev}");
+            // The horizon: the lobe about r = x is symmetric under y → −y and the equirect rows
+            // are symmetric about the equator (even H), so the exact value is 1; what remains is
+            // f32 rounding of the normalised sum of 96 samples, ≤ 96 · 2⁻²⁴ ≈ 5.7e-6 (measured
+            // ≤ 2.4e-7).
+            assert!((horizon - 1.0).abs() < 1e-5, "level {k}: horizon {horizon}");
             prev = top;
         }
-        assert!(p.lookup(Vec3::Y, 0.0).x > 1.95);
+        // Level 0 is the source resampled: bilinear between rows whose centres are at
+        // θ = π/(2H) from the pole gives at most 1 + cos(π/128) = 1.999699 at the zenith.
+        let zenith = p.lookup(Vec3::Y, 0.0).x;
+        assert!(zenith > 1.9996 && zenith < 1.99971, "zenith {zenith}");
     }
 }

@@ -97,7 +97,12 @@ pub const CASES: &[(&str, &[&str])] = &[
         ],
     ),
     ("node_cycle.gltf", &["node 0", "reached twice", "cycle"]),
-    ("infinite_transform.gltf", &["node 0", "non-finite"]),
+    // 1e39 overflows the f32 of `translation`: with serde_json's float_roundtrip (workspace) the
+    // JSON parse itself refuses it, naming the line and column.
+    (
+        "infinite_transform.gltf",
+        &["number out of range", "line 63 column 13"],
+    ),
     (
         "required_extension.gltf",
         &["unsupported glTF feature", "KHR_draco_mesh_compression"],
