@@ -169,7 +169,9 @@ mod tests {
             assert_eq!(p.levels.len(), level_count(p.width));
             for lvl in &p.levels {
                 // Normalised weights: each texel is the constant times Σw/Σw, off by f32
-                // rounding of a 96-term sum (≤ 96 · 2⁻²⁴ ≈ 5.7e-6 relative, below 1e-5 · 2 here).
+                // rounding of a 96-term sum: ≤ 96 · 2⁻²⁴ ≈ 5.7e-6 relative in the worst case
+                // (1.1e-5 absolute on the 2.0 channel, so 1e-5 also relies on the roundings not
+                // all aligning; it holds on every level of every distribution).
                 for c in lvl {
                     assert!(
                         (c[0] - 0.5).abs() < 1e-5
