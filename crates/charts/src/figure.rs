@@ -50,19 +50,12 @@ pub fn de<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
-/// Writes `bytes` to `path` through a hidden temporary name in the same directory.
+/// Writes `bytes` to `path` atomically (`specula_scene::atomic`: temporary sibling, fsync, rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ChartError> {
-    let io = |e: std::io::Error| ChartError::Io {
+    specula_scene::atomic::write_bytes_atomic(path, bytes).map_err(|e| ChartError::Io {
         path: path.display().to_string(),
-        source: e,
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp"));
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+        source: e.into_io(),
+    })
 }
 
 /// Draws `fig` to `DIR/STEM.svg` and `DIR/STEM.png`; returns both paths.

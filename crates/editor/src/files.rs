@@ -74,15 +74,11 @@ pub fn load_material(path: &Path) -> Result<MaterialDesc, FileError> {
     })
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so a
-/// reader never sees a half-written file and a failed write leaves the old file intact.
+/// Writes `bytes` to `path` atomically (`specula_scene::atomic`: temporary sibling, fsync, rename,
+/// directory fsync), so a reader never sees a half-written file and a failed write leaves the old
+/// file intact.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
-    let tmp = specula_gpu::output::temp_path(path);
-    std::fs::write(&tmp, bytes).map_err(io(path))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(path)(e)
-    })
+    specula_scene::atomic::write_bytes_atomic(path, bytes).map_err(|e| io(path)(e.into_io()))
 }
 
 /// Saves a material as pretty JSON (every field written out).

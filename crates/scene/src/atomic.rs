@@ -57,6 +57,15 @@ pub fn write_atomic<E: std::error::Error + 'static>(
     }
     result
 }
+impl AtomicWriteError<std::io::Error> {
+    /// The underlying I/O error, whichever step failed (for callers with their own error type).
+    pub fn into_io(self) -> std::io::Error {
+        match self {
+            Self::Write(e) | Self::Io { source: e, .. } => e,
+        }
+    }
+}
+
 /// Writes `bytes` to `out` atomically (see [`write_atomic`]). Every write error reaches the
 /// caller, a full disk (ENOSPC) among them: encode into memory first and write with this, rather
 /// than through an encoder's buffered file writer, which may drop its final flush's error.
