@@ -51,3 +51,39 @@ fn conformance_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let s = bsdf_sample(mat, rec.wo, rec.uc, rec.u);
     results[index] = ResultRecord(f, pdf, s.wi, s.pdf, s.f, s.flags, s.weight, select(0u, 1u, s.valid));
 }
+
+// Cost entries (crates/charts/src/gpu_cost.rs times them for the approximation chart). Each
+// invocation evaluates COST_RECORDS records in turn from a small table (`params.count` records,
+// cache-resident) and stores their sum once, so the result traffic is 1/COST_RECORDS of a
+// record per eval; the invocation count is the length of `results`. `eval_cost_main` calls
+// `bsdf_eval`; `copy_cost_main` does the same loads, indexing and store without the eval, and
+// its time is subtracted so that what is left is the evaluation's own cost.
+const COST_RECORDS: u32 = 16u;
+
+@compute @workgroup_size(64)
+fn eval_cost_main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let index = gid.y * params.row_stride + gid.x;
+    if index >= arrayLength(&results) {
+        return;
+    }
+    var f = vec3<f32>(0.0);
+    for (var j = 0u; j < COST_RECORDS; j++) {
+        let rec = records[(index * COST_RECORDS + j) % params.count];
+        f += bsdf_eval(materials[rec.material], rec.wo, rec.wi);
+    }
+    results[index].f = f;
+}
+
+@compute @workgroup_size(64)
+fn copy_cost_main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let index = gid.y * params.row_stride + gid.x;
+    if index >= arrayLength(&results) {
+        return;
+    }
+    var f = vec3<f32>(0.0);
+    for (var j = 0u; j < COST_RECORDS; j++) {
+        let rec = records[(index * COST_RECORDS + j) % params.count];
+        f += rec.wo * materials[rec.material].alpha_x + rec.wi;
+    }
+    results[index].f = f;
+}

@@ -11,7 +11,9 @@
 // the power heuristic (β = 2). Light pdfs are in solid angle: p_tri · pmf / A · d² / cos θ_l for
 // a triangle, p_env · pdf_ω for the environment. Delta BSDF samples take no NEE and weight 1 on
 // the emitter they hit. `PT_FLAG_NO_NEE` disables NEE: pure BSDF sampling, every emitter hit
-// weighted 1 (the reference estimator of the MIS test).
+// weighted 1 (the reference estimator of the MIS test). `PT_FLAG_LIGHT_ONLY` (with NEE) keeps
+// light sampling alone: light samples weighted 1, emitters reached by a non-delta BSDF sample
+// weighted 0 (BSDF sampling still continues the path; delta vertices keep weight 1).
 //
 // ## Depth
 // `max_depth` counts path segments (Mitsuba 3's max_depth): 1 = emitters seen directly,
@@ -81,6 +83,8 @@ struct Params {
 const PT_FLAG_NO_NEE: u32 = 1u;
 // Params.flags: independent samples (the hash alone) instead of Owen-scrambled Sobol.
 const PT_FLAG_INDEPENDENT: u32 = 2u;
+// Params.flags: light sampling only (with NEE; see the header).
+const PT_FLAG_LIGHT_ONLY: u32 = 4u;
 
 @group(1) @binding(0) var<uniform> params: Params;
 // Per pixel: Σ rgb over samples, Σ luminance².
@@ -120,6 +124,7 @@ fn sides_agree(wo: vec3<f32>, wi: vec3<f32>, ng: vec3<f32>, wo_l: vec3<f32>, wi_
 fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
     var rng = Rng(vec4<u32>(px, py, sample, params.seed), 0u);
     let nee = (params.flags & PT_FLAG_NO_NEE) == 0u;
+    let light_only = nee && (params.flags & PT_FLAG_LIGHT_ONLY) != 0u;
     let independent = (params.flags & PT_FLAG_INDEPENDENT) != 0u;
     let have_env = scene_info.env_kind != ENV_NONE;
     let have_tri = scene_info.emitter_count > 0u;
@@ -181,7 +186,7 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
             if have_env {
                 var w = 1.0;
                 if nee && !prev_delta {
-                    w = power_heuristic(prev_pdf, p_env * env_pdf(d));
+                    w = select(power_heuristic(prev_pdf, p_env * env_pdf(d)), 0.0, light_only);
                 }
                 l += beta * env_eval(d) * w;
             }
@@ -199,7 +204,7 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
         if dot(cr, d) < 0.0 && max3(le) > 0.0 {
             var w = 1.0;
             if nee && !prev_delta {
-                w = power_heuristic(prev_pdf, emitter_hit_pdf(h.triangle, cr, d, h.t, 1.0 - p_env));
+                w = select(power_heuristic(prev_pdf, emitter_hit_pdf(h.triangle, cr, d, h.t, 1.0 - p_env)), 0.0, light_only);
             }
             l += beta * le * w;
         }
@@ -242,7 +247,7 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
                 if sides_agree(wo, ls.wi, ng, wo_l, wi_l) {
                     let e = bsdf_eval_pdf(mat, wo_l, wi_l);
                     let f = e.f * abs(wi_l.z);
-                    let contrib = beta * f * ls.radiance * (power_heuristic(ls.pdf, e.pdf) / ls.pdf);
+                    let contrib = beta * f * ls.radiance * (select(power_heuristic(ls.pdf, e.pdf), 1.0, light_only) / ls.pdf);
                     if !is_finite_vec3(contrib) {
                         bad = cur_mat;
                         break;

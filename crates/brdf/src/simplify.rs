@@ -109,12 +109,12 @@ pub fn ns_per_call<T, R>(inputs: &[T], reps: usize, mut f: impl FnMut(&T) -> R) 
     best * 1e9 / inputs.len().max(1) as f64
 }
 
-/// CPU nanoseconds per `eval` of `bsdf` (one thread, minimum of `reps` passes over 48² fixed
-/// direction pairs: wo over 97 values of μo, wi cosine-distributed; for a transmitting model
-/// every other wi is mirrored below the surface).
-pub fn ns_per_eval(bsdf: &Bsdf, reps: usize) -> f64 {
+/// The (wo, wi) pairs every eval timing uses (CPU here, GPU in the approximation chart): 48²
+/// fixed pairs, wo over 97 values of μo, wi cosine-distributed; for a transmitting model
+/// every other wi is mirrored below the surface.
+pub fn timing_pairs(bsdf: &Bsdf) -> Vec<(Vec3, Vec3)> {
     let transmits = bsdf.flags() & BSDF_TRANSMISSION != 0;
-    let pairs: Vec<(Vec3, Vec3)> = stratified(48, 5)
+    stratified(48, 5)
         .iter()
         .enumerate()
         .map(|(i, (_, u))| {
@@ -125,8 +125,13 @@ pub fn ns_per_eval(bsdf: &Bsdf, reps: usize) -> f64 {
             }
             (wo, wi)
         })
-        .collect();
-    ns_per_call(&pairs, reps, |(wo, wi)| bsdf.eval(*wo, *wi))
+        .collect()
+}
+
+/// CPU nanoseconds per `eval` of `bsdf` (one thread, minimum of `reps` passes over the
+/// [`timing_pairs`]).
+pub fn ns_per_eval(bsdf: &Bsdf, reps: usize) -> f64 {
+    ns_per_call(&timing_pairs(bsdf), reps, |(wo, wi)| bsdf.eval(*wo, *wi))
 }
 
 /// Mean of the three channels, in f64.

@@ -8,7 +8,9 @@
 //! multiscatter on vs off; exact Beckmann Λ vs Walter's rational fit (Walter et al. 2007 eq. 27).
 //!
 //! - Cost: CPU nanoseconds per `eval` (`specula_brdf::simplify::ns_per_eval`: single thread,
-//!   minimum of several passes over the same direction pairs).
+//!   minimum of several passes over the same direction pairs), and GPU nanoseconds per `eval`
+//!   ([`crate::gpu_cost`]: the same direction pairs, 2²⁰ evaluations per dispatch, median of
+//!   paired eval − copy dispatches timed by GPU timestamps) when a device is given.
 //! - Errors: `specula_brdf::simplify::approximation_error`, the one metric (also what
 //!   `specula simplify` decides by):
 //! - Relative L2 of f·cos: √(Σₖ ∫ Σ_c (f_a − f_r)² cos²θi dωi / Σₖ ∫ Σ_c f_r² cos²θi dωi)
@@ -19,9 +21,11 @@
 //! - Albedo error: maxₖ |E_a(μo,k) − E_r(μo,k)| of the directional albedo E = ∫ f cos θi dωi
 //!   (channel mean), same samples.
 
+use crate::ChartError;
 use crate::figure::{
     Csv, DrawResult, FONT, Field, Figure, de, frame, legend, log_log, series_colour,
 };
+use crate::gpu_cost::GpuTimer;
 use crate::measure::log_space;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -37,6 +41,8 @@ use specula_brdf::simplify::{approximation_error, ns_per_eval};
 pub struct Point {
     pub param: f64,
     pub ns_per_eval: f64,
+    /// GPU ns per eval ([`crate::gpu_cost::GpuCost::ns_per_eval`]), when measured.
+    pub gpu_ns_per_eval: Option<f64>,
     pub rel_l2: f64,
     pub albedo_err: f64,
 }
@@ -170,8 +176,8 @@ pub struct Settings {
     pub reps: usize,
 }
 
-/// Measures every family.
-pub fn measure(s: &Settings) -> Vec<Family> {
+/// Measures every family; the GPU cost too when `gpu` is given.
+pub fn measure(s: &Settings, mut gpu: Option<&mut GpuTimer>) -> Result<Vec<Family>, ChartError> {
     families()
         .into_iter()
         .map(|(title, param, models)| {
@@ -198,21 +204,26 @@ pub fn measure(s: &Settings) -> Vec<Family> {
                             (e.shape, e.albedo)
                         }
                     };
+                    let gpu_ns_per_eval = match gpu.as_deref_mut() {
+                        Some(t) => Some(t.measure(b)?.ns_per_eval),
+                        None => None,
+                    };
                     series[i].points.push(Point {
                         param: v,
                         ns_per_eval: ns_per_eval(b, s.reps),
+                        gpu_ns_per_eval,
                         rel_l2,
                         albedo_err,
                     });
                 }
             }
             let reference = series.remove(0);
-            Family {
+            Ok(Family {
                 title: title.to_string(),
                 param,
                 reference,
                 variants: series,
-            }
+            })
         })
         .collect()
 }
@@ -225,6 +236,7 @@ pub fn csv(families: &[Family]) -> Csv {
         "param",
         "value",
         "ns_per_eval",
+        "gpu_ns_per_eval",
         "rel_l2_fcos",
         "albedo_error",
     ]);
@@ -237,6 +249,7 @@ pub fn csv(families: &[Family]) -> Csv {
                     Field::S(f.param.into()),
                     Field::F(p.param),
                     Field::F(p.ns_per_eval),
+                    p.gpu_ns_per_eval.map_or(Field::S(String::new()), Field::F),
                     Field::F(p.rel_l2),
                     Field::F(p.albedo_err),
                 ]);
@@ -256,34 +269,90 @@ pub struct ApproxFigure<'a> {
     pub subtitle: String,
 }
 
+/// GPU costs below this (an eval cheaper than the copy kernel's noise, e.g. Lambert's) are
+/// drawn at it.
+pub const GPU_FLOOR_NS: f64 = 1.0;
+
+/// Which cost a panel puts on x.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum CostAxis {
+    Cpu,
+    Gpu,
+}
+
+impl CostAxis {
+    fn of(self, p: &Point) -> f64 {
+        match self {
+            Self::Cpu => p.ns_per_eval,
+            Self::Gpu => p.gpu_ns_per_eval.unwrap_or(0.0).max(GPU_FLOOR_NS),
+        }
+    }
+}
+
+impl ApproxFigure<'_> {
+    fn has_gpu(&self) -> bool {
+        self.families
+            .iter()
+            .flat_map(|f| std::iter::once(&f.reference).chain(&f.variants))
+            .flat_map(|s| &s.points)
+            .all(|p| p.gpu_ns_per_eval.is_some())
+    }
+}
+
 impl Figure for ApproxFigure<'_> {
     fn size(&self) -> (u32, u32) {
-        (1500, 52 + 22 + 2 * 430)
+        let rows = if self.has_gpu() { 4 } else { 2 };
+        (
+            1500,
+            52 + crate::figure::SUBTITLE_LINE
+                * self.subtitle.lines().count().saturating_sub(1) as u32
+                + 22
+                + rows * 430,
+        )
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let gpu = self.has_gpu();
         let body = frame(
             root,
-            "BRDF approximations: error against CPU cost, one point per α (σ)",
+            if gpu {
+                "BRDF approximations: error against CPU cost (rows 1, 3) and GPU cost (rows 2, 4, same families), one point per α (σ)"
+            } else {
+                "BRDF approximations: error against CPU cost, one point per α (σ)"
+            },
             &self.subtitle,
             &self.foot,
         )?;
-        let areas = body.split_evenly((2, 3));
-        for (area, fam) in areas.iter().zip(self.families) {
-            draw_family(area, fam)?;
+        if gpu {
+            // Each family's CPU panel with its GPU panel below it.
+            let areas = body.split_evenly((4, 3));
+            for (i, fam) in self.families.iter().enumerate() {
+                let (row, col) = (i / 3 * 2, i % 3);
+                draw_family(&areas[row * 3 + col], fam, CostAxis::Cpu)?;
+                draw_family(&areas[(row + 1) * 3 + col], fam, CostAxis::Gpu)?;
+            }
+        } else {
+            let areas = body.split_evenly((2, 3));
+            for (area, fam) in areas.iter().zip(self.families) {
+                draw_family(area, fam, CostAxis::Cpu)?;
+            }
         }
         Ok(())
     }
 }
 
-fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) -> DrawResult {
+fn draw_family<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    f: &Family,
+    axis: CostAxis,
+) -> DrawResult {
     let all = || {
         std::iter::once(&f.reference)
             .chain(&f.variants)
             .flat_map(|s| &s.points)
     };
-    let xmin = all().map(|p| p.ns_per_eval).fold(f64::INFINITY, f64::min);
-    let xmax = all().map(|p| p.ns_per_eval).fold(0.0, f64::max);
+    let xmin = all().map(|p| axis.of(p)).fold(f64::INFINITY, f64::min);
+    let xmax = all().map(|p| axis.of(p)).fold(0.0, f64::max);
     let errs = || {
         f.variants
             .iter()
@@ -293,15 +362,19 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
     };
     let ymin = errs().fold(f64::INFINITY, f64::min) / 2.0;
     let ymax = errs().fold(0.0, f64::max) * 2.0;
+    let (title, xdesc) = match axis {
+        CostAxis::Cpu => (f.title.clone(), "CPU cost of eval (ns, 1 thread)"),
+        CostAxis::Gpu => (
+            format!("{} — GPU", f.title),
+            "GPU cost of eval (ns/eval on the GPU, eval − copy kernel)",
+        ),
+    };
     let mut chart = log_log(
         area,
-        &f.title,
+        &title,
         (xmin / 1.25)..(xmax * 1.25),
         ymin..ymax,
-        (
-            "CPU cost of eval (ns, 1 thread)",
-            "error vs reference (log)",
-        ),
+        (xdesc, "error vs reference (log)"),
         (&|v| format!("{v:.0}"), &|v| format!("{v:.0e}")),
     )?;
     // The reference's cost range as a grey band (its error is zero by definition).
@@ -309,13 +382,13 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
         .reference
         .points
         .iter()
-        .map(|p| p.ns_per_eval)
+        .map(|p| axis.of(p))
         .fold(f64::INFINITY, f64::min);
     let rmax = f
         .reference
         .points
         .iter()
-        .map(|p| p.ns_per_eval)
+        .map(|p| axis.of(p))
         .fold(0.0, f64::max);
     chart
         .draw_series(std::iter::once(Rectangle::new(
@@ -335,12 +408,12 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
         let l2: Vec<(f64, f64)> = s
             .points
             .iter()
-            .map(|p| (p.ns_per_eval, p.rel_l2.max(FLOOR)))
+            .map(|p| (axis.of(p), p.rel_l2.max(FLOOR)))
             .collect();
         let alb: Vec<(f64, f64)> = s
             .points
             .iter()
-            .map(|p| (p.ns_per_eval, p.albedo_err.max(FLOOR)))
+            .map(|p| (axis.of(p), p.albedo_err.max(FLOOR)))
             .collect();
         chart
             .draw_series(LineSeries::new(l2.clone(), c.stroke_width(1)))
@@ -365,7 +438,7 @@ fn draw_family<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family) ->
         for p in [s.points.first(), s.points.last()].into_iter().flatten() {
             chart
                 .draw_series(std::iter::once(
-                    EmptyElement::at((p.ns_per_eval, p.rel_l2.max(FLOOR)))
+                    EmptyElement::at((axis.of(p), p.rel_l2.max(FLOOR)))
                         + Text::new(
                             format!("{} = {:.2}", f.param, p.param),
                             (6, -12),

@@ -164,8 +164,12 @@ pub fn utc_now() -> String {
     )
 }
 
-/// Splits `root` into a title band (title + subtitle), the body and a foot line; draws the
-/// texts and returns the body.
+/// Height of each subtitle line after the first (a `\n` in the subtitle of [`frame`]).
+pub const SUBTITLE_LINE: u32 = 17;
+
+/// Splits `root` into a title band (title + subtitle, one line per `\n`-separated part, each
+/// after the first adding [`SUBTITLE_LINE`] pixels to the band), the body and a foot line;
+/// draws the texts and returns the body.
 pub fn frame<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
@@ -173,12 +177,20 @@ pub fn frame<DB: DrawingBackend>(
     foot: &str,
 ) -> Result<DrawingArea<DB, Shift>, String> {
     let (_, h) = root.dim_in_pixel();
-    let (top, rest) = root.split_vertically(52);
-    let (body, bottom) = rest.split_vertically(h.saturating_sub(52 + 22));
+    let lines: Vec<&str> = subtitle.lines().collect();
+    let band = 52 + SUBTITLE_LINE * lines.len().saturating_sub(1) as u32;
+    let (top, rest) = root.split_vertically(band);
+    let (body, bottom) = rest.split_vertically(h.saturating_sub(band + 22));
     top.draw_text(title, &(FONT, 19).into_font().color(&BLACK), (12, 6))
         .map_err(de)?;
-    top.draw_text(subtitle, &(FONT, 13).into_font().color(&BLACK), (12, 31))
+    for (i, line) in lines.iter().enumerate() {
+        top.draw_text(
+            line,
+            &(FONT, 13).into_font().color(&BLACK),
+            (12, 31 + SUBTITLE_LINE as i32 * i as i32),
+        )
         .map_err(de)?;
+    }
     bottom
         .draw_text(
             foot,

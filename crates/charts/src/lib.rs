@@ -17,6 +17,7 @@ pub mod approx;
 pub mod error;
 pub mod failure;
 pub mod figure;
+pub mod gpu_cost;
 pub mod kernels;
 pub mod measure;
 pub mod renderers;
@@ -83,7 +84,7 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
     })?;
     let started = Instant::now();
     let mut summary = Summary::default();
-    let needs_gpu = ["failure", "renderers", "stability"]
+    let needs_gpu = ["approx", "failure", "renderers", "stability"]
         .iter()
         .any(|p| opts.only.is_empty() || opts.only.iter().any(|o| o == p));
     let gpu = if opts.quick {
@@ -130,13 +131,33 @@ pub fn run(opts: &Options, mut log: impl FnMut(&str)) -> Result<Summary, ChartEr
                 reps: 5,
             }
         };
-        let fams = approx::measure(&settings);
+        let gpu_settings = gpu_cost::Settings::default();
+        let mut timer = match &gpu {
+            Ok(ctx) => Some(gpu_cost::GpuTimer::new(ctx, gpu_settings)?),
+            Err(_) => None,
+        };
+        let fams = approx::measure(&settings, timer.as_mut())?;
+        let gpu_note = match (&timer, &gpu) {
+            (Some(t), _) => format!(
+                "GPU cost: {} evaluations per dispatch ({} per invocation), pipeline specialised to the material, median over {} of (eval dispatch − copy dispatch without the eval), timed by {}; below {} ns drawn at {} ns",
+                gpu_settings.evals,
+                gpu_cost::COST_RECORDS,
+                gpu_settings.reps,
+                t.timing_source(),
+                approx::GPU_FLOOR_NS,
+                approx::GPU_FLOOR_NS
+            ),
+            (None, Err(why)) => format!("no GPU cost ({why})"),
+            (None, Ok(_)) => String::new(),
+        };
+        drop(timer);
         let fig = approx::ApproxFigure {
             families: &fams,
-            foot: prov.line(false),
+            foot: prov.line(true),
             subtitle: format!(
-                "Relative L2 of f·cos over the hemisphere (circles, solid) and worst directional-albedo difference (triangles, dashed) against the family's reference, over 8 view directions μo = (k+½)/8; {}² stratified samples each",
-                settings.strata
+                "Relative L2 of f·cos over the hemisphere (circles, solid) and worst directional-albedo difference (triangles, dashed) against the family's reference, over 8 view directions μo = (k+½)/8; {}² stratified samples each.\n{gpu_note}; load average {}",
+                settings.strata,
+                load_average()
             ),
         };
         summary

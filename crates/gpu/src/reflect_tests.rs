@@ -133,6 +133,8 @@ fn enum_tags_match_wgsl_constants() {
                 ("TEXTURE_SRGB", g::TEXTURE_SRGB),
                 ("TEXTURE_F32", g::TEXTURE_F32),
                 ("PT_FLAG_NO_NEE", g::FLAG_NO_NEE),
+                ("PT_FLAG_INDEPENDENT", g::FLAG_INDEPENDENT),
+                ("PT_FLAG_LIGHT_ONLY", g::FLAG_LIGHT_ONLY),
                 ("PT_STACK", g::MAX_BVH_DEPTH as u32 + 2),
             ]
             .map(|(n, v)| (n.to_string(), v)),

@@ -1,6 +1,6 @@
 //! Estimator tests on a scene with an area light, a constant environment, a diffuse floor and
-//! ball and a rough conductor ball: NEE + MIS against BSDF sampling only, convergence rate,
-//! determinism.
+//! ball and a rough conductor ball: NEE + MIS against BSDF sampling only and against light
+//! sampling only, convergence rate, determinism.
 
 mod render_common;
 
@@ -78,6 +78,39 @@ fn nee_mis_matches_bsdf_sampling() {
         "NEE variance {} ≥ BSDF-only {}",
         per_sample(&nee),
         per_sample(&bsdf)
+    );
+
+    // Light sampling only (no MIS weights: emitters reached by a BSDF sample count 0) is a
+    // third unbiased estimator of the same image: per block it must agree with MIS and with
+    // BSDF-only sampling by the same 4.5σ bound (24 more comparisons; family-wise < 2e-4).
+    let light = r.render(&RenderSettings {
+        light_only: true,
+        ..settings(W, H, 256, 6, 13)
+    });
+    let c = blocks(&light);
+    for (k, (mc, vc)) in c.iter().enumerate() {
+        for (name, (m, v)) in [("MIS", a[k]), ("BSDF", b[k])] {
+            let z = (mc - m) / (vc + v).sqrt().max(1e-12);
+            println!("block {k}: light-only {mc:.4} {name} {m:.4} z {z:+.2}");
+            assert!(
+                z.abs() < 4.5,
+                "block {k}: light-only {mc} vs {name} {m}, z = {z}"
+            );
+        }
+    }
+    // And the flag reaches the kernel: with the same seed the two strategies draw the same
+    // random numbers and trace the same paths, so only the weights can make them differ.
+    let same_seed = |light_only| {
+        r.render(&RenderSettings {
+            light_only,
+            ..settings(W, H, 16, 6, 11)
+        })
+        .sum
+    };
+    assert_ne!(
+        same_seed(true),
+        same_seed(false),
+        "light-only rendered the MIS image"
     );
 }
 

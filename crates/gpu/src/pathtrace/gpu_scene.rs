@@ -49,6 +49,9 @@ pub const MAX_BVH_DEPTH: usize = 62;
 pub const FLAG_NO_NEE: u32 = 1;
 /// `Params::flags` bit: independent samples (pcg4d) instead of Owen-scrambled Sobol.
 pub const FLAG_INDEPENDENT: u32 = 2;
+/// `Params::flags` bit: light sampling only (with NEE): light samples weighted 1, emitters
+/// reached by a non-delta BSDF sample weighted 0.
+pub const FLAG_LIGHT_ONLY: u32 = 4;
 /// `SceneInfo::flags` bit: the vertex buffer carries UVs and the textures are bound.
 pub const FLAG_TEXTURES: u32 = 2;
 /// `SceneInfo::flags` bit: the vertex buffer carries tangents after the UVs.

@@ -12,7 +12,7 @@
 //! bit for bit however the timing turned out.
 
 use super::gpu_scene::{
-    FLAG_INDEPENDENT, FLAG_NO_NEE, GpuScene, KernelSpec, Params, SCENE_BINDINGS,
+    FLAG_INDEPENDENT, FLAG_LIGHT_ONLY, FLAG_NO_NEE, GpuScene, KernelSpec, Params, SCENE_BINDINGS,
 };
 use super::image::RenderImage;
 use crate::buffer::{read_buffer, storage_buffer, uniform_buffer};
@@ -57,6 +57,9 @@ pub struct RenderSettings {
     pub seed: u32,
     /// Next-event estimation with MIS (false: BSDF sampling only).
     pub nee: bool,
+    /// With `nee`: light sampling only, no MIS (emitters reached by a non-delta BSDF sample
+    /// count 0, light samples weight 1; BSDF sampling still continues the path).
+    pub light_only: bool,
     /// Independent uniform samples (the pcg4d hash alone) instead of the default
     /// Owen-scrambled Sobol points: plain Monte Carlo, for tests whose premise is the 1/√n
     /// error of independent samples.
@@ -75,6 +78,7 @@ impl Default for RenderSettings {
             rr_depth: 5,
             seed: 0,
             nee: true,
+            light_only: false,
             independent: false,
             dispatch_target: Duration::from_millis(250),
         }
@@ -287,6 +291,11 @@ impl PathTracer {
             flags: if settings.nee { 0 } else { FLAG_NO_NEE }
                 | if settings.independent {
                     FLAG_INDEPENDENT
+                } else {
+                    0
+                }
+                | if settings.light_only {
+                    FLAG_LIGHT_ONLY
                 } else {
                     0
                 },
