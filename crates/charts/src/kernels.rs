@@ -17,10 +17,10 @@
 
 use crate::error::ChartError;
 use crate::figure::{Csv, Field};
-use crate::renderers::{gpu_err, load_scene};
+use crate::renderers::{gpu_err, load_scene, rasterizer};
 use specula_gpu::GpuContext;
 use specula_gpu::pathtrace::{Budget, GpuScene, KernelSpec, PathTracer, RenderSettings};
-use specula_gpu::raster::{RasterSettings, Rasterizer};
+use specula_gpu::raster::Rasterizer;
 use specula_scene::Scene;
 use std::time::Instant;
 
@@ -120,17 +120,7 @@ fn raster_row(
 ) -> Result<Row, ChartError> {
     let make = |generic: bool| -> Result<(Rasterizer, f64), ChartError> {
         let t = Instant::now();
-        let mut r = Rasterizer::new(
-            ctx,
-            scene,
-            RasterSettings {
-                width: s.width,
-                height: s.height,
-                generic,
-                ..RasterSettings::default()
-            },
-        )
-        .map_err(gpu_err("preparing the rasterizer"))?;
+        let mut r = rasterizer(ctx, scene, (s.width, s.height), generic)?;
         r.render_frame(ctx)
             .map_err(gpu_err("rendering a raster frame"))?;
         Ok((r, t.elapsed().as_secs_f64()))

@@ -1,6 +1,8 @@
 //! Chart 3, renderers: error against a converged reference versus wall time, on the bundled
-//! scenes: the GPU path tracer with BSDF sampling only, with MIS (BSDF sampling + next event
-//! estimation, power heuristic), with MIS on the scene's materials simplified at a tolerance
+//! scenes: the GPU path tracer with BSDF sampling only, with light sampling only (next event
+//! estimation without MIS weights: emitters reached by BSDF sampling count 0), with MIS (BSDF
+//! sampling + next event estimation, power heuristic), with MIS on the scene's materials
+//! simplified at a tolerance
 //! (`specula_scene::simplify`, its own kernel specialisation), and the rasterizer (direct +
 //! split-sum IBL) as one point.
 //!
@@ -16,9 +18,6 @@
 //! point's image dropped once its error is taken, and the device polled after each scene so
 //! wgpu frees what was dropped (the previous attempt grew to 5.5 GB RSS; `specula chart` now
 //! logs the RSS after each part).
-//!
-//! Light-only sampling has no switch in the path tracer (its kernel has NEE on/off only): the
-//! chart says so in a line.
 
 use crate::error::ChartError;
 use crate::figure::{
@@ -83,16 +82,39 @@ pub const SCENES: [(&str, &str); 3] = [
     ),
 ];
 
-/// Path-tracer methods: (label, NEE on, simplified materials).
-pub const METHODS: [(&str, bool, bool); 3] = [
-    ("BSDF sampling only", false, false),
-    ("MIS (BSDF + NEE)", true, false),
-    ("MIS, simplified materials", true, true),
+/// How the path tracer samples the emitters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Strategy {
+    /// BSDF sampling only (no NEE).
+    Bsdf,
+    /// Light sampling only (NEE weighted 1, BSDF-sampled emitter hits 0).
+    Light,
+    /// Both, combined by the power heuristic.
+    Mis,
+}
+
+impl Strategy {
+    /// `base` with this strategy's switches.
+    pub fn apply(self, base: RenderSettings) -> RenderSettings {
+        RenderSettings {
+            nee: self != Self::Bsdf,
+            light_only: self == Self::Light,
+            ..base
+        }
+    }
+}
+
+/// Path-tracer methods: (label, strategy, simplified materials).
+pub const METHODS: [(&str, Strategy, bool); 4] = [
+    ("BSDF sampling only", Strategy::Bsdf, false),
+    ("light sampling only (NEE, no MIS)", Strategy::Light, false),
+    ("MIS (BSDF + NEE)", Strategy::Mis, false),
+    ("MIS, simplified materials", Strategy::Mis, true),
 ];
 /// The label of the rasterizer's point.
 pub const RASTER: &str = "rasterizer (direct + split-sum IBL)";
 /// The label of the reference method of the ratio panel.
-const MIS: &str = METHODS[1].0;
+const MIS: &str = METHODS[2].0;
 
 /// Maps a GPU error to a [`ChartError`] saying what was being done.
 pub(crate) fn gpu_err(what: &'static str) -> impl Fn(specula_gpu::GpuError) -> ChartError {
@@ -118,7 +140,7 @@ fn curve(
     ctx: &GpuContext,
     (tracer, gpu): (&PathTracer, &GpuScene),
     s: &Settings,
-    nee: bool,
+    strategy: Strategy,
     reference: &RenderImage,
 ) -> Result<(Vec<Point>, f64), ChartError> {
     let mut points = Vec::new();
@@ -128,14 +150,13 @@ fn curve(
             .render(
                 ctx,
                 gpu,
-                &RenderSettings {
+                &strategy.apply(RenderSettings {
                     width: s.width,
                     height: s.height,
                     budget: Budget::Samples(spp),
                     seed: 1,
-                    nee,
                     ..RenderSettings::default()
-                },
+                }),
                 |_| {},
             )
             .map_err(gpu_err("rendering"))?;
@@ -149,6 +170,27 @@ fn curve(
     Ok((points, rate / s.spps.len().max(1) as f64))
 }
 
+/// The rasterizer of `scene` at `size` with the default settings, specialised to the scene or
+/// `generic` (all features), as every chart builds it.
+pub(crate) fn rasterizer(
+    ctx: &GpuContext,
+    scene: &Scene,
+    (width, height): (u32, u32),
+    generic: bool,
+) -> Result<Rasterizer, ChartError> {
+    Rasterizer::new(
+        ctx,
+        scene,
+        RasterSettings {
+            width,
+            height,
+            generic,
+            ..RasterSettings::default()
+        },
+    )
+    .map_err(gpu_err("preparing the rasterizer"))
+}
+
 /// The rasterizer's point: mean frame time after a warm-up frame, error of its HDR image.
 fn raster_point(
     ctx: &GpuContext,
@@ -156,16 +198,7 @@ fn raster_point(
     s: &Settings,
     reference: &RenderImage,
 ) -> Result<Point, ChartError> {
-    let mut r = Rasterizer::new(
-        ctx,
-        scene,
-        RasterSettings {
-            width: s.width,
-            height: s.height,
-            ..RasterSettings::default()
-        },
-    )
-    .map_err(gpu_err("preparing the rasterizer"))?;
+    let mut r = rasterizer(ctx, scene, (s.width, s.height), false)?;
     let img = r.render_hdr(ctx).map_err(gpu_err("rasterizing"))?;
     let mut total = 0.0;
     for _ in 0..s.raster_frames.max(1) {
@@ -225,19 +258,19 @@ pub fn measure(
                     |_| {},
                 )
                 .map_err(gpu_err("rendering the reference"))?;
-            for (method, nee, simplified) in METHODS {
+            for (method, strategy, simplified) in METHODS {
                 let (points, msamples_per_s) = if simplified {
                     let sgpu = GpuScene::new(ctx, &simple).map_err(gpu_err("uploading a scene"))?;
                     // Its own specialisation when the substitutions changed it.
                     if tracer.serves(&sgpu.spec) && sgpu.spec == gpu.spec {
-                        curve(ctx, (&tracer, &sgpu), s, nee, &reference)?
+                        curve(ctx, (&tracer, &sgpu), s, strategy, &reference)?
                     } else {
                         let st = PathTracer::new(ctx, sgpu.spec)
                             .map_err(gpu_err("compiling the path tracer"))?;
-                        curve(ctx, (&st, &sgpu), s, nee, &reference)?
+                        curve(ctx, (&st, &sgpu), s, strategy, &reference)?
                     }
                 } else {
-                    curve(ctx, (&tracer, &gpu), s, nee, &reference)?
+                    curve(ctx, (&tracer, &gpu), s, strategy, &reference)?
                 };
                 out.push(Curve {
                     scene: name.to_string(),
@@ -332,7 +365,7 @@ impl Figure for RendererFigure<'_> {
         let (line, grid) = body.split_vertically(30);
         text_panel(
             &line,
-            "Not shown: light-only sampling (the path tracer has NEE on/off only). Rasterizer: one point (mean frame time). Simplified: error against the full scene's reference. Errors include the reference's noise (factor ≈ √(1 + spp/256)).",
+            "Rasterizer: one point (mean frame time). Simplified: error against the full scene's reference. Errors include the reference's noise (factor ≈ √(1 + spp/256)).",
         )?;
         let areas = grid.split_evenly((2, 2));
         for (i, (scene, _)) in SCENES.iter().enumerate() {
