@@ -442,6 +442,35 @@ pub fn desc_error(full: &MaterialDesc, approx: &MaterialDesc, strata: usize) -> 
     }
 }
 
+/// The description the errors of `d` are measured on under `c`: reflectance 1 (the worst
+/// case) when a texture modulates a non-conductor's reflectance, else `d` itself.
+fn measured_desc(d: &MaterialDesc, c: &Constraints) -> MaterialDesc {
+    if c.textured_reflectance && d.bsdf != BsdfKind::Conductor {
+        MaterialDesc {
+            reflectance: Some([1.0; 3]),
+            ..d.clone()
+        }
+    } else {
+        d.clone()
+    }
+}
+
+/// The error of `candidate` against the full description `full` under the constraints `c`
+/// (measured as [`simplify`] measures its decisions: [`desc_error`] on the descriptions
+/// [`Constraints`] says to measure).
+pub fn constrained_error(
+    full: &MaterialDesc,
+    candidate: &MaterialDesc,
+    c: &Constraints,
+    strata: usize,
+) -> ApproxError {
+    desc_error(
+        &measured_desc(full, c),
+        &measured_desc(candidate, c),
+        strata,
+    )
+}
+
 /// The cheapest model within `tol` of `desc` (module doc), errors measured with `strata²`
 /// samples per view direction ([`STRATA`] in the tools), cost by `cost` ([`measured_cost`] in
 /// the tools).
@@ -452,17 +481,6 @@ pub fn simplify(
     strata: usize,
     cost: impl Fn(&Bsdf) -> f64,
 ) -> Simplified {
-    let measured = |d: &MaterialDesc| {
-        if c.textured_reflectance && d.bsdf != BsdfKind::Conductor {
-            MaterialDesc {
-                reflectance: Some([1.0; 3]),
-                ..d.clone()
-            }
-        } else {
-            d.clone()
-        }
-    };
-    let full = measured(desc);
     let mut current = desc.clone();
     let mut current_cost = cost(&current.build());
     let mut decisions = Vec::new();
@@ -472,7 +490,7 @@ pub fn simplify(
         };
         let mut d = Decision {
             change,
-            error: desc_error(&full, &measured(&candidate), strata),
+            error: constrained_error(desc, &candidate, c, strata),
             cost: (current_cost, current_cost),
             accepted: false,
         };

@@ -236,6 +236,7 @@ pub fn measure(
         let scene = load_scene(path)?;
         let mut simple = scene.clone();
         let changed = specula_scene::simplify::simplify_materials(&mut simple, s.simplify_tol)
+            .materials
             .iter()
             .filter(|r| r.result.decisions.iter().any(|d| d.accepted))
             .count();

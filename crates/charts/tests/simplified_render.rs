@@ -92,7 +92,7 @@ fn blocks(img: &RenderImage) -> Vec<(f64, f64)> {
 fn simplified_render_stays_within_tol() {
     // The negative control needs no GPU.
     let mut rough = furnace(0.6);
-    let kept = simplify_materials(&mut rough, TOL);
+    let kept = simplify_materials(&mut rough, TOL).materials;
     assert!(
         kept.iter()
             .all(|r| r.result.desc.bsdf == BsdfKind::OrenNayar),

@@ -3,7 +3,10 @@
 //! `specula_scene::simplify`: the per-scene rules) and prints each decision with its measured
 //! error and the CPU cost per `eval` it was decided by (a substitution that is slower is
 //! refused), then each material's cost before and after, re-measured (one thread, best of 9
-//! passes over 48² direction pairs: `specula_brdf::simplify::measured_cost`).
+//! passes over 48² direction pairs: `specula_brdf::simplify::measured_cost`). Then the scene
+//! pass (`specula_scene::simplify::unify_modes`): each kernel mode axis the materials split is
+//! made uniform where every material stays within TOL, and the kernel modes of the full scene,
+//! after the per-material pass and after the scene pass are printed.
 //!
 //! `specula render --simplify TOL` and `specula raster --simplify TOL` call [`apply`].
 
@@ -38,7 +41,7 @@ pub fn apply(scene: &mut Scene, tol: Option<f64>) -> anyhow::Result<()> {
         return Ok(());
     };
     check_tol("--simplify", tol)?;
-    for r in simplify_materials(scene, tol) {
+    for r in simplify_materials(scene, tol).materials {
         let kept: Vec<&str> = r
             .result
             .decisions
@@ -103,8 +106,35 @@ pub fn run(args: &SimplifyArgs) -> anyhow::Result<bool> {
         path.display(),
         args.tol
     );
-    for r in simplify_materials(&mut scene, args.tol) {
-        print_material(&r, args.tol);
+    let s = simplify_materials(&mut scene, args.tol);
+    for r in &s.materials {
+        print_material(r, args.tol);
     }
+    println!("scene:");
+    for u in &s.unifications {
+        let worst = u
+            .changes
+            .iter()
+            .max_by(|a, b| a.1.worst().total_cmp(&b.1.worst()));
+        println!(
+            "  {} → {} for every material: {}",
+            u.axis,
+            u.target,
+            match (u.accepted, worst) {
+                (true, _) => format!("kept ({} material(s) changed)", u.changes.len()),
+                (false, Some((i, e))) => format!(
+                    "refused: \"{}\" would reach rel. L2 {:.2e}, albedo {:.2e} > {}",
+                    s.materials[*i].name, e.shape, e.albedo, args.tol
+                ),
+                (false, None) => "refused".into(),
+            }
+        );
+    }
+    println!("  kernel modes, full scene:        {}", s.modes_full);
+    println!(
+        "  after the per-material pass:     {}",
+        s.modes_per_material
+    );
+    println!("  after the scene pass:            {}", s.modes);
     Ok(true)
 }
