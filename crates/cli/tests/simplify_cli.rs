@@ -34,6 +34,20 @@ fn simplify_prints_each_decision_with_its_error_and_cost() {
         .expect("listed");
     let line = on.lines().find(|l| l.contains("Lambert")).expect("tried");
     assert!(line.contains("refused: error > 0.02"), "{line}");
+    // The scene pass: the gold's Schlick alone splits the Fresnel axis; Schlick for every
+    // material is refused (the glass 3.9e-2, the plastic 5.8e-2 > 0.02), so the gold goes back
+    // to exact and the kernel modes after the scene pass have one Fresnel mode.
+    let scene = text.split("\nscene:").nth(1).expect("scene pass printed");
+    let split = scene
+        .lines()
+        .find(|l| l.contains("after the per-material pass"))
+        .expect("modes after the per-material pass");
+    assert!(split.contains("Fresnel {Exact, Schlick} (per hit)"), "{split}");
+    let after = scene
+        .lines()
+        .find(|l| l.contains("after the scene pass"))
+        .expect("modes after the scene pass");
+    assert!(after.contains("Fresnel Exact (fixed)"), "{after}");
     assert!(out.stderr.is_empty() || !String::from_utf8_lossy(&out.stderr).contains("error"));
 }
 
