@@ -238,7 +238,7 @@ pub fn measure(
         let changed = specula_scene::simplify::simplify_materials(&mut simple, s.simplify_tol)
             .materials
             .iter()
-            .filter(|r| r.result.decisions.iter().any(|d| d.accepted))
+            .filter(|r| r.result.desc != r.full)
             .count();
         {
             let gpu = GpuScene::new(ctx, &scene).map_err(gpu_err("uploading a scene"))?;

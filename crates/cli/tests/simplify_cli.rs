@@ -42,7 +42,10 @@ fn simplify_prints_each_decision_with_its_error_and_cost() {
         .lines()
         .find(|l| l.contains("after the per-material pass"))
         .expect("modes after the per-material pass");
-    assert!(split.contains("Fresnel {Exact, Schlick} (per hit)"), "{split}");
+    assert!(
+        split.contains("Fresnel {Exact, Schlick} (per hit)"),
+        "{split}"
+    );
     let after = scene
         .lines()
         .find(|l| l.contains("after the scene pass"))

@@ -4,32 +4,12 @@
 
 use glam::{Mat3, Vec3};
 use specula_scene::MeshInput;
-use std::f32::consts::{PI, TAU};
+use std::f32::consts::TAU;
 
-/// A UV sphere of radius 1 at the origin (`rings` × `segments` quads), with normals.
+/// A UV sphere of radius 1 at the origin (`rings` × `segments` quads), with normals
+/// (`specula_scene::mesh::uv_sphere`).
 pub fn uv_sphere(rings: u32, segments: u32, material: u32) -> MeshInput {
-    let mut positions = Vec::new();
-    let mut normals = Vec::new();
-    for r in 0..=rings {
-        let theta = PI * r as f32 / rings as f32;
-        for s in 0..=segments {
-            let phi = TAU * s as f32 / segments as f32;
-            let n = [
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                -theta.sin() * phi.sin(),
-            ];
-            positions.push(n);
-            normals.push(n);
-        }
-    }
-    MeshInput {
-        positions,
-        normals: Some(normals),
-        indices: grid_indices(rings, segments, true),
-        material,
-        ..Default::default()
-    }
+    specula_scene::mesh::uv_sphere(Vec3::ZERO, 1.0, rings, segments, material)
 }
 
 /// Two triangles per cell of a (`rows` + 1) × (`cols` + 1) vertex grid, wound outward for the

@@ -31,49 +31,10 @@ use render_common::{context, material, quad, settings};
 use specula_gpu::GpuContext;
 use specula_gpu::pathtrace::{GpuScene, KernelSpec, PathTracer, RenderImage, luminance};
 use specula_gpu::raster::{RasterSettings, Rasterizer};
+use specula_scene::mesh::uv_sphere;
 use specula_scene::{
     Camera, Environment, LightKind, MeshInput, PunctualLight, Scene, SceneBuilder,
 };
-
-/// A UV sphere with shared vertices and exact normals.
-fn sphere(center: Vec3, radius: f32, rings: u32, segments: u32, material: u32) -> MeshInput {
-    let mut positions = Vec::new();
-    let mut normals = Vec::new();
-    for i in 0..=rings {
-        for j in 0..=segments {
-            let theta = std::f32::consts::PI * i as f32 / rings as f32;
-            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
-            let n = Vec3::new(
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                -theta.sin() * phi.sin(),
-            );
-            positions.push((center + radius * n).to_array());
-            normals.push(n.to_array());
-        }
-    }
-    let row = segments + 1;
-    let mut indices = Vec::new();
-    for i in 0..rings {
-        for j in 0..segments {
-            let a = i * row + j;
-            let (b, c, d) = (a + row, a + row + 1, a + 1);
-            if i > 0 {
-                indices.push([a, b, d]);
-            }
-            if i + 1 < rings {
-                indices.push([d, b, c]);
-            }
-        }
-    }
-    MeshInput {
-        positions,
-        normals: Some(normals),
-        indices,
-        material,
-        ..Default::default()
-    }
-}
 
 /// Projected area ½ Σ A_f |n_f · ω| of a closed mesh.
 fn projected_area(m: &MeshInput, w: Vec3) -> f32 {
@@ -244,7 +205,7 @@ fn point_light_matches_path_tracer() {
         let mut b = SceneBuilder::new("point light test");
         for (k, (_, json)) in models.iter().enumerate() {
             let m = b.add_material(material(json));
-            b.add_mesh(sphere(centers[k], r, 24, 48, m))
+            b.add_mesh(uv_sphere(centers[k], r, 24, 48, m))
                 .expect("sphere");
         }
         if let Some(e) = emitter {
@@ -259,7 +220,7 @@ fn point_light_matches_path_tracer() {
         b.camera = Some(cam);
         b
     };
-    let emitter = sphere(light_pos, 0.03, 24, 48, 0);
+    let emitter = uv_sphere(light_pos, 0.03, 24, 48, 0);
     let pt_scene = build(Some(&emitter)).build();
     let intensity = 1000.0 * std::f32::consts::PI * 0.03 * 0.03;
     let mut rb = build(None);
@@ -401,7 +362,7 @@ fn ibl_split_sum_error_is_bounded() {
     let build = |json: &str| {
         let mut b = SceneBuilder::new("ibl test");
         let m = b.add_material(material(json));
-        b.add_mesh(sphere(Vec3::ZERO, 1.0, 32, 64, m))
+        b.add_mesh(uv_sphere(Vec3::ZERO, 1.0, 32, 64, m))
             .expect("sphere");
         b.environment = test_sky();
         b.camera = Some(cam);
@@ -544,7 +505,7 @@ fn area_light_error_is_bounded() {
             ))
             .expect("plane");
         } else {
-            b.add_mesh(sphere(Vec3::new(0.0, 0.5, 0.0), 0.5, 32, 64, m))
+            b.add_mesh(uv_sphere(Vec3::new(0.0, 0.5, 0.0), 0.5, 32, 64, m))
                 .expect("sphere");
         }
         // Faces down (counter-clockwise seen from below: (b − a) × (c − a) = −Y; both

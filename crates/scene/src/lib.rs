@@ -30,6 +30,7 @@ pub mod gltf_load;
 pub mod gltf_rules;
 pub mod light;
 pub mod material;
+pub mod mesh;
 pub mod scene;
 pub mod simplify;
 pub mod texture;
