@@ -425,7 +425,7 @@ impl Csv {
         }
     }
 
-    /// Appends one row; text fields must not contain commas.
+    /// Appends one row; a comma inside a text field becomes ';' (the table has no quoting).
     pub fn row(&mut self, fields: &[Field]) {
         let mut line = String::new();
         for (i, f) in fields.iter().enumerate() {
@@ -433,7 +433,7 @@ impl Csv {
                 line.push(',');
             }
             match f {
-                Field::S(s) => line.push_str(s),
+                Field::S(s) => line.push_str(&s.replace(',', ";")),
                 Field::F(v) => {
                     let _ = write!(line, "{v:e}");
                 }

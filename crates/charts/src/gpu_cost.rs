@@ -155,19 +155,21 @@ impl<'a> GpuTimer<'a> {
     fn time(&mut self, bsdf: &Bsdf, material: GpuMaterial) -> Result<GpuCost, ChartError> {
         let ctx = self.ctx;
         let spec = Specialization::for_materials(std::slice::from_ref(&material));
-        if !self.evals.contains_key(&spec) {
-            let k = ComputeKernel::new(
-                ctx,
-                "eval cost",
-                &CONFORMANCE,
-                EVAL_ENTRY,
-                &CONFORMANCE_GROUPS,
-                &spec.constants(),
-            )
-            .map_err(gpu_err)?;
-            self.evals.insert(spec, k);
-        }
-        let eval = &self.evals[&spec];
+        let eval = match self.evals.entry(spec) {
+            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::hash_map::Entry::Vacant(e) => e.insert(
+                ComputeKernel::new(
+                    ctx,
+                    "eval cost",
+                    &CONFORMANCE,
+                    EVAL_ENTRY,
+                    &CONFORMANCE_GROUPS,
+                    &spec.constants(),
+                )
+                .map_err(gpu_err)?,
+            ),
+        };
+        let eval = &*eval;
 
         // The table: the CPU timing's pairs (cache-resident, 2304 × 48 B); every invocation
         // evaluates COST_RECORDS of them in turn.
