@@ -249,7 +249,8 @@ pub fn csv(families: &[Family]) -> Csv {
                     Field::S(f.param.into()),
                     Field::F(p.param),
                     Field::F(p.ns_per_eval),
-                    p.gpu_ns_per_eval.map_or(Field::S(String::new()), Field::F),
+                    // NaN: not measured (no GPU, e.g. `--quick`).
+                    Field::F(p.gpu_ns_per_eval.unwrap_or(f64::NAN)),
                     Field::F(p.rel_l2),
                     Field::F(p.albedo_err),
                 ]);
