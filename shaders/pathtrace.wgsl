@@ -41,8 +41,9 @@
 // sample recorded), which the host reads after a render and reports. A correct render counts 0.
 
 // ## Textures (scene/textures.wgsl fetches, material/surface.wgsl applies)
-// UV = barycentric interpolation of TEXCOORD_0. Scenes without textures take none of these
-// paths.
+// Each texture slot samples its own UV set (TEXCOORD_0 or _1, barycentric interpolation)
+// through its KHR_texture_transform; COLOR_0 multiplies the base colour. Scenes without
+// textures or vertex colours take none of these paths (compiled out by overrides).
 
 #import common/math
 #import common/rng
@@ -190,12 +191,9 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
         let cr = triangle_cross(h.triangle);
         let tri = triangles[h.triangle];
         cur_mat = tri.w;
-        var uv = vec2<f32>(0.0);
-        if textures_on() {
-            uv = triangle_uv(tri, h.b1, h.b2);
-        }
+        let tc = triangle_tex_coords(tri, h.b1, h.b2);
         // One-sided emitter: it emits on the side of its winding normal.
-        let le = material_emission(tri.w, uv);
+        let le = material_emission(tri.w, tc);
         if dot(cr, d) < 0.0 && max3(le) > 0.0 {
             var w = 1.0;
             if nee && !prev_delta {
@@ -210,11 +208,16 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
         var mat = materials[tri.w];
         var ng = v.ng;
         var ns = v.ns;
-        if textures_on() {
+        let colors = vertex_colors_on() && (scene_info.flags & SCENE_COLORS) != 0u;
+        if textures_on() || colors {
             let ext = material_ext[tri.w];
-            mat = surface_material(mat, ext, texture_sample(ext.base_color_texture, uv), texture_sample(ext.metallic_roughness_texture, uv));
-            if ext.normal_texture != NO_TEXTURE && (scene_info.flags & SCENE_TANGENTS) != 0u {
-                ns = surface_normal(ext, texture_sample(ext.normal_texture, uv), triangle_tangent(tri, h.b1, h.b2), ns, ng);
+            var base = material_texel(tri.w, SLOT_BASE_COLOR, ext.base_color_texture, tc);
+            if colors {
+                base *= triangle_color(tri, h.b1, h.b2);
+            }
+            mat = surface_material(mat, ext, base, material_texel(tri.w, SLOT_METALLIC_ROUGHNESS, ext.metallic_roughness_texture, tc));
+            if textures_on() && ext.normal_texture != NO_TEXTURE && (scene_info.flags & SCENE_TANGENTS) != 0u {
+                ns = surface_normal(ext, material_texel(tri.w, SLOT_NORMAL, ext.normal_texture, tc), triangle_tangent(tri, h.b1, h.b2), ns, ng);
             }
         }
         let wo = -d;

@@ -22,6 +22,11 @@
 // This is the documented cheaper stand-in for LTCs; its error against the path tracer is
 // measured in crates/gpu/tests/raster_agreement.rs and docs/raster-accuracy.md.
 //
+// Textured materials (glTF): the same texel fetch (scene/textures.wgsl, bind group 2, each slot
+// its own UV set and KHR_texture_transform) and the same application (material/surface.wgsl:
+// base colour × COLOR_0, metallic-roughness, normal map, emission) as the path tracer, from
+// the interpolated vertex attributes of vertex buffer 1; the material records are group 1.
+//
 // Non-finite shaded values (NaN guard): the fragment outputs black with alpha −(1 + material)
 // instead of 1 (f16 holds the integers exactly; materials beyond 2046 read as 2046), so a
 // readback counts them and names the first pixel and its material
@@ -31,6 +36,8 @@
 #import brdf/frame
 #import brdf/bsdf
 #import raster/ibl
+#import material/surface
+#import scene/textures
 
 struct RasterLight {
     position: vec3<f32>,
@@ -76,11 +83,17 @@ const NO_SHADOW: u32 = 0xffffffffu;
 // Per material: a dielectric's reflection albedo E_R(μ) with its exact Fresnel
 // (crates/lighting reflection_albedo.rs); unused (E ≡ 1) for the other models.
 @group(0) @binding(12) var<storage, read> ibl_curves: array<EnergyCurve>;
+// Per material: texture ids, normal scale, emission (crates/gpu/src/raster/surface.rs).
+@group(1) @binding(0) var<storage, read> material_ext: array<GpuMaterialTextures>;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) material: u32,
+    @location(3) uv0: vec2<f32>,
+    @location(4) uv1: vec2<f32>,
+    @location(5) color: vec4<f32>,
+    @location(6) tangent: vec4<f32>,
 }
 
 struct VertexOut {
@@ -88,6 +101,10 @@ struct VertexOut {
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) @interpolate(flat) material: u32,
+    @location(3) uv0: vec2<f32>,
+    @location(4) uv1: vec2<f32>,
+    @location(5) color: vec4<f32>,
+    @location(6) tangent: vec4<f32>,
 }
 
 @vertex
@@ -97,6 +114,10 @@ fn raster_vs(v: VertexIn) -> VertexOut {
     o.world = v.position;
     o.normal = v.normal;
     o.material = v.material;
+    o.uv0 = v.uv0;
+    o.uv1 = v.uv1;
+    o.color = v.color;
+    o.tangent = v.tangent;
     return o;
 }
 
@@ -358,7 +379,7 @@ struct FragmentOut {
 
 @fragment
 fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
-    let mat = materials[in.material];
+    var mat = materials[in.material];
     let p = in.world;
     let wo = normalize(frame.cam_pos - p);
     // Geometric normal toward the viewer from the screen-space derivatives of the position.
@@ -379,6 +400,25 @@ fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
     } else {
         ns = ng;
     }
+    // Textures and vertex colours, as the path tracer applies them (its ng is turned to ns's
+    // side before the normal map, the two-sided flip after).
+    let tc = TexCoords(in.uv0, in.uv1);
+    var le = emission[in.material].xyz;
+    if textures_on() || vertex_colors_on() {
+        let ext = material_ext[in.material];
+        var base = material_texel(in.material, SLOT_BASE_COLOR, ext.base_color_texture, tc);
+        if vertex_colors_on() {
+            base *= in.color;
+        }
+        mat = surface_material(mat, ext, base, material_texel(in.material, SLOT_METALLIC_ROUGHNESS, ext.metallic_roughness_texture, tc));
+        if textures_on() && ext.normal_texture != NO_TEXTURE {
+            let ng_s = select(-ng, ng, dot(ng, ns) >= 0.0);
+            ns = surface_normal(ext, material_texel(in.material, SLOT_NORMAL, ext.normal_texture, tc), in.tangent, ns, ng_s);
+        }
+        if textures_on() && surface_emission_textured(ext) {
+            le = surface_emission(ext, material_texel(in.material, SLOT_EMISSIVE, ext.emissive_texture, tc));
+        }
+    }
     // As the path tracer: reflection models face the shading normal toward the viewer; the
     // dielectric keeps the winding side (a back face is seen from inside).
     if mat.kind != KIND_DIELECTRIC {
@@ -397,7 +437,7 @@ fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
     var l = vec3<f32>(0.0);
     // One-sided emission on the winding side, as the path tracer's emitters.
     if front && (frame.flags & RASTER_FLAG_EMISSION) != 0u {
-        l += emission[in.material].xyz;
+        l += le;
     }
     // One loop, one bsdf_eval call site (lavapipe inlines the dispatch per call site): the
     // punctual lights first, then every emissive triangle (one exact term on a Lambertian

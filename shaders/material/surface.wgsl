@@ -4,7 +4,8 @@
 // textures) apply them the same way. Rust: crates/scene/src/material.rs (what is mapped),
 // crates/brdf/src/gpu_layout.rs (GpuMaterialTextures).
 //
-// For glTF-mapped materials (MATERIAL_FLAG_TEXTURED_BSDF) baseColor multiplies the
+// For glTF-mapped materials (MATERIAL_FLAG_TEXTURED_BSDF) the base colour (the texel times
+// the interpolated COLOR_0, glTF 2.0 §3.9.2; each 1 where absent) multiplies the
 // reflectance (Lambert / plastic base) and the Schlick F0, and metallicRoughness G multiplies
 // the perceptual roughness (α · G², kept ≥ MIN_ALPHA for a rough lobe). The precomputed energy
 // tables (plastic E(μ), conductor multiscatter) stay those of the factor values. The emissive
@@ -14,6 +15,14 @@
 #import common/math
 #import brdf/gpu_layout
 #import brdf/microfacet
+
+// False compiles vertex colours out (scenes without COLOR_0; set by both renderers' hosts).
+override VERTEX_COLORS_COMPILED: bool = true;
+
+// Are vertex colours compiled in?
+fn vertex_colors_on() -> bool {
+    return VERTEX_COLORS_COMPILED;
+}
 
 // Does the emission use the emissive texel?
 fn surface_emission_textured(ext: GpuMaterialTextures) -> bool {
@@ -29,17 +38,17 @@ fn surface_emission(ext: GpuMaterialTextures, emissive: vec4<f32>) -> vec3<f32> 
     return le;
 }
 
-// The material with its base colour and metallic-roughness texels applied (glTF-mapped only).
+// The material with its base colour (texel × COLOR_0) and metallic-roughness texel applied
+// (glTF-mapped only).
 fn surface_material(mat_in: GpuMaterial, ext: GpuMaterialTextures, base_color: vec4<f32>, metallic_roughness: vec4<f32>) -> GpuMaterial {
     var mat = mat_in;
     if (ext.flags & MATERIAL_FLAG_TEXTURED_BSDF) == 0u {
         return mat;
     }
-    if ext.base_color_texture != NO_TEXTURE {
-        let bc = base_color.rgb;
-        mat.reflectance *= bc;
-        mat.f0 *= bc;
-    }
+    // Clamped to [0, 1]: a float COLOR_0 or texel above 1 would make the surface gain energy.
+    let bc = clamp(base_color.rgb, vec3<f32>(0.0), vec3<f32>(1.0));
+    mat.reflectance *= bc;
+    mat.f0 *= bc;
     if ext.metallic_roughness_texture != NO_TEXTURE {
         let g = clamp(metallic_roughness.g, 0.0, 1.0);
         if mat.alpha_x > 0.0 {

@@ -17,6 +17,7 @@
 @group(0) @binding(6) var<storage, read> lights: array<LightRecord>;
 // Environment texels (3 floats each) then its sampling tables at the scene_info offsets.
 @group(0) @binding(7) var<storage, read> env_data: array<f32>;
-// Per texture (offset, width, height, flags) then the texels: one packed RGBA8 word or four f32
-// bit patterns each.
-@group(0) @binding(8) var<storage, read> textures: array<u32>;
+// Vertex attributes beyond the vertices buffer: with SCENE_COLORS, COLOR_0 (4 floats per vertex,
+// linear RGBA) from 0; with SCENE_UV1, TEXCOORD_1 (2 floats per vertex) after them. The textures
+// themselves are bind group 2 (scene/texture_bindings.wgsl).
+@group(0) @binding(8) var<storage, read> vertex_extra: array<f32>;

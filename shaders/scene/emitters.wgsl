@@ -8,11 +8,11 @@
 #import scene/textures
 
 // Emission of material m at uv, its emissive texture applied when the scene has textures.
-fn material_emission(m: u32, uv: vec2<f32>) -> vec3<f32> {
+fn material_emission(m: u32, tc: TexCoords) -> vec3<f32> {
     let ext = material_ext[m];
     var texel = vec4<f32>(1.0);
     if textures_on() && surface_emission_textured(ext) {
-        texel = texture_sample(ext.emissive_texture, uv);
+        texel = material_texel(m, SLOT_EMISSIVE, ext.emissive_texture, tc);
     }
     return surface_emission(ext, texel);
 }
@@ -83,12 +83,8 @@ fn emitter_sample(u: vec3<f32>, p: vec3<f32>, p_select: f32) -> LightSample {
     ls.wi = to_l / dist;
     let cos_l = -dot(lcr, ls.wi) / length(lcr);
     if cos_l > 0.0 && dist > 0.0 {
-        var uv = vec2<f32>(0.0);
-        if textures_on() {
-            // y = c0 · q0 + c1 · q1 + c2 · q2: barycentrics (b1, b2) = (c1, c2).
-            uv = triangle_uv(ltri, c1, 1.0 - c0 - c1);
-        }
-        ls.radiance = material_emission(ltri.w, uv);
+        // y = c0 · q0 + c1 · q1 + c2 · q2: barycentrics (b1, b2) = (c1, c2).
+        ls.radiance = material_emission(ltri.w, triangle_tex_coords(ltri, c1, 1.0 - c0 - c1));
         ls.pdf = p_select * rec.pmf / area * dist2 / cos_l;
         ls.t_max = dist * (1.0 - 1e-4);
     }

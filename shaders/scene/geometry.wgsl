@@ -4,6 +4,7 @@
 
 #import common/math
 #import scene/bindings
+#import scene/textures
 
 // "No limit" for a ray's t_max.
 const PT_INF: f32 = 3.0e38;
@@ -27,10 +28,50 @@ fn vertex_tangent(i: u32) -> vec4<f32> {
     return vec4<f32>(vertices[b], vertices[b + 1u], vertices[b + 2u], vertices[b + 3u]);
 }
 
+// COLOR_0 of vertex i (SCENE_COLORS set).
+fn vertex_color(i: u32) -> vec4<f32> {
+    let b = 4u * i;
+    return vec4<f32>(vertex_extra[b], vertex_extra[b + 1u], vertex_extra[b + 2u], vertex_extra[b + 3u]);
+}
+
+// TEXCOORD_1 of vertex i (SCENE_UV1 set).
+fn vertex_uv1(i: u32) -> vec2<f32> {
+    let b = select(0u, 4u * scene_info.vertex_count, (scene_info.flags & SCENE_COLORS) != 0u) + 2u * i;
+    return vec2<f32>(vertex_extra[b], vertex_extra[b + 1u]);
+}
 
 // UV at barycentrics (b1, b2) of triangle tri.
 fn triangle_uv(tri: vec4<u32>, b1: f32, b2: f32) -> vec2<f32> {
     return (1.0 - b1 - b2) * vertex_uv(tri.x) + b1 * vertex_uv(tri.y) + b2 * vertex_uv(tri.z);
+}
+
+// TEXCOORD_1 at barycentrics (b1, b2) of triangle tri; 0 without SCENE_UV1.
+fn triangle_uv1(tri: vec4<u32>, b1: f32, b2: f32) -> vec2<f32> {
+    if (scene_info.flags & SCENE_UV1) == 0u {
+        return vec2<f32>(0.0);
+    }
+    return (1.0 - b1 - b2) * vertex_uv1(tri.x) + b1 * vertex_uv1(tri.y) + b2 * vertex_uv1(tri.z);
+}
+
+// The UV sets texture slots sample at barycentrics (b1, b2) of triangle tri (zero, and not read,
+// when textures are off).
+fn triangle_tex_coords(tri: vec4<u32>, b1: f32, b2: f32) -> TexCoords {
+    var tc = TexCoords(vec2<f32>(0.0), vec2<f32>(0.0));
+    if textures_on() {
+        tc.uv0 = triangle_uv(tri, b1, b2);
+        if UV_TRANSFORMS_COMPILED {
+            tc.uv1 = triangle_uv1(tri, b1, b2);
+        }
+    }
+    return tc;
+}
+
+// COLOR_0 at barycentrics (b1, b2) of triangle tri; 1 without SCENE_COLORS.
+fn triangle_color(tri: vec4<u32>, b1: f32, b2: f32) -> vec4<f32> {
+    if (scene_info.flags & SCENE_COLORS) == 0u {
+        return vec4<f32>(1.0);
+    }
+    return (1.0 - b1 - b2) * vertex_color(tri.x) + b1 * vertex_color(tri.y) + b2 * vertex_color(tri.z);
 }
 
 

@@ -28,6 +28,10 @@ struct SceneInfo {
 const SCENE_TEXTURES: u32 = 2u;
 // SceneInfo.flags: the vertex buffer carries tangents after the UVs.
 const SCENE_TANGENTS: u32 = 4u;
+// SceneInfo.flags: vertex_extra carries COLOR_0 (4 floats per vertex, from 0).
+const SCENE_COLORS: u32 = 8u;
+// SceneInfo.flags: vertex_extra carries TEXCOORD_1 (2 floats per vertex, after the colours).
+const SCENE_UV1: u32 = 16u;
 
 // crates/scene BvhNode (32 bytes): count == 0 marks an interior node whose children are
 // left_or_first and left_or_first + 1; a leaf holds triangles left_or_first .. + count.

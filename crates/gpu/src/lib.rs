@@ -15,6 +15,7 @@
 //! - [`raster`]: the render-pipeline rasterizer behind `specula raster` and the editor viewport.
 //! - [`output`]: EXR/PNG output of a render (exposure, tonemap, atomic write).
 //! - [`estimate`]: noise and time-to-error estimates (`specula bench render`).
+//! - [`textures`]: the scene's textures, bind group 2 of both renderers (one sampling code).
 //!
 //! This crate never re-implements a formula: everything shading-related comes from
 //! `shaders/brdf`, whose CPU twin is `crates/brdf`.
@@ -33,6 +34,7 @@ pub mod raster;
 #[cfg(test)]
 mod reflect_tests;
 pub mod shader;
+pub mod textures;
 
 pub use device::GpuContext;
 pub use error::GpuError;

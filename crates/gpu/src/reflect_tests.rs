@@ -130,6 +130,12 @@ fn enum_tags_match_wgsl_constants() {
                 ("ENV_MAP", g::ENV_MAP),
                 ("SCENE_TEXTURES", g::FLAG_TEXTURES),
                 ("SCENE_TANGENTS", g::FLAG_TANGENTS),
+                ("SCENE_COLORS", g::FLAG_COLORS),
+                ("SCENE_UV1", g::FLAG_UV1),
+                ("SLOT_BASE_COLOR", 0),
+                ("SLOT_METALLIC_ROUGHNESS", 1),
+                ("SLOT_NORMAL", 2),
+                ("SLOT_EMISSIVE", 3),
                 ("TEXTURE_SRGB", g::TEXTURE_SRGB),
                 ("TEXTURE_F32", g::TEXTURE_F32),
                 ("PT_FLAG_NO_NEE", g::FLAG_NO_NEE),
@@ -316,6 +322,19 @@ fn records_match_naga_layout() {
             &pt,
             "TextureHeader",
             rust_layout!(TextureHeader, [offset, width, height, flags]),
+        ),
+        (
+            &pt,
+            "TextureInfo",
+            rust_layout!(
+                crate::textures::TextureInfo,
+                [texture_count, flags, pad0, pad1]
+            ),
+        ),
+        (
+            &pt,
+            "TextureSlot",
+            rust_layout!(crate::textures::TextureSlot, [row0, tex_coord, row1, pad]),
         ),
         (
             &pt,

@@ -96,14 +96,24 @@ impl UvTransform {
         self.offset == [0.0; 2] && self.rotation == 0.0 && self.scale == [1.0; 2]
     }
 
+    /// The two rows of the affine matrix T · R · S (the one definition; both renderers upload
+    /// it): `u' = row0 · (u, v, 1)`, `v' = row1 · (u, v, 1)`. R is the extension's `rotation`
+    /// matrix read row by row, [[cos r, sin r], [−sin r, cos r]], as its example JSON (the
+    /// lower-left quadrant turned 90°), three.js and the Khronos sample viewer read it.
+    pub fn matrix(&self) -> [[f32; 3]; 2] {
+        let (s, c) = self.rotation.sin_cos();
+        let [sx, sy] = self.scale;
+        [
+            [c * sx, s * sy, self.offset[0]],
+            [-s * sx, c * sy, self.offset[1]],
+        ]
+    }
+
     /// The transformed UV.
     pub fn apply(&self, uv: [f32; 2]) -> [f32; 2] {
-        let (s, c) = self.rotation.sin_cos();
-        let (u, v) = (uv[0] * self.scale[0], uv[1] * self.scale[1]);
-        [
-            self.offset[0] + c * u + s * v,
-            self.offset[1] - s * u + c * v,
-        ]
+        let m = self.matrix();
+        let row = |r: [f32; 3]| r[0] * uv[0] + r[1] * uv[1] + r[2];
+        [row(m[0]), row(m[1])]
     }
 }
 

@@ -12,7 +12,9 @@
 //! | 5       | nodes         | the scene's [`specula_scene::BvhNode`]s unchanged (32 B)       |
 //! | 6       | lights        | [`LightRecord`] per emissive triangle (16 B)                   |
 //! | 7       | env_data      | texels (3 f32), then the `Distribution2D` tables               |
-//! | 8       | textures      | [`TextureHeader`] per texture (16 B), then the texels (u32s)   |
+//! | 8       | vertex_extra  | COLOR_0 (4 f32 per vertex), then TEXCOORD_1 (2 f32 per vertex) |
+//!
+//! The textures are bind group 2, shared with the rasterizer ([`crate::textures`]).
 //!
 //! Positions and normals are tightly packed f32 (an `array<vec3<f32>>` would pad to 16 B);
 //! indices and material id share one 16-byte record, the same 16 B per triangle as the scene's
@@ -23,7 +25,9 @@
 //! When a material references a texture, the vertex buffer continues with TEXCOORD_0 (2 f32 per
 //! vertex, from 6 · vertex_count) and, when the scene has tangents, the tangents (4 f32 per
 //! vertex, from 8 · vertex_count); [`FLAG_TEXTURES`] / [`FLAG_TANGENTS`] in `SceneInfo::flags`
-//! say so. Every texture goes into one `array<u32>`: a [`TextureHeader`] per texture, then its
+//! say so. `vertex_extra` holds COLOR_0 when the scene has it for every vertex ([`FLAG_COLORS`])
+//! and TEXCOORD_1 when some texture slot reads it ([`FLAG_UV1`]). Every texture goes into one
+//! `array<u32>`: a [`TextureHeader`] per texture, then its
 //! texels row-major from the top row — one packed RGBA8 word (`unpack4x8unorm`) per 8-bit texel,
 //! four f32 bit patterns per float texel. The kernel samples them with nearest filtering and the
 //! glTF sampler's wrap modes (repeat, clamp, mirrored repeat), decoding sRGB per texel. Textures
@@ -53,6 +57,10 @@ pub const FLAG_INDEPENDENT: u32 = 2;
 pub const FLAG_TEXTURES: u32 = 2;
 /// `SceneInfo::flags` bit: the vertex buffer carries tangents after the UVs.
 pub const FLAG_TANGENTS: u32 = 4;
+/// `SceneInfo::flags` bit: `vertex_extra` carries COLOR_0 (4 f32 per vertex, from 0).
+pub const FLAG_COLORS: u32 = 8;
+/// `SceneInfo::flags` bit: `vertex_extra` carries TEXCOORD_1 (2 f32 per vertex, after the colours).
+pub const FLAG_UV1: u32 = 16;
 /// `TextureHeader::flags` bit: texels are sRGB-encoded.
 pub const TEXTURE_SRGB: u32 = 1;
 /// `TextureHeader::flags` bit: texels are 4 f32 (else one packed RGBA8 word).
@@ -128,7 +136,7 @@ pub const SCENE_BINDINGS: [BindingDecl; 9] = [
     BindingDecl::storage("nodes", 0, 5),
     BindingDecl::storage("lights", 0, 6),
     BindingDecl::storage("env_data", 0, 7),
-    BindingDecl::storage("textures", 0, 8),
+    BindingDecl::storage("vertex_extra", 0, 8),
 ];
 
 /// One texture's place in the texture buffer (`struct TextureHeader` of
@@ -170,8 +178,10 @@ pub struct GpuScene {
     pub(crate) nodes: wgpu::Buffer,
     pub(crate) lights: wgpu::Buffer,
     pub(crate) env_data: wgpu::Buffer,
-    pub(crate) textures: wgpu::Buffer,
+    pub(crate) vertex_extra: wgpu::Buffer,
     pub(crate) scene_info: wgpu::Buffer,
+    /// The textures (bind group 2).
+    pub textures: crate::textures::SceneTextures,
     /// The scene-wide uniform's contents.
     pub info: SceneInfo,
     /// The scene's camera.
@@ -221,21 +231,6 @@ pub fn pack_materials(scene: &Scene) -> (Vec<GpuMaterial>, Vec<GpuMaterialTextur
         ext.push(GpuMaterialTextures::zeroed());
     }
     (mats, ext)
-}
-
-/// Does any material reference a texture?
-fn uses_textures(scene: &Scene) -> bool {
-    !scene.textures.is_empty()
-        && scene.materials.iter().any(|m| {
-            [
-                m.base_color_texture,
-                m.metallic_roughness_texture,
-                m.normal_texture,
-                m.emissive_texture,
-            ]
-            .iter()
-            .any(Option::is_some)
-        })
 }
 
 /// The texture buffer (headers, then texels) within `limit` bytes, and a warning per skipped
@@ -392,14 +387,26 @@ impl GpuScene {
         vertices.extend(scene.positions.iter().flatten());
         vertices.extend(scene.normals.iter().flatten());
         let nv = scene.positions.len();
-        let (mut tex, mut warnings) = (vec![0u32], Vec::new());
-        if uses_textures(scene) && scene.uvs.len() == nv {
+        let textures = crate::textures::SceneTextures::new(ctx, scene)?;
+        let mut warnings = textures.warnings.clone();
+        let mut extra: Vec<f32> = Vec::new();
+        if textures.usage.vertex_colors {
+            extra.extend(scene.colors.iter().flatten());
+            base.flags |= FLAG_COLORS;
+        }
+        if textures.usage.uv_transforms && scene.uvs1.len() == nv {
+            extra.extend(scene.uvs1.iter().flatten());
+            base.flags |= FLAG_UV1;
+        }
+        if extra.is_empty() {
+            extra.push(0.0);
+        }
+        if textures.usage.textures {
             let limits = ctx.device.limits();
             let limit = limits
                 .max_storage_buffer_binding_size
                 .min(limits.max_buffer_size);
-            (tex, warnings) = pack_textures(scene, limit);
-            base.texture_count = scene.textures.len() as u32;
+            base.texture_count = textures.texture_info.texture_count;
             base.flags |= FLAG_TEXTURES;
             vertices.extend(scene.uvs.iter().flatten());
             if scene.tangents.len() == nv {
@@ -416,9 +423,6 @@ impl GpuScene {
             for w in &warnings {
                 eprintln!("specula-gpu: warning: {w}");
             }
-        }
-        if tex.is_empty() {
-            tex.push(0);
         }
         let triangles: Vec<[u32; 4]> = scene
             .indices
@@ -455,7 +459,7 @@ impl GpuScene {
             nodes: checked(ctx, "BVH nodes", nodes)?,
             lights: checked(ctx, "emitters", &lights)?,
             env_data: checked(ctx, "environment", &env)?,
-            textures: checked(ctx, "textures", &tex)?,
+            vertex_extra: checked(ctx, "vertex attributes", &extra)?,
             scene_info: uniform_buffer(ctx, "scene info", &base),
             info: base,
             camera: scene.camera,
@@ -463,6 +467,7 @@ impl GpuScene {
             material_records: mats,
             bytes: 0,
             warnings,
+            textures,
         };
         if let Some(e) = pollster::block_on(guard.pop()) {
             return Err(GpuError::Wgpu {
@@ -478,12 +483,13 @@ impl GpuScene {
             &s.nodes,
             &s.lights,
             &s.env_data,
-            &s.textures,
+            &s.vertex_extra,
             &s.scene_info,
         ]
         .iter()
         .map(|b| b.size())
-        .sum();
+        .sum::<u64>()
+            + s.textures.bytes;
         Ok(Self { bytes, ..s })
     }
 }

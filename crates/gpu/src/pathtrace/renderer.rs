@@ -20,6 +20,7 @@ use crate::device::GpuContext;
 use crate::error::GpuError;
 use crate::pipeline::{BindingDecl, ComputeKernel};
 use crate::shader::{PATHTRACE, PATHTRACE_ENTRY};
+use crate::textures::{TEXTURE_BINDINGS, TextureUsage};
 use std::time::{Duration, Instant};
 
 /// The path tracer's own bindings, group 1 (`shaders/pathtrace.wgsl`).
@@ -29,8 +30,10 @@ pub const PATHTRACE_BINDINGS: [BindingDecl; 3] = [
     BindingDecl::storage_rw("nonfinite", 1, 2),
 ];
 
-/// The path tracer's bind groups: the scene (group 0), then its own (group 1).
-pub const PATHTRACE_GROUPS: [&[BindingDecl]; 2] = [&SCENE_BINDINGS, &PATHTRACE_BINDINGS];
+/// The path tracer's bind groups: the scene (group 0), its own (group 1), the textures
+/// (group 2, shared with the rasterizer).
+pub const PATHTRACE_GROUPS: [&[BindingDecl]; 3] =
+    [&SCENE_BINDINGS, &PATHTRACE_BINDINGS, &TEXTURE_BINDINGS];
 
 /// Workgroup size of `pathtrace_main` (`@workgroup_size(8, 8)`).
 pub const WORKGROUP: u32 = 8;
@@ -166,35 +169,36 @@ pub(crate) struct Bound {
     pub(crate) uniform: wgpu::Buffer,
     /// The kernel's `nonfinite` counter (4 u32, zeroed; see [`NonFinite`]).
     pub(crate) nonfinite: wgpu::Buffer,
-    pub(crate) groups: [wgpu::BindGroup; 2],
+    pub(crate) groups: [wgpu::BindGroup; 3],
 }
 
 /// The compiled path-tracing pipeline (specialised to a [`KernelSpec`]).
 pub struct PathTracer {
     kernel: ComputeKernel,
     spec: KernelSpec,
-    /// Texture paths compiled in (`TEXTURES_COMPILED` of `shaders/scene/textures.wgsl`).
-    textures: bool,
+    /// Texture, UV-transform and vertex-colour paths compiled in ([`TextureUsage::constants`]).
+    usage: TextureUsage,
 }
 
 impl PathTracer {
     /// Compiles `shaders/pathtrace.wgsl` specialised to `spec` (use the scene's
     /// [`GpuScene::spec`]; [`KernelSpec::GENERIC`] serves every scene).
-    /// Texture code is compiled in (it serves textured scenes too); [`Self::for_scene`]
-    /// leaves it out when the scene has none.
+    /// Texture, UV-transform and vertex-colour code is compiled in (it serves every scene);
+    /// [`Self::for_scene`] leaves out what the scene does not use.
     pub fn new(ctx: &GpuContext, spec: KernelSpec) -> Result<Self, GpuError> {
-        Self::compile(ctx, spec, true)
+        Self::compile(ctx, spec, TextureUsage::ALL)
     }
 
-    /// The pipeline for `scene`: its [`GpuScene::spec`], and texture code only when the scene
-    /// binds textures (≈ 2 s less driver compile on lavapipe; docs/PERFORMANCE-render.md).
+    /// The pipeline for `scene`: its [`GpuScene::spec`], and texture, UV-transform and
+    /// vertex-colour code only when the scene uses them (textures: ≈ 2 s less driver compile
+    /// on lavapipe; docs/PERFORMANCE-render.md).
     pub fn for_scene(ctx: &GpuContext, scene: &GpuScene) -> Result<Self, GpuError> {
-        Self::compile(ctx, scene.spec, scene.uses_textures())
+        Self::compile(ctx, scene.spec, scene.textures.usage)
     }
 
-    fn compile(ctx: &GpuContext, spec: KernelSpec, textures: bool) -> Result<Self, GpuError> {
+    fn compile(ctx: &GpuContext, spec: KernelSpec, usage: TextureUsage) -> Result<Self, GpuError> {
         let mut constants = spec.constants();
-        constants.push(("TEXTURES_COMPILED", if textures { 1.0 } else { 0.0 }));
+        constants.extend(usage.constants());
         let kernel = ComputeKernel::new(
             ctx,
             "pathtrace",
@@ -206,7 +210,7 @@ impl PathTracer {
         Ok(Self {
             kernel,
             spec,
-            textures,
+            usage,
         })
     }
 
@@ -220,9 +224,10 @@ impl PathTracer {
         self.spec.serves(s)
     }
 
-    /// True when this pipeline can render `scene` (its materials, and its textures if any).
+    /// True when this pipeline can render `scene` (its materials, and its textures, UV
+    /// transforms and vertex colours if any).
     pub fn serves_scene(&self, scene: &GpuScene) -> bool {
-        self.spec.serves(&scene.spec) && (self.textures || !scene.uses_textures())
+        self.spec.serves(&scene.spec) && self.usage.serves(&scene.textures.usage)
     }
 
     /// Checks that this pipeline serves `scene` and that `settings` can be rendered, and
@@ -242,9 +247,10 @@ impl PathTracer {
             )));
         }
         if !self.serves_scene(scene) {
-            return Err(GpuError::InvalidInput(
-                "pipeline compiled without textures cannot render a textured scene".into(),
-            ));
+            return Err(GpuError::InvalidInput(format!(
+                "pipeline compiled with {:?} cannot render a scene needing {:?}",
+                self.usage, scene.textures.usage
+            )));
         }
         if w == 0 || h == 0 {
             return Err(GpuError::InvalidInput(format!("image size {w}×{h}")));
@@ -324,9 +330,10 @@ impl PathTracer {
                 ("nodes", &scene.nodes),
                 ("lights", &scene.lights),
                 ("env_data", &scene.env_data),
-                ("textures", &scene.textures),
+                ("vertex_extra", &scene.vertex_extra),
             ],
         )?;
+        let texture_group = self.kernel.bind_group(ctx, 2, &scene.textures.entries())?;
         let own_group = self.kernel.bind_group(
             ctx,
             1,
@@ -340,7 +347,7 @@ impl PathTracer {
             accum,
             uniform,
             nonfinite,
-            groups: [scene_group, own_group],
+            groups: [scene_group, own_group, texture_group],
         };
         let warm = Params {
             samples: 0,
@@ -362,7 +369,7 @@ impl PathTracer {
     ) -> Result<Duration, GpuError> {
         ctx.queue
             .write_buffer(&bound.uniform, 0, bytemuck::bytes_of(params));
-        let groups = [&bound.groups[0], &bound.groups[1]];
+        let groups = [&bound.groups[0], &bound.groups[1], &bound.groups[2]];
         let (dt, _) = self.kernel.dispatch(
             ctx,
             &groups,

@@ -98,8 +98,9 @@ pub struct RasterVertex {
 pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 3] =
     wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Uint32];
 
-/// Vertices (with per-vertex material) and triangle indices of the scene.
-pub fn pack_geometry(scene: &Scene) -> (Vec<RasterVertex>, Vec<u32>) {
+/// Vertices (with per-vertex material) and triangle indices of the scene, and for each packed
+/// vertex the scene vertex it copies (for [`super::surface::pack_surface_vertices`]).
+pub fn pack_geometry(scene: &Scene) -> (Vec<RasterVertex>, Vec<u32>, Vec<u32>) {
     let mut vertices: Vec<RasterVertex> = scene
         .positions
         .iter()
@@ -110,6 +111,7 @@ pub fn pack_geometry(scene: &Scene) -> (Vec<RasterVertex>, Vec<u32>) {
             material: u32::MAX,
         })
         .collect();
+    let mut sources: Vec<u32> = (0..vertices.len() as u32).collect();
     let mut copies: HashMap<(u32, u32), u32> = HashMap::new();
     let mut indices = Vec::with_capacity(3 * scene.indices.len());
     for (tri, &m) in scene.indices.iter().zip(&scene.material_ids) {
@@ -123,6 +125,7 @@ pub fn pack_geometry(scene: &Scene) -> (Vec<RasterVertex>, Vec<u32>) {
                     let mut c = vertices[i as usize];
                     c.material = m;
                     vertices.push(c);
+                    sources.push(i);
                     (vertices.len() - 1) as u32
                 })
             };
@@ -134,7 +137,7 @@ pub fn pack_geometry(scene: &Scene) -> (Vec<RasterVertex>, Vec<u32>) {
             v.material = 0;
         }
     }
-    (vertices, indices)
+    (vertices, indices, sources)
 }
 
 /// The scene's emissive triangles as area lights (emission of the material; emissive

@@ -9,6 +9,8 @@
 //! - [`bindings`]: the bind-group layouts (one declaration per shader group) and bind groups.
 //! - [`pipelines`]: the main, background, shadow and display pipelines.
 //! - [`shadows`]: the shadow-map array and its depth passes.
+//! - [`surface`]: textured surfaces: UV sets, vertex colours and tangents (vertex buffer 1),
+//!   material records (group 1) and the scene's textures (group 2, shared with the path tracer).
 //! - [`readback`]: the linear image back to the host, with the NaN guard's count.
 //! - [`renderer`]: the [`Rasterizer`] (the frame, the editor API).
 //!
@@ -34,6 +36,7 @@ pub mod pipelines;
 pub mod readback;
 pub mod renderer;
 pub mod shadows;
+pub mod surface;
 pub mod textures;
 
 pub use readback::{HdrImage, NonFinite};

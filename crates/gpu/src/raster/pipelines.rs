@@ -2,6 +2,8 @@
 //! scene's [`KernelSpec`]), the shadow-map depth pass and the display pass.
 
 use super::gpu_raster::{RasterVertex, VERTEX_ATTRIBUTES};
+use super::surface::{SURFACE_ATTRIBUTES, SurfaceVertex};
+use crate::textures::TextureUsage;
 use super::{DEPTH_FORMAT, HDR_FORMAT};
 use crate::device::GpuContext;
 use crate::error::GpuError;
@@ -20,12 +22,13 @@ fn module(ctx: &GpuContext, label: &str, source: &'static str) -> wgpu::ShaderMo
 fn pipeline_layout(
     ctx: &GpuContext,
     label: &str,
-    layout: &wgpu::BindGroupLayout,
+    layouts: &[&wgpu::BindGroupLayout],
 ) -> wgpu::PipelineLayout {
+    let layouts: Vec<Option<&wgpu::BindGroupLayout>> = layouts.iter().copied().map(Some).collect();
     ctx.device
         .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some(label),
-            bind_group_layouts: &[Some(layout)],
+            bind_group_layouts: &layouts,
             immediate_size: 0,
         })
 }
@@ -43,6 +46,8 @@ fn depth_state(write: bool, compare: wgpu::CompareFunction) -> wgpu::DepthStenci
 /// The main-pass pipelines of one specialisation.
 pub struct Pipelines {
     pub spec: KernelSpec,
+    /// Texture, UV-transform and vertex-colour code compiled in.
+    pub usage: TextureUsage,
     /// The scene: `raster_vs` / `raster_fs`, depth test `Less` with writes.
     pub main: wgpu::RenderPipeline,
     /// The environment behind the scene, drawn after it: a full-screen triangle at the far
@@ -51,17 +56,20 @@ pub struct Pipelines {
     pub background: wgpu::RenderPipeline,
 }
 
-/// Compiles the main-pass pipelines for `spec` at `msaa` samples.
+/// Compiles the main-pass pipelines for `spec` and `usage` at `msaa` samples; `layouts` are
+/// those of groups 0 (main), 1 (material records) and 2 (textures).
 pub fn build_pipelines(
     ctx: &GpuContext,
-    layout: &wgpu::BindGroupLayout,
+    layouts: &[&wgpu::BindGroupLayout; 3],
     spec: KernelSpec,
+    usage: TextureUsage,
     msaa: u32,
 ) -> Result<Pipelines, GpuError> {
     let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let m = module(ctx, "raster", RASTER.text);
-    let pl = pipeline_layout(ctx, "raster", layout);
-    let consts = spec.constants();
+    let pl = pipeline_layout(ctx, "raster", layouts);
+    let mut consts = spec.constants();
+    consts.extend(usage.constants());
     let options = wgpu::PipelineCompilationOptions {
         constants: &consts,
         ..Default::default()
@@ -86,11 +94,18 @@ pub fn build_pipelines(
                 module: &m,
                 entry_point: Some("raster_vs"),
                 compilation_options: options.clone(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: stride,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &VERTEX_ATTRIBUTES,
-                })],
+                buffers: &[
+                    Some(wgpu::VertexBufferLayout {
+                        array_stride: stride,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &VERTEX_ATTRIBUTES,
+                    }),
+                    Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<SurfaceVertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &SURFACE_ATTRIBUTES,
+                    }),
+                ],
             },
             primitive: wgpu::PrimitiveState {
                 topology: wgpu::PrimitiveTopology::TriangleList,
@@ -135,6 +150,7 @@ pub fn build_pipelines(
     pop_scope(guard, "creating the raster pipelines")?;
     Ok(Pipelines {
         spec,
+        usage,
         main,
         background,
     })
@@ -143,7 +159,7 @@ pub fn build_pipelines(
 /// The depth-only shadow-map pipeline (positions only, slope-scaled depth bias).
 pub fn shadow_pipeline(ctx: &GpuContext, layout: &wgpu::BindGroupLayout) -> wgpu::RenderPipeline {
     let m = module(ctx, "raster shadow", RASTER_SHADOW.text);
-    let pl = pipeline_layout(ctx, "raster shadow", layout);
+    let pl = pipeline_layout(ctx, "raster shadow", &[layout]);
     ctx.device
         .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("raster shadow"),
@@ -181,7 +197,7 @@ pub fn display_pipeline(
     format: wgpu::TextureFormat,
 ) -> wgpu::RenderPipeline {
     let m = module(ctx, "raster display", RASTER_DISPLAY.text);
-    let pl = pipeline_layout(ctx, "raster display", layout);
+    let pl = pipeline_layout(ctx, "raster display", &[layout]);
     ctx.device
         .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("raster display"),

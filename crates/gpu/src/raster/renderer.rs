@@ -25,6 +25,7 @@ use super::gpu_raster::{
     FLAG_SHADOWS, RasterFrame, RasterLight,
 };
 use super::pipelines::{Pipelines, build_pipelines, display_pipeline};
+use super::surface::RasterSurface;
 use super::readback::read_hdr;
 use super::shadows::ShadowMaps;
 use super::textures::LightingTextures;
@@ -133,6 +134,8 @@ pub struct Rasterizer {
     linear_sampler: wgpu::Sampler,
     shadow_sampler: wgpu::Sampler,
     pipelines: Pipelines,
+    /// Textured surfaces: vertex buffer 1, groups 1 and 2.
+    surface: RasterSurface,
     targets: Targets,
     display: Vec<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
     display_layout: wgpu::BindGroupLayout,
@@ -222,7 +225,8 @@ impl Rasterizer {
         }
         let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let (mats, _) = crate::pathtrace::gpu_scene::pack_materials(scene);
-        let (verts, idx) = gpu_raster::pack_geometry(scene);
+        let (verts, idx, sources) = gpu_raster::pack_geometry(scene);
+        let surface = RasterSurface::new(ctx, scene, &sources)?;
         let shadows = settings.shadow_size > 0;
         let (lights, mats_l) = gpu_raster::pack_lights(scene, shadows, settings.shadow_size);
         let area = gpu_raster::pack_area_lights(scene);
@@ -328,7 +332,14 @@ impl Rasterizer {
             lighting,
             linear_sampler,
             shadow_sampler,
-            pipelines: build_pipelines(ctx, &layout, spec, settings.msaa)?,
+            pipelines: build_pipelines(
+                ctx,
+                &[&layout, &surface.layouts[0], &surface.layouts[1]],
+                spec,
+                surface.textures.usage,
+                settings.msaa,
+            )?,
+            surface,
             layout,
             targets: make_targets(ctx, settings.width, settings.height, settings.msaa),
             display: Vec::new(),
@@ -428,7 +439,14 @@ impl Rasterizer {
         self.lighting.ensure(ctx, &self.materials_cpu);
         let spec = KernelSpec::for_materials(&self.materials_cpu);
         if !self.pipelines.spec.serves(&spec) {
-            self.pipelines = build_pipelines(ctx, &self.layout, spec, self.settings.msaa)?;
+            let s = &self.surface;
+            self.pipelines = build_pipelines(
+                ctx,
+                &[&self.layout, &s.layouts[0], &s.layouts[1]],
+                spec,
+                s.textures.usage,
+                self.settings.msaa,
+            )?;
         }
         Ok(())
     }
@@ -518,9 +536,12 @@ impl Rasterizer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bind, &[]);
+        pass.set_bind_group(1, &self.surface.groups[0], &[]);
+        pass.set_bind_group(2, &self.surface.groups[1], &[]);
         if self.index_count > 0 {
             pass.set_pipeline(&self.pipelines.main);
             pass.set_vertex_buffer(0, self.vertices.slice(..));
+            pass.set_vertex_buffer(1, self.surface.vertices.slice(..));
             pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..self.index_count, 0, 0..1);
         }
