@@ -5,6 +5,14 @@
 //! (TextureTransformTest) and KHR_mesh_quantization. `tests/valid_features.rs` checks what each
 //! must load as.
 //!
+//! The `quad_*` files are scenes both renderers draw (`crates/gpu/tests/gltf_features.rs`): a
+//! 2 × 2 quad in z = 0 facing +Z, filling the view of a camera at z = 4, under a constant white
+//! environment (`extras.environment`), with a glTF-mapped Lambertian (metallic 0, roughness 1,
+//! KHR_materials_specular factor 0: the plastic with η = 1, f = base colour / π), whose base
+//! colour comes from COLOR_0 (normalized UNSIGNED_BYTE VEC4; FLOAT VEC3), from a texture read
+//! through TEXCOORD_1, or through KHR_texture_transform with a texCoord override. Their
+//! parameters are the `QUAD_*` constants, which the GPU tests use for their expectations.
+//!
 //! Run: `cargo run -p specula-scene --example make_good_corpus`.
 
 use serde_json::{Value, json};
@@ -42,9 +50,176 @@ fn position_accessor(view: usize) -> Value {
            "min": [0.0, 0.0, 0.0], "max": [2.0, 1.0, 0.0]})
 }
 
+/// Camera distance of the quad scenes; yfov = 2 atan(1 / QUAD_DISTANCE) so the quad fills it.
+pub const QUAD_DISTANCE: f64 = 4.0;
+/// `baseColorFactor` of the COLOR_0 quads.
+pub const QUAD_COLOR_FACTOR: [f32; 3] = [0.9, 0.8, 1.0];
+/// COLOR_0 (normalized u8 RGBA) at the corners (−1, −1), (1, −1), (1, 1), (−1, 1): linear in x
+/// and y, so barycentric interpolation in either triangle gives the same plane.
+pub const QUAD_COLORS_U8: [[u8; 4]; 4] = [
+    [0, 255, 153, 255],
+    [255, 255, 153, 255],
+    [255, 51, 153, 255],
+    [0, 51, 153, 255],
+];
+/// COLOR_0 (float RGB) at the same corners, linear in x and y.
+pub const QUAD_COLORS_F32: [[f32; 3]; 4] = [
+    [0.25, 0.875, 0.5],
+    [0.75, 0.875, 0.5],
+    [0.75, 0.375, 0.5],
+    [0.25, 0.375, 0.5],
+];
+/// The 2 × 2 sRGB texels (row-major from the top) of the TEXCOORD_1 quad.
+pub const QUAD_TEXELS_2X2: [[u8; 3]; 4] = [[230, 40, 40], [40, 200, 60], [50, 60, 220], [240, 220, 30]];
+/// TEXCOORD_0 of every vertex of the textured quads: one texel everywhere, what a renderer
+/// ignoring the slot's set would show.
+pub const QUAD_UV0: [f32; 2] = [0.8, 0.8];
+/// KHR_texture_transform of the transform quad (offset, rotation, scale); texCoord 1
+/// overrides the textureInfo's 0.
+pub const QUAD_TRANSFORM: ([f32; 2], f32, [f32; 2]) = ([0.25, 0.5], 0.4, [1.5, 0.75]);
+
+/// The 4 × 4 sRGB texels (row-major from the top) of the transform quad: all distinct.
+pub fn quad_texels_4x4() -> Vec<[u8; 3]> {
+    (0..16u8)
+        .map(|k| [20 + 70 * (k % 4), 30 + 60 * (k / 4), 230 - 25 * k])
+        .collect()
+}
+
+/// A quad scene: positions, normals, u16 indices, then `extra` (the attribute data from byte
+/// 108), with `accessors` (after the first three) and `attributes` (with POSITION 0, NORMAL 1).
+fn quad_doc(extra: &[u8], views: Value, accessors: Value, attributes: Value, material: Value) -> Value {
+    let mut bin = f32s(&[
+        -1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0,
+    ]);
+    bin.extend(f32s(&[0.0, 0.0, 1.0].repeat(4)));
+    bin.extend([0u16, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()));
+    bin.extend(extra);
+    let mut all_views = vec![
+        json!({"buffer": 0, "byteLength": 48}),
+        json!({"buffer": 0, "byteOffset": 48, "byteLength": 48}),
+        json!({"buffer": 0, "byteOffset": 96, "byteLength": 12}),
+    ];
+    all_views.extend(views.as_array().cloned().unwrap_or_default());
+    let mut all_accessors = vec![
+        json!({"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+               "min": [-1.0, -1.0, 0.0], "max": [1.0, 1.0, 0.0]}),
+        json!({"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"}),
+        json!({"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}),
+    ];
+    all_accessors.extend(accessors.as_array().cloned().unwrap_or_default());
+    let mut attrs = json!({"POSITION": 0, "NORMAL": 1});
+    for (k, v) in attributes.as_object().cloned().unwrap_or_default() {
+        attrs[k] = v;
+    }
+    json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["KHR_materials_specular", "KHR_texture_transform"],
+        "extras": {"environment": [1.0, 1.0, 1.0]},
+        "scenes": [{"nodes": [0, 1]}],
+        "nodes": [{"mesh": 0}, {"camera": 0, "translation": [0.0, 0.0, QUAD_DISTANCE]}],
+        "cameras": [{"type": "perspective", "perspective": {
+            "yfov": 2.0 * (1.0 / QUAD_DISTANCE).atan(), "aspectRatio": 1.0, "znear": 0.01}}],
+        "meshes": [{"primitives": [{"attributes": attrs, "indices": 2, "material": 0}]}],
+        "materials": [material],
+        "buffers": [{"uri": data_uri(&bin), "byteLength": bin.len()}],
+        "bufferViews": all_views,
+        "accessors": all_accessors
+    })
+}
+
+/// The glTF-mapped Lambertian of the quads, with `base` merged into pbrMetallicRoughness.
+fn lambert_material(name: &str, base: Value) -> Value {
+    let mut pbr = json!({"metallicFactor": 0.0, "roughnessFactor": 1.0});
+    for (k, v) in base.as_object().cloned().unwrap_or_default() {
+        pbr[k] = v;
+    }
+    json!({"name": name, "pbrMetallicRoughness": pbr,
+           "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}})
+}
+
+/// The UV sets of the textured quads: TEXCOORD_0 constant, TEXCOORD_1 the quad's own
+/// (u, v) = ((x + 1) / 2, (1 − y) / 2) (v = 0 at the image's top).
+fn quad_uv_sets() -> Vec<u8> {
+    let mut b = f32s(&QUAD_UV0.repeat(4));
+    b.extend(f32s(&[0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0]));
+    b
+}
+
+/// A textured quad document: the two UV sets, a `w` × `h` sRGB PNG, `sampler`, and the
+/// baseColorTexture info.
+fn textured_quad(name: &str, w: u32, h: u32, texels: &[[u8; 3]], sampler: Value, info: Value) -> Value {
+    let mut d = quad_doc(
+        &quad_uv_sets(),
+        json!([{"buffer": 0, "byteOffset": 108, "byteLength": 32},
+               {"buffer": 0, "byteOffset": 140, "byteLength": 32}]),
+        json!([{"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC2"},
+               {"bufferView": 4, "componentType": 5126, "count": 4, "type": "VEC2"}]),
+        json!({"TEXCOORD_0": 3, "TEXCOORD_1": 4}),
+        lambert_material(name, json!({"baseColorTexture": info})),
+    );
+    d["samplers"] = json!([sampler]);
+    d["textures"] = json!([{"source": 0, "sampler": 0}]);
+    d["images"] = json!([{"uri": format!("data:image/png;base64,{}", ::base64::encode(png(w, h, texels)))}]);
+    d
+}
+
+/// The quad scenes (see the module doc).
+fn quad_documents(out: &mut Vec<(&'static str, Value)>) {
+    let colors: Vec<u8> = QUAD_COLORS_U8.iter().flatten().copied().collect();
+    out.push((
+        "quad_colors_u8.gltf",
+        quad_doc(
+            &colors,
+            json!([{"buffer": 0, "byteOffset": 108, "byteLength": 16}]),
+            json!([{"bufferView": 3, "componentType": 5121, "normalized": true, "count": 4,
+                    "type": "VEC4"}]),
+            json!({"COLOR_0": 3}),
+            lambert_material("vertex colours u8", json!({"baseColorFactor": [
+                QUAD_COLOR_FACTOR[0], QUAD_COLOR_FACTOR[1], QUAD_COLOR_FACTOR[2], 1.0]})),
+        ),
+    ));
+    let colors: Vec<f32> = QUAD_COLORS_F32.iter().flatten().copied().collect();
+    out.push((
+        "quad_colors_float.gltf",
+        quad_doc(
+            &f32s(&colors),
+            json!([{"buffer": 0, "byteOffset": 108, "byteLength": 48}]),
+            json!([{"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC3"}]),
+            json!({"COLOR_0": 3}),
+            lambert_material("vertex colours float", json!({"baseColorFactor": [
+                QUAD_COLOR_FACTOR[0], QUAD_COLOR_FACTOR[1], QUAD_COLOR_FACTOR[2], 1.0]})),
+        ),
+    ));
+    out.push((
+        "quad_texcoord1.gltf",
+        textured_quad(
+            "texture on TEXCOORD_1",
+            2,
+            2,
+            &QUAD_TEXELS_2X2,
+            json!({"magFilter": 9728, "minFilter": 9728, "wrapS": 33071, "wrapT": 33071}),
+            json!({"index": 0, "texCoord": 1}),
+        ),
+    ));
+    let (offset, rotation, scale) = QUAD_TRANSFORM;
+    out.push((
+        "quad_transform.gltf",
+        textured_quad(
+            "KHR_texture_transform",
+            4,
+            4,
+            &quad_texels_4x4(),
+            json!({"magFilter": 9728, "minFilter": 9728, "wrapS": 10497, "wrapT": 10497}),
+            json!({"index": 0, "texCoord": 0, "extensions": {"KHR_texture_transform": {
+                "offset": offset, "rotation": rotation, "scale": scale, "texCoord": 1}}}),
+        ),
+    ));
+}
+
 /// Every good corpus file as (name, JSON).
 pub fn documents() -> Vec<(&'static str, Value)> {
     let mut out = Vec::new();
+    quad_documents(&mut out);
 
     // Sparse over a bufferView: vertex 1 becomes (2, 0, 0).
     let mut bin = f32s(&TRI);
@@ -170,6 +345,15 @@ fn png_2x2() -> Vec<u8> {
     let img = image::RgbaImage::from_fn(2, 2, |x, y| {
         image::Rgba([(x * 255) as u8, (y * 255) as u8, 0, 255])
     });
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .expect("encode png");
+    png
+}
+
+/// A `w` × `h` opaque RGB PNG of `texels` (row-major from the top).
+fn png(w: u32, h: u32, texels: &[[u8; 3]]) -> Vec<u8> {
+    let img = image::RgbImage::from_fn(w, h, |x, y| image::Rgb(texels[(y * w + x) as usize]));
     let mut png = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .expect("encode png");

@@ -21,8 +21,11 @@
 //!   tangents; skins and animations are ignored with a warning (rest pose); extensions listed
 //!   in `extensionsRequired` that are not supported are an error;
 //! - `COLOR_0` goes to `Scene::colors`, `TEXCOORD_1` to `Scene::uvs1`, each texture slot's UV set
-//!   and KHR_texture_transform to `SceneMaterial::*_uv`; the renderers do not use these yet,
-//!   which the load report says (warning) when a material needs them.
+//!   and KHR_texture_transform to `SceneMaterial::*_uv`; both renderers apply them (COLOR_0
+//!   multiplies the base colour of glTF metallic-roughness materials and of the default one). The load report warns
+//!   where they cannot be used: a slot reading TEXCOORD_2 or above (sampled with TEXCOORD_0),
+//!   COLOR_0 on a primitive whose material is an explicit `extras.brdf` BSDF (whose reflectance
+//!   is not a glTF base colour; the loader's default material, glTF's default, takes COLOR_0).
 //!
 //! Root `extras.environment` may name an `.exr`/`.hdr` file (relative to the glTF file) or give a
 //! constant `[r, g, b]`: the scene's default environment, which a renderer may override.
@@ -748,12 +751,11 @@ impl Loader<'_> {
             ];
             for (slot, _, uv) in uvs
                 .iter()
-                .filter(|(_, t, uv)| t.is_some() && (uv.tex_coord != 0 || !uv.is_identity()))
+                .filter(|(_, t, uv)| t.is_some() && uv.tex_coord > 1)
             {
                 self.builder.report.warnings.push(format!(
-                    "material {index} \"{name}\": {slot} uses TEXCOORD_{}{}: read into the scene, but the renderers sample TEXCOORD_0 untransformed",
-                    uv.tex_coord,
-                    if uv.is_identity() { "" } else { " with KHR_texture_transform" }
+                    "material {index} \"{name}\": {slot} uses TEXCOORD_{}; the renderers read TEXCOORD_0 and TEXCOORD_1 only and sample it with TEXCOORD_0",
+                    uv.tex_coord
                 ));
             }
             self.builder.add_material(sm);
@@ -1016,11 +1018,6 @@ impl Loader<'_> {
                 Some(a) => Some(self.read_floats::<4>(&a, "COLOR_0", Dimensions::Vec4)?),
                 None => None,
             };
-            if colors.is_some() && !std::mem::replace(&mut self.warned_colors, true) {
-                self.builder.report.warnings.push(
-                    "COLOR_0 vertex colours are read into the scene, but the renderers do not multiply them yet".into(),
-                );
-            }
             let mut tangents = match prim.get(&gltf::Semantic::Tangents) {
                 Some(a) => Some(self.read_floats::<4>(&a, "TANGENT", Dimensions::Vec4)?),
                 None => None,
@@ -1115,6 +1112,16 @@ impl Loader<'_> {
                     .collect()
             });
             let material = self.material_id(prim.material().index());
+            let explicit = self
+                .builder
+                .materials
+                .get(material as usize)
+                .is_some_and(|m| m.source == MaterialSource::Extras);
+            if colors.is_some() && explicit && !std::mem::replace(&mut self.warned_colors, true) {
+                self.builder.report.warnings.push(format!(
+                    "mesh {mesh_name} primitive {pi}: COLOR_0 is not applied: its material is an explicit extras.brdf BSDF, whose reflectance is not a glTF base colour"
+                ));
+            }
             self.builder
                 .add_mesh(MeshInput {
                     positions,

@@ -159,7 +159,12 @@ impl SceneMaterial {
     pub fn gpu_textures(&self) -> GpuMaterialTextures {
         let slot = |t: Option<u32>| t.unwrap_or(NO_TEXTURE);
         let mut flags = 0;
-        if self.source == MaterialSource::MetallicRoughness {
+        // The loader's default stands for glTF's default material, whose base colour COLOR_0
+        // multiplies too (it has no textures).
+        if matches!(
+            self.source,
+            MaterialSource::MetallicRoughness | MaterialSource::Default
+        ) {
             flags |= MATERIAL_FLAG_TEXTURED_BSDF;
         }
         if self.double_sided {
