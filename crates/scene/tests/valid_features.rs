@@ -42,10 +42,94 @@ fn vertex_colours_reach_the_scene() {
     assert_eq!(s.colors[0], [1.0, 0.0, 0.0, 1.0]);
     assert_eq!(s.colors[1], [0.0, 1.0, 0.0, 1.0]);
     assert!((s.colors[2][3] - 0.2).abs() < 1e-7 && s.colors[2][2] == 1.0);
+    // No material: the default one, whose base colour COLOR_0 multiplies (no warning).
+    assert!(s.report.warnings.is_empty(), "{:?}", s.report.warnings);
+}
+
+/// Writes `d` (a good-corpus document changed by a test) beside nothing else and loads it.
+fn load_json(name: &str, d: &serde_json::Value) -> Scene {
+    let dir = std::env::temp_dir().join(format!("specula-valid-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.gltf"));
+    std::fs::write(&path, serde_json::to_string(d).unwrap()).unwrap();
+    let s = Scene::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+    std::fs::remove_dir_all(&dir).ok();
+    s
+}
+
+fn good_json(name: &str) -> serde_json::Value {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/good")
+        .join(name);
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The renderers apply COLOR_0 to glTF base colours only: on an explicit extras.brdf BSDF it is
+/// not applied, and the load report says so.
+#[test]
+fn vertex_colours_on_an_explicit_bsdf_are_reported() {
+    let mut d = good_json("vertex_colors.gltf");
+    d["materials"] = serde_json::json!([{"name": "explicit",
+        "extras": {"brdf": {"bsdf": "diffuse", "reflectance": [0.5, 0.5, 0.5]}}}]);
+    d["meshes"][0]["primitives"][0]["material"] = serde_json::json!(0);
+    let s = load_json("explicit_colors", &d);
     assert!(
-        s.report.warnings.iter().any(|w| w.contains("COLOR_0")),
-        "the renderers ignore COLOR_0 for now and must say so: {:?}",
+        s.report
+            .warnings
+            .iter()
+            .any(|w| w.contains("COLOR_0 is not applied") && w.contains("extras.brdf")),
+        "{:?}",
         s.report.warnings
+    );
+}
+
+/// A slot reading TEXCOORD_2 (valid glTF; the renderers carry two sets) is reported.
+#[test]
+fn a_third_uv_set_is_reported() {
+    let mut d = good_json("texcoord1_transform.gltf");
+    d["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_2"] = serde_json::json!(2);
+    d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"]
+        ["KHR_texture_transform"]["texCoord"] = serde_json::json!(2);
+    let s = load_json("texcoord2", &d);
+    assert!(
+        s.report
+            .warnings
+            .iter()
+            .any(|w| w.contains("TEXCOORD_2") && w.contains("baseColorTexture")),
+        "{:?}",
+        s.report.warnings
+    );
+}
+
+/// The quads both renderers draw (`crates/gpu/tests/gltf_features.rs`) load as their
+/// parameters say, without warnings.
+#[test]
+fn renderer_quads_load_their_parameters() {
+    for name in [
+        "quad_colors_u8.gltf",
+        "quad_colors_float.gltf",
+        "quad_texcoord1.gltf",
+        "quad_transform.gltf",
+    ] {
+        let s = good(name);
+        assert!(s.report.warnings.is_empty(), "{name}: {:?}", s.report.warnings);
+        assert_eq!(s.positions.len(), 4, "{name}");
+        assert_eq!(s.indices.len(), 2, "{name}");
+    }
+    // Normalized u8: exactly c / 255 in f32 for these values (0, 51, 153, 255).
+    let s = good("quad_colors_u8.gltf");
+    assert_eq!(s.colors[1], [1.0, 1.0, 153.0 / 255.0, 1.0]);
+    let s = good("quad_colors_float.gltf");
+    assert_eq!(s.colors[2], [0.75, 0.375, 0.5, 1.0], "RGB gets alpha 1");
+    let s = good("quad_texcoord1.gltf");
+    assert_eq!(s.materials[0].base_color_uv.tex_coord, 1);
+    assert!(s.materials[0].base_color_uv.is_identity());
+    assert_eq!(s.uvs1[2], [1.0, 0.0]);
+    let s = good("quad_transform.gltf");
+    let t = s.materials[0].base_color_uv;
+    assert_eq!(
+        (t.tex_coord, t.offset, t.rotation, t.scale),
+        (1, [0.25, 0.5], 0.4, [1.5, 0.75])
     );
 }
 
@@ -71,14 +155,8 @@ fn second_uv_set_and_texture_transform_are_read() {
         (t.offset, t.rotation, t.scale),
         ([0.5, 0.0], 0.25, [2.0, 3.0])
     );
-    assert!(
-        s.report
-            .warnings
-            .iter()
-            .any(|w| w.contains("TEXCOORD_1") && w.contains("KHR_texture_transform")),
-        "{:?}",
-        s.report.warnings
-    );
+    // Both renderers apply the set and the transform: nothing to warn about.
+    assert!(s.report.warnings.is_empty(), "{:?}", s.report.warnings);
 }
 
 #[test]
