@@ -64,13 +64,22 @@ impl BindingDecl {
     }
 
     fn layout_entry(&self) -> wgpu::BindGroupLayoutEntry {
+        self.layout_entry_for(wgpu::ShaderStages::COMPUTE)
+    }
+
+    /// The layout entry of this buffer binding, visible to `visibility` (render pipelines
+    /// declare their bindings from the same decls, e.g. the raster's texture group).
+    pub(crate) fn layout_entry_for(
+        &self,
+        visibility: wgpu::ShaderStages,
+    ) -> wgpu::BindGroupLayoutEntry {
         let ty = match self.kind {
             BindingKind::Uniform => wgpu::BufferBindingType::Uniform,
             BindingKind::Storage { read_only } => wgpu::BufferBindingType::Storage { read_only },
         };
         wgpu::BindGroupLayoutEntry {
             binding: self.binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
+            visibility,
             ty: wgpu::BindingType::Buffer {
                 ty,
                 has_dynamic_offset: false,

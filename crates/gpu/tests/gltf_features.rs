@@ -61,7 +61,11 @@ fn load(name: &str) -> Scene {
         .join("../scene/tests/data/good")
         .join(name);
     let s = Scene::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
-    assert!(s.report.warnings.is_empty(), "{name}: {:?}", s.report.warnings);
+    assert!(
+        s.report.warnings.is_empty(),
+        "{name}: {:?}",
+        s.report.warnings
+    );
     assert!(
         matches!(s.environment.kind, EnvironmentKind::Constant(c) if c == [1.0; 3]),
         "{name}: the white sky"
@@ -80,7 +84,11 @@ fn srgb_decode(c: u8) -> f64 {
 
 /// Nearest texel index of coordinate t over n texels: repeat or clamp-to-edge.
 fn texel_index(t: f64, n: usize, repeat: bool) -> usize {
-    let f = if repeat { t - t.floor() } else { t.clamp(0.0, 1.0) };
+    let f = if repeat {
+        t - t.floor()
+    } else {
+        t.clamp(0.0, 1.0)
+    };
     ((f * n as f64).floor() as usize).min(n - 1)
 }
 
@@ -180,7 +188,11 @@ fn regions(exp: &[Option<([f64; 3], Option<usize>)>]) -> Vec<Vec<usize>> {
 }
 
 /// Per region: (expected mean ρ, PT mean RGB, PT standard error of the luminance mean).
-fn region_stats(img: &RenderImage, exp: &[Option<([f64; 3], Option<usize>)>], px: &[usize]) -> ([f64; 3], [f64; 3], f64) {
+fn region_stats(
+    img: &RenderImage,
+    exp: &[Option<([f64; 3], Option<usize>)>],
+    px: &[usize],
+) -> ([f64; 3], [f64; 3], f64) {
     let mean = img.mean();
     let var = img.luminance_variance();
     let n = px.len() as f64;

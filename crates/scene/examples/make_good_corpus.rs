@@ -56,7 +56,13 @@ fn position_accessor(view: usize) -> Value {
 
 /// A quad scene: positions, normals, u16 indices, then `extra` (the attribute data from byte
 /// 108), with `accessors` (after the first three) and `attributes` (with POSITION 0, NORMAL 1).
-fn quad_doc(extra: &[u8], views: Value, accessors: Value, attributes: Value, material: Value) -> Value {
+fn quad_doc(
+    extra: &[u8],
+    views: Value,
+    accessors: Value,
+    attributes: Value,
+    material: Value,
+) -> Value {
     let mut bin = f32s(&[
         -1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0,
     ]);
@@ -116,7 +122,14 @@ fn quad_uv_sets() -> Vec<u8> {
 
 /// A textured quad document: the two UV sets, a `w` × `h` sRGB PNG, `sampler`, and the
 /// baseColorTexture info.
-fn textured_quad(name: &str, w: u32, h: u32, texels: &[[u8; 3]], sampler: Value, info: Value) -> Value {
+fn textured_quad(
+    name: &str,
+    w: u32,
+    h: u32,
+    texels: &[[u8; 3]],
+    sampler: Value,
+    info: Value,
+) -> Value {
     let mut d = quad_doc(
         &quad_uv_sets(),
         json!([{"buffer": 0, "byteOffset": 108, "byteLength": 32},
@@ -128,7 +141,8 @@ fn textured_quad(name: &str, w: u32, h: u32, texels: &[[u8; 3]], sampler: Value,
     );
     d["samplers"] = json!([sampler]);
     d["textures"] = json!([{"source": 0, "sampler": 0}]);
-    d["images"] = json!([{"uri": format!("data:image/png;base64,{}", ::base64::encode(png(w, h, texels)))}]);
+    d["images"] =
+        json!([{"uri": format!("data:image/png;base64,{}", ::base64::encode(png(w, h, texels)))}]);
     d
 }
 
@@ -143,8 +157,11 @@ fn quad_documents(out: &mut Vec<(&'static str, Value)>) {
             json!([{"bufferView": 3, "componentType": 5121, "normalized": true, "count": 4,
                     "type": "VEC4"}]),
             json!({"COLOR_0": 3}),
-            lambert_material("vertex colours u8", json!({"baseColorFactor": [
-                QUAD_COLOR_FACTOR[0], QUAD_COLOR_FACTOR[1], QUAD_COLOR_FACTOR[2], 1.0]})),
+            lambert_material(
+                "vertex colours u8",
+                json!({"baseColorFactor": [
+                QUAD_COLOR_FACTOR[0], QUAD_COLOR_FACTOR[1], QUAD_COLOR_FACTOR[2], 1.0]}),
+            ),
         ),
     ));
     let colors: Vec<f32> = QUAD_COLORS_F32.iter().flatten().copied().collect();
@@ -155,8 +172,11 @@ fn quad_documents(out: &mut Vec<(&'static str, Value)>) {
             json!([{"buffer": 0, "byteOffset": 108, "byteLength": 48}]),
             json!([{"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC3"}]),
             json!({"COLOR_0": 3}),
-            lambert_material("vertex colours float", json!({"baseColorFactor": [
-                QUAD_COLOR_FACTOR[0], QUAD_COLOR_FACTOR[1], QUAD_COLOR_FACTOR[2], 1.0]})),
+            lambert_material(
+                "vertex colours float",
+                json!({"baseColorFactor": [
+                QUAD_COLOR_FACTOR[0], QUAD_COLOR_FACTOR[1], QUAD_COLOR_FACTOR[2], 1.0]}),
+            ),
         ),
     ));
     out.push((

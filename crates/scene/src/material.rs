@@ -4,8 +4,9 @@
 //! A material's `extras.brdf` (the project's material JSON) wins when present; otherwise glTF
 //! metallic–roughness is mapped by [`desc_from_pbr`] (the table is in `README-mapping.md`).
 //! Either way the normal map and the emission apply. Textures modulate the BSDF parameters only
-//! for mapped materials ([`MATERIAL_FLAG_TEXTURED_BSDF`]): base colour × texture → reflectance,
-//! roughness × texture(G) → r, α = r². The metallic channel cannot switch the BSDF model per
+//! for mapped materials ([`MATERIAL_FLAG_TEXTURED_BSDF`]; also the loader's default material,
+//! glTF's default, so that COLOR_0 multiplies its base colour): base colour × texture × COLOR_0
+//! → reflectance, roughness × texture(G) → r, α = r². The metallic channel cannot switch the BSDF model per
 //! texel (the BRDF crate has no blend), so the model is chosen from `metallicFactor` alone.
 
 use serde_json::json;

@@ -88,8 +88,8 @@ fn vertex_colours_on_an_explicit_bsdf_are_reported() {
 fn a_third_uv_set_is_reported() {
     let mut d = good_json("texcoord1_transform.gltf");
     d["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_2"] = serde_json::json!(2);
-    d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"]
-        ["KHR_texture_transform"]["texCoord"] = serde_json::json!(2);
+    d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"]["KHR_texture_transform"]
+        ["texCoord"] = serde_json::json!(2);
     let s = load_json("texcoord2", &d);
     assert!(
         s.report
@@ -112,7 +112,11 @@ fn renderer_quads_load_their_parameters() {
         "quad_transform.gltf",
     ] {
         let s = good(name);
-        assert!(s.report.warnings.is_empty(), "{name}: {:?}", s.report.warnings);
+        assert!(
+            s.report.warnings.is_empty(),
+            "{name}: {:?}",
+            s.report.warnings
+        );
         assert_eq!(s.positions.len(), 4, "{name}");
         assert_eq!(s.indices.len(), 2, "{name}");
     }

@@ -3,13 +3,13 @@
 
 use super::gpu_raster::{RasterVertex, VERTEX_ATTRIBUTES};
 use super::surface::{SURFACE_ATTRIBUTES, SurfaceVertex};
-use crate::textures::TextureUsage;
 use super::{DEPTH_FORMAT, HDR_FORMAT};
 use crate::device::GpuContext;
 use crate::error::GpuError;
 use crate::pathtrace::KernelSpec;
 use crate::pipeline::pop_scope;
 use crate::shader::{RASTER, RASTER_DISPLAY, RASTER_SHADOW};
+use crate::textures::TextureUsage;
 
 fn module(ctx: &GpuContext, label: &str, source: &'static str) -> wgpu::ShaderModule {
     ctx.device

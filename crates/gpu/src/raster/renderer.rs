@@ -25,9 +25,9 @@ use super::gpu_raster::{
     FLAG_SHADOWS, RasterFrame, RasterLight,
 };
 use super::pipelines::{Pipelines, build_pipelines, display_pipeline};
-use super::surface::RasterSurface;
 use super::readback::read_hdr;
 use super::shadows::ShadowMaps;
+use super::surface::RasterSurface;
 use super::textures::LightingTextures;
 use crate::pipeline::pop_scope;
 // The paths these had before the module split (`raster::renderer::…`), kept for callers.

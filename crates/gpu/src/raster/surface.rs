@@ -7,7 +7,7 @@
 use crate::buffer::storage_buffer;
 use crate::device::GpuContext;
 use crate::error::GpuError;
-use crate::pipeline::{BindingDecl, BindingKind};
+use crate::pipeline::BindingDecl;
 use crate::textures::{SceneTextures, TEXTURE_BINDINGS};
 use bytemuck::{Pod, Zeroable};
 use specula_scene::Scene;
@@ -48,26 +48,11 @@ pub fn pack_surface_vertices(scene: &Scene, sources: &[u32]) -> Vec<SurfaceVerte
         .collect()
 }
 
-/// A fragment-visible buffer layout entry of `decl`.
-fn entry(decl: &BindingDecl) -> wgpu::BindGroupLayoutEntry {
-    let ty = match decl.kind {
-        BindingKind::Uniform => wgpu::BufferBindingType::Uniform,
-        BindingKind::Storage { read_only } => wgpu::BufferBindingType::Storage { read_only },
-    };
-    wgpu::BindGroupLayoutEntry {
-        binding: decl.binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Buffer {
-            ty,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
 fn layout(ctx: &GpuContext, label: &str, decls: &[BindingDecl]) -> wgpu::BindGroupLayout {
-    let entries: Vec<_> = decls.iter().map(entry).collect();
+    let entries: Vec<_> = decls
+        .iter()
+        .map(|d| d.layout_entry_for(wgpu::ShaderStages::FRAGMENT))
+        .collect();
     ctx.device
         .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some(label),

@@ -24,7 +24,8 @@ pub const QUAD_COLORS_F32: [[f32; 3]; 4] = [
     [0.25, 0.375, 0.5],
 ];
 /// The 2 × 2 sRGB texels (row-major from the top) of the TEXCOORD_1 quad.
-pub const QUAD_TEXELS_2X2: [[u8; 3]; 4] = [[230, 40, 40], [40, 200, 60], [50, 60, 220], [240, 220, 30]];
+pub const QUAD_TEXELS_2X2: [[u8; 3]; 4] =
+    [[230, 40, 40], [40, 200, 60], [50, 60, 220], [240, 220, 30]];
 /// TEXCOORD_0 of every vertex of the textured quads: one texel everywhere, what a renderer
 /// ignoring the slot's set would show.
 pub const QUAD_UV0: [f32; 2] = [0.8, 0.8];
@@ -38,4 +39,3 @@ pub fn quad_texels_4x4() -> Vec<[u8; 3]> {
         .map(|k| [20 + 70 * (k % 4), 30 + 60 * (k / 4), 230 - 25 * k])
         .collect()
 }
-
