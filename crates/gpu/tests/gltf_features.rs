@@ -37,6 +37,10 @@
 //!   constant sky by quadrature over the environment pyramid adds its own error (the worst
 //!   relative error measured over the four files, printed by the test, is 9.3·10⁻⁴): checked
 //!   at 2·10⁻³ relative + 10⁻⁴ absolute per channel, about twice what was seen.
+//! - Emissive slot: the transform quad's texture moved to the emissive slot (emission 1, with
+//!   the slot's TEXCOORD_1 and transform), seen directly (path tracer max depth 1; raster
+//!   without IBL): every sample of a clean pixel is the texel, so the path tracer must give it
+//!   to f32 rounding of the 64-sample mean (10⁻⁵ relative), the raster to its 2·10⁻³.
 //! - Raster = path tracer for the textured diffuse quad: per texel region, each channel's PT
 //!   mean within 5 standard errors (the luminance error scaled by ρ_c / Y(ρ), exact for a
 //!   scalar weight as above) plus the raster's 2·10⁻³ of the raster value.
@@ -221,14 +225,19 @@ fn path_trace(ctx: &GpuContext, tracer: &PathTracer, scene: &Scene) -> RenderIma
 }
 
 fn rasterize(ctx: &GpuContext, scene: &Scene) -> Vec<[f32; 3]> {
+    rasterize_with(ctx, scene, true)
+}
+
+fn rasterize_with(ctx: &GpuContext, scene: &Scene, ibl: bool) -> Vec<[f32; 3]> {
     let s = RasterSettings {
+        ibl,
+        emission: !ibl,
         width: W,
         height: W,
         msaa: 1,
         shadow_size: 0,
         background: false,
         ibl_transmission: false,
-        emission: false,
         ..RasterSettings::default()
     };
     let mut r = Rasterizer::new(ctx, scene, s).expect("rasterizer");
@@ -326,4 +335,41 @@ fn vertex_colors_texcoord1_and_texture_transform_in_both_renderers() {
             }
         }
     }
+}
+
+#[test]
+fn emissive_texture_through_its_transform_in_both_renderers() {
+    let Some(ctx) = context() else { return };
+    let mut scene = load("quad_transform.gltf");
+    let m = &mut scene.materials[0];
+    m.emissive_texture = m.base_color_texture.take();
+    m.emissive_uv = m.base_color_uv;
+    m.emission = [1.0; 3];
+    let gpu = GpuScene::new(&ctx, &scene).expect("upload");
+    let tracer = PathTracer::for_scene(&ctx, &gpu).expect("pipeline");
+    let (img, stats) = tracer
+        .render(&ctx, &gpu, &settings(W, W, SPP, 1, 7), |_| {})
+        .expect("render");
+    assert_eq!(stats.nonfinite.count, 0, "{:?}", stats.nonfinite);
+    let pt = img.mean();
+    let ras = rasterize_with(&ctx, &scene, false);
+    let mut compared = 0;
+    for (p, e) in expectations(transform).iter().enumerate() {
+        let Some((texel, Some(_))) = e else { continue };
+        compared += 1;
+        for k in 0..3 {
+            let (a, b) = (f64::from(pt[p][k]), f64::from(ras[p][k]));
+            assert!(
+                (a - texel[k]).abs() <= 1e-5 * texel[k] + 1e-7,
+                "PT pixel {p} channel {k}: {a} vs texel {}",
+                texel[k]
+            );
+            assert!(
+                (b - texel[k]).abs() <= 2e-3 * texel[k] + 1e-4,
+                "raster pixel {p} channel {k}: {b} vs texel {}",
+                texel[k]
+            );
+        }
+    }
+    assert!(compared >= W * W / 8, "{compared} clean pixels");
 }
