@@ -1,8 +1,9 @@
 // The scene's textures on the GPU: bind group 2, the same in every renderer that samples them
 // (the path tracer and the rasterizer; their group 0 differ). Rust:
-// crates/gpu/src/textures.rs packs the buffers and declares these bindings (TEXTURE_BINDINGS;
-// the path tracer's `bindings_match_naga_reflection` and the raster's `texture_bindings_cover`
-// tests check them against this file).
+// crates/gpu/src/textures.rs uploads the buffers and declares these bindings (TEXTURE_BINDINGS;
+// the tests `bindings_match_naga_reflection` (path tracer) and
+// `surface_and_texture_bindings_cover_the_shader` (raster) check them against this file, and
+// `records_match_naga_layout` the records).
 
 #import scene/records
 

@@ -1,8 +1,9 @@
-// Texture fetch from the packed texture buffer (crates/gpu/src/textures.rs pack_textures):
-// nearest texel, the glTF sampler's wrap mode, sRGB decoded per texel; each material slot reads
-// its own UV set through its KHR_texture_transform. One definition for both renderers: it
-// reads only bind group 2 (scene/texture_bindings.wgsl), so the path tracer and the rasterizer
-// keep their own group 0.
+// Texture fetch from the packed texture buffer (crates/gpu/src/pathtrace/gpu_scene.rs
+// pack_textures, uploaded by crates/gpu/src/textures.rs SceneTextures): nearest texel, the
+// glTF sampler's wrap mode, sRGB decoded per texel; each material slot reads its own UV set
+// through its KHR_texture_transform. One definition for both renderers: it reads only bind
+// group 2 (scene/texture_bindings.wgsl), so the path tracer and the rasterizer keep their own
+// group 0.
 
 #import common/color
 #import scene/records
