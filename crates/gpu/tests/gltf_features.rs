@@ -41,6 +41,11 @@
 //!   the slot's TEXCOORD_1 and transform), seen directly (path tracer max depth 1; raster
 //!   without IBL): every sample of a clean pixel is the texel, so the path tracer must give it
 //!   to f32 rounding of the 64-sample mean (10⁻⁵ relative), the raster to its 2·10⁻³.
+//! - Raster normal map (the path tracer's is tested in `render_texture_material.rs`): a glTF-
+//!   mapped Lambertian ρ = 1 with a 2 × 2 tangent-space normal map (T = +X, B = +Y, N = +Z,
+//!   given tangents) under one directional light of irradiance E from ω_l, no IBL: each pixel
+//!   inside a texel is E/π · max(0, n·ω_l), n = normalize(2 · texel/255 − 1) computed here in
+//!   f64; 2·10⁻³ relative (the f16 target's 2⁻¹¹ and f32 normalisations) + 10⁻⁵.
 //! - Raster = path tracer for the textured diffuse quad: per texel region, each channel's PT
 //!   mean within 5 standard errors (the luminance error scaled by ρ_c / Y(ρ), exact for a
 //!   scalar weight as above) plus the raster's 2·10⁻³ of the raster value.
@@ -372,4 +377,103 @@ fn emissive_texture_through_its_transform_in_both_renderers() {
         }
     }
     assert!(compared >= W * W / 8, "{compared} clean pixels");
+}
+
+#[test]
+fn raster_normal_map_bends_the_shading_normal() {
+    use render_common::TexturedQuad;
+    use specula_scene::material::{MaterialSource, SceneMaterial};
+    use specula_scene::{Environment, LightKind, PunctualLight, Texture, TextureData, Wrap};
+    let Some(ctx) = context() else { return };
+    let enc = |v: f64| ((v + 1.0) * 0.5 * 255.0).round() as u8;
+    let tilt = |x: f64, y: f64| {
+        let z = (1.0 - x * x - y * y).sqrt();
+        [enc(x), enc(y), enc(z), 255]
+    };
+    let s40 = 40f64.to_radians().sin();
+    let texels = [
+        tilt(0.0, 0.0),
+        tilt(s40, 0.0),
+        tilt(0.0, s40),
+        tilt(0.0, -s40),
+    ];
+    let desc = specula_brdf::MaterialDesc::from_json_str(r#"{"bsdf":"diffuse","reflectance":1}"#)
+        .expect("material");
+    let mut m = SceneMaterial::plain("normal mapped", desc, MaterialSource::MetallicRoughness);
+    m.normal_texture = Some(0);
+    m.normal_scale = 1.0;
+    let tex = Texture {
+        name: "normals".into(),
+        width: 2,
+        height: 2,
+        srgb: false,
+        wrap: [Wrap::ClampToEdge; 2],
+        data: TextureData::Rgba8(texels.to_vec()),
+    };
+    let mut q = TexturedQuad::new(m, vec![tex], 0.9, (0.0, 1.0), 0.0);
+    q.tangent = Some([1.0, 0.0, 0.0, 1.0]);
+    q.environment = Environment::constant([0.0; 3]);
+    let mut scene = q.scene();
+    let wl = glam::Vec3::new(0.3, 0.5, 1.0).normalize();
+    let e = 2.0f32;
+    scene.lights.push(PunctualLight {
+        name: "sun".into(),
+        kind: LightKind::Directional,
+        position: glam::Vec3::ZERO,
+        direction: -wl,
+        color: [1.0; 3],
+        intensity: e,
+        range: None,
+    });
+    let s = RasterSettings {
+        width: W,
+        height: W,
+        msaa: 1,
+        shadow_size: 0,
+        ibl: false,
+        background: false,
+        emission: false,
+        ..RasterSettings::default()
+    };
+    let mut r = Rasterizer::new(&ctx, &scene, s).expect("rasterizer");
+    let img = r.render_hdr(&ctx).expect("frame");
+    assert_eq!(img.non_finite.count, 0, "{:?}", img.non_finite);
+    // Pixel (i, j) sees z = 0 at ±QUAD_VIEW_HALF; u along +X, v along −Y over the half-size 0.9.
+    let view = f64::from(render_common::QUAD_VIEW_HALF);
+    let (half, px) = (0.9, 2.0 * view / f64::from(W));
+    let texel_at = |x: f64, y: f64| {
+        let (u, v) = ((x + half) / (2.0 * half), (half - y) / (2.0 * half));
+        ((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v))
+            .then(|| usize::from(v >= 0.5) * 2 + usize::from(u >= 0.5))
+    };
+    let wl = [f64::from(wl.x), f64::from(wl.y), f64::from(wl.z)];
+    let mut per_texel = [0usize; 4];
+    for j in 0..W {
+        for i in 0..W {
+            let x = (2.0 * (f64::from(i) + 0.5) / f64::from(W) - 1.0) * view;
+            let y = (1.0 - 2.0 * (f64::from(j) + 0.5) / f64::from(W)) * view;
+            let k = texel_at(x, y);
+            let clean = k.is_some()
+                && [(-1.5, -1.5), (1.5, -1.5), (1.5, 1.5), (-1.5, 1.5)]
+                    .iter()
+                    .all(|(a, b)| texel_at(x + a * px, y + b * px) == k);
+            let Some(k) = k.filter(|_| clean) else {
+                continue;
+            };
+            per_texel[k] += 1;
+            let d = [0, 1, 2].map(|c| 2.0 * f64::from(texels[k][c]) / 255.0 - 1.0);
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let cos = (d[0] * wl[0] + d[1] * wl[1] + d[2] * wl[2]) / len;
+            let want = f64::from(e) / std::f64::consts::PI * cos.max(0.0);
+            let got = img.pixels[(j * W + i) as usize];
+            for c in 0..3 {
+                assert!(
+                    (f64::from(got[c]) - want).abs() <= 2e-3 * want + 1e-5,
+                    "texel {k} pixel ({i}, {j}) channel {c}: {} vs {want}",
+                    got[c]
+                );
+            }
+        }
+    }
+    assert!(per_texel.iter().all(|&n| n >= 16), "{per_texel:?}");
 }
