@@ -466,11 +466,10 @@ fn raster_normal_map_bends_the_shading_normal() {
             let cos = (d[0] * wl[0] + d[1] * wl[1] + d[2] * wl[2]) / len;
             let want = f64::from(e) / std::f64::consts::PI * cos.max(0.0);
             let got = img.pixels[(j * W + i) as usize];
-            for c in 0..3 {
+            for (c, g) in got.iter().enumerate() {
                 assert!(
-                    (f64::from(got[c]) - want).abs() <= 2e-3 * want + 1e-5,
-                    "texel {k} pixel ({i}, {j}) channel {c}: {} vs {want}",
-                    got[c]
+                    (f64::from(*g) - want).abs() <= 2e-3 * want + 1e-5,
+                    "texel {k} pixel ({i}, {j}) channel {c}: {g} vs {want}"
                 );
             }
         }
