@@ -47,6 +47,8 @@ pub enum GpuError {
         limit: u64,
     },
     /// The inputs of a run are inconsistent (e.g. a record names a missing material).
+    #[error("background pipeline compile: {0}")]
+    Background(String),
     #[error("invalid input: {0}")]
     InvalidInput(String),
     /// Writing a report failed.

@@ -376,6 +376,17 @@ impl GpuScene {
     /// Uploads `scene`. Fails when an array exceeds the device's binding limit or the BVH is
     /// deeper than [`MAX_BVH_DEPTH`].
     pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<Self, GpuError> {
+        Self::upload(ctx, scene, false)
+    }
+
+    /// Uploads `scene` for the preview pipeline: every material replaced by its Lambert
+    /// stand-in ([`super::preview::preview_material`]) and no textures, so that its
+    /// [`Self::spec`] is the diffuse-only kernel whatever the scene holds.
+    pub fn preview(ctx: &GpuContext, scene: &Scene) -> Result<Self, GpuError> {
+        Self::upload(ctx, scene, true)
+    }
+
+    fn upload(ctx: &GpuContext, scene: &Scene, preview: bool) -> Result<Self, GpuError> {
         let depth = scene.bvh.stats.max_depth;
         if depth > MAX_BVH_DEPTH {
             return Err(GpuError::InvalidInput(format!(
@@ -387,13 +398,16 @@ impl GpuScene {
             vertex_count: scene.positions.len() as u32,
             ..SceneInfo::default()
         };
-        let (mats, ext) = pack_materials(scene);
+        let (mut mats, ext) = pack_materials(scene);
+        if preview {
+            mats = mats.iter().map(super::preview::preview_material).collect();
+        }
         let mut vertices: Vec<f32> = Vec::with_capacity(6 * scene.positions.len());
         vertices.extend(scene.positions.iter().flatten());
         vertices.extend(scene.normals.iter().flatten());
         let nv = scene.positions.len();
         let (mut tex, mut warnings) = (vec![0u32], Vec::new());
-        if uses_textures(scene) && scene.uvs.len() == nv {
+        if !preview && uses_textures(scene) && scene.uvs.len() == nv {
             let limits = ctx.device.limits();
             let limit = limits
                 .max_storage_buffer_binding_size
@@ -524,6 +538,34 @@ impl GpuScene {
             .write_buffer(&self.materials, offset, bytemuck::bytes_of(material));
         self.material_records = records;
         self.spec = spec;
+        Ok(())
+    }
+
+    /// The packed materials as on the device.
+    pub fn material_records(&self) -> &[GpuMaterial] {
+        &self.material_records
+    }
+
+    /// Replaces every material on the device (one buffer write) whatever pipeline will render
+    /// them; [`Self::spec`] becomes theirs. Fails, changing nothing, when the count differs.
+    pub(crate) fn replace_materials(
+        &mut self,
+        ctx: &GpuContext,
+        records: &[GpuMaterial],
+    ) -> Result<(), GpuError> {
+        if records.len() != self.material_records.len() {
+            return Err(GpuError::InvalidInput(format!(
+                "{} materials for a scene of {}",
+                records.len(),
+                self.material_records.len()
+            )));
+        }
+        if records != self.material_records.as_slice() {
+            ctx.queue
+                .write_buffer(&self.materials, 0, bytemuck::cast_slice(records));
+            self.material_records = records.to_vec();
+            self.spec = KernelSpec::for_materials(records);
+        }
         Ok(())
     }
 }

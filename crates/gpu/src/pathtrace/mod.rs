@@ -5,6 +5,9 @@
 //! - [`renderer`]: the pipeline and the progressive, tiled render loop.
 //! - [`progressive`]: the editor's viewport API — ≤ 30 ms slices per frame, restart on a
 //!   camera or material change, spp and Msamples/s per frame.
+//! - [`live`]: [`LiveRender`], the viewport's cold start — the preview pipeline (every
+//!   material as its Lambert stand-in, [`preview`]) renders at once while the scene's own
+//!   pipeline compiles on a second device, then takes over.
 //! - [`image`]: the accumulated image and its error measures.
 //!
 //! The estimator (unidirectional, NEE + MIS with the power heuristic for emissive triangles and
@@ -28,11 +31,14 @@
 
 pub mod gpu_scene;
 pub mod image;
+pub mod live;
+pub mod preview;
 pub mod progressive;
 pub mod renderer;
 
 pub use gpu_scene::{GpuScene, KernelSpec};
 pub use image::{RenderImage, luminance};
+pub use live::{LiveFrame, LiveRender};
 pub use progressive::{FrameStats, ProgressiveRender};
 pub use renderer::{Budget, NonFinite, PathTracer, Progress, RenderSettings, RenderStats};
 

@@ -192,7 +192,12 @@ impl PathTracer {
         Self::compile(ctx, scene.spec, scene.uses_textures())
     }
 
-    fn compile(ctx: &GpuContext, spec: KernelSpec, textures: bool) -> Result<Self, GpuError> {
+    /// Compiles `spec` with or without the texture paths.
+    pub(crate) fn compile(
+        ctx: &GpuContext,
+        spec: KernelSpec,
+        textures: bool,
+    ) -> Result<Self, GpuError> {
         let mut constants = spec.constants();
         constants.push(("TEXTURES_COMPILED", if textures { 1.0 } else { 0.0 }));
         let kernel = ComputeKernel::new(
@@ -218,6 +223,11 @@ impl PathTracer {
     /// True when this pipeline's specialisation covers a scene needing `s`.
     pub fn serves(&self, s: &KernelSpec) -> bool {
         self.spec.serves(s)
+    }
+
+    /// True when texture paths are compiled in.
+    pub fn textures(&self) -> bool {
+        self.textures
     }
 
     /// True when this pipeline can render `scene` (its materials, and its textures if any).
