@@ -2,10 +2,11 @@
 //! `MESA_SHADER_CACHE_DISABLE=true cargo run --release -p specula-gpu --example pt_cold_start -- [SCENE] [--width W --height H]`.
 //! Prints wall and process CPU seconds from process start to the first displayed sample
 //! (the preview pipeline's first slice completed), and to the first sample of the scene's
-//! specialised pipeline (`LiveRender` swapping), with the frames in between.
+//! specialised pipeline (`LiveRender` swapping). `--preview-only` runs the preview's steps
+//! alone (no background compile), for the preview's own CPU seconds.
 
 use specula_gpu::GpuContext;
-use specula_gpu::pathtrace::{LiveRender, RenderSettings};
+use specula_gpu::pathtrace::{GpuScene, LiveRender, PathTracer, ProgressiveRender, RenderSettings};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -43,6 +44,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         height: arg("--height", 240),
         ..RenderSettings::default()
     };
+    if args.iter().any(|a| a == "--preview-only") {
+        let gpu = GpuScene::preview(&ctx, &scene)?;
+        let tracer = PathTracer::for_scene(&ctx, &gpu)?;
+        let mut view = ProgressiveRender::new(&ctx, &tracer, &gpu, &settings)?;
+        view.advance(&ctx, &tracer, Duration::from_millis(30))?;
+        println!(
+            "{scene_path}: first displayed sample (preview only) at {:.2} s wall, {:.2} s CPU",
+            t0.elapsed().as_secs_f64(),
+            cpu_seconds()
+        );
+        return Ok(());
+    }
     let mut live = LiveRender::new(ctx, scene, &settings)?;
     let mut first = true;
     loop {

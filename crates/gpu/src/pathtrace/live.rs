@@ -389,4 +389,10 @@ impl LiveRender {
     pub fn spp(&self) -> u32 {
         self.shown().1.spp()
     }
+
+    /// Rows of the displayed accumulation's sweep in progress that hold one sample more
+    /// ([`ProgressiveRender::rows_ahead`]).
+    pub fn rows_ahead(&self) -> u32 {
+        self.shown().1.rows_ahead()
+    }
 }
