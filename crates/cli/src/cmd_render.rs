@@ -411,8 +411,16 @@ pub fn run_bench(args: &BenchRenderArgs) -> anyhow::Result<bool> {
             });
         }
         let t = time_to_error(&levels, reference.spp, sec_per_spp, 0.01);
+        let slope = if t.model.measured {
+            format!(
+                "the measured MSE ∝ spp^-{:.2} (levels against the reference)",
+                t.model.exponent
+            )
+        } else {
+            "MSE ∝ 1/spp (one level: slope assumed)".to_string()
+        };
         println!(
-            "time to 1% relative RMSE: {:.1} s ({:.0} spp extrapolated along RMSE ∝ 1/√spp)",
+            "time to 1% relative RMSE: {:.1} s ({:.0} spp extrapolated along {slope})",
             t.seconds, t.spp
         );
     }

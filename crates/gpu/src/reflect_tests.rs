@@ -132,7 +132,8 @@ fn enum_tags_match_wgsl_constants() {
                 ("SCENE_TANGENTS", g::FLAG_TANGENTS),
                 ("TEXTURE_SRGB", g::TEXTURE_SRGB),
                 ("TEXTURE_F32", g::TEXTURE_F32),
-                ("PT_FLAG_NO_NEE", g::FLAG_NO_NEE),
+                ("PT_FLAG_NO_NEE", g::PT_FLAG_NO_NEE),
+                ("PT_FLAG_INDEPENDENT", g::PT_FLAG_INDEPENDENT),
                 ("PT_STACK", g::MAX_BVH_DEPTH as u32 + 2),
             ]
             .map(|(n, v)| (n.to_string(), v)),

@@ -45,10 +45,12 @@ use specula_scene::{BvhNode, EnvironmentKind, Scene};
 /// nearer-child-first traversal keeps at most one pending sibling per level plus two.
 pub const MAX_BVH_DEPTH: usize = 62;
 
-/// `Params::flags` bit: no next-event estimation (BSDF sampling only).
-pub const FLAG_NO_NEE: u32 = 1;
+/// `Params::flags` bit: no next-event estimation (BSDF sampling only). The `PT_FLAG_*` bits
+/// are [`Params::flags`]'s, named as in `shaders/pathtrace.wgsl`; the `FLAG_*` / `SCENE_*`
+/// bits below are [`SceneInfo::flags`]'s (another field: equal values do not collide).
+pub const PT_FLAG_NO_NEE: u32 = 1;
 /// `Params::flags` bit: independent samples (pcg4d) instead of Owen-scrambled Sobol.
-pub const FLAG_INDEPENDENT: u32 = 2;
+pub const PT_FLAG_INDEPENDENT: u32 = 2;
 /// `SceneInfo::flags` bit: the vertex buffer carries UVs and the textures are bound.
 pub const FLAG_TEXTURES: u32 = 2;
 /// `SceneInfo::flags` bit: the vertex buffer carries tangents after the UVs.
@@ -84,7 +86,7 @@ pub struct Params {
     pub cam_forward: [f32; 3],
     pub aspect: f32,
     pub cam_right: [f32; 3],
-    /// [`FLAG_NO_NEE`], [`FLAG_INDEPENDENT`].
+    /// [`PT_FLAG_NO_NEE`], [`PT_FLAG_INDEPENDENT`].
     pub flags: u32,
     pub cam_up: [f32; 3],
     pub rr_depth: u32,

@@ -12,7 +12,7 @@
 //! bit for bit however the timing turned out.
 
 use super::gpu_scene::{
-    FLAG_INDEPENDENT, FLAG_NO_NEE, GpuScene, KernelSpec, Params, SCENE_BINDINGS,
+    GpuScene, KernelSpec, PT_FLAG_INDEPENDENT, PT_FLAG_NO_NEE, Params, SCENE_BINDINGS,
 };
 use super::image::RenderImage;
 use crate::buffer::{read_buffer, storage_buffer, uniform_buffer};
@@ -294,9 +294,9 @@ impl PathTracer {
             aspect: w as f32 / h as f32,
             cam_right: cam.right().to_array(),
             cam_up: cam.up.to_array(),
-            flags: if settings.nee { 0 } else { FLAG_NO_NEE }
+            flags: if settings.nee { 0 } else { PT_FLAG_NO_NEE }
                 | if settings.independent {
-                    FLAG_INDEPENDENT
+                    PT_FLAG_INDEPENDENT
                 } else {
                     0
                 },
