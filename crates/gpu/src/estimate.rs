@@ -7,8 +7,12 @@
 //! smooth enough integrand (Owen-scrambled Sobol reaches s up to 3 for smooth integrands, Owen
 //! 1997; discontinuities pull it back toward 1). With the reference independent of the level
 //! (another scramble seed) and converging at the same rate, E[r²(n)] = c (n^(−s) + n_ref^(−s)),
-//! which also removes the reference's own noise. [`fit_convergence`] fits c and s to the levels
-//! (least squares in log r², s searched on a grid, c in closed form for each s); with a single
+//! which also removes the reference's own noise. [`fit_convergence`] fits c and s to the two
+//! largest sample counts measured (least squares in log r², s searched on a grid, c in closed
+//! form for each s; with two points the fit is exact): a scrambled-Sobol rate falls with n as
+//! discontinuities take over (measured on the showcase: s ≈ 1.8 from 4 to 16 spp, 1.3 from 16
+//! to 64, `specula bench render --width 90 --height 60 --ref-spp 256 --levels 4,16,64`), so the
+//! largest levels give the rate nearest the extrapolation's. With a single
 //! level s = 1 is assumed. Then n_ε = (c/ε²)^(1/s), and its time n_ε × (seconds per spp of a
 //! throughput run). That is an extrapolation from the measured points along the measured slope.
 
@@ -62,11 +66,18 @@ fn fit_c(levels: &[(f64, f64)], n_ref: f64, s: f64) -> (f64, f64) {
 /// when no level has a positive error).
 pub fn fit_convergence(levels: &[Level], reference_spp: u32) -> Convergence {
     let n_ref = f64::from(reference_spp.max(1));
-    let pts: Vec<(f64, f64)> = levels
+    let mut pts: Vec<(f64, f64)> = levels
         .iter()
         .filter(|l| l.relative_rmse > 0.0 && l.relative_rmse.is_finite())
         .map(|l| (f64::from(l.spp.max(1)), l.relative_rmse * l.relative_rmse))
         .collect();
+    // The levels at the two largest sample counts (every level at those counts).
+    let mut counts: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    counts.sort_by(f64::total_cmp);
+    counts.dedup();
+    if let Some(&second) = counts.iter().rev().nth(1) {
+        pts.retain(|p| p.0 >= second);
+    }
     if pts.is_empty() {
         return Convergence {
             c: 0.0,
@@ -153,6 +164,25 @@ mod tests {
         assert!((t.model.exponent - 1.5).abs() < 1e-9, "{t:?}");
         let want = 3000f64.powf(1.0 / 1.5);
         assert!((t.spp - want).abs() < 1e-6 * want, "{t:?} vs {want}");
+    }
+
+    #[test]
+    fn the_two_largest_levels_set_the_rate() {
+        // A steep start (MSE 0.1 n^−2 at n = 1) does not count: the levels at 16 and 64 follow
+        // 0.3 n^−1.25 exactly, and that is the fit (1.25 is on the grid).
+        let mut l = levels(0.3, 1.25, 1 << 20, &[16, 64]);
+        l.insert(
+            0,
+            Level {
+                spp: 1,
+                relative_rmse: 0.1f64.sqrt(),
+            },
+        );
+        let m = fit_convergence(&l, 1 << 20);
+        assert!(
+            (m.exponent - 1.25).abs() < 1e-9 && (m.c - 0.3).abs() < 1e-9,
+            "{m:?}"
+        );
     }
 
     #[test]
