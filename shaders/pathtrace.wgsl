@@ -117,6 +117,39 @@ fn sides_agree(wo: vec3<f32>, wi: vec3<f32>, ng: vec3<f32>, wo_l: vec3<f32>, wi_
     return geo_reflect == shade_reflect;
 }
 
+// The material record of a hit, loading only the fields its model reads (the 272-byte record
+// holds a 128-byte energy table that only plastics and compensated conductors use, and
+// conductor constants); the others stay zero. Equal, for every field the BSDF reads, to
+// `materials[index]`, so images do not change.
+fn load_material(index: u32) -> GpuMaterial {
+    var m: GpuMaterial;
+    m.kind = materials[index].kind;
+    m.distribution = materials[index].distribution;
+    m.masking = materials[index].masking;
+    m.fresnel = materials[index].fresnel;
+    m.lambda_mode = materials[index].lambda_mode;
+    m.sampling = materials[index].sampling;
+    m.multiscatter = materials[index].multiscatter;
+    m.alpha_x = materials[index].alpha_x;
+    m.alpha_y = materials[index].alpha_y;
+    m.eta = materials[index].eta;
+    m.sigma = materials[index].sigma;
+    m.reflectance = materials[index].reflectance;
+    m.e_avg = materials[index].e_avg;
+    m.scale = materials[index].scale;
+    let conductor = has_kind(KIND_CONDUCTOR) && m.kind == KIND_CONDUCTOR;
+    if conductor {
+        m.cond_eta = materials[index].cond_eta;
+        m.cond_k = materials[index].cond_k;
+        m.f0 = materials[index].f0;
+        m.fms = materials[index].fms;
+    }
+    if (has_kind(KIND_PLASTIC) && m.kind == KIND_PLASTIC) || (conductor && m.multiscatter != 0u) {
+        m.energy = materials[index].energy;
+    }
+    return m;
+}
+
 fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
     var rng = Rng(vec4<u32>(px, py, sample, params.seed), 0u);
     let nee = (params.flags & PT_FLAG_NO_NEE) == 0u;
@@ -207,7 +240,7 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
             break;
         }
         let v = surface_point(h.triangle, h.b1, h.b2);
-        var mat = materials[tri.w];
+        var mat = load_material(tri.w);
         var ng = v.ng;
         var ns = v.ns;
         if textures_on() {
