@@ -29,6 +29,10 @@ fn slab(n: BvhNode, o: vec3<f32>, inv: vec3<f32>, t_max: f32) -> f32 {
 }
 
 // Stack traversal, nearer child first. `any_hit` stops at the first hit (shadow rays).
+// Each stack entry keeps the entry distance its slab test gave when it was pushed: a popped
+// entry farther than the nearest hit so far is dropped without loading its node (the same
+// test as re-running the slab with the shortened t_max: tn ≤ min(tf, t) ⇔ tn ≤ t, as tn ≤ tf
+// held at the push), so each node is loaded and slab-tested once, by its parent.
 fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
     var hit = Hit(t_max_in, 0u, 0.0, 0.0, false);
     if scene_info.triangle_count == 0u {
@@ -36,18 +40,21 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
     }
     let inv = 1.0 / d;
     var stack: array<u32, PT_STACK>;
+    var stack_t: array<f32, PT_STACK>;
     var sp = 0u;
-    if slab(nodes[0], o, inv, hit.t) < 0.0 {
+    let t_root = slab(nodes[0], o, inv, hit.t);
+    if t_root < 0.0 {
         return hit;
     }
     stack[0] = 0u;
+    stack_t[0] = t_root;
     sp = 1u;
     while sp > 0u {
         sp -= 1u;
-        let node = nodes[stack[sp]];
-        if slab(node, o, inv, hit.t) < 0.0 {
+        if stack_t[sp] > hit.t {
             continue;
         }
+        let node = nodes[stack[sp]];
         if node.count > 0u {
             for (var t = node.left_or_first; t < node.left_or_first + node.count; t += 1u) {
                 let tri = triangles[t];
@@ -67,17 +74,23 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
             if tl >= 0.0 && tr >= 0.0 {
                 if tl <= tr {
                     stack[sp] = l + 1u;
+                    stack_t[sp] = tr;
                     stack[sp + 1u] = l;
+                    stack_t[sp + 1u] = tl;
                 } else {
                     stack[sp] = l;
+                    stack_t[sp] = tl;
                     stack[sp + 1u] = l + 1u;
+                    stack_t[sp + 1u] = tr;
                 }
                 sp += 2u;
             } else if tl >= 0.0 {
                 stack[sp] = l;
+                stack_t[sp] = tl;
                 sp += 1u;
             } else if tr >= 0.0 {
                 stack[sp] = l + 1u;
+                stack_t[sp] = tr;
                 sp += 1u;
             }
         }
