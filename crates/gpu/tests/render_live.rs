@@ -9,7 +9,7 @@ mod render_common;
 use render_common::*;
 use specula_brdf::MaterialDesc;
 use specula_brdf::gpu_layout::{GpuMaterial, KIND_DIFFUSE, KIND_PLASTIC};
-use specula_gpu::pathtrace::{GpuScene, LiveRender, RenderImage};
+use specula_gpu::pathtrace::{GpuScene, LiveRender};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -22,15 +22,6 @@ fn packed(json: &str) -> (MaterialDesc, GpuMaterial) {
     let desc = MaterialDesc::from_json_str(json).expect("material");
     let g = GpuMaterial::from_bsdf(&desc.build());
     (desc, g)
-}
-
-fn bits(img: &RenderImage, rows: std::ops::Range<u32>) -> Vec<u32> {
-    let (a, b) = ((rows.start * W) as usize, (rows.end * W) as usize);
-    img.sum[a..b]
-        .iter()
-        .flatten()
-        .map(|x| x.to_bits())
-        .collect()
 }
 
 /// Advances (short frames) until the specialised pipeline is shown; fails after 300 s.
@@ -67,9 +58,15 @@ fn check_against_one_shot(live: &mut LiveRender, r: &Renderer, scene: &GpuScene,
         assert_eq!(stats.nonfinite.count, 0);
         img
     };
-    assert_eq!(bits(&got, ahead..H), bits(&full(done), ahead..H));
+    assert_eq!(
+        row_bits(&got, W, ahead..H),
+        row_bits(&full(done), W, ahead..H)
+    );
     if ahead > 0 {
-        assert_eq!(bits(&got, 0..ahead), bits(&full(done + 1), 0..ahead));
+        assert_eq!(
+            row_bits(&got, W, 0..ahead),
+            row_bits(&full(done + 1), W, 0..ahead)
+        );
     }
 }
 

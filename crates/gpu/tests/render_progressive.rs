@@ -9,21 +9,12 @@ use glam::Vec3;
 use render_common::*;
 use specula_brdf::MaterialDesc;
 use specula_brdf::gpu_layout::GpuMaterial;
-use specula_gpu::pathtrace::{GpuScene, PathTracer, ProgressiveRender, RenderImage};
+use specula_gpu::pathtrace::{GpuScene, PathTracer, ProgressiveRender};
 use specula_scene::Camera;
 use std::time::Duration;
 
 const W: u32 = 40;
 const H: u32 = 30;
-
-fn bits(img: &RenderImage, rows: std::ops::Range<u32>) -> Vec<u32> {
-    let (a, b) = ((rows.start * W) as usize, (rows.end * W) as usize);
-    img.sum[a..b]
-        .iter()
-        .flatten()
-        .map(|x| x.to_bits())
-        .collect()
-}
 
 /// Advances with 1 ms slices until at least `spp` sweeps are done, then checks every row
 /// against one-shot renders: rows the sweep in progress has passed hold spp + 1 samples, the
@@ -61,14 +52,14 @@ fn check_against_one_shot(
         img
     };
     assert_eq!(
-        bits(&got, ahead..H),
-        bits(&full(done), ahead..H),
+        row_bits(&got, W, ahead..H),
+        row_bits(&full(done), W, ahead..H),
         "rows with {done} spp differ"
     );
     if ahead > 0 {
         assert_eq!(
-            bits(&got, 0..ahead),
-            bits(&full(done + 1), 0..ahead),
+            row_bits(&got, W, 0..ahead),
+            row_bits(&full(done + 1), W, 0..ahead),
             "rows ahead differ"
         );
     }

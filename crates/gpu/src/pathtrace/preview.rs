@@ -35,7 +35,7 @@ fn f0_dielectric(eta: f32) -> f32 {
 
 /// The preview albedo of `m` (see the module table), each channel in [0, 1].
 pub fn preview_albedo(m: &GpuMaterial) -> [f32; 3] {
-    let per = |f: &dyn Fn(usize) -> f32| std::array::from_fn(|c| f(c));
+    let per = |f: &dyn Fn(usize) -> f32| std::array::from_fn(f);
     let rho: [f32; 3] = match m.kind {
         KIND_DIFFUSE | KIND_OREN_NAYAR => m.reflectance,
         KIND_CONDUCTOR => match FresnelMode::from_tag(m.fresnel) {
@@ -86,7 +86,8 @@ mod tests {
         let d = preview_material(&packed(r#"{"bsdf":"diffuse","reflectance":[0.2,0.4,0.6]}"#));
         assert_eq!(d.kind, KIND_DIFFUSE);
         assert_eq!(d.reflectance, [0.2, 0.4, 0.6]);
-        // Plastic: F0 = (0.5/2.5)² = 0.04 at η = 1.5, albedo 0.04 + 0.96 ρ.
+        // Plastic: F0 = (0.5/2.5)² = 0.04 at η = 1.5, albedo 0.04 + 0.96 ρ. Tolerance: a few
+        // f32 roundings of values ≤ 1 (ulp 6e-8), so 1e-6 is ≈ 16 ulps.
         let p = preview_material(&packed(
             r#"{"bsdf":"plastic","alpha":0.1,"int_ior":1.5,"reflectance":[0.5,0.0,1.0]}"#,
         ));
@@ -102,10 +103,10 @@ mod tests {
     fn conductor_albedo_is_normal_incidence_fresnel() {
         let au = packed(r#"{"bsdf":"conductor","metal":"Au","alpha":0.3}"#);
         let rho = preview_albedo(&au);
-        for c in 0..3 {
-            let (n, k) = (au.cond_eta[c], au.cond_k[c]);
+        // The same formula in f32 (powi against a product: ≤ a few ulps of values ≤ 1).
+        for ((&got, &n), &k) in rho.iter().zip(&au.cond_eta).zip(&au.cond_k) {
             let want = ((n - 1.0).powi(2) + k * k) / ((n + 1.0).powi(2) + k * k);
-            assert!((rho[c] - want).abs() < 1e-6);
+            assert!((got - want).abs() < 1e-6, "{got} vs {want}");
         }
         // Gold: red reflects more than blue.
         assert!(rho[0] > 0.8 && rho[2] < 0.5, "{rho:?}");

@@ -398,3 +398,13 @@ pub fn assert_check(name: &str, c: &Check, bias: f64) {
         c.se
     );
 }
+
+/// The raw bits of `rows` of an image `width` pixels wide (for bit-identity checks).
+pub fn row_bits(img: &RenderImage, width: u32, rows: std::ops::Range<u32>) -> Vec<u32> {
+    let (a, b) = ((rows.start * width) as usize, (rows.end * width) as usize);
+    img.sum[a..b]
+        .iter()
+        .flatten()
+        .map(|x| x.to_bits())
+        .collect()
+}
