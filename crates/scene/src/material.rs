@@ -4,8 +4,9 @@
 //! A material's `extras.brdf` (the project's material JSON) wins when present; otherwise glTF
 //! metallic–roughness is mapped by [`desc_from_pbr`] (the table is in `README-mapping.md`).
 //! Either way the normal map and the emission apply. Textures modulate the BSDF parameters only
-//! for mapped materials ([`MATERIAL_FLAG_TEXTURED_BSDF`]): base colour × texture → reflectance,
-//! roughness × texture(G) → r, α = r². The metallic channel cannot switch the BSDF model per
+//! for mapped materials ([`MATERIAL_FLAG_TEXTURED_BSDF`]; also the loader's default material,
+//! glTF's default, so that COLOR_0 multiplies its base colour): base colour × texture × COLOR_0
+//! → reflectance, roughness × texture(G) → r, α = r². The metallic channel cannot switch the BSDF model per
 //! texel (the BRDF crate has no blend), so the model is chosen from `metallicFactor` alone.
 
 use serde_json::json;
@@ -96,14 +97,24 @@ impl UvTransform {
         self.offset == [0.0; 2] && self.rotation == 0.0 && self.scale == [1.0; 2]
     }
 
+    /// The two rows of the affine matrix T · R · S (the one definition; both renderers upload
+    /// it): `u' = row0 · (u, v, 1)`, `v' = row1 · (u, v, 1)`. R is the extension's `rotation`
+    /// matrix read row by row, [[cos r, sin r], [−sin r, cos r]], as its example JSON (the
+    /// lower-left quadrant turned 90°), three.js and the Khronos sample viewer read it.
+    pub fn matrix(&self) -> [[f32; 3]; 2] {
+        let (s, c) = self.rotation.sin_cos();
+        let [sx, sy] = self.scale;
+        [
+            [c * sx, s * sy, self.offset[0]],
+            [-s * sx, c * sy, self.offset[1]],
+        ]
+    }
+
     /// The transformed UV.
     pub fn apply(&self, uv: [f32; 2]) -> [f32; 2] {
-        let (s, c) = self.rotation.sin_cos();
-        let (u, v) = (uv[0] * self.scale[0], uv[1] * self.scale[1]);
-        [
-            self.offset[0] + c * u + s * v,
-            self.offset[1] - s * u + c * v,
-        ]
+        let m = self.matrix();
+        let row = |r: [f32; 3]| r[0] * uv[0] + r[1] * uv[1] + r[2];
+        [row(m[0]), row(m[1])]
     }
 }
 
@@ -149,7 +160,12 @@ impl SceneMaterial {
     pub fn gpu_textures(&self) -> GpuMaterialTextures {
         let slot = |t: Option<u32>| t.unwrap_or(NO_TEXTURE);
         let mut flags = 0;
-        if self.source == MaterialSource::MetallicRoughness {
+        // The loader's default stands for glTF's default material, whose base colour COLOR_0
+        // multiplies too (it has no textures).
+        if matches!(
+            self.source,
+            MaterialSource::MetallicRoughness | MaterialSource::Default
+        ) {
             flags |= MATERIAL_FLAG_TEXTURED_BSDF;
         }
         if self.double_sided {

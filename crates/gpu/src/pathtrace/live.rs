@@ -33,15 +33,15 @@ use super::progressive::{FrameStats, ProgressiveRender};
 use super::renderer::{NonFinite, PathTracer, RenderSettings};
 use crate::device::GpuContext;
 use crate::error::GpuError;
+use crate::textures::TextureUsage;
 use specula_brdf::gpu_layout::GpuMaterial;
 use specula_scene::{Camera, Scene};
-use std::collections::HashMap;
 use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-/// A pipeline's identity: its specialisation and whether texture paths are compiled in.
-type Key = (KernelSpec, bool);
+/// A pipeline's identity: its specialisation and the texture paths compiled in.
+type Key = (KernelSpec, TextureUsage);
 
 /// What one [`LiveRender::advance`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,34 +60,35 @@ pub struct LiveFrame {
 struct Full {
     ctx: GpuContext,
     scene: GpuScene,
-    tracers: HashMap<Key, PathTracer>,
-    /// The accumulation and the pipeline it renders with.
-    view: Option<(Key, ProgressiveRender)>,
+    /// Compiled pipelines (a few at most: one per set of kinds the edits went through).
+    tracers: Vec<(Key, PathTracer)>,
+    /// The accumulation and the index in `tracers` of the pipeline it renders with.
+    view: Option<(usize, ProgressiveRender)>,
 }
 
 impl Full {
     /// The pipeline that serves the scene as it is now.
     fn key(&self) -> Key {
-        (self.scene.spec, self.scene.uses_textures())
+        (self.scene.spec, self.scene.textures.usage)
     }
 
     /// True when the current accumulation's pipeline serves the current scene.
     fn serving(&self) -> bool {
         self.view
             .as_ref()
-            .is_some_and(|(k, _)| self.tracers[k].serves_scene(&self.scene))
+            .is_some_and(|(i, _)| self.tracers[*i].1.serves_scene(&self.scene))
     }
 
     /// Makes the accumulation use the pipeline of [`Self::key`] if it is compiled (a bind and
     /// one warm dispatch, no compile); false when it is not.
     fn bind_cached(&mut self, settings: &RenderSettings, cam: &Camera) -> Result<bool, GpuError> {
         let key = self.key();
-        let Some(tracer) = self.tracers.get(&key) else {
+        let Some(i) = self.tracers.iter().position(|(k, _)| *k == key) else {
             return Ok(false);
         };
         self.scene.camera = *cam;
-        let view = ProgressiveRender::new(&self.ctx, tracer, &self.scene, settings)?;
-        self.view = Some((key, view));
+        let view = ProgressiveRender::new(&self.ctx, &self.tracers[i].1, &self.scene, settings)?;
+        self.view = Some((i, view));
         Ok(true)
     }
 }
@@ -122,16 +123,16 @@ fn spawn_compile(
                     Box::new(Full {
                         ctx,
                         scene: gpu,
-                        tracers: HashMap::new(),
+                        tracers: Vec::new(),
                         view: None,
                     })
                 }
             };
             full.scene.replace_materials(&full.ctx, &materials)?;
             let key = full.key();
-            if !full.tracers.contains_key(&key) {
+            if !full.tracers.iter().any(|(k, _)| *k == key) {
                 let tracer = PathTracer::compile(&full.ctx, key.0, key.1)?;
-                full.tracers.insert(key, tracer);
+                full.tracers.push((key, tracer));
             }
             // Binding dispatches once: lavapipe compiles the pipeline there.
             full.bind_cached(&settings, &cam)?;
@@ -260,7 +261,7 @@ impl LiveRender {
                     ctx, tracers, view, ..
                 } = full.as_mut();
                 match view {
-                    Some((key, view)) => view.advance(ctx, &tracers[key], budget)?,
+                    Some((i, view)) => view.advance(ctx, &tracers[*i].1, budget)?,
                     None => unreachable!("checked by the guard"),
                 }
             }
