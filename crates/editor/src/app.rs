@@ -11,6 +11,7 @@ use crate::panes::{GpuView, PaneKey, Slot, SplitMode, ViewMode};
 use crate::plots::PlotKind;
 use crate::plots::PlotsPanel;
 use crate::presets::{GROUPS, PRESETS};
+use crate::simplify_panel::SimplifyPanel;
 use crate::viewport::{EnvChoice, OrbitCamera, PreviewObject, ToneChoice, ViewJob};
 use eframe::{egui, egui_wgpu};
 use egui::{Key, KeyboardShortcut, Modifiers, Ui};
@@ -41,8 +42,10 @@ pub struct ScreenshotPlan {
 }
 
 /// A scripted measurement run (for `docs/PERFORMANCE.md`): [`LATENCY_EDITS`] edits each waiting
-/// for its first path-traced image (edit-to-pixel latency), then `rapid` edits one per UI frame
-/// (the history, plot cache and viewport must keep resident memory flat), with UI frame times.
+/// for its first image of the edit (edit-to-pixel latency), then `rapid` edits one per UI frame
+/// (the history, plot cache and viewport must keep resident memory flat), then `rapid` UI
+/// frames each orbiting the camera a little (a drag: the material and plots unchanged), with
+/// the UI frame intervals and the viewport's own image rate of both phases.
 #[derive(Clone, Debug, Default)]
 pub struct EditBench {
     pub rapid: u32,
@@ -54,6 +57,10 @@ pub struct EditBench {
     last_frame: Option<std::time::Instant>,
     frame_ms: Vec<f64>,
     show_ms: Vec<f64>,
+    done_orbit: u32,
+    orbit_ms: Vec<f64>,
+    /// (start, viewport images at the start) of the rapid and orbit phases, and their ends.
+    phases: [Option<(std::time::Instant, u64)>; 4],
 }
 
 /// Edits whose edit-to-pixel latency is measured.
@@ -68,7 +75,20 @@ impl EditBench {
     }
 
     fn finished(&self) -> bool {
-        self.done_latency >= LATENCY_EDITS && self.done_rapid >= self.rapid
+        self.done_latency >= LATENCY_EDITS
+            && self.done_rapid >= self.rapid
+            && self.done_orbit >= self.rapid
+    }
+
+    /// Viewport images per second between phase marks `a` and `b`, and the image count.
+    fn image_rate(&self, a: usize, b: usize) -> (u64, f64) {
+        match (self.phases[a], self.phases[b]) {
+            (Some((t0, n0)), Some((t1, n1))) => {
+                let n = n1.saturating_sub(n0);
+                (n, n as f64 / t1.duration_since(t0).as_secs_f64().max(1e-9))
+            }
+            _ => (0, 0.0),
+        }
     }
 }
 
@@ -120,6 +140,8 @@ const SHORTCUT_REDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND
 pub struct EditorApp {
     pub material: MaterialDesc,
     pub material_panel: MaterialPanel,
+    /// "Simplify (tol)": the viewport renders the simplified material A.
+    pub simplify: SimplifyPanel,
     pub plots: PlotsPanel,
     pub camera: OrbitCamera,
     pub object: PreviewObject,
@@ -171,6 +193,7 @@ impl Default for EditorApp {
         Self {
             material: MaterialDesc::from_json_str(PRESETS[0].json).unwrap_or_default(),
             material_panel: MaterialPanel::default(),
+            simplify: SimplifyPanel::default(),
             plots: PlotsPanel::default(),
             camera: OrbitCamera::default(),
             object: PreviewObject::Sphere,
@@ -239,6 +262,20 @@ impl EditorApp {
             .as_ref()
             .and_then(|g| g.panes.get(&key))
             .and_then(|p| p.last)
+    }
+
+    /// Images received by the shown panes (all jobs).
+    fn shown_images(&self) -> u64 {
+        let Some(g) = &self.gpu else {
+            return 0;
+        };
+        let (l, r) = self.shown_panes();
+        [Some(l), r]
+            .into_iter()
+            .flatten()
+            .filter_map(|k| g.panes.get(&k))
+            .map(|p| p.images)
+            .sum()
     }
 
     /// Every shown pane has an image of its newest job.
@@ -503,6 +540,15 @@ impl EditorApp {
                     self.frame_object();
                     ui.close();
                 }
+                if let Some(g) = self.gpu.as_mut()
+                    && ui
+                        .button("Simulate GPU device loss")
+                        .on_hover_text("destroys the renderers' devices: they report and recover")
+                        .clicked()
+                {
+                    g.lose_devices();
+                    ui.close();
+                }
             });
         });
     }
@@ -628,11 +674,17 @@ impl EditorApp {
         ui.add(egui::Slider::new(&mut self.resolution_scale, 0.125..=1.0).text("Resolution"));
     }
 
+    /// The material the viewport renders in slot A: the edited one, or its simplification
+    /// when "Simplify (tol)" is on and its run finished.
+    pub fn rendered_material(&self) -> &MaterialDesc {
+        self.simplify.shown(&self.material)
+    }
+
     /// The job of slot `slot` at `rect`'s size.
     fn job(&self, slot: Slot, rect: egui::Rect, ppp: f32, linear: bool) -> ViewJob {
         ViewJob {
             material: match slot {
-                Slot::A => self.material.clone(),
+                Slot::A => self.rendered_material().clone(),
                 Slot::B => self.material_b.clone(),
             },
             camera: self.camera,
@@ -807,10 +859,20 @@ impl EditorApp {
         if let Some(b) = bench.as_mut() {
             b.show_ms.push(show_started.elapsed().as_secs_f64() * 1e3);
             let now = std::time::Instant::now();
+            // Frame intervals of the rapid-edit phase and of the orbit phase, separately (the
+            // latency phase waits for images on purpose).
             if let Some(t) = b.last_frame.replace(now) {
-                b.frame_ms.push(now.duration_since(t).as_secs_f64() * 1e3);
+                let ms = now.duration_since(t).as_secs_f64() * 1e3;
+                if b.done_latency >= LATENCY_EDITS && b.done_rapid > 0 {
+                    if b.done_orbit == 0 {
+                        b.frame_ms.push(ms);
+                    } else {
+                        b.orbit_ms.push(ms);
+                    }
+                }
             }
             let current = self.shown_current();
+            let images = self.shown_images();
             let mut edit = None;
             if b.done_latency < LATENCY_EDITS {
                 match b.pending {
@@ -833,11 +895,22 @@ impl EditorApp {
             } else if b.done_rapid < b.rapid {
                 if b.done_rapid == 0 {
                     b.rss_kb.extend(rss_kb());
+                    b.phases[0] = Some((now, images));
                 }
                 edit = Some(b.done_rapid);
                 b.done_rapid += 1;
                 if b.done_rapid == b.rapid {
                     b.rss_kb.extend(rss_kb());
+                    b.phases[1] = Some((now, images));
+                }
+            } else if b.done_orbit < b.rapid {
+                if b.done_orbit == 0 {
+                    b.phases[2] = Some((now, images));
+                }
+                self.camera.orbit(3.0, 0.0);
+                b.done_orbit += 1;
+                if b.done_orbit == b.rapid {
+                    b.phases[3] = Some((now, images));
                 }
             }
             if let Some(i) = edit {
@@ -853,6 +926,7 @@ impl EditorApp {
                 // worker's image wakes the UI (a continuous repaint would take the CPU the
                 // path tracer needs on lavapipe).
                 if b.done_latency >= LATENCY_EDITS || edit.is_some() || self.gpu.is_none() {
+                    // (The rapid and orbit phases: one frame after the other.)
                     ctx.request_repaint();
                 }
                 if let Some(plan) = self.screenshot.as_mut() {
@@ -933,10 +1007,22 @@ impl EditorApp {
                     }
                     if let Some(b) = &plan_bench {
                         println!(
-                            "ui frames {} frame_interval_ms mean {:.1} p95 {:.1}",
+                            "ui frames {} (edit phase) frame_interval_ms mean {:.1} p95 {:.1}",
                             b.frame_ms.len(),
                             mean(&b.frame_ms),
                             percentile(&b.frame_ms, 0.95)
+                        );
+                        let (n, rate) = b.image_rate(0, 1);
+                        println!(
+                            "edit_phase edits {} viewport_images {n} viewport_fps {rate:.2}",
+                            b.rapid
+                        );
+                        let (n, rate) = b.image_rate(2, 3);
+                        println!(
+                            "orbit_phase frames {} frame_interval_ms mean {:.1} p95 {:.1} viewport_images {n} viewport_fps {rate:.2}",
+                            b.orbit_ms.len(),
+                            mean(&b.orbit_ms),
+                            percentile(&b.orbit_ms, 0.95)
                         );
                         println!(
                             "ui show_cpu_ms mean {:.2} p95 {:.2}",
@@ -992,6 +1078,7 @@ impl EditorApp {
         let started = std::time::Instant::now();
         let ctx = ui.ctx().clone();
         self.shortcuts(&ctx);
+        self.simplify.update(&self.material, &ctx);
         egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
         egui::Panel::bottom("status").show(ui, |ui| {
             ui.horizontal(|ui| match &self.status {
@@ -1018,6 +1105,8 @@ impl EditorApp {
                     ui.separator();
                     self.material_ui(ui);
                     ui.separator();
+                    self.simplify.ui(ui, &self.material);
+                    ui.separator();
                     ui.heading("Environment");
                     self.environment_ui(ui);
                 });
@@ -1031,6 +1120,16 @@ impl EditorApp {
                 self.plots.ui(ui, &m, &self.error_series);
             });
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
+        let notices = self
+            .gpu
+            .as_mut()
+            .map(|g| std::mem::take(&mut g.notices))
+            .unwrap_or_default();
+        if let Some(n) = notices.last() {
+            // Shown as an error: the user should know the GPU reset (material, history and
+            // scene are kept; the renderers start again on a new device).
+            self.fail(n.clone());
+        }
         self.screenshot_step(&ctx, started);
     }
 }

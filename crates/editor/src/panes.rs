@@ -2,8 +2,9 @@
 //! stopped while hidden (a hidden path tracer would take the CPU from the shown one), each
 //! with its egui texture and the figures of its newest image.
 
+use crate::path_view::PathTracedViewport;
 use crate::raster_view::RasterViewport;
-use crate::viewport::{PathTracedViewport, ViewImage, ViewJob, ViewPixels, Viewport};
+use crate::viewport::{ViewImage, ViewJob, Viewport};
 use eframe::{egui, egui_wgpu};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -72,9 +73,9 @@ pub struct ViewStats {
 /// One renderer with its texture.
 pub struct Pane {
     pub renderer: Box<dyn Viewport>,
-    /// The texture egui samples, its id, and whether the pane created it (uploads) or the
-    /// renderer did (drawn on the device).
-    texture: Option<(wgpu::Texture, egui::TextureId, bool)>,
+    /// The texture egui samples (on eframe's device; the pane uploads each newest image) and
+    /// its id.
+    texture: Option<(wgpu::Texture, egui::TextureId)>,
     last_job: Option<ViewJob>,
     pub last: Option<ViewStats>,
     /// Jobs sent to the renderer.
@@ -119,6 +120,8 @@ pub struct GpuView {
     render_state: egui_wgpu::RenderState,
     repaint: egui::Context,
     pub panes: HashMap<PaneKey, Pane>,
+    /// Device losses the renderers recovered from, not yet shown.
+    pub notices: Vec<String>,
 }
 
 impl GpuView {
@@ -127,6 +130,21 @@ impl GpuView {
             render_state: rs,
             repaint,
             panes: HashMap::new(),
+            notices: Vec::new(),
+        }
+    }
+
+    /// Fault injection (View → "Simulate GPU device loss", and the tests): every running
+    /// renderer's device is destroyed at its next GPU work, and the panes' jobs are sent again so
+    /// that work happens now.
+    pub fn lose_devices(&mut self) {
+        for pane in self.panes.values_mut() {
+            pane.renderer.lose_device();
+            if let Some(job) = pane.last_job.clone().filter(|_| pane.running) {
+                pane.renderer.restart(job);
+                pane.sent += 1;
+                pane.current = false;
+            }
         }
     }
 
@@ -146,17 +164,14 @@ impl GpuView {
         let mut changed = Vec::new();
         for (key, job) in wanted {
             let pane = self.panes.entry(*key).or_insert_with(|| {
-                let rs = &self.render_state;
-                let ctx = specula_gpu::GpuContext::from_existing(
-                    rs.adapter.clone(),
-                    rs.device.clone(),
-                    rs.queue.clone(),
-                );
+                // Each renderer on a device of its own (same adapter), so that the UI's queue
+                // never waits behind a render (crate::worker_device).
+                let adapter = self.render_state.adapter.clone();
                 let r = self.repaint.clone();
                 let repaint = move || r.request_repaint();
                 Pane::new(match key.0 {
-                    ViewMode::Raster => Box::new(RasterViewport::new(ctx, repaint)),
-                    ViewMode::PathTraced => Box::new(PathTracedViewport::new(ctx, repaint)),
+                    ViewMode::Raster => Box::new(RasterViewport::new(adapter, repaint)),
+                    ViewMode::PathTraced => Box::new(PathTracedViewport::new(adapter, repaint)),
                 })
             });
             if pane.last_job.as_ref() != Some(job) {
@@ -166,6 +181,7 @@ impl GpuView {
                 pane.current = false;
                 pane.running = true;
             }
+            self.notices.extend(pane.renderer.take_notices());
             if let Some(img) = pane.renderer.poll() {
                 upload(&self.render_state, pane, &img);
                 pane.current = img.job == pane.sent;
@@ -184,75 +200,60 @@ impl GpuView {
     }
 }
 
-/// Shows an image in the pane's egui texture: an RGBA8 image is copied into a texture the
-/// pane owns (recreated when the size changes); a renderer's texture is registered as is.
+/// Shows an image in the pane's egui texture: the RGBA8 bytes are copied into a texture the
+/// pane owns on eframe's device (recreated when the size changes).
 fn upload(rs: &egui_wgpu::RenderState, pane: &mut Pane, img: &ViewImage) {
     let size = wgpu::Extent3d {
         width: img.width,
         height: img.height,
         depth_or_array_layers: 1,
     };
-    let register = |pane: &mut Pane, tex: wgpu::Texture, owned: bool| {
+    if img.pixels.len() != (4 * img.width * img.height) as usize {
+        return;
+    }
+    if pane.texture.as_ref().is_none_or(|(t, _)| t.size() != size) {
+        let tex = rs.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("specula viewport"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            // sRGB-encoded bytes, sampled as such by egui (see `VIEW_FORMAT`).
+            format: crate::raster_view::VIEW_FORMAT,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
         let view = tex.create_view(&wgpu::TextureViewDescriptor::default());
         let mut renderer = rs.renderer.write();
         let id = match pane.texture.take() {
-            Some((old, id, old_owned)) => {
+            Some((old, id)) => {
                 renderer.update_egui_texture_from_wgpu_texture(
                     &rs.device,
                     &view,
                     wgpu::FilterMode::Linear,
                     id,
                 );
-                if old_owned {
-                    old.destroy();
-                }
+                old.destroy();
                 id
             }
             None => renderer.register_native_texture(&rs.device, &view, wgpu::FilterMode::Linear),
         };
-        pane.texture = Some((tex, id, owned));
-    };
-    match &img.pixels {
-        ViewPixels::Texture(t) => {
-            if pane.texture.as_ref().map(|p| &p.0) != Some(t) {
-                register(pane, t.clone(), false);
-            }
-        }
-        ViewPixels::Rgba(rgba) => {
-            let reuse = pane
-                .texture
-                .as_ref()
-                .is_some_and(|(t, _, owned)| *owned && t.size() == size);
-            if !reuse {
-                let tex = rs.device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("specula viewport"),
-                    size,
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    // sRGB-encoded bytes, sampled as such by egui (see `VIEW_FORMAT`).
-                    format: crate::raster_view::VIEW_FORMAT,
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                    view_formats: &[],
-                });
-                register(pane, tex, true);
-            }
-            let (tex, _, _) = pane.texture.as_ref().expect("created above");
-            rs.queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture: tex,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d::ZERO,
-                    aspect: wgpu::TextureAspect::All,
-                },
-                rgba,
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(4 * img.width),
-                    rows_per_image: Some(img.height),
-                },
-                size,
-            );
-        }
+        pane.texture = Some((tex, id));
     }
+    let (tex, _) = pane.texture.as_ref().expect("created above");
+    rs.queue.write_texture(
+        wgpu::TexelCopyTextureInfo {
+            texture: tex,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        &img.pixels,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(4 * img.width),
+            rows_per_image: Some(img.height),
+        },
+        size,
+    );
 }

@@ -1,26 +1,21 @@
 //! The viewport: a [`Viewport`] trait so renderers plug in, the orbit camera, the preview
-//! scene, and the progressive path-traced viewport.
-//!
-//! [`PathTracedViewport`] drives `specula_gpu::pathtrace::PathTracer` on eframe's own wgpu
-//! device, on a worker thread: each *slice* renders a few samples per pixel with its own seed
-//! (independent samples), the worker adds them to a running sum and sends the tonemapped
-//! image; a new job (edit, camera move, resize) aborts the current one at the next slice
-//! boundary and restarts from zero samples. The UI thread never waits on the GPU or on the
-//! pipeline compile (on the worker, once per scene specialisation `KernelSpec`).
+//! scene, and [`WorkerViewport`], a renderer on a worker thread with a device of its own
+//! ([`crate::worker_device`]). The renderers are `crate::raster_view` (live raster) and
+//! `crate::path_view` (progressive path tracing).
 
 use crate::meshes;
 use glam::Vec3;
 use specula_brdf::MaterialDesc;
-use specula_gpu::GpuContext;
-use specula_gpu::pathtrace::{Budget, GpuScene, KernelSpec, PathTracer, RenderSettings};
 use specula_lighting::tonemap::Tonemap;
 use specula_scene::{
     Camera, Environment, MaterialSource, MeshInput, Scene, SceneBuilder, SceneMaterial,
 };
 use std::path::PathBuf;
+use crate::worker_device::WorkerDevice;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Orbit camera around a target (world +Y up).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -179,8 +174,8 @@ pub struct ViewJob {
     pub height: u32,
     pub exposure: f32,
     pub tonemap: ToneChoice,
-    /// Draw the environment behind the object (the raster viewport; the path tracer always
-    /// shows what camera rays see).
+    /// Draw the environment behind the object (off: black where a camera ray through the
+    /// pixel's centre misses the scene, in both renderers).
     pub background: bool,
     /// Stop after this many samples per pixel.
     pub max_spp: u32,
@@ -206,15 +201,9 @@ impl Default for ViewJob {
     }
 }
 
-/// Pixels of a viewport image.
-#[derive(Clone, Debug)]
-pub enum ViewPixels {
-    /// sRGB RGBA8, row-major (uploaded by the UI thread).
-    Rgba(Vec<u8>),
-    /// A texture the renderer drew into on the shared device (`raster_view::VIEW_FORMAT`, sampled by
-    /// egui directly; later frames may overwrite it in queue order).
-    Texture(wgpu::Texture),
-}
+/// Pixels of a viewport image: sRGB-encoded RGBA8, row-major (read back by the worker from
+/// its own device, uploaded by the UI thread into the pane's egui texture).
+pub type ViewPixels = Vec<u8>;
 
 /// The latest image of a viewport.
 pub struct ViewImage {
@@ -247,6 +236,11 @@ pub trait Viewport {
     fn poll(&mut self) -> Option<ViewImage>;
     /// The last error, if the renderer failed.
     fn error(&self) -> Option<&str>;
+    /// Device losses the renderer recovered from since the last call (one line each).
+    fn take_notices(&mut self) -> Vec<String>;
+    /// Fault injection: destroys the renderer's device at its next GPU work (the next frame or
+    /// slice), as a driver reset would; the renderer must report it and recover.
+    fn lose_device(&mut self);
 }
 
 /// Name of the scene materials that show the edited material.
@@ -343,14 +337,6 @@ pub fn build_scene(job: &ViewJob) -> Result<Scene, String> {
     Ok(scene)
 }
 
-/// Accumulated sums → the per-pixel mean (linear radiance).
-pub fn mean_image(sum: &[[f32; 4]], spp: u32) -> Vec<[f32; 3]> {
-    let inv = 1.0 / spp.max(1) as f32;
-    sum.iter()
-        .map(|p| [p[0] * inv, p[1] * inv, p[2] * inv])
-        .collect()
-}
-
 /// Linear radiance → sRGB RGBA8 through `specula_gpu::output::to_srgb8` (2^EV exposure, the
 /// tonemap curve, sRGB transfer), the same display transform as `specula render` PNGs.
 pub fn tonemap(mean: &[[f32; 3]], exposure: f32, curve: ToneChoice, out: &mut Vec<u8>) {
@@ -366,12 +352,11 @@ pub fn tonemap(mean: &[[f32; 3]], exposure: f32, curve: ToneChoice, out: &mut Ve
     }
 }
 
-/// Samples per pixel of one slice (small: a new job waits at most one slice).
-pub const SLICE_SPP: u32 = 2;
-
 pub(crate) enum Msg {
     Image(ViewImage),
     Error(String),
+    /// The device was lost and recreated (the reason).
+    DeviceLost(String),
 }
 
 /// A renderer on its own worker thread: jobs go in over a channel, images and errors come
@@ -381,26 +366,118 @@ pub struct WorkerViewport {
     jobs: Sender<Command>,
     results: Receiver<Msg>,
     error: Option<String>,
+    notices: Vec<String>,
+    lose: Arc<AtomicBool>,
+}
+
+/// What a worker body gets: its commands, where to send results, and the device it renders on.
+pub(crate) struct WorkerLink {
+    pub rx: Receiver<Command>,
+    pub tx: Sender<Msg>,
+    pub device: DeviceSlot,
+    pub repaint: Box<dyn Fn() + Send>,
+}
+
+impl WorkerLink {
+    /// Sends `msg` and wakes the UI; false when the UI side is gone.
+    pub fn send(&self, msg: Msg) -> bool {
+        let ok = self.tx.send(msg).is_ok();
+        (self.repaint)();
+        ok
+    }
+
+    /// After a failed or finished step: when the device was lost, reports it, drops the device
+    /// (the next [`DeviceSlot::get`] recreates it) and returns true — the caller drops its
+    /// renderers and retries the job. Gives up (false, an error stays shown) after
+    /// [`MAX_RECOVERIES`] consecutive losses.
+    pub fn recover(&mut self) -> bool {
+        let Some(reason) = self.device.take_lost() else {
+            self.device.consecutive = 0;
+            return false;
+        };
+        self.device.consecutive += 1;
+        if self.device.consecutive > MAX_RECOVERIES {
+            self.send(Msg::Error(format!(
+                "GPU device lost {MAX_RECOVERIES} times in a row ({reason}); edit to retry"
+            )));
+            self.device.consecutive = 0;
+            return false;
+        }
+        self.send(Msg::DeviceLost(reason))
+    }
+}
+
+/// Consecutive device losses a worker recovers from before it stops retrying.
+pub const MAX_RECOVERIES: u32 = 3;
+
+/// The worker's device, created on first use and after a loss.
+pub(crate) struct DeviceSlot {
+    adapter: wgpu::Adapter,
+    device: Option<WorkerDevice>,
+    lose: Arc<AtomicBool>,
+    consecutive: u32,
+}
+
+impl DeviceSlot {
+    /// The device (created when missing); applies a requested [`Viewport::lose_device`].
+    pub fn get(&mut self) -> Result<&WorkerDevice, String> {
+        if self.device.is_none() {
+            self.device = Some(WorkerDevice::new(&self.adapter)?);
+        }
+        let d = self.device.as_ref().expect("created above");
+        if self.lose.swap(false, Ordering::Relaxed) {
+            d.destroy();
+        }
+        Ok(d)
+    }
+
+    /// The reason the device is unusable, dropping it.
+    fn take_lost(&mut self) -> Option<String> {
+        let reason = self.device.as_ref()?.lost()?;
+        self.device = None;
+        Some(reason)
+    }
 }
 
 impl WorkerViewport {
-    /// Spawns `body(commands, results)` on a thread called `thread`.
+    /// Spawns `body(link)` on a thread called `thread`, rendering on a device of its own
+    /// requested from `adapter` ([`WorkerDevice`]). `repaint` is called when a message is
+    /// ready (e.g. `egui::Context::request_repaint`).
     pub(crate) fn spawn(
         name: &'static str,
         thread: &str,
-        body: impl FnOnce(Receiver<Command>, Sender<Msg>) + Send + 'static,
+        adapter: wgpu::Adapter,
+        repaint: impl Fn() + Send + 'static,
+        body: impl FnOnce(WorkerLink) + Send + 'static,
     ) -> Self {
         let (jobs, job_rx) = channel::<Command>();
         let (tx, results) = channel();
+        let lose = Arc::new(AtomicBool::new(false));
+        let link = WorkerLink {
+            rx: job_rx,
+            tx,
+            device: DeviceSlot {
+                adapter,
+                device: None,
+                lose: lose.clone(),
+                consecutive: 0,
+            },
+            repaint: Box::new(repaint),
+        };
         std::thread::Builder::new()
             .name(thread.into())
-            .spawn(move || body(job_rx, tx))
+            .spawn(move || {
+                crate::worker_device::lower_thread_priority();
+                body(link)
+            })
             .expect("spawning a viewport worker thread");
         Self {
             name,
             jobs,
             results,
             error: None,
+            notices: Vec::new(),
+            lose,
         }
     }
 }
@@ -423,8 +500,15 @@ impl Viewport for WorkerViewport {
         let mut newest = None;
         while let Ok(m) = self.results.try_recv() {
             match m {
-                Msg::Image(i) => newest = Some(i),
+                Msg::Image(i) => {
+                    self.error = None;
+                    newest = Some(i);
+                }
                 Msg::Error(e) => self.error = Some(e),
+                Msg::DeviceLost(r) => self.notices.push(format!(
+                    "{}: GPU device lost ({r}); recreated the device and the renderer",
+                    self.name
+                )),
             }
         }
         newest
@@ -433,22 +517,13 @@ impl Viewport for WorkerViewport {
     fn error(&self) -> Option<&str> {
         self.error.as_deref()
     }
-}
 
-/// The progressive path tracer on a worker thread.
-pub struct PathTracedViewport;
+    fn take_notices(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.notices)
+    }
 
-impl PathTracedViewport {
-    /// Spawns the worker on `ctx` (clones of eframe's device and queue). `repaint` is called
-    /// when an image is ready (e.g. `egui::Context::request_repaint`).
-    #[expect(
-        clippy::new_ret_no_self,
-        reason = "a constructor of the worker viewport"
-    )]
-    pub fn new(ctx: GpuContext, repaint: impl Fn() + Send + 'static) -> WorkerViewport {
-        WorkerViewport::spawn("Path traced", "specula path tracer", move |rx, tx| {
-            worker(ctx, rx, tx, repaint)
-        })
+    fn lose_device(&mut self) {
+        self.lose.store(true, Ordering::Relaxed);
     }
 }
 
@@ -486,102 +561,6 @@ pub(crate) fn next_job(rx: &Receiver<Command>, count: &mut u64) -> Option<ViewJo
             Ok(Some(c)) => job = c,
             Ok(None) if job.is_some() => return job,
             Ok(None) => {}
-        }
-    }
-}
-
-fn worker(ctx: GpuContext, rx: Receiver<Command>, tx: Sender<Msg>, repaint: impl Fn()) {
-    // One pipeline per specialisation, compiled on first use: lavapipe runs a kernel
-    // specialised to the scene's BSDF kinds and tags several times faster than the generic one
-    // and compiles it faster too (see docs/PERFORMANCE-render.md).
-    let mut tracers: std::collections::HashMap<KernelSpec, PathTracer> = Default::default();
-    let mut pending: Option<ViewJob> = None;
-    let mut received = 0u64;
-    loop {
-        let job = match pending.take() {
-            Some(j) => j,
-            None => match next_job(&rx, &mut received) {
-                Some(j) => j,
-                None => return,
-            },
-        };
-        let result = (|| -> Result<Option<ViewJob>, String> {
-            let scene = build_scene(&job)?;
-            let gpu = GpuScene::new(&ctx, &scene).map_err(|e| e.to_string())?;
-            let pt = match tracers.entry(gpu.spec) {
-                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-                std::collections::hash_map::Entry::Vacant(v) => {
-                    let t = Instant::now();
-                    let pt = PathTracer::new(&ctx, gpu.spec).map_err(|e| e.to_string())?;
-                    if std::env::var_os("SPECULA_EDITOR_DEBUG").is_some() {
-                        eprintln!("debug: pipeline {:?} in {:?}", gpu.spec, t.elapsed());
-                    }
-                    v.insert(pt)
-                }
-            };
-            let (w, h) = (job.width.max(8), job.height.max(8));
-            let mut sum = vec![[0.0f32; 4]; (w * h) as usize];
-            let mut spp = 0u32;
-            let mut slices = 0u32;
-            let mut sampling = Duration::ZERO;
-            let start = Instant::now();
-            let mut rgba = Vec::new();
-            while spp < job.max_spp {
-                let settings = RenderSettings {
-                    width: w,
-                    height: h,
-                    budget: Budget::Samples(SLICE_SPP.min(job.max_spp - spp)),
-                    seed: slices,
-                    dispatch_target: Duration::from_millis(40),
-                    ..RenderSettings::default()
-                };
-                let (img, stats) = pt
-                    .render(&ctx, &gpu, &settings, |_| {})
-                    .map_err(|e| e.to_string())?;
-                for (a, b) in sum.iter_mut().zip(&img.sum) {
-                    for c in 0..3 {
-                        a[c] += b[c];
-                    }
-                }
-                spp += img.spp;
-                if std::env::var_os("SPECULA_EDITOR_DEBUG").is_some() {
-                    eprintln!("debug: slice {slices} {w}x{h} {:?}", stats.elapsed);
-                }
-                slices += 1;
-                sampling += stats.elapsed;
-                let mean = mean_image(&sum, spp);
-                tonemap(&mean, job.exposure, job.tonemap, &mut rgba);
-                let paths = f64::from(w) * f64::from(h) * f64::from(spp);
-                let msg = ViewImage {
-                    width: w,
-                    height: h,
-                    pixels: ViewPixels::Rgba(rgba.clone()),
-                    linear: job.linear.then(|| Arc::new(mean)),
-                    spp,
-                    elapsed: start.elapsed(),
-                    msamples_per_s: paths / sampling.as_secs_f64().max(1e-9) / 1e6,
-                    slices,
-                    job: received,
-                };
-                if tx.send(Msg::Image(msg)).is_err() {
-                    return Ok(None);
-                }
-                repaint();
-                match latest(&rx, &mut received) {
-                    // A new job restarts; a stop abandons this one.
-                    Ok(Some(next)) => return Ok(next),
-                    Ok(None) => {}
-                    Err(()) => return Ok(None),
-                }
-            }
-            Ok(None)
-        })();
-        match result {
-            Ok(next) => pending = next,
-            Err(e) => {
-                let _ = tx.send(Msg::Error(e));
-                repaint();
-            }
         }
     }
 }
@@ -649,10 +628,7 @@ mod tests {
     #[test]
     fn tonemap_maps_black_and_bright() {
         let mut out = Vec::new();
-        let mean = mean_image(
-            &[[0.0; 4], [1e9, 1e9, 1e9, 0.0], [f32::NAN, 0.0, 0.0, 0.0]],
-            1,
-        );
+        let mean = [[0.0; 3], [1e9, 1e9, 1e9], [f32::NAN, 0.0, 0.0]];
         tonemap(&mean, 0.0, ToneChoice::Filmic, &mut out);
         assert_eq!(&out[0..4], &[0, 0, 0, 255]);
         assert_eq!(out[4], 255);

@@ -328,3 +328,154 @@ fn f_frames_the_object() {
     assert_eq!(c.target, [0.0, 0.0, 0.0]);
     assert!((c.distance - want).abs() < 1e-4, "{} vs {want}", c.distance);
 }
+
+#[path = "../../scene/tests/data/bad_cases.rs"]
+mod bad_cases;
+
+/// The state a failed open must leave as it was.
+fn snapshot(app: &EditorApp) -> (MaterialDesc, String, String, usize, bool, bool) {
+    (
+        app.material.clone(),
+        format!("{:?}", app.object),
+        format!("{:?}", app.env),
+        app.history.len(),
+        app.history.can_undo(),
+        app.history.can_redo(),
+    )
+}
+
+/// Opens `path` the way `how` says (the Open button, or a drop on the window) and checks
+/// that the status shows an error naming the file and that nothing else changed.
+fn open_fails(h: &mut Harness<'_, EditorApp>, path: &std::path::Path, drop: bool) -> String {
+    let before = snapshot(h.state());
+    if drop {
+        h.input_mut().dropped_files.push(egui::DroppedFile {
+            path: Some(path.to_path_buf()),
+            ..Default::default()
+        });
+    } else {
+        h.state_mut().file_path = path.display().to_string();
+        h.get_by_label("Open").click();
+    }
+    h.run();
+    let status = h.state().status.clone().expect("a status message");
+    let name = path.file_name().unwrap().to_string_lossy().into_owned();
+    assert!(status.error, "{name}: {status:?}");
+    assert!(status.text.contains(&name), "{name}: {}", status.text);
+    assert_eq!(snapshot(h.state()), before, "{name} changed the state");
+    // On screen, not only in the state.
+    assert!(
+        h.query_by_label_contains(&status.text).is_some(),
+        "{name}: message not shown"
+    );
+    status.text
+}
+
+#[test]
+fn every_bad_corpus_file_shows_its_error_and_changes_nothing() {
+    let corpus = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scene/tests/data/bad");
+    let mut h = harness(gold());
+    // A state with an undo and a redo step, so that a change to either would show.
+    h.get_by_role_and_label(Role::Slider, "Roughness α")
+        .set_value_accesskit(0.3);
+    h.run();
+    h.get_by_role_and_label(Role::Slider, "Roughness α")
+        .set_value_accesskit(0.5);
+    h.run();
+    h.get_by_label("Undo").click();
+    h.run();
+    let mut count = 0;
+    for (i, (file, expect)) in bad_cases::CASES.iter().enumerate() {
+        let path = corpus.join(file);
+        // Alternately through Open and drag-and-drop: both call the same loader.
+        let text = open_fails(&mut h, &path, i % 2 == 1);
+        if specula_editor::files::FileKind::of(&path).is_ok() {
+            for e in *expect {
+                assert!(text.contains(e), "{file}: `{e}` not in {text}");
+            }
+        } else {
+            assert!(text.contains("unsupported"), "{file}: {text}");
+        }
+        count += 1;
+    }
+    assert!(count >= 60, "only {count} corpus files");
+
+    // Bad material JSON of every kind the issue lists, and paths that are not files.
+    let dir = tempfile::tempdir().unwrap();
+    let materials: &[(&str, &str, &str)] = &[
+        ("empty.json", "", "EOF"),
+        ("truncated.json", r#"{"bsdf": "conduc"#, "EOF"),
+        ("wrong_type.json", r#"{"bsdf": 3}"#, "`bsdf`"),
+        ("unknown_field.json", r#"{"bsdf": "diffuse", "colour": 1}"#, "colour"),
+        ("nan.json", r#"{"bsdf": "conductor", "alpha": NaN}"#, "json"),
+        ("huge.json", r#"{"bsdf": "conductor", "alpha": 1e300}"#, "`alpha`"),
+        ("negative.json", r#"{"bsdf": "dielectric", "int_ior": -1.5}"#, "`int_ior`"),
+        ("not_an_object.json", "[1, 2, 3]", "json"),
+    ];
+    for (i, (name, text, expect)) in materials.iter().enumerate() {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        let msg = open_fails(&mut h, &p, i % 2 == 0);
+        assert!(
+            msg.to_lowercase().contains(&expect.to_lowercase()),
+            "{name}: `{expect}` not in {msg}"
+        );
+    }
+    let folder = dir.path().join("folder.gltf");
+    std::fs::create_dir(&folder).unwrap();
+    open_fails(&mut h, &folder, false);
+    let folder = dir.path().join("folder.json");
+    std::fs::create_dir(&folder).unwrap();
+    open_fails(&mut h, &folder, true);
+    open_fails(&mut h, &dir.path().join("missing.hdr"), false);
+}
+
+#[test]
+fn simplify_toggle_renders_the_simplified_material_and_lists_decisions() {
+    // Oren–Nayar at σ = 0.05 rad is within 1e-3 of Lambert (the Oren–Nayar terms are O(σ²))
+    // and Lambert's eval is several times cheaper, so that substitution is kept at TOL 0.02.
+    let mut app = EditorApp::default();
+    app.material =
+        MaterialDesc::from_json_str(r#"{"bsdf":"oren_nayar","sigma":0.05,"reflectance":0.5}"#)
+            .unwrap();
+    let mut h = harness(app);
+    let history = h.state().history.len();
+    assert_eq!(h.state().rendered_material(), &h.state().material);
+    h.get_by_label("Simplify (tol)").click();
+    h.run();
+    // The run is on a thread: step until it reports (it takes < 1 s on an idle core; 60 s
+    // allows for a loaded machine).
+    let start = std::time::Instant::now();
+    while h.state().simplify.result.is_none() && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.step();
+    }
+    h.run();
+    let r = h.state().simplify.result.clone().expect("the simplification finished");
+    let tol = h.state().simplify.tol;
+    assert!(!r.simplified.decisions.is_empty());
+    for d in &r.simplified.decisions {
+        // Every kept substitution is within the tolerance, and its row is on screen.
+        if d.accepted {
+            assert!(d.error.shape < tol && d.error.albedo < tol, "{d:?}");
+        }
+        assert!(h.query_by_label_contains(d.change).is_some(), "{}", d.change);
+    }
+    let lambert = r
+        .simplified
+        .decisions
+        .iter()
+        .find(|d| d.change == "Oren–Nayar → Lambert")
+        .expect("the Oren–Nayar decision");
+    assert!(lambert.accepted, "{lambert:?}");
+    assert!(h.query_by_label_contains("CPU eval").is_some());
+    // The viewport renders the simplified material; the edited one and the history are
+    // untouched.
+    assert_eq!(h.state().rendered_material().bsdf, BsdfKind::Diffuse);
+    assert_eq!(h.state().material.bsdf, BsdfKind::OrenNayar);
+    assert_eq!(h.state().history.len(), history);
+    // Off again: the full material.
+    h.get_by_label("Simplify (tol)").click();
+    h.run();
+    assert_eq!(h.state().rendered_material(), &h.state().material);
+}
