@@ -48,6 +48,11 @@ impl SimplifyResult {
 
 type Job = (MaterialDesc, f64);
 
+/// A decision's name as shown: egui's default font has no "→" (U+2192), written "->".
+pub fn label(change: &str) -> String {
+    change.replace('→', "->")
+}
+
 /// The toggle, its tolerance and the newest result.
 #[derive(Serialize, Deserialize)]
 #[serde(default)]
@@ -178,7 +183,7 @@ impl SimplifyPanel {
                 ui.label("decision");
                 ui.end_row();
                 for d in &r.simplified.decisions {
-                    ui.label(d.change);
+                    ui.label(label(d.change));
                     ui.label(if d.change.contains("delta") {
                         format!("{:.1e} rad", d.error.shape)
                     } else {
@@ -186,9 +191,9 @@ impl SimplifyPanel {
                     });
                     ui.label(format!("{:.1e}", d.error.albedo));
                     ui.label(if d.accepted {
-                        format!("kept ({:.1} → {:.1} ns)", d.cost.0, d.cost.1)
+                        format!("kept ({:.1} -> {:.1} ns)", d.cost.0, d.cost.1)
                     } else if d.within(r.tol) {
-                        format!("refused: slower ({:.1} → {:.1} ns)", d.cost.0, d.cost.1)
+                        format!("refused: slower ({:.1} -> {:.1} ns)", d.cost.0, d.cost.1)
                     } else {
                         format!("refused: error > {}", r.tol)
                     });
@@ -197,7 +202,7 @@ impl SimplifyPanel {
             });
         if let Some((before, after)) = r.cost() {
             ui.label(format!(
-                "CPU eval {before:.1} → {after:.1} ns ({:.2}×), measured in {:.2} s",
+                "CPU eval {before:.1} -> {after:.1} ns ({:.2}x), measured in {:.2} s",
                 before / after.max(1e-3),
                 r.seconds
             ));

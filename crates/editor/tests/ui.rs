@@ -344,15 +344,28 @@ fn snapshot(app: &EditorApp) -> (MaterialDesc, String, String, usize, bool, bool
     )
 }
 
-/// Opens `path` the way `how` says (the Open button, or a drop on the window) and checks
+/// A file dropped on the window (what egui-winit hands the app natively).
+#[derive(Debug)]
+struct Dropped(std::path::PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+/// Opens `path` through the Open button, or (`drop`) by dropping it on the window, and checks
 /// that the status shows an error naming the file and that nothing else changed.
 fn open_fails(h: &mut Harness<'_, EditorApp>, path: &std::path::Path, drop: bool) -> String {
     let before = snapshot(h.state());
     if drop {
-        h.input_mut().dropped_files.push(egui::DroppedFile {
-            path: Some(path.to_path_buf()),
-            ..Default::default()
-        });
+        h.input_mut()
+            .dropped_files
+            .push(std::sync::Arc::new(Dropped(path.to_path_buf())));
     } else {
         h.state_mut().file_path = path.display().to_string();
         h.get_by_label("Open").click();
@@ -459,7 +472,8 @@ fn simplify_toggle_renders_the_simplified_material_and_lists_decisions() {
         if d.accepted {
             assert!(d.error.shape < tol && d.error.albedo < tol, "{d:?}");
         }
-        assert!(h.query_by_label_contains(d.change).is_some(), "{}", d.change);
+        let shown = specula_editor::simplify_panel::label(d.change);
+        assert!(h.query_by_label_contains(&shown).is_some(), "{shown}");
     }
     let lambert = r
         .simplified
