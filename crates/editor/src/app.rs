@@ -3,6 +3,7 @@
 //! the persisted state is `#[serde(default)]` and transient fields are `#[serde(skip)]`.
 
 use crate::compare::{ErrorPoint, ErrorSeries, relative_rmse};
+use crate::file_browser::{BrowseAction, BrowseMode, FileBrowser};
 use crate::files::{self, FileKind};
 use crate::history::History;
 use crate::material_panel::{MaterialPanel, validate};
@@ -168,6 +169,9 @@ pub struct EditorApp {
     pub export_index: usize,
     #[serde(skip)]
     pub history: History<MaterialDesc>,
+    /// The Browse… / Save as… window.
+    #[serde(skip)]
+    pub browser: FileBrowser,
     #[serde(skip)]
     pub status: Option<Status>,
     #[serde(skip)]
@@ -212,6 +216,7 @@ impl Default for EditorApp {
             export_path: "material.gltf".into(),
             export_index: 0,
             history: History::default(),
+            browser: FileBrowser::default(),
             status: None,
             screenshot: None,
             no_persist: false,
@@ -469,6 +474,16 @@ impl EditorApp {
     fn menu_bar(&mut self, ui: &mut Ui) {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
+                if ui.button("Browse to open…").clicked() {
+                    self.browser
+                        .open(BrowseMode::Open, Path::new(&self.file_path));
+                    ui.close();
+                }
+                if ui.button("Save as…").clicked() {
+                    self.browser
+                        .open(BrowseMode::SaveAs, Path::new(&self.file_path));
+                    ui.close();
+                }
                 if ui.button("Open (Ctrl+O)").clicked() {
                     let p = PathBuf::from(&self.file_path);
                     self.open_path(&p);
@@ -564,6 +579,14 @@ impl EditorApp {
             }
             if ui.button("Save").clicked() {
                 self.save();
+            }
+            if ui
+                .button("Browse…")
+                .on_hover_text("pick a material, scene or environment to open")
+                .clicked()
+            {
+                self.browser
+                    .open(BrowseMode::Open, Path::new(&self.file_path));
             }
         });
         ui.horizontal(|ui| {
@@ -1120,6 +1143,14 @@ impl EditorApp {
                 self.plots.ui(ui, &m, &self.error_series);
             });
         egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
+        match self.browser.show(&ctx) {
+            Some(BrowseAction::Open(p)) => self.open_path(&p),
+            Some(BrowseAction::Save(p)) => {
+                self.file_path = p.display().to_string();
+                self.save();
+            }
+            None => {}
+        }
         let notices = self
             .gpu
             .as_mut()

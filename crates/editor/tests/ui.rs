@@ -493,3 +493,48 @@ fn simplify_toggle_renders_the_simplified_material_and_lists_decisions() {
     h.run();
     assert_eq!(h.state().rendered_material(), &h.state().material);
 }
+
+#[test]
+fn the_file_browser_opens_and_saves() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("presets")).unwrap();
+    let plastic = dir.path().join("presets").join("red plastic.json");
+    std::fs::write(
+        &plastic,
+        r#"{"bsdf":"plastic","reflectance":[0.8,0.1,0.1],"alpha":0.1}"#,
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("notes.txt"), "not listed").unwrap();
+    let mut app = gold();
+    app.file_path = dir.path().join("start.json").display().to_string();
+    let mut h = harness(app);
+    // Browse… lists the directory of the file path: the sub-directory, not the .txt.
+    h.get_by_label("Browse…").click();
+    h.run();
+    assert!(h.query_by_label("notes.txt").is_none());
+    h.get_by_label("presets/").click();
+    h.run();
+    h.get_by_label("red plastic.json").click();
+    h.run();
+    assert_eq!(h.state().material.bsdf, BsdfKind::Plastic);
+    assert!(h.state().browser.mode.is_none(), "the window closes");
+    assert!(h.state().history.can_undo());
+    // Save as… into a new name in the same directory.
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("Save as…").click();
+    h.run();
+    assert_eq!(h.state().browser.name, "red plastic.json");
+    h.get_by_label("File name").click();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_label("File name").type_text("copy");
+    h.run();
+    assert_eq!(h.state().browser.name, "copy");
+    h.get_by_label("Save here").click();
+    h.run();
+    // A name without an extension gets ".json".
+    let written = dir.path().join("presets").join("copy.json");
+    assert_eq!(load_material(&written).unwrap(), h.state().material);
+    assert_eq!(h.state().file_path, written.display().to_string());
+}
