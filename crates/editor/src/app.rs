@@ -959,7 +959,7 @@ impl EditorApp {
             }
         }
         // Ready: every shown pane shows its newest job, and a path-traced pane has rendered
-        // `frames` slices of it (the raster renders each job once).
+        // `frames` samples per pixel of it (the raster renders each job once).
         let shown = {
             let (l, r) = self.shown_panes();
             [Some(l), r]
@@ -983,7 +983,7 @@ impl EditorApp {
                 && ps.iter().all(|(mode, p)| {
                     p.current
                         && p.last
-                            .is_some_and(|s| *mode == ViewMode::Raster || s.slices >= plan.frames)
+                            .is_some_and(|s| *mode == ViewMode::Raster || s.spp >= plan.frames)
                 })
         });
         let ready =

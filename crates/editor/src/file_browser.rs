@@ -93,9 +93,10 @@ impl FileBrowser {
             .filter(|p| !p.as_os_str().is_empty())
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
         self.dir = std::fs::canonicalize(&dir).unwrap_or(dir);
-        self.name = current
-            .file_name()
-            .map_or_else(|| "material.json".into(), |n| n.to_string_lossy().into_owned());
+        self.name = current.file_name().map_or_else(
+            || "material.json".into(),
+            |n| n.to_string_lossy().into_owned(),
+        );
         self.mode = Some(mode);
         self.entries = None;
     }

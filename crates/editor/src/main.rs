@@ -27,7 +27,8 @@ struct Args {
     /// defaults (the saved state is neither read nor written).
     #[arg(long)]
     screenshot: Option<PathBuf>,
-    /// Viewport images (path-tracer slices) before the screenshot.
+    /// Samples per pixel a path-traced pane reaches before the screenshot (a raster pane:
+    /// its frame of the final state).
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     frames: u32,
     /// With --screenshot: first run scripted edits (5 timed edit-to-pixel latencies, then N

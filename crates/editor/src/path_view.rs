@@ -41,7 +41,13 @@ impl PathTracedViewport {
         reason = "a constructor of the worker viewport"
     )]
     pub fn new(adapter: wgpu::Adapter, repaint: impl Fn() + Send + 'static) -> WorkerViewport {
-        WorkerViewport::spawn("Path traced", "specula path tracer", adapter, repaint, worker)
+        WorkerViewport::spawn(
+            "Path traced",
+            "specula path tracer",
+            adapter,
+            repaint,
+            worker,
+        )
     }
 }
 
@@ -210,12 +216,24 @@ fn step(
     }
     let tracer = &tracers[&s.tracer];
     let done = s.progressive.spp() >= job.max_spp;
+    let total = |s: &State| {
+        f64::from(s.key.width)
+            * (f64::from(s.key.height) * f64::from(s.progressive.spp())
+                + f64::from(s.progressive.rows_ahead()))
+    };
     if !done {
         let t = Instant::now();
-        s.progressive
+        let before = total(s);
+        let stats = s
+            .progressive
             .advance(ctx, tracer, ADVANCE)
             .map_err(|e| e.to_string())?;
-        s.sampling += t.elapsed();
+        // Sampling time = the slices' own time (paths / their rate), not the wall time of the
+        // call (the first dispatch of a pipeline also waits for lavapipe's shader JIT).
+        let paths = total(s) - before;
+        if stats.msamples_per_second > 0.0 {
+            s.sampling += Duration::from_secs_f64(paths / (stats.msamples_per_second * 1e6));
+        }
         if std::env::var_os("SPECULA_EDITOR_DEBUG").is_some() {
             eprintln!(
                 "debug: advance {}x{} spp {} rows {} {:?}",
@@ -247,7 +265,7 @@ fn step(
     let mut rgba = Vec::new();
     tonemap(&mean, job.exposure, job.tonemap, &mut rgba);
     s.images += 1;
-    let paths = f64::from(w) * (f64::from(h) * f64::from(spp) + f64::from(rows));
+    let paths = total(s);
     Ok((
         Some(ViewImage {
             width: w,
@@ -329,9 +347,17 @@ mod tests {
     #[test]
     fn mean_rows_divides_rows_ahead_by_one_more_sample() {
         // 2 × 2 image, 3 completed sweeps, the top row already has its 4th sample.
-        let sum = vec![[4.0, 8.0, 12.0, 0.0], [4.0; 4], [3.0; 4], [6.0, 3.0, 0.0, 0.0]];
+        let sum = vec![
+            [4.0, 8.0, 12.0, 0.0],
+            [4.0; 4],
+            [3.0; 4],
+            [6.0, 3.0, 0.0, 0.0],
+        ];
         let m = mean_rows(&sum, 2, 3, 1);
-        assert_eq!(m, vec![[1.0, 2.0, 3.0], [1.0; 3], [1.0; 3], [2.0, 1.0, 0.0]]);
+        assert_eq!(
+            m,
+            vec![[1.0, 2.0, 3.0], [1.0; 3], [1.0; 3], [2.0, 1.0, 0.0]]
+        );
     }
 
     #[test]

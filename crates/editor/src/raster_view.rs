@@ -13,8 +13,8 @@
 //! for the linear image (the raster-vs-path-traced error) it also reads the HDR target back.
 
 use crate::viewport::{
-    Msg, ToneChoice, ViewImage, ViewJob, WorkerLink, WorkerViewport, build_scene,
-    edited_materials, next_job,
+    Msg, ToneChoice, ViewImage, ViewJob, WorkerLink, WorkerViewport, build_scene, edited_materials,
+    next_job,
 };
 use specula_gpu::GpuContext;
 use specula_gpu::raster::{RasterSettings, Rasterizer};
@@ -93,8 +93,8 @@ fn target(ctx: &GpuContext, w: u32, h: u32) -> wgpu::Texture {
 /// The staging buffer of a `w × h` readback and its row pitch (rows padded to
 /// `COPY_BYTES_PER_ROW_ALIGNMENT`).
 fn staging(ctx: &GpuContext, w: u32, h: u32) -> (wgpu::Buffer, u32) {
-    let padded = (4 * w).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-        * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let padded =
+        (4 * w).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("specula raster viewport readback"),
         size: u64::from(padded) * u64::from(h),
@@ -240,10 +240,7 @@ fn worker(mut link: WorkerLink) {
     let mut received = 0u64;
     let mut retry: Option<ViewJob> = None;
     // `next_job` skips to the newest queued job: edits made during a frame coalesce.
-    while let Some(job) = retry
-        .take()
-        .or_else(|| next_job(&link.rx, &mut received))
-    {
+    while let Some(job) = retry.take().or_else(|| next_job(&link.rx, &mut received)) {
         let result = link
             .device
             .get()

@@ -107,8 +107,13 @@ impl SimplifyPanel {
                 .name("specula simplify".into())
                 .spawn(move || {
                     let t = Instant::now();
-                    let simplified =
-                        simplify(&job.0, job.1, &Constraints::default(), STRATA, measured_cost);
+                    let simplified = simplify(
+                        &job.0,
+                        job.1,
+                        &Constraints::default(),
+                        STRATA,
+                        measured_cost,
+                    );
                     let _ = tx.send(SimplifyResult {
                         material: job.0,
                         tol: job.1,

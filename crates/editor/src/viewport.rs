@@ -4,6 +4,7 @@
 //! `crate::path_view` (progressive path tracing).
 
 use crate::meshes;
+use crate::worker_device::WorkerDevice;
 use glam::Vec3;
 use specula_brdf::MaterialDesc;
 use specula_lighting::tonemap::Tonemap;
@@ -11,7 +12,6 @@ use specula_scene::{
     Camera, Environment, MaterialSource, MeshInput, Scene, SceneBuilder, SceneMaterial,
 };
 use std::path::PathBuf;
-use crate::worker_device::WorkerDevice;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};

@@ -419,10 +419,22 @@ fn every_bad_corpus_file_shows_its_error_and_changes_nothing() {
         ("empty.json", "", "EOF"),
         ("truncated.json", r#"{"bsdf": "conduc"#, "EOF"),
         ("wrong_type.json", r#"{"bsdf": 3}"#, "`bsdf`"),
-        ("unknown_field.json", r#"{"bsdf": "diffuse", "colour": 1}"#, "colour"),
+        (
+            "unknown_field.json",
+            r#"{"bsdf": "diffuse", "colour": 1}"#,
+            "colour",
+        ),
         ("nan.json", r#"{"bsdf": "conductor", "alpha": NaN}"#, "json"),
-        ("huge.json", r#"{"bsdf": "conductor", "alpha": 1e300}"#, "`alpha`"),
-        ("negative.json", r#"{"bsdf": "dielectric", "int_ior": -1.5}"#, "`int_ior`"),
+        (
+            "huge.json",
+            r#"{"bsdf": "conductor", "alpha": 1e300}"#,
+            "`alpha`",
+        ),
+        (
+            "negative.json",
+            r#"{"bsdf": "dielectric", "int_ior": -1.5}"#,
+            "`int_ior`",
+        ),
         ("not_an_object.json", "[1, 2, 3]", "json"),
     ];
     for (i, (name, text, expect)) in materials.iter().enumerate() {
@@ -464,7 +476,12 @@ fn simplify_toggle_renders_the_simplified_material_and_lists_decisions() {
         h.step();
     }
     h.run();
-    let r = h.state().simplify.result.clone().expect("the simplification finished");
+    let r = h
+        .state()
+        .simplify
+        .result
+        .clone()
+        .expect("the simplification finished");
     let tol = h.state().simplify.tol;
     assert!(!r.simplified.decisions.is_empty());
     for d in &r.simplified.decisions {
