@@ -363,7 +363,9 @@ pub(crate) enum Msg {
 /// back over another; the UI side never waits.
 pub struct WorkerViewport {
     name: &'static str,
-    jobs: Sender<Command>,
+    /// `None` once dropped (the worker then ends).
+    jobs: Option<Sender<Command>>,
+    thread: Option<std::thread::JoinHandle<()>>,
     results: Receiver<Msg>,
     error: Option<String>,
     notices: Vec<String>,
@@ -464,7 +466,7 @@ impl WorkerViewport {
             },
             repaint: Box::new(repaint),
         };
-        std::thread::Builder::new()
+        let thread = std::thread::Builder::new()
             .name(thread.into())
             .spawn(move || {
                 crate::worker_device::lower_thread_priority();
@@ -473,7 +475,8 @@ impl WorkerViewport {
             .expect("spawning a viewport worker thread");
         Self {
             name,
-            jobs,
+            jobs: Some(jobs),
+            thread: Some(thread),
             results,
             error: None,
             notices: Vec::new(),
@@ -489,11 +492,15 @@ impl Viewport for WorkerViewport {
 
     fn restart(&mut self, job: ViewJob) {
         self.error = None;
-        let _ = self.jobs.send(Some(job));
+        if let Some(j) = &self.jobs {
+            let _ = j.send(Some(job));
+        }
     }
 
     fn stop(&mut self) {
-        let _ = self.jobs.send(None);
+        if let Some(j) = &self.jobs {
+            let _ = j.send(None);
+        }
     }
 
     fn poll(&mut self) -> Option<ViewImage> {
@@ -524,6 +531,29 @@ impl Viewport for WorkerViewport {
 
     fn lose_device(&mut self) {
         self.lose.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Longest wait for a worker to end when its viewport is dropped.
+pub const WORKER_EXIT_WAIT: Duration = Duration::from_secs(10);
+
+impl Drop for WorkerViewport {
+    /// Ends the worker and waits (up to [`WORKER_EXIT_WAIT`]: the end of its current frame or
+    /// compile) until it has released its device. A worker still tearing down its Vulkan
+    /// device while the process runs its exit handlers deadlocks inside lavapipe (seen: the
+    /// worker in `vkDestroyInstance`, the main thread joining lavapipe's threads in `exit`).
+    fn drop(&mut self) {
+        self.jobs = None;
+        let Some(t) = self.thread.take() else {
+            return;
+        };
+        let start = std::time::Instant::now();
+        while !t.is_finished() && start.elapsed() < WORKER_EXIT_WAIT {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        if t.is_finished() {
+            let _ = t.join();
+        }
     }
 }
 
