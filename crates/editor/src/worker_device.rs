@@ -1,7 +1,8 @@
 //! The renderers' own wgpu device.
 //!
 //! Each viewport worker renders on a device of its own, requested from the adapter eframe
-//! chose, instead of sharing eframe's device and queue: lavapipe executes a queue's
+//! chose (seen through an instance of the worker's own, [`own_adapter`]), instead of sharing
+//! eframe's device and queue: lavapipe executes a queue's
 //! submissions in order on the CPU, so on a shared queue the UI's frame was presented only
 //! after the raster frame (200–420 ms) or path-tracing slice submitted before it. With a queue
 //! per device the UI's submissions never wait behind a render; the worker reads its image back
@@ -55,10 +56,42 @@ pub struct WorkerDevice {
     lost: Arc<Mutex<Option<String>>>,
 }
 
+/// The same physical adapter as `adapter` (name, vendor, device, backend) seen through a new
+/// wgpu instance of the worker's own, or `adapter` itself when none matches or
+/// `SPECULA_EDITOR_WORKER_INSTANCE=shared`.
+///
+/// Why: lavapipe (llvmpipe) has one rasterizer and thread pool per *screen*, i.e. per Vulkan
+/// instance's physical device, shared by every device and queue made from it: on eframe's
+/// instance the UI's draw waited behind the viewport's draws in that pool whatever the device.
+/// A new instance gives the worker its own screen, rasterizer and threads — created on the
+/// worker thread, so they also inherit its lower priority ([`lower_thread_priority`]).
+pub fn own_adapter(adapter: &wgpu::Adapter) -> wgpu::Adapter {
+    if std::env::var("SPECULA_EDITOR_WORKER_INSTANCE").as_deref() == Ok("shared") {
+        return adapter.clone();
+    }
+    let info = adapter.get_info();
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    let backends = wgpu::Backends::from(info.backend);
+    desc.backends = backends;
+    let instance = wgpu::Instance::new(desc);
+    pollster::block_on(instance.enumerate_adapters(backends))
+        .into_iter()
+        .find(|a| {
+            let i = a.get_info();
+            i.name == info.name
+                && i.vendor == info.vendor
+                && i.device == info.device
+                && i.backend == info.backend
+        })
+        .unwrap_or_else(|| adapter.clone())
+}
+
 impl WorkerDevice {
-    /// Requests a device on `adapter` with the adapter's own limits (the path tracer binds 9
-    /// storage buffers, more than wgpu's default 8) and `TIMESTAMP_QUERY` when offered.
+    /// Requests a device on [`own_adapter`]`(adapter)` with the adapter's own limits (the path
+    /// tracer binds 9 storage buffers, more than wgpu's default 8) and `TIMESTAMP_QUERY` when
+    /// offered.
     pub fn new(adapter: &wgpu::Adapter) -> Result<Self, String> {
+        let adapter = &own_adapter(adapter);
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("specula-editor viewport"),
