@@ -9,18 +9,22 @@
 //   L += bsdf_eval(wo, wi) |cos θi| · radiance / d² · spot(θ) · shadow
 // with spot(θ) the glTF smoothstep between the outer and inner cone cosines and shadow the
 // 3 × 3 PCF of the light's shadow map (point lights: six 90° faces).
-// Emissive triangles (area lights), one-sided like the path tracer's emitters, unshadowed:
-// - Lambertian surfaces (f constant in wi): exactly, by the triangle's projected solid angle
-//   clipped to the surface's upper hemisphere (Lambert's polygon formula, Arvo 1995 eq. 7;
-//   the horizon clip of Heitz et al. 2016 §4):
-//     L += f · Le · Ω⊥,  Ω⊥ = ½ |Σ_edges θ_e (n · ĉ_e)|,  θ_e = ∠(v_e, v_e+1),
-//     ĉ_e = normalize(v_e × v_e+1), v the clipped polygon's vertices seen from p;
-//   one bsdf_eval per triangle (at wi = n: any wi above the horizon gives the same f).
-// - every other model: the midpoint rule on n² sub-triangles of a uniform barycentric
-//   subdivision (n = RasterFrame.area_subdiv), the exact bsdf_eval at each centroid:
-//     L += Σ_k bsdf_eval(wo, wi_k) |cos θi_k| · Le · cos θl_k / d_k² · (A / n²).
-// This is the documented cheaper stand-in for LTCs; its error against the path tracer is
-// measured in crates/gpu/tests/raster_agreement.rs and docs/raster-accuracy.md.
+// Emissive triangles (area lights), one-sided like the path tracer's emitters, unshadowed, by
+// linearly transformed cosines (Heitz et al. 2016; shaders/raster/ltc.wgsl, tables fitted by
+// crates/lighting/src/ltc.rs from crates/brdf). Per triangle T of emission Le, in the LTC
+// frame of the fragment (n, wo in the (t, n) plane), Ω⊥ = the exact projected solid angle of T
+// clipped to the horizon and ωc = the direction of its vector form factor:
+// - Lambert, Oren–Nayar:  L += f(wo, ωc) · Le · Ω⊥ (exact for Lambert: f is constant; for
+//   Oren–Nayar its near-constant f at the irradiance-weighted direction);
+// - conductor:   L += Le · [(F0 A + B)(μo) · I_LTC(T) + f_ms(μo, ωc) Ω⊥ when compensated];
+// - dielectric:  L += Le · E_R(μo) · I_LTC(T)   (reflection; a light behind the surface, seen
+//   through it, is not drawn);
+// - plastic:     L += Le · [E_coat(μo) · I_LTC(T) + f_diff(wo, ωc) · Ω⊥];
+// with I_LTC(T) = ∫_T D_LTC dω the LTC integral at (√(αx αy), μo) of the material's
+// distribution (Blinn–Phong reads Beckmann's), and the albedos the same as the split-sum IBL's
+// (shaders/raster/ibl.wgsl): the DFG table, the dielectric's own E_R, the plastic's E_coat.
+// The error against the path tracer is measured in crates/gpu/tests/raster_agreement.rs and
+// docs/raster-accuracy.md.
 //
 // Non-finite shaded values (NaN guard): the fragment outputs black with alpha −(1 + material)
 // instead of 1 (f16 holds the integers exactly; materials beyond 2046 read as 2046), so a
@@ -31,6 +35,7 @@
 #import brdf/frame
 #import brdf/bsdf
 #import raster/ibl
+#import raster/ltc
 
 struct RasterLight {
     position: vec3<f32>,
@@ -76,6 +81,9 @@ const NO_SHADOW: u32 = 0xffffffffu;
 // Per material: a dielectric's reflection albedo E_R(μ) with its exact Fresnel
 // (crates/lighting reflection_albedo.rs); unused (E ≡ 1) for the other models.
 @group(0) @binding(12) var<storage, read> ibl_curves: array<EnergyCurve>;
+// The LTC M⁻¹ tables (crates/lighting ltc.rs gpu_table): 2 layers (Beckmann, GGX) of
+// LTC_SIZE² nodes, row √α, column √(1 − μo).
+@group(0) @binding(13) var<storage, read> ltc_table: array<vec4<f32>>;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -238,118 +246,110 @@ fn punctual_incident(l: RasterLight, p: vec3<f32>) -> Incident {
     return Incident(wi, e);
 }
 
-// Quadrature point s ∈ [0, n²) of an emissive triangle seen from p: the centroid of one
-// sub-triangle of the uniform n-subdivision, row i = ⌊√s⌋ holding i + 1 upward and i downward
-// sub-triangles (upward corner (a, c) with a + c = i: centroid ((a + ⅓)/n, (c + ⅓)/n);
-// downward a + c = i − 1: ((a + ⅔)/n, (c + ⅔)/n) in the barycentrics of e1, e2), weighted by
-// A/n²; the incident radiance Le cos θl / d² · A/n² of a one-sided emitter.
-fn area_incident(tri: AreaTriangle, s: u32, n: u32, p: vec3<f32>) -> Incident {
-    let none = Incident(vec3<f32>(0.0, 0.0, 1.0), vec3<f32>(0.0));
-    var i = u32(sqrt(f32(s)));
-    if i * i > s {
-        i -= 1u;
-    }
-    if (i + 1u) * (i + 1u) <= s {
-        i += 1u;
-    }
-    let r = s - i * i;
-    var b = vec2<f32>(0.0);
-    if r <= i {
-        b = vec2<f32>(f32(r) + 1.0 / 3.0, f32(i - r) + 1.0 / 3.0);
-    } else {
-        let a = r - i - 1u;
-        b = vec2<f32>(f32(a) + 2.0 / 3.0, f32(i - 1u - a) + 2.0 / 3.0);
-    }
-    b /= f32(n);
-    let q = tri.p0 + b.x * tri.e1 + b.y * tri.e2;
-    let to_q = q - p;
-    let d2 = dot(to_q, to_q);
-    if d2 <= 0.0 {
-        return none;
-    }
-    let wi = to_q * inverseSqrt(d2);
-    let nl = normalize(cross(tri.e1, tri.e2));
-    let cos_l = -dot(nl, wi);
-    if cos_l <= 0.0 {
-        return none;
-    }
-    let w = tri.area / f32(n * n);
-    return Incident(wi, tri.emission * (cos_l * w / d2));
+const LTC_SIZE: u32 = 32u;
+
+// M⁻¹ at (α, μo) of a distribution's table: bilinear in (√α, √(1 − μo)), the rule of
+// crates/lighting ltc.rs LtcTable::lookup (Blinn–Phong reads the Beckmann layer).
+fn ltc_lookup(alpha: f32, mu: f32, distribution: u32) -> vec4<f32> {
+    let base = select(0u, LTC_SIZE * LTC_SIZE, distribution == DIST_GGX);
+    let n = f32(LTC_SIZE - 1u);
+    let fx = sqrt(clamp(alpha, 0.0, 1.0)) * n;
+    let fy = sqrt(1.0 - clamp(mu, 0.0, 1.0)) * n;
+    let i = min(u32(fx), LTC_SIZE - 2u);
+    let j = min(u32(fy), LTC_SIZE - 2u);
+    let tx = fx - f32(i);
+    let ty = fy - f32(j);
+    let k = base + i * LTC_SIZE + j;
+    let lo = mix(ltc_table[k], ltc_table[k + 1u], ty);
+    let hi = mix(ltc_table[k + LTC_SIZE], ltc_table[k + LTC_SIZE + 1u], ty);
+    return mix(lo, hi, tx);
 }
 
-// Projected-solid-angle term θ (n · ĉ) of the polygon edge u → w (unit vectors), with
-// θ = atan2(|u × w|, u · w) (accurate for short edges, where acos(u · w) is not).
-fn edge_projected_angle(u: vec3<f32>, w: vec3<f32>, n: vec3<f32>) -> f32 {
-    let c = cross(u, w);
-    let s = length(c);
-    if s <= 0.0 {
-        return 0.0;
+// E(μ) of material `index`'s own energy curve (energy_curve_eval on the storage record,
+// without copying it to a local array).
+fn material_curve_eval(index: u32, mu: f32) -> f32 {
+    let x = sqrt(clamp(mu, 0.0, 1.0)) * f32(ENERGY_NODES - 1u);
+    let i = min(u32(x), ENERGY_NODES - 2u);
+    let t = x - f32(i);
+    return materials[index].energy[i] * (1.0 - t) + materials[index].energy[i + 1u] * t;
+}
+
+// What a fragment needs to shade area lights (formulas at the top), set once per fragment.
+struct AreaShading {
+    lf: Frame,
+    minv: vec4<f32>,
+    // Magnitude of the glossy lobe, E with Fresnel at μo (0: no glossy lobe).
+    spec: vec3<f32>,
+    glossy: bool,
+    // Ω⊥ and ωc are needed (a diffuse or compensation lobe).
+    diffuse: bool,
+}
+
+fn area_shading(mat: GpuMaterial, index: u32, ns: vec3<f32>, wo: vec3<f32>) -> AreaShading {
+    // The dielectric seen from inside reflects on the viewer's side (as the split-sum IBL,
+    // with the outside's E_R).
+    let n = select(-ns, ns, dot(ns, wo) >= 0.0);
+    let lf = ltc_frame(n, wo);
+    let mu = clamp(dot(n, wo), 0.0, 1.0);
+    var s = AreaShading(lf, vec4<f32>(1.0, 0.0, 0.0, 1.0), vec3<f32>(0.0), false, true);
+    if mat.kind == KIND_DIFFUSE || mat.kind == KIND_OREN_NAYAR {
+        return s;
     }
-    return atan2(s, dot(u, w)) * dot(c, n) / s;
+    let alpha = sqrt(mat.alpha_x * mat.alpha_y);
+    s.minv = ltc_lookup(alpha, mu, specialized(mat.distribution, DISTRIBUTION));
+    s.glossy = true;
+    switch mat.kind {
+        case KIND_DIELECTRIC: {
+            s.spec = vec3<f32>(ibl_curve_eval(index, mu));
+            s.diffuse = false;
+        }
+        case KIND_PLASTIC: {
+            if max(mat.alpha_x, mat.alpha_y) < SMOOTH_ALPHA {
+                s.spec = vec3<f32>(fresnel_dielectric_mode(material_fresnel(mat), mu, mat.eta));
+            } else {
+                s.spec = vec3<f32>(material_curve_eval(index, mu));
+            }
+        }
+        default: {
+            let ab = dfg_lookup(mu, alpha, specialized(mat.distribution, DISTRIBUTION), material_masking(mat));
+            s.spec = material_f0(mat) * ab.x + ab.y;
+            s.diffuse = mat.multiscatter != 0u;
+        }
+    }
+    return s;
 }
 
-// The part of the edge a → b on or above the horizon n · v = 0, as the segment (p, q) (p = q:
-// none), and the point x where the edge crosses the horizon, leaving (a above, b below) or
-// entering (a below, b above). Branch-free, no arrays (lavapipe spills indexed locals).
-struct ClippedEdge {
-    p: vec3<f32>,
-    q: vec3<f32>,
-    x: vec3<f32>,
-    leaves: bool,
-    enters: bool,
+// One emissive triangle seen from p: the LTC integral I_LTC, Ω⊥ and ωc (world) (formulas at
+// the top; zero when the triangle faces away from p).
+struct AreaTerms {
+    ltc: f32,
+    omega: f32,
+    wi: vec3<f32>,
 }
 
-fn clip_edge(a: vec3<f32>, b: vec3<f32>, n: vec3<f32>) -> ClippedEdge {
-    let da = dot(n, a);
-    let db = dot(n, b);
-    let a_up = da >= 0.0;
-    let b_up = db >= 0.0;
-    let denom = da - db;
-    let t = select(0.0, clamp(da / denom, 0.0, 1.0), a_up != b_up && denom != 0.0);
-    let x = a + t * (b - a);
-    let p = select(x, a, a_up);
-    let q = select(select(p, x, a_up), b, b_up);
-    return ClippedEdge(p, q, x, a_up && !b_up, !a_up && b_up);
-}
-
-// Projected solid angle term of the segment (p, q) seen from the origin (0 when p = q).
-fn segment_projected_angle(p: vec3<f32>, q: vec3<f32>, n: vec3<f32>) -> f32 {
-    return edge_projected_angle(normalize(p), normalize(q), n);
-}
-
-// Emissive triangle `tri` seen from p on a Lambertian surface of shading normal n: the exact
-// irradiance Le Ω⊥ (formula at the top) over the triangle clipped to the upper hemisphere:
-// the clipped polygon's edges are the clipped triangle edges plus, when the triangle crosses
-// the horizon, the horizon segment from where it leaves to where it re-enters. Returned as an
-// Incident from wi = n (cos θi = 1) carrying Le Ω⊥, so that the caller's f |cos θi| · radiance
-// is f Le Ω⊥ (a Lambertian f is the same for every wi above the horizon).
-fn area_incident_lambert(tri: AreaTriangle, p: vec3<f32>, n: vec3<f32>) -> Incident {
-    let none = Incident(n, vec3<f32>(0.0));
-    // One-sided emitter: it emits toward −(e1 × e2) (area_incident's cos θl = −nl · wi > 0);
-    // strictly in front, so no vertex or edge point coincides with p.
-    let nl = cross(tri.e1, tri.e2);
+fn area_terms(tri: AreaTriangle, p: vec3<f32>, s: AreaShading) -> AreaTerms {
+    var t = AreaTerms(0.0, 0.0, s.lf.n);
+    // One-sided emitter: it emits toward −(e1 × e2); strictly in front, so no vertex or edge
+    // point coincides with p.
     let a = tri.p0 - p;
-    if dot(nl, a) >= 0.0 {
-        return none;
+    if dot(cross(tri.e1, tri.e2), a) >= 0.0 {
+        return t;
     }
-    let b = a + tri.e1;
-    let c = a + tri.e2;
-    let ab = clip_edge(a, b, n);
-    let bc = clip_edge(b, c, n);
-    let ca = clip_edge(c, a, n);
-    var sum = segment_projected_angle(ab.p, ab.q, n) + segment_projected_angle(bc.p, bc.q, n)
-        + segment_projected_angle(ca.p, ca.q, n);
-    // A plane cuts a triangle's boundary at most twice: one leaving and one entering edge.
-    let exit = select(select(ca.x, bc.x, bc.leaves), ab.x, ab.leaves);
-    let entry = select(select(ca.x, bc.x, bc.enters), ab.x, ab.enters);
-    if (ab.leaves || bc.leaves || ca.leaves) && (ab.enters || bc.enters || ca.enters) {
-        sum += segment_projected_angle(exit, entry, n);
+    let al = frame_to_local(s.lf, a);
+    let bl = frame_to_local(s.lf, a + tri.e1);
+    let cl = frame_to_local(s.lf, a + tri.e2);
+    if s.glossy {
+        t.ltc = ltc_triangle_integral(s.minv, al, bl, cl);
     }
-    let omega = 0.5 * abs(sum);
-    if !(omega > 0.0) || !is_finite_f32(omega) {
-        return none;
+    if s.diffuse {
+        let f = ltc_triangle_vector(al, bl, cl);
+        let fl = length(f);
+        if fl > 0.0 {
+            t.omega = abs(f.z);
+            t.wi = frame_to_world(s.lf, f * (sign(f.z) / fl));
+        }
     }
-    return Incident(n, tri.emission * omega);
+    return t;
 }
 
 struct FragmentOut {
@@ -400,22 +400,35 @@ fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
         l += emission[in.material].xyz;
     }
     // One loop, one bsdf_eval call site (lavapipe inlines the dispatch per call site): the
-    // punctual lights first, then every emissive triangle (one exact term on a Lambertian
-    // surface, else its n² quadrature points).
-    let n = max(frame.area_subdiv, 1u);
-    let lambert = mat.kind == KIND_DIFFUSE;
-    let per_tri = select(n * n, 1u, lambert);
-    let count = frame.light_count + frame.area_count * per_tri;
+    // punctual lights first, then every emissive triangle (formulas at the top).
+    let area = area_shading(mat, in.material, ns, wo);
+    let through_bsdf = mat.kind == KIND_DIFFUSE || mat.kind == KIND_OREN_NAYAR;
+    let count = frame.light_count + frame.area_count;
     for (var k = 0u; k < count; k += 1u) {
         var inc: Incident;
         var shadow_light = -1;
         if k < frame.light_count {
             inc = punctual_incident(lights[k], p);
             shadow_light = i32(k);
-        } else if lambert {
-            inc = area_incident_lambert(area_lights[k - frame.light_count], p, ns);
         } else {
-            inc = area_incident(area_lights[(k - frame.light_count) / per_tri], (k - frame.light_count) % per_tri, n, p);
+            let tri = area_lights[k - frame.light_count];
+            let t = area_terms(tri, p, area);
+            if !through_bsdf {
+                var d = vec3<f32>(0.0);
+                if t.omega > 0.0 {
+                    let wi_l = frame_to_local(frame_s, t.wi);
+                    if mat.kind == KIND_PLASTIC {
+                        d = plastic_diffuse(material_plastic(mat), wo_l, wi_l);
+                    } else if mat.kind == KIND_CONDUCTOR {
+                        d = multiscatter_eval(material_energy_curve(mat), mat.fms, abs(wo_l.z), wi_l.z);
+                    }
+                }
+                l += tri.emission * (area.spec * t.ltc + d * t.omega);
+                continue;
+            }
+            // f(wo, ωc) |cos θc| · Le Ω⊥ / cos θc = f Le Ω⊥.
+            let c = dot(t.wi, area.lf.n);
+            inc = Incident(t.wi, tri.emission * (t.omega / max(c, 1e-6)));
         }
         if max(inc.radiance.x, max(inc.radiance.y, inc.radiance.z)) <= 0.0 {
             continue;

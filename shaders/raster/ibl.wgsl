@@ -35,7 +35,7 @@ struct RasterFrame {
     cam_pos: vec3<f32>,
     light_count: u32,
     area_count: u32,
-    area_subdiv: u32,
+    pad_area: u32,
     prefilter_levels: f32,
     flags: u32,
     background_lod: f32,

@@ -60,9 +60,6 @@ pub struct RasterArgs {
     /// Shadow-map resolution (0 disables shadows).
     #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(0..=8192))]
     pub shadow_size: u32,
-    /// Area-light quadrature: n² points per emissive triangle on non-Lambertian surfaces.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=16))]
-    pub area_subdiv: u32,
     /// Turn off image-based lighting (for A/B frame-time measurements).
     #[arg(long)]
     pub no_ibl: bool,
@@ -119,7 +116,6 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
         tonemap: args.tonemap.into(),
         msaa: args.msaa,
         shadow_size: args.shadow_size,
-        area_subdiv: args.area_subdiv,
         ibl: !args.no_ibl,
         ..RasterSettings::default()
     };

@@ -9,6 +9,9 @@
 //!   (Kulla & Conty 2017; Turquin 2019).
 //! - [`prefilter`]: the environment importance-sampled per distribution into a roughness mip
 //!   chain (Karis 2013, with Colbert & Křivánek 2007's filtered importance sampling).
+//! - [`ltc`]: linearly transformed cosines for glossy area lights (Heitz et al. 2016), fitted
+//!   by Nelder–Mead from the crate's GGX and Beckmann lobes; the committed table and its
+//!   generator (`examples/ltc_fit.rs`).
 //! - [`reflection_albedo`]: a dielectric's reflection albedo with its exact Fresnel, for the
 //!   split-sum where Schlick's F0·A + B does not apply.
 //! - [`sh`]: diffuse irradiance by 9 spherical-harmonic coefficients (Ramamoorthi & Hanrahan
@@ -23,6 +26,8 @@
 
 pub mod dfg;
 pub mod envsource;
+pub mod ltc;
+mod ltc_table;
 pub mod prefilter;
 pub mod reflection_albedo;
 pub mod sh;

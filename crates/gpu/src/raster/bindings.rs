@@ -5,7 +5,7 @@
 //! uniform, 1 materials, 2 punctual lights, 3 area triangles, 4 shadow matrices, 5 the
 //! prefiltered environment, 6 the DFG table, 7 the background, 8 the linear sampler, 9 the
 //! shadow maps, 10 the comparison sampler, 11 per-material emission, 12 per-material IBL
-//! reflection-albedo curves.
+//! reflection-albedo curves, 13 the fitted LTC tables (area lights).
 
 use super::shadows::ShadowMaps;
 use super::textures::LightingTextures;
@@ -32,7 +32,7 @@ const fn float_texture(view_dimension: wgpu::TextureViewDimension, filterable: b
 }
 
 /// Visibility and type of every binding of `shaders/raster.wgsl` group 0, in binding order.
-const MAIN_BINDINGS: [(S, B); 13] = [
+const MAIN_BINDINGS: [(S, B); 14] = [
     (S::VERTEX_FRAGMENT, UNIFORM),
     (S::FRAGMENT, STORAGE),
     (S::FRAGMENT, STORAGE),
@@ -63,6 +63,7 @@ const MAIN_BINDINGS: [(S, B); 13] = [
         S::FRAGMENT,
         B::Sampler(wgpu::SamplerBindingType::Comparison),
     ),
+    (S::FRAGMENT, STORAGE),
     (S::FRAGMENT, STORAGE),
     (S::FRAGMENT, STORAGE),
 ];
@@ -146,6 +147,7 @@ pub struct MainResources<'a> {
     pub shadow_sampler: &'a wgpu::Sampler,
     pub emission: &'a wgpu::Buffer,
     pub ibl_curves: &'a wgpu::Buffer,
+    pub ltc: &'a wgpu::Buffer,
 }
 
 /// The bind group of `shaders/raster.wgsl` group 0 (binding order at the top of this file).
@@ -183,6 +185,7 @@ pub fn main_bind_group(
             Sampler(r.shadow_sampler),
             r.emission.as_entire_binding(),
             r.ibl_curves.as_entire_binding(),
+            r.ltc.as_entire_binding(),
         ],
     )
 }

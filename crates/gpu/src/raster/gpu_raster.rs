@@ -40,7 +40,7 @@ pub struct RasterFrame {
     pub cam_pos: [f32; 3],
     pub light_count: u32,
     pub area_count: u32,
-    pub area_subdiv: u32,
+    pub pad_area: u32,
     pub prefilter_levels: f32,
     pub flags: u32,
     pub background_lod: f32,

@@ -60,9 +60,6 @@ pub struct RasterSettings {
     pub msaa: u32,
     /// Shadow-map resolution (0: no shadows).
     pub shadow_size: u32,
-    /// Sub-triangles per edge of the area-light quadrature (n² points per emissive triangle;
-    /// Lambertian surfaces integrate each triangle exactly instead).
-    pub area_subdiv: u32,
     /// Image-based lighting from the environment.
     pub ibl: bool,
     /// The dielectric's thin-slab IBL transmission (off for comparisons with a depth-2 path
@@ -87,7 +84,6 @@ impl Default for RasterSettings {
             tonemap: Tonemap::Filmic,
             msaa: 4,
             shadow_size: 1024,
-            area_subdiv: 3,
             ibl: true,
             ibl_transmission: true,
             background: true,
@@ -115,6 +111,8 @@ pub struct Rasterizer {
     materials: wgpu::Buffer,
     /// Per material, the IBL reflection-albedo curve (binding 12).
     ibl_curves: wgpu::Buffer,
+    /// The fitted LTC tables (binding 13, `specula_lighting::ltc::gpu_table`).
+    ltc: wgpu::Buffer,
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     index_count: u32,
@@ -251,6 +249,7 @@ impl Rasterizer {
         let curves: Vec<[f32; 33]> = at_least_one(mats.iter().map(ibl_curve).collect());
         let materials = storage_buffer(ctx, "raster materials", &at_least_one(mats.clone()), false);
         let ibl_curves = storage_buffer(ctx, "raster IBL curves", &curves, false);
+        let ltc = storage_buffer(ctx, "raster LTC tables", &specula_lighting::ltc::gpu_table(), false);
         let lights_buf = storage_buffer(
             ctx,
             "raster lights",
@@ -304,6 +303,7 @@ impl Rasterizer {
                 shadow_sampler: &shadow_sampler,
                 emission: &emission,
                 ibl_curves: &ibl_curves,
+                ltc: &ltc,
             },
         );
         let r = Self {
@@ -313,6 +313,7 @@ impl Rasterizer {
             materials,
             materials_cpu: mats,
             ibl_curves,
+            ltc,
             vertices,
             indices,
             index_count,
@@ -355,6 +356,7 @@ impl Rasterizer {
                 shadow_sampler: &self.shadow_sampler,
                 emission: &self.emission,
                 ibl_curves: &self.ibl_curves,
+                ltc: &self.ltc,
             },
         );
     }
@@ -466,7 +468,7 @@ impl Rasterizer {
             cam_pos: cam.position.to_array(),
             light_count: self.light_count,
             area_count: self.area_count,
-            area_subdiv: s.area_subdiv.max(1),
+            pad_area: 0,
             prefilter_levels: self.lighting.prefilter_levels as f32,
             flags,
             background_lod: (pixel / texel).log2().max(0.0),

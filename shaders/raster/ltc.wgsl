@@ -1,0 +1,111 @@
+// Polygonal area lights by linearly transformed cosines (Heitz, Dupuy, Hill & Neubelt 2016,
+// "Real-Time Polygonal-Light Shading with Linearly Transformed Cosines"). The M⁻¹ tables are
+// fitted by crates/lighting/src/ltc.rs from crates/brdf's own lobes (layout, fit and error
+// there and in docs/raster-accuracy.md); raster.wgsl binds and interpolates them.
+//
+// In the LTC frame (t, b, n) of a shading point, with n the normal and wo in the (t, n) plane
+// (paper §5.1), an isotropic lobe's normalised f cos θi / E(μo) is approximated by
+//   D(ω) = D_o(M⁻¹ω / |M⁻¹ω|) |det M⁻¹| / |M⁻¹ω|³,   D_o(ω) = max(ω_z, 0) / π,
+//          | a 0 b |
+//   M⁻¹ =  | 0 1 0 |,
+//          | c 0 d |
+// and its integral over a polygon P is the clamped-cosine integral of M⁻¹P (paper eq. 10),
+// in closed form after clipping M⁻¹P to the horizon z ≥ 0 (paper §4; Lambert / Arvo 1995
+// eq. 7, the vector form factor):
+//   ∫_P D dω = |F_z| / π,   F = ½ Σ_edges θ_e ĉ_e,   θ_e = ∠(v_e, v_e+1),
+//   ĉ_e = normalize(v_e × v_e+1), v the clipped polygon's vertices (any length).
+// With M⁻¹ = I the same sum is the projected solid angle Ω⊥ = |F_z| of P, the exact
+// irradiance factor of a Lambertian surface, and F/|F| the direction the polygon's irradiance
+// comes from (the direction at which the raster evaluates the near-constant diffuse lobes).
+//
+// Branch-free clipping without indexed local arrays: lavapipe spills a dynamically indexed
+// `var` array to memory per lane.
+
+// M⁻¹ (a, b, c, d) applied to v (layout above).
+fn ltc_to_cosine(minv: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(minv.x * v.x + minv.y * v.z, v.y, minv.z * v.x + minv.w * v.z);
+}
+
+// θ ĉ of the edge u → w (unit vectors), θ = atan2(|u × w|, u · w) (accurate for short edges,
+// where acos(u · w) is not).
+fn ltc_edge_vector(u: vec3<f32>, w: vec3<f32>) -> vec3<f32> {
+    let c = cross(u, w);
+    let s = length(c);
+    if s <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    return c * (atan2(s, dot(u, w)) / s);
+}
+
+// The edge vector of the segment (p, q) seen from the origin (0 when p = q).
+fn ltc_segment_vector(p: vec3<f32>, q: vec3<f32>) -> vec3<f32> {
+    let lp = dot(p, p);
+    let lq = dot(q, q);
+    if lp <= 0.0 || lq <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    return ltc_edge_vector(p * inverseSqrt(lp), q * inverseSqrt(lq));
+}
+
+// The part of the edge a → b on or above the horizon z = 0, as the segment (p, q) (p = q:
+// none), and the point x where the edge crosses the horizon, leaving (a above, b below) or
+// entering (a below, b above).
+struct LtcClippedEdge {
+    p: vec3<f32>,
+    q: vec3<f32>,
+    x: vec3<f32>,
+    leaves: bool,
+    enters: bool,
+}
+
+fn ltc_clip_edge(a: vec3<f32>, b: vec3<f32>) -> LtcClippedEdge {
+    let da = a.z;
+    let db = b.z;
+    let a_up = da >= 0.0;
+    let b_up = db >= 0.0;
+    let denom = da - db;
+    let t = select(0.0, clamp(da / denom, 0.0, 1.0), a_up != b_up && denom != 0.0);
+    let x = a + t * (b - a);
+    let p = select(x, a, a_up);
+    let q = select(select(p, x, a_up), b, b_up);
+    return LtcClippedEdge(p, q, x, a_up && !b_up, !a_up && b_up);
+}
+
+// F = ½ Σ θ_e ĉ_e of the triangle (a, b, c) (vertices relative to the shading point, in the
+// cosine space) clipped to z ≥ 0: the clipped triangle edges plus, when it crosses the
+// horizon, the horizon segment from where it leaves to where it re-enters (a plane cuts a
+// triangle's boundary at most twice). Either winding: the caller takes |F_z| and orients F.
+fn ltc_triangle_vector(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> vec3<f32> {
+    let ab = ltc_clip_edge(a, b);
+    let bc = ltc_clip_edge(b, c);
+    let ca = ltc_clip_edge(c, a);
+    var sum = ltc_segment_vector(ab.p, ab.q) + ltc_segment_vector(bc.p, bc.q) + ltc_segment_vector(ca.p, ca.q);
+    let exit = select(select(ca.x, bc.x, bc.leaves), ab.x, ab.leaves);
+    let entry = select(select(ca.x, bc.x, bc.enters), ab.x, ab.enters);
+    if (ab.leaves || bc.leaves || ca.leaves) && (ab.enters || bc.enters || ca.enters) {
+        sum += ltc_segment_vector(exit, entry);
+    }
+    let f = 0.5 * sum;
+    if !is_finite_vec3(f) {
+        return vec3<f32>(0.0);
+    }
+    return f;
+}
+
+// ∫ D dω of the LTC M⁻¹ over the triangle (a, b, c) in the LTC frame: |F_z(M⁻¹ a, M⁻¹ b, M⁻¹ c)| / π.
+fn ltc_triangle_integral(minv: vec4<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> f32 {
+    let f = ltc_triangle_vector(ltc_to_cosine(minv, a), ltc_to_cosine(minv, b), ltc_to_cosine(minv, c));
+    return min(abs(f.z) * FRAC_1_PI, 1.0);
+}
+
+// The LTC frame of a shading point: n, and t along wo's projection onto the tangent plane (any
+// tangent when wo ∥ n, where the isotropic lobe is symmetric about n).
+fn ltc_frame(n: vec3<f32>, wo: vec3<f32>) -> Frame {
+    let tw = wo - n * dot(n, wo);
+    let l2 = dot(tw, tw);
+    if l2 > 1e-12 {
+        let t = tw * inverseSqrt(l2);
+        return Frame(t, cross(n, t), n);
+    }
+    return frame_from_normal(n);
+}
