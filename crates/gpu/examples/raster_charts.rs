@@ -95,7 +95,7 @@ fn main() -> Result<(), String> {
     chart(
         &area,
         &dir.join("raster-area.svg"),
-        "Area light (Lambert exact; midpoint n = 3 otherwise): raster vs path tracer",
+        "Area light (Lambert exact; LTC otherwise): raster vs path tracer",
     )?;
     println!(
         "wrote {}/raster-ibl.svg and {}/raster-area.svg",

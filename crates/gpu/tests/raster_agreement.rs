@@ -19,7 +19,7 @@
 //!    against the single-bounce path tracer (the split-sum approximation's error), bounded per
 //!    model by the figures measured in `docs/raster-accuracy.md`.
 //! 3. `area_light_error_is_bounded`: a quad area light over a plane and over a sphere (no
-//!    occlusion), the raster's midpoint quadrature against the path tracer's NEE.
+//!    occlusion), the raster's LTC integration (exact for Lambert) against the path tracer's NEE.
 //!
 //! `SPECULA_RASTER_REPORT=<dir>` writes the measured tables (CSV) there; `docs/raster-accuracy.md`
 //! says how the charts are made from them.
@@ -489,16 +489,19 @@ fn ibl_split_sum_error_is_bounded() {
     );
 }
 
-/// Quadrature error bounds (|relative error of the mean|) per α, measured on lavapipe and
-/// justified in docs/raster-accuracy.md.
-fn area_bound(alpha: f32) -> f64 {
-    if alpha < 0.2 { 0.15 } else { 0.05 }
-}
+/// Area-light error bound (|relative error of the mean|), every model and α, derived in
+/// docs/raster-accuracy.md §3: Lambertian receivers are integrated exactly, so their error is
+/// the pixel-centre shading against the path tracer's pixel footprint (+0.8 % on the sphere at
+/// this resolution, +0.1 % at 3× it); the glossy lobes add the LTC fit's error integrated over
+/// the light, measured worst −3.4 % (GGX α 0.3 sphere; −3.1 % Beckmann α 0.3 plane). The bound
+/// is that worst case rounded up, 0.04; the path tracer's noise is allowed separately (4.5 SE).
+/// (The former midpoint quadrature needed 0.15 below α 0.2: −17.8 % on the α 0.1 sphere.)
+const AREA_BOUND: f64 = 0.04;
 
 #[test]
 fn area_light_error_is_bounded() {
     let Some(ctx) = context() else { return };
-    let (w, h) = (48u32, 36u32);
+    let (w, h) = (96u32, 72u32);
     let materials: Vec<(&str, f32, &str)> = vec![
         ("diffuse", 1.0, r#"{"bsdf":"diffuse","reflectance":0.6}"#),
         (
@@ -515,6 +518,11 @@ fn area_light_error_is_bounded() {
             "conductor ggx",
             0.6,
             r#"{"bsdf":"conductor","fresnel":"none","alpha":0.6}"#,
+        ),
+        (
+            "conductor beckmann",
+            0.3,
+            r#"{"bsdf":"conductor","fresnel":"none","distribution":"beckmann","alpha":0.3}"#,
         ),
         (
             "plastic ggx",
@@ -606,11 +614,11 @@ fn area_light_error_is_bounded() {
             let (e, se) = mean_error(&ras.pixels, &pt, &mask);
             let what = if plane { "plane" } else { "sphere" };
             println!(
-                "{what:>6} {name:>14} α {alpha:<4}: quadrature relative error {e:+.4} (path tracer SE {se:.4}, {} px)",
+                "{what:>6} {name:>18} α {alpha:<4}: LTC relative error {e:+.4} (path tracer SE {se:.4}, {} px)",
                 mask.len()
             );
             rows.push(format!("{what},{name},{alpha},{e:.5},{se:.5}"));
-            if e.abs() > area_bound(*alpha) + 4.5 * se {
+            if e.abs() > AREA_BOUND + 4.5 * se {
                 failures.push(format!("{what} {name} α {alpha}: {e:+.4}"));
             }
         }

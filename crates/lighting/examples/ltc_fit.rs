@@ -5,7 +5,9 @@
 //! cargo run --release -p specula-lighting --example ltc_fit [-- OUT.rs]
 //! ```
 
-use specula_lighting::ltc::{LTC_DISTRIBUTIONS, LTC_SIZE, fit_table, node_alpha, node_mu, table_source};
+use specula_lighting::ltc::{
+    LTC_DISTRIBUTIONS, LTC_SIZE, fit_table, node_alpha, node_mu, table_source,
+};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -36,13 +38,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .fold(0.0, f64::max),
         );
         for i in (0..LTC_SIZE).step_by(5) {
-            let row: Vec<String> = (0..LTC_SIZE).step_by(5).map(|j| format!("{:.3}", cells[i * LTC_SIZE + j].l1)).collect();
+            let row: Vec<String> = (0..LTC_SIZE)
+                .step_by(5)
+                .map(|j| format!("{:.3}", cells[i * LTC_SIZE + j].l1))
+                .collect();
             println!("  α {:.4}: {}", node_alpha(i), row.join(" "));
         }
         tables.push(cells);
     }
     specula_scene::atomic::write_bytes_atomic(&out, table_source(&tables).as_bytes())
         .map_err(|e| format!("{}: {e}", out.display()))?;
-    println!("wrote {} in {:.1} s", out.display(), t0.elapsed().as_secs_f64());
+    println!(
+        "wrote {} in {:.1} s",
+        out.display(),
+        t0.elapsed().as_secs_f64()
+    );
     Ok(())
 }

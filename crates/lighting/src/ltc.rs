@@ -198,10 +198,7 @@ impl Lobe {
         let d = self.mf.d(m);
         let mu = self.wo.z;
         let g = g2(&self.mf, Masking::SmithCorrelated, self.wo, wi, m);
-        (
-            d * g / (4.0 * mu),
-            self.mf.g1(self.wo) * d / (4.0 * mu),
-        )
+        (d * g / (4.0 * mu), self.mf.g1(self.wo) * d / (4.0 * mu))
     }
 
     /// ∫ |f cos θi − E D|^k dωi by the two sample sets and the balance heuristic
@@ -284,7 +281,11 @@ pub fn nelder_mead(
         } else if fr < vals[3] {
             (pts[4], vals[4]) = (r, fr);
         } else {
-            let c = if fr < vals[4] { along(-0.5) } else { along(0.5) };
+            let c = if fr < vals[4] {
+                along(-0.5)
+            } else {
+                along(0.5)
+            };
             let fc = f(&c);
             if fc < vals[4].min(fr) {
                 (pts[4], vals[4]) = (c, fc);
@@ -510,28 +511,38 @@ mod tests {
         }
     }
 
-    /// The committed table fits its lobes: the L1 distance ∫|f cos θi/E − D| between the
-    /// normalised lobe and the LTC stays below the bound the generator measured (worst cell,
-    /// docs/raster-accuracy.md) at every node, and the interpolated table between nodes
-    /// (cell centres) stays below it plus the interpolation allowance.
+    /// The committed table fits its lobes: the L1 distance ∫|f cos θi / E − D| dωi between the
+    /// normalised lobe and the LTC (0 exact, 2 disjoint), at every node, stays below the worst
+    /// value the generator measured (rounded up by 0.01; `L1_BOUNDS`), over the whole table and
+    /// where the view is within 60° of the normal (μ ≥ 0.5), where most pixels are. It fails if
+    /// a regenerated table or a changed lobe fits worse. (Not a rendering error: the rendered
+    /// error is that of ∫ over a light, measured in docs/raster-accuracy.md.)
     #[test]
     fn committed_table_fits_the_lobes() {
-        for kind in LTC_DISTRIBUTIONS {
+        for (kind, (all_bound, front_bound)) in LTC_DISTRIBUTIONS.into_iter().zip(L1_BOUNDS) {
             let table = LtcTable::committed(kind);
-            let mut worst: f64 = 0.0;
-            for i in (1..LTC_SIZE).step_by(3) {
-                for j in (0..LTC_SIZE).step_by(3) {
+            let (mut all, mut front): (f64, f64) = (0.0, 0.0);
+            for i in 0..LTC_SIZE {
+                for j in 0..LTC_SIZE {
                     let lobe = Lobe::new(kind, node_alpha(i), node_mu(j));
                     let ltc = Ltc {
                         p: table.params[i * LTC_SIZE + j],
                     };
-                    worst = worst.max(lobe.error(&ltc, 1) / lobe.energy);
+                    let l1 = lobe.error(&ltc, 1) / lobe.energy;
+                    all = all.max(l1);
+                    if node_mu(j) >= 0.5 {
+                        front = front.max(l1);
+                    }
                 }
             }
-            assert!(worst < L1_NODE_BOUND, "{kind:?}: worst node L1 {worst}");
+            println!("{kind:?}: worst node L1 {all:.4}, for μ ≥ 0.5 {front:.4}");
+            assert!(
+                all < all_bound && front < front_bound,
+                "{kind:?}: worst node L1 {all}, μ ≥ 0.5: {front}"
+            );
         }
     }
 
-    /// Worst L1 distance at a node measured by the generator plus margin (see the docs).
-    const L1_NODE_BOUND: f64 = 0.5;
+    /// Per distribution (Beckmann, GGX): (whole table, μ ≥ 0.5) L1 bounds.
+    const L1_BOUNDS: [(f64, f64); 2] = [(0.665, 0.392), (0.945, 0.148)];
 }

@@ -249,7 +249,12 @@ impl Rasterizer {
         let curves: Vec<[f32; 33]> = at_least_one(mats.iter().map(ibl_curve).collect());
         let materials = storage_buffer(ctx, "raster materials", &at_least_one(mats.clone()), false);
         let ibl_curves = storage_buffer(ctx, "raster IBL curves", &curves, false);
-        let ltc = storage_buffer(ctx, "raster LTC tables", &specula_lighting::ltc::gpu_table(), false);
+        let ltc = storage_buffer(
+            ctx,
+            "raster LTC tables",
+            &specula_lighting::ltc::gpu_table(),
+            false,
+        );
         let lights_buf = storage_buffer(
             ctx,
             "raster lights",
