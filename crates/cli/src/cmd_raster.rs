@@ -60,6 +60,9 @@ pub struct RasterArgs {
     /// Shadow-map resolution (0 disables shadows).
     #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(0..=8192))]
     pub shadow_size: u32,
+    /// FXAA post-process anti-aliasing (with `--msaa 1`, the cheap alternative to 4× MSAA).
+    #[arg(long)]
+    pub fxaa: bool,
     /// Turn off image-based lighting (for A/B frame-time measurements).
     #[arg(long)]
     pub no_ibl: bool,
@@ -115,6 +118,7 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
         exposure: args.exposure,
         tonemap: args.tonemap.into(),
         msaa: args.msaa,
+        fxaa: args.fxaa,
         shadow_size: args.shadow_size,
         ibl: !args.no_ibl,
         ..RasterSettings::default()

@@ -290,11 +290,12 @@ pub fn nelder_mead(
             if fc < vals[4].min(fr) {
                 (pts[4], vals[4]) = (c, fc);
             } else {
-                for i in 1..5 {
-                    for k in 0..4 {
-                        pts[i][k] = pts[0][k] + 0.5 * (pts[i][k] - pts[0][k]);
+                let best = pts[0];
+                for (p, v) in pts.iter_mut().zip(vals.iter_mut()).skip(1) {
+                    for (x, b) in p.iter_mut().zip(best) {
+                        *x = b + 0.5 * (*x - b);
                     }
-                    vals[i] = f(&pts[i]);
+                    *v = f(p);
                 }
             }
         }

@@ -77,6 +77,12 @@ const DISPLAY_BINDINGS: [(S, B); 2] = [
     (S::FRAGMENT, UNIFORM),
 ];
 
+/// `shaders/raster_fxaa.wgsl` group 0: the aliased HDR image.
+const FXAA_BINDINGS: [(S, B); 1] = [(
+    S::FRAGMENT,
+    float_texture(wgpu::TextureViewDimension::D2, false),
+)];
+
 /// `shaders/raster_shadow.wgsl` group 0: the layer's view-projection.
 const SHADOW_BINDINGS: [(S, B); 1] = [(S::VERTEX, UNIFORM)];
 
@@ -106,6 +112,11 @@ pub fn main_layout(ctx: &GpuContext) -> wgpu::BindGroupLayout {
 /// The layout of `shaders/raster_display.wgsl` group 0.
 pub fn display_layout(ctx: &GpuContext) -> wgpu::BindGroupLayout {
     layout(ctx, "raster display", &DISPLAY_BINDINGS)
+}
+
+/// The layout of `shaders/raster_fxaa.wgsl` group 0.
+pub fn fxaa_layout(ctx: &GpuContext) -> wgpu::BindGroupLayout {
+    layout(ctx, "raster fxaa", &FXAA_BINDINGS)
 }
 
 /// The layout of `shaders/raster_shadow.wgsl` group 0.

@@ -7,7 +7,7 @@ use crate::device::GpuContext;
 use crate::error::GpuError;
 use crate::pathtrace::KernelSpec;
 use crate::pipeline::pop_scope;
-use crate::shader::{RASTER, RASTER_DISPLAY, RASTER_SHADOW};
+use crate::shader::{RASTER, RASTER_DISPLAY, RASTER_FXAA, RASTER_SHADOW};
 
 fn module(ctx: &GpuContext, label: &str, source: &'static str) -> wgpu::ShaderModule {
     ctx.device
@@ -201,6 +201,38 @@ pub fn display_pipeline(
                 compilation_options: Default::default(),
                 targets: &[Some(wgpu::ColorTargetState {
                     format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+}
+
+/// The FXAA pass (`shaders/raster_fxaa.wgsl`): the aliased HDR image into the resolved one.
+pub fn fxaa_pipeline(ctx: &GpuContext, layout: &wgpu::BindGroupLayout) -> wgpu::RenderPipeline {
+    let m = module(ctx, "raster fxaa", RASTER_FXAA.text);
+    let pl = pipeline_layout(ctx, "raster fxaa", layout);
+    ctx.device
+        .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("raster fxaa"),
+            layout: Some(&pl),
+            vertex: wgpu::VertexState {
+                module: &m,
+                entry_point: Some("fxaa_vs"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &m,
+                entry_point: Some("fxaa_fs"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: HDR_FORMAT,
                     blend: None,
                     write_mask: wgpu::ColorWrites::ALL,
                 })],

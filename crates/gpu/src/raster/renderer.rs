@@ -19,12 +19,14 @@
 //! Pipelines are compiled with the scene's `DISTRIBUTION`, `MASKING` and `FRESNEL_MODE`
 //! (the path tracer's [`KernelSpec`]); `set_material` recompiles only when that changes.
 
-use super::bindings::{MainResources, bind_group, display_layout, main_bind_group, main_layout};
+use super::bindings::{
+    MainResources, bind_group, display_layout, fxaa_layout, main_bind_group, main_layout,
+};
 use super::gpu_raster::{
     self, AreaTriangle, FLAG_BACKGROUND, FLAG_EMISSION, FLAG_IBL, FLAG_IBL_TRANSMISSION,
     FLAG_SHADOWS, RasterFrame, RasterLight,
 };
-use super::pipelines::{Pipelines, build_pipelines, display_pipeline};
+use super::pipelines::{Pipelines, build_pipelines, display_pipeline, fxaa_pipeline};
 use super::readback::read_hdr;
 use super::shadows::ShadowMaps;
 use super::textures::LightingTextures;
@@ -58,6 +60,9 @@ pub struct RasterSettings {
     pub tonemap: Tonemap,
     /// 1 or 4.
     pub msaa: u32,
+    /// FXAA post-process anti-aliasing (`shaders/raster_fxaa.wgsl`) after the (resolved) main
+    /// pass; with `msaa: 1` the cheap alternative to 4× MSAA (docs/PERFORMANCE.md).
+    pub fxaa: bool,
     /// Shadow-map resolution (0: no shadows).
     pub shadow_size: u32,
     /// Image-based lighting from the environment.
@@ -83,6 +88,7 @@ impl Default for RasterSettings {
             exposure: 0.0,
             tonemap: Tonemap::Filmic,
             msaa: 4,
+            fxaa: false,
             shadow_size: 1024,
             ibl: true,
             ibl_transmission: true,
@@ -98,6 +104,8 @@ struct Targets {
     height: u32,
     color_msaa: Option<wgpu::Texture>,
     resolved: wgpu::Texture,
+    /// With FXAA: the (resolved) main pass's output, which the FXAA pass reads.
+    aliased: Option<wgpu::Texture>,
     depth: wgpu::Texture,
 }
 
@@ -135,10 +143,13 @@ pub struct Rasterizer {
     display: Vec<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
     display_layout: wgpu::BindGroupLayout,
     display_uniform: wgpu::Buffer,
+    /// The FXAA pass's layout and pipeline (built with the first FXAA frame).
+    fxaa_layout: wgpu::BindGroupLayout,
+    fxaa: Option<wgpu::RenderPipeline>,
     last_frame: Duration,
 }
 
-fn make_targets(ctx: &GpuContext, w: u32, h: u32, msaa: u32) -> Targets {
+fn make_targets(ctx: &GpuContext, w: u32, h: u32, msaa: u32, fxaa: bool) -> Targets {
     let tex = |label, format, samples, usage| {
         ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some(label),
@@ -166,6 +177,14 @@ fn make_targets(ctx: &GpuContext, w: u32, h: u32, msaa: u32) -> Targets {
             1,
             attach | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
         ),
+        aliased: fxaa.then(|| {
+            tex(
+                "raster colour (before FXAA)",
+                HDR_FORMAT,
+                1,
+                attach | wgpu::TextureUsages::TEXTURE_BINDING,
+            )
+        }),
         depth: tex("raster depth", DEPTH_FORMAT, msaa, attach),
     }
 }
@@ -336,10 +355,18 @@ impl Rasterizer {
             shadow_sampler,
             pipelines: build_pipelines(ctx, &layout, spec, settings.msaa)?,
             layout,
-            targets: make_targets(ctx, settings.width, settings.height, settings.msaa),
+            targets: make_targets(
+                ctx,
+                settings.width,
+                settings.height,
+                settings.msaa,
+                settings.fxaa,
+            ),
             display: Vec::new(),
             display_layout: display_layout(ctx),
             display_uniform: uniform_buffer(ctx, "raster display", &[0u32; 4]),
+            fxaa_layout: fxaa_layout(ctx),
+            fxaa: None,
             last_frame: Duration::ZERO,
         };
         pop_scope(guard, "uploading the raster scene")?;
@@ -395,7 +422,7 @@ impl Rasterizer {
         }
         self.settings.width = width;
         self.settings.height = height;
-        self.targets = make_targets(ctx, width, height, self.settings.msaa);
+        self.targets = make_targets(ctx, width, height, self.settings.msaa, self.settings.fxaa);
         Ok(())
     }
 
@@ -490,7 +517,12 @@ impl Rasterizer {
                 .encode(enc, &self.vertices, &self.indices, self.index_count);
             self.shadows_drawn = true;
         }
-        let resolved = self.targets.resolved.create_view(&Default::default());
+        let resolved = self
+            .targets
+            .aliased
+            .as_ref()
+            .unwrap_or(&self.targets.resolved)
+            .create_view(&Default::default());
         let msaa = self
             .targets
             .color_msaa
@@ -533,6 +565,39 @@ impl Rasterizer {
         }
         pass.set_pipeline(&self.pipelines.background);
         pass.draw(0..3, 0..1);
+        drop(pass);
+        if let Some(aliased) = &self.targets.aliased {
+            let pipeline = self
+                .fxaa
+                .get_or_insert_with(|| fxaa_pipeline(ctx, &self.fxaa_layout));
+            let input = aliased.create_view(&Default::default());
+            let group = bind_group(
+                ctx,
+                "raster fxaa",
+                &self.fxaa_layout,
+                &[wgpu::BindingResource::TextureView(&input)],
+            );
+            let output = self.targets.resolved.create_view(&Default::default());
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("raster fxaa"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &output,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &group, &[]);
+            pass.draw(0..3, 0..1);
+        }
     }
 
     fn display_pipeline(
