@@ -210,6 +210,45 @@ fn ibl_curve(m: &GpuMaterial) -> [f32; 33] {
     r
 }
 
+/// Creates the buffer `what` of `bytes` bytes with `make` after checking it against the device
+/// limit that applies (storage buffers: the binding size and the buffer size; vertex and index
+/// buffers: the buffer size), under its own out-of-memory error scope, so that a scene too
+/// large for the device is a typed error naming the buffer and the limit
+/// ([`GpuError::TooLarge`]) or the allocation that failed ([`GpuError::Wgpu`]), never a panic
+/// or a later device loss.
+fn guarded_buffer(
+    ctx: &GpuContext,
+    what: &'static str,
+    bytes: u64,
+    storage: bool,
+    make: impl FnOnce() -> wgpu::Buffer,
+) -> Result<wgpu::Buffer, GpuError> {
+    let limits = ctx.device.limits();
+    let limit = if storage {
+        limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size)
+    } else {
+        limits.max_buffer_size
+    };
+    if bytes > limit {
+        return Err(GpuError::TooLarge {
+            what,
+            needed: bytes,
+            limit,
+        });
+    }
+    let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let buffer = make();
+    pop_scope(guard, what)?;
+    Ok(buffer)
+}
+
+/// Byte size of a slice as uploaded (at least one element, see [`at_least_one`]).
+fn byte_len<T>(v: &[T]) -> u64 {
+    (std::mem::size_of::<T>() * v.len().max(1)) as u64
+}
+
 impl Rasterizer {
     /// Uploads `scene`, integrates the lighting tables its materials need and compiles the
     /// pipelines specialised to it.
@@ -243,21 +282,23 @@ impl Rasterizer {
         let shadows = settings.shadow_size > 0;
         let (lights, mats_l) = gpu_raster::pack_lights(scene, shadows, settings.shadow_size);
         let area = gpu_raster::pack_area_lights(scene);
-        let vertices = ctx
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("raster vertices"),
-                contents: bytemuck::cast_slice(&at_least_one(verts)),
-                usage: wgpu::BufferUsages::VERTEX,
-            });
+        let vertices = guarded_buffer(ctx, "raster vertices", byte_len(&verts), false, || {
+            ctx.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("raster vertices"),
+                    contents: bytemuck::cast_slice(&at_least_one(verts)),
+                    usage: wgpu::BufferUsages::VERTEX,
+                })
+        })?;
         let index_count = idx.len() as u32;
-        let indices = ctx
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("raster indices"),
-                contents: bytemuck::cast_slice(&at_least_one(idx)),
-                usage: wgpu::BufferUsages::INDEX,
-            });
+        let indices = guarded_buffer(ctx, "raster indices", byte_len(&idx), false, || {
+            ctx.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("raster indices"),
+                    contents: bytemuck::cast_slice(&at_least_one(idx)),
+                    usage: wgpu::BufferUsages::INDEX,
+                })
+        })?;
         let layout = main_layout(ctx);
         let spec = if settings.generic {
             KernelSpec::GENERIC
@@ -266,32 +307,46 @@ impl Rasterizer {
         };
         let lighting = LightingTextures::new(ctx, &scene.environment, &mats);
         let curves: Vec<[f32; 33]> = at_least_one(mats.iter().map(ibl_curve).collect());
-        let materials = storage_buffer(ctx, "raster materials", &at_least_one(mats.clone()), false);
-        let ibl_curves = storage_buffer(ctx, "raster IBL curves", &curves, false);
-        let ltc = storage_buffer(
-            ctx,
+        let storage = |what: &'static str, bytes: u64, data: &[u8]| {
+            guarded_buffer(ctx, what, bytes, true, || {
+                storage_buffer(ctx, what, data, false)
+            })
+        };
+        let mats1 = at_least_one(mats.clone());
+        let materials = storage(
+            "raster materials",
+            byte_len(&mats1),
+            bytemuck::cast_slice(&mats1),
+        )?;
+        let ibl_curves = storage(
+            "raster IBL curves",
+            byte_len(&curves),
+            bytemuck::cast_slice(&curves),
+        )?;
+        let ltc_table = specula_lighting::ltc::gpu_table();
+        let ltc = storage(
             "raster LTC tables",
-            &specula_lighting::ltc::gpu_table(),
-            false,
-        );
-        let lights_buf = storage_buffer(
-            ctx,
+            byte_len(&ltc_table),
+            bytemuck::cast_slice(&ltc_table),
+        )?;
+        let lights1 = at_least_one::<RasterLight>(lights.clone());
+        let lights_buf = storage(
             "raster lights",
-            &at_least_one::<RasterLight>(lights.clone()),
-            false,
-        );
-        let area_buf = storage_buffer(
-            ctx,
+            byte_len(&lights1),
+            bytemuck::cast_slice(&lights1),
+        )?;
+        let area1 = at_least_one::<AreaTriangle>(area.clone());
+        let area_buf = storage(
             "raster area lights",
-            &at_least_one::<AreaTriangle>(area.clone()),
-            false,
-        );
-        let emission = storage_buffer(
-            ctx,
+            byte_len(&area1),
+            bytemuck::cast_slice(&area1),
+        )?;
+        let emission_data = gpu_raster::pack_emission(scene);
+        let emission = storage(
             "raster emission",
-            &gpu_raster::pack_emission(scene),
-            false,
-        );
+            byte_len(&emission_data),
+            bytemuck::cast_slice(&emission_data),
+        )?;
         let shadow_maps = ShadowMaps::new(ctx, &mats_l, settings.shadow_size);
         let frame = uniform_buffer(ctx, "raster frame", &RasterFrame::zeroed_frame());
         let linear_sampler = ctx.device.create_sampler(&wgpu::SamplerDescriptor {
