@@ -77,7 +77,7 @@ fn oversized_upload_is_a_typed_error() {
         height: 24,
         ..RasterSettings::default()
     };
-    match Rasterizer::new(&small, &scene(25), settings.clone()) {
+    match Rasterizer::new(&small, &scene(25), settings) {
         Err(GpuError::TooLarge {
             what,
             needed,
