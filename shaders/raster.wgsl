@@ -16,7 +16,8 @@
 // clipped to the horizon and ωc = the direction of its vector form factor:
 // - Lambert, Oren–Nayar:  L += f(wo, ωc) · Le · Ω⊥ (exact for Lambert: f is constant; for
 //   Oren–Nayar its near-constant f at the irradiance-weighted direction);
-// - conductor:   L += Le · [(F0 A + B)(μo) · I_LTC(T) + f_ms(μo, ωc) Ω⊥ when compensated];
+// - conductor:   L += Le · [E_R(μo) · I_LTC(T) + f_ms(μo, ωc) Ω⊥ when compensated], E_R its
+//   albedo with its Fresnel (conductor_albedo);
 // - dielectric:  L += Le · E_R(μo) · I_LTC(T)   (reflection; a light behind the surface, seen
 //   through it, is not drawn);
 // - plastic:     L += Le · [E_coat(μo) · I_LTC(T) + f_diff(wo, ωc) · Ω⊥];
@@ -78,8 +79,9 @@ const NO_SHADOW: u32 = 0xffffffffu;
 @group(0) @binding(9) var shadow_maps: texture_depth_2d_array;
 @group(0) @binding(10) var shadow_sampler: sampler_comparison;
 @group(0) @binding(11) var<storage, read> emission: array<vec4<f32>>;
-// Per material: a dielectric's reflection albedo E_R(μ) with its exact Fresnel
-// (crates/lighting reflection_albedo.rs); unused (E ≡ 1) for the other models.
+// Per material, three curves (3 index + channel): a dielectric's reflection albedo E_R(μ) with
+// its exact Fresnel, an exact-Fresnel conductor's per channel (crates/lighting
+// reflection_albedo.rs); unused (E ≡ 1) for the other models.
 @group(0) @binding(12) var<storage, read> ibl_curves: array<EnergyCurve>;
 // The LTC M⁻¹ tables (crates/lighting ltc.rs gpu_table): 2 layers (Beckmann, GGX) of
 // LTC_SIZE² nodes, row √α, column √(1 − μo).
@@ -127,12 +129,31 @@ fn specular_dominant_dir(n: vec3<f32>, r: vec3<f32>, alpha: f32) -> vec3<f32> {
     return normalize(mix(n, r, s * (sqrt(s) + alpha)));
 }
 
-// E_R(μ) of material `index` (energy_curve_eval on the storage record, without copying it).
-fn ibl_curve_eval(index: u32, mu: f32) -> f32 {
+// Curve `c` (0–2) of material `index`'s reflection albedo, E_R(μ) (energy_curve_eval on the
+// storage record, without copying it): three per material (crates/gpu/src/raster/renderer.rs
+// ibl_curves), the dielectric's E_R in each, the exact-Fresnel conductor's per channel.
+fn ibl_curve_channel(index: u32, c: u32, mu: f32) -> f32 {
     let x = sqrt(clamp(mu, 0.0, 1.0)) * f32(ENERGY_NODES - 1u);
     let i = min(u32(x), ENERGY_NODES - 2u);
     let t = x - f32(i);
-    return ibl_curves[index].e[i] * (1.0 - t) + ibl_curves[index].e[i + 1u] * t;
+    let k = 3u * index + c;
+    return ibl_curves[k].e[i] * (1.0 - t) + ibl_curves[k].e[i + 1u] * t;
+}
+
+fn ibl_curve_eval(index: u32, mu: f32) -> f32 {
+    return ibl_curve_channel(index, 0u, mu);
+}
+
+// A conductor's single-scattering albedo with its Fresnel at μo: F0·A + B from the DFG table,
+// exact for Schlick's Fresnel and F = 1 (the table's factorisation), or for the exact
+// complex-IOR Fresnel the material's own curves per channel (crates/lighting
+// reflection_albedo.rs conductor_reflection_albedo).
+fn conductor_albedo(mat: GpuMaterial, index: u32, mu: f32, alpha: f32, distribution: u32) -> vec3<f32> {
+    if material_fresnel(mat) == FRESNEL_EXACT {
+        return vec3<f32>(ibl_curve_channel(index, 0u, mu), ibl_curve_channel(index, 1u, mu), ibl_curve_channel(index, 2u, mu));
+    }
+    let ab = dfg_lookup(mu, alpha, distribution, material_masking(mat));
+    return material_f0(mat) * ab.x + ab.y;
 }
 
 // Split-sum IBL of one fragment (formulas at the top of shaders/raster/ibl.wgsl).
@@ -168,9 +189,7 @@ fn ibl(mat: GpuMaterial, index: u32, s: IblInputs) -> vec3<f32> {
         }
         return spec;
     }
-    let ab = dfg_lookup(mu, alpha, distribution, material_masking(mat));
-    let f0 = material_f0(mat);
-    var spec = spec_env * (f0 * ab.x + ab.y);
+    var spec = spec_env * conductor_albedo(mat, index, mu, alpha, distribution);
     if mat.kind == KIND_CONDUCTOR && mat.multiscatter != 0u {
         let e_o = energy_curve_eval(material_energy_curve(mat), mu);
         spec += spec_env * mat.fms * (1.0 - e_o);
@@ -311,8 +330,7 @@ fn area_shading(mat: GpuMaterial, index: u32, ns: vec3<f32>, wo: vec3<f32>) -> A
             }
         }
         default: {
-            let ab = dfg_lookup(mu, alpha, specialized(mat.distribution, DISTRIBUTION), material_masking(mat));
-            s.spec = material_f0(mat) * ab.x + ab.y;
+            s.spec = conductor_albedo(mat, index, mu, alpha, specialized(mat.distribution, DISTRIBUTION));
             s.diffuse = mat.multiscatter != 0u;
         }
     }

@@ -11,9 +11,11 @@
 // the SH irradiance:
 //   diffuse       ρ E(n) / π
 //   Oren–Nayar    ρ · scale · E(n) / π            (its σ-dependent shape is not captured)
-//   conductor     P (F0 A + B) [+ P F_ms (1 − E_ms(μo)) when compensated: the albedo of
-//                 the Kulla–Conty lobe, ∫ f_ms cos dωi = F_ms (1 − E(μo))]; F0 = F(μ = 1)
-//                 of the material's own Fresnel (exact, Schlick or none)
+//   conductor     P E_R(μo) [+ P F_ms (1 − E_ms(μo)) when compensated: the albedo of
+//                 the Kulla–Conty lobe, ∫ f_ms cos dωi = F_ms (1 − E(μo))]; E_R = F0 A + B
+//                 for Schlick's Fresnel or F = 1 (exact there), the material's own per-channel
+//                 curves for the exact complex-IOR Fresnel (reflection_albedo.rs; Schlick's
+//                 curve is not the exact one's)
 //   dielectric    P E_R(μo), E_R the reflection lobe's albedo with its own (exact) Fresnel at
 //                 its η (crates/lighting reflection_albedo.rs; F0 A + B assumes Schlick's
 //                 Fresnel, 8–11 % below the exact one's albedo for glass); plus, when

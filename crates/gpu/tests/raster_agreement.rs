@@ -376,8 +376,9 @@ fn mean_error(ras: &[[f32; 3]], pt: &RenderImage, mask: &[usize]) -> (f64, f64) 
 /// Split-sum error bounds per model family (|relative error of the sphere's mean|). Measured
 /// on lavapipe (Mesa 25.0.7, this test, 64 spp; docs/raster-accuracy.md) over every
 /// distribution and α ∈ {0.1, 0.3, 0.6, 1}, the worst |error| per family was: diffuse 0.003
-/// (SH9 band limit), Oren–Nayar 0.058 (its σ shape is not captured), conductor 0.072 (GGX
-/// α 1), dielectric 0.078 (Beckmann α 0.3; 0.109 before its reflection used its own
+/// (SH9 band limit), Oren–Nayar 0.058 (its σ shape is not captured), conductor 0.081 (Blinn
+/// α 1; 0.072 when its albedo was Schlick's F0·A + B, whose excess for gold offset part of the
+/// prefilter's lobe-shape deficit), dielectric 0.078 (Beckmann α 0.3; 0.109 before its reflection used its own
 /// exact-Fresnel albedo instead of Schlick's F0·A + B), plastic 0.013. These are the split-sum's own bias
 /// (the prefilter's n = v = r and the radiance/BSDF separation, which grow with α), not noise:
 /// the path tracer's SE is ≤ 0.017 and is allowed separately (4.5 SE). Each bound is the worst

@@ -42,9 +42,12 @@ use glam::Vec3;
 use glam::camera::rh::proj::directx;
 use glam::camera::rh::view::look_to_mat4;
 use specula_brdf::MaterialDesc;
-use specula_brdf::gpu_layout::{GpuMaterial, KIND_DIELECTRIC};
+use specula_brdf::fresnel::FresnelMode;
+use specula_brdf::gpu_layout::{GpuMaterial, KIND_CONDUCTOR, KIND_DIELECTRIC};
 use specula_brdf::multiscatter::EnergyCurve;
-use specula_lighting::reflection_albedo::dielectric_reflection_albedo;
+use specula_lighting::reflection_albedo::{
+    conductor_reflection_albedo, dielectric_reflection_albedo,
+};
 use specula_lighting::tonemap::Tonemap;
 use specula_scene::{Camera, Environment, Scene};
 use std::time::{Duration, Instant};
@@ -196,18 +199,26 @@ fn at_least_one<T: bytemuck::Pod + bytemuck::Zeroable>(mut v: Vec<T>) -> Vec<T> 
     v
 }
 
-/// The IBL curve record of one material (`EnergyCurve` of `shaders/brdf/multiscatter.wgsl`:
-/// 32 node values then E_avg): a dielectric's reflection albedo, E ≡ 1 for the rest (unread).
-fn ibl_curve(m: &GpuMaterial) -> [f32; 33] {
-    let c = if m.kind == KIND_DIELECTRIC {
-        dielectric_reflection_albedo(m)
+/// The three IBL curve records of one material (`EnergyCurve` of
+/// `shaders/brdf/multiscatter.wgsl`: 32 node values then E_avg; curve 3 m + c of binding 12):
+/// a dielectric's reflection albedo in each, an exact-Fresnel conductor's per colour channel,
+/// E ≡ 1 for the rest (unread).
+type IblCurves = [[f32; 33]; 3];
+
+fn ibl_curve(m: &GpuMaterial) -> IblCurves {
+    let curves = if m.kind == KIND_DIELECTRIC {
+        [dielectric_reflection_albedo(m); 3]
+    } else if m.kind == KIND_CONDUCTOR && m.fresnel == FresnelMode::Exact as u32 {
+        conductor_reflection_albedo(m)
     } else {
-        EnergyCurve::ONE
+        [EnergyCurve::ONE; 3]
     };
-    let mut r = [0.0; 33];
-    r[..32].copy_from_slice(&c.e);
-    r[32] = c.e_avg;
-    r
+    curves.map(|c| {
+        let mut r = [0.0; 33];
+        r[..32].copy_from_slice(&c.e);
+        r[32] = c.e_avg;
+        r
+    })
 }
 
 /// Creates the buffer `what` of `bytes` bytes with `make` after checking it against the device
@@ -306,7 +317,7 @@ impl Rasterizer {
             KernelSpec::for_materials(&mats)
         };
         let lighting = LightingTextures::new(ctx, &scene.environment, &mats);
-        let curves: Vec<[f32; 33]> = at_least_one(mats.iter().map(ibl_curve).collect());
+        let curves: Vec<IblCurves> = at_least_one(mats.iter().map(ibl_curve).collect());
         let storage = |what: &'static str, bytes: u64, data: &[u8]| {
             guarded_buffer(ctx, what, bytes, true, || {
                 storage_buffer(ctx, what, data, false)
@@ -511,7 +522,7 @@ impl Rasterizer {
         );
         ctx.queue.write_buffer(
             &self.ibl_curves,
-            (index * std::mem::size_of::<[f32; 33]>()) as u64,
+            (index * std::mem::size_of::<IblCurves>()) as u64,
             bytemuck::cast_slice(&ibl_curve(&g)),
         );
         self.lighting.ensure(ctx, &self.materials_cpu);
