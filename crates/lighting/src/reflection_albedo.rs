@@ -88,7 +88,7 @@ mod tests {
     use super::*;
     use specula_brdf::MaterialDesc;
 
-    fn glass(json: &str) -> GpuMaterial {
+    fn record(json: &str) -> GpuMaterial {
         let d = MaterialDesc::from_json_str(json).expect("material");
         GpuMaterial::from_bsdf(&d.build())
     }
@@ -97,7 +97,7 @@ mod tests {
     /// and F(0) = 1 (exact to f32 rounding at the nodes).
     #[test]
     fn smooth_glass_is_its_fresnel() {
-        let c = dielectric_reflection_albedo(&glass(
+        let c = dielectric_reflection_albedo(&record(
             r#"{"bsdf":"dielectric","int_ior":1.5,"alpha":0.0}"#,
         ));
         assert!((c.e[ENERGY_NODES - 1] - 0.04).abs() < 1e-5, "{}", c.e[31]);
@@ -109,22 +109,11 @@ mod tests {
     /// the spread of wo·m over the lobe: F grows by < 10 % of itself for wo·m ≥ 0.9).
     #[test]
     fn rough_glass_is_bounded_and_near_f0_at_normal_incidence() {
-        let c = dielectric_reflection_albedo(&glass(
+        let c = dielectric_reflection_albedo(&record(
             r#"{"bsdf":"dielectric","int_ior":1.5,"alpha":0.1}"#,
         ));
         assert!(c.e.iter().all(|&x| (0.0..=1.0).contains(&x)));
         assert!((c.e[ENERGY_NODES - 1] - 0.04).abs() < 0.004, "{}", c.e[31]);
-    }
-}
-
-#[cfg(test)]
-mod conductor_tests {
-    use super::*;
-    use specula_brdf::MaterialDesc;
-
-    fn record(json: &str) -> GpuMaterial {
-        let d = MaterialDesc::from_json_str(json).expect("material");
-        GpuMaterial::from_bsdf(&d.build())
     }
 
     /// A smooth gold mirror's albedo is its exact Fresnel per channel (f32 rounding at the

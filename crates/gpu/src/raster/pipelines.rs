@@ -180,47 +180,49 @@ pub fn display_pipeline(
     layout: &wgpu::BindGroupLayout,
     format: wgpu::TextureFormat,
 ) -> wgpu::RenderPipeline {
-    let m = module(ctx, "raster display", RASTER_DISPLAY.text);
-    let pl = pipeline_layout(ctx, "raster display", layout);
-    ctx.device
-        .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("raster display"),
-            layout: Some(&pl),
-            vertex: wgpu::VertexState {
-                module: &m,
-                entry_point: Some("display_vs"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &m,
-                entry_point: Some("display_fs"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        })
+    let entry = ("display_vs", "display_fs");
+    fullscreen_pipeline(
+        ctx,
+        "raster display",
+        RASTER_DISPLAY.text,
+        entry,
+        layout,
+        format,
+    )
 }
 
 /// The FXAA pass (`shaders/raster_fxaa.wgsl`): the aliased HDR image into the resolved one.
 pub fn fxaa_pipeline(ctx: &GpuContext, layout: &wgpu::BindGroupLayout) -> wgpu::RenderPipeline {
-    let m = module(ctx, "raster fxaa", RASTER_FXAA.text);
-    let pl = pipeline_layout(ctx, "raster fxaa", layout);
+    let entry = ("fxaa_vs", "fxaa_fs");
+    fullscreen_pipeline(
+        ctx,
+        "raster fxaa",
+        RASTER_FXAA.text,
+        entry,
+        layout,
+        HDR_FORMAT,
+    )
+}
+
+/// A full-screen-triangle pipeline of `source`'s (vertex, fragment) entry points into `format`
+/// (no depth, no blending, one sample).
+fn fullscreen_pipeline(
+    ctx: &GpuContext,
+    label: &str,
+    source: &'static str,
+    (vs, fs): (&str, &str),
+    layout: &wgpu::BindGroupLayout,
+    format: wgpu::TextureFormat,
+) -> wgpu::RenderPipeline {
+    let m = module(ctx, label, source);
+    let pl = pipeline_layout(ctx, label, layout);
     ctx.device
         .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("raster fxaa"),
+            label: Some(label),
             layout: Some(&pl),
             vertex: wgpu::VertexState {
                 module: &m,
-                entry_point: Some("fxaa_vs"),
+                entry_point: Some(vs),
                 compilation_options: Default::default(),
                 buffers: &[],
             },
@@ -229,10 +231,10 @@ pub fn fxaa_pipeline(ctx: &GpuContext, layout: &wgpu::BindGroupLayout) -> wgpu::
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &m,
-                entry_point: Some("fxaa_fs"),
+                entry_point: Some(fs),
                 compilation_options: Default::default(),
                 targets: &[Some(wgpu::ColorTargetState {
-                    format: HDR_FORMAT,
+                    format,
                     blend: None,
                     write_mask: wgpu::ColorWrites::ALL,
                 })],

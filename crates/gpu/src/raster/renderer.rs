@@ -255,6 +255,35 @@ fn guarded_buffer(
     Ok(buffer)
 }
 
+/// One full-screen triangle of `pipeline` with group 0 `group` into `target` (cleared first).
+fn fullscreen_pass(
+    enc: &mut wgpu::CommandEncoder,
+    label: &str,
+    target: &wgpu::TextureView,
+    pipeline: &wgpu::RenderPipeline,
+    group: &wgpu::BindGroup,
+) {
+    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: target,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, group, &[]);
+    pass.draw(0..3, 0..1);
+}
+
 /// Byte size of a slice as uploaded (at least one element, see [`at_least_one`]).
 fn byte_len<T>(v: &[T]) -> u64 {
     (std::mem::size_of::<T>() * v.len().max(1)) as u64
@@ -644,25 +673,7 @@ impl Rasterizer {
                 &[wgpu::BindingResource::TextureView(&input)],
             );
             let output = self.targets.resolved.create_view(&Default::default());
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("raster fxaa"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &output,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, &group, &[]);
-            pass.draw(0..3, 0..1);
+            fullscreen_pass(enc, "raster fxaa", &output, pipeline, &group);
         }
     }
 
@@ -735,27 +746,7 @@ impl Rasterizer {
         let start = Instant::now();
         let mut enc = Self::frame_encoder(ctx);
         self.encode_scene(ctx, &mut enc);
-        {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("raster display"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &group, &[]);
-            pass.draw(0..3, 0..1);
-        }
+        fullscreen_pass(&mut enc, "raster display", target, &pipeline, &group);
         self.finish_frame(ctx, enc, start, guard)
     }
 
