@@ -18,8 +18,11 @@
 //   Oren–Nayar its near-constant f at the irradiance-weighted direction);
 // - conductor:   L += Le · [E_R(μo) · I_LTC(T) + f_ms(μo, ωc) Ω⊥ when compensated], E_R its
 //   albedo with its Fresnel (conductor_albedo);
-// - dielectric:  L += Le · E_R(μo) · I_LTC(T)   (reflection; a light behind the surface, seen
-//   through it, is not drawn);
+// - dielectric:  L += Le · E(μo) F(wo · h_T) · I_LTC(T), E the F = 1 albedo (DFG A + B) and
+//   h_T the half vector of wo and the direction the LTC receives T from (its vector form factor
+//   in the cosine space mapped back by M): the light's own Fresnel, which at grazing views
+//   differs from the lobe average E_R(μo)/E(μo) by up to +19 % on a plane (reflection only; a
+//   light behind the surface, seen through it, is not drawn);
 // - plastic:     L += Le · [E_coat(μo) · I_LTC(T) + f_diff(wo, ωc) · Ω⊥];
 // with I_LTC(T) = ∫_T D_LTC dω the LTC integral at (√(αx αy), μo) of the material's
 // distribution (Blinn–Phong reads Beckmann's), and the albedos the same as the split-sum IBL's
@@ -302,6 +305,9 @@ struct AreaShading {
     glossy: bool,
     // Ω⊥ and ωc are needed (a diffuse or compensation lobe).
     diffuse: bool,
+    // The dielectric: spec is its F = 1 albedo, times F at the light's half vector per
+    // triangle (formulas at the top).
+    fresnel_per_light: bool,
 }
 
 fn area_shading(mat: GpuMaterial, index: u32, ns: vec3<f32>, wo: vec3<f32>) -> AreaShading {
@@ -310,7 +316,7 @@ fn area_shading(mat: GpuMaterial, index: u32, ns: vec3<f32>, wo: vec3<f32>) -> A
     let n = select(-ns, ns, dot(ns, wo) >= 0.0);
     let lf = ltc_frame(n, wo);
     let mu = clamp(dot(n, wo), 0.0, 1.0);
-    var s = AreaShading(lf, vec4<f32>(1.0, 0.0, 0.0, 1.0), vec3<f32>(0.0), false, true);
+    var s = AreaShading(lf, vec4<f32>(1.0, 0.0, 0.0, 1.0), vec3<f32>(0.0), false, true, false);
     if mat.kind == KIND_DIFFUSE || mat.kind == KIND_OREN_NAYAR {
         return s;
     }
@@ -319,8 +325,10 @@ fn area_shading(mat: GpuMaterial, index: u32, ns: vec3<f32>, wo: vec3<f32>) -> A
     s.glossy = true;
     switch mat.kind {
         case KIND_DIELECTRIC: {
-            s.spec = vec3<f32>(ibl_curve_eval(index, mu));
+            let ab = dfg_lookup(mu, alpha, specialized(mat.distribution, DISTRIBUTION), material_masking(mat));
+            s.spec = vec3<f32>(ab.x + ab.y);
             s.diffuse = false;
+            s.fresnel_per_light = true;
         }
         case KIND_PLASTIC: {
             if max(mat.alpha_x, mat.alpha_y) < SMOOTH_ALPHA {
@@ -343,10 +351,12 @@ struct AreaTerms {
     ltc: f32,
     omega: f32,
     wi: vec3<f32>,
+    // The direction the glossy lobe receives this triangle's light from (world).
+    lobe_wi: vec3<f32>,
 }
 
 fn area_terms(tri: AreaTriangle, p: vec3<f32>, s: AreaShading) -> AreaTerms {
-    var t = AreaTerms(0.0, 0.0, s.lf.n);
+    var t = AreaTerms(0.0, 0.0, s.lf.n, s.lf.n);
     // One-sided emitter: it emits toward −(e1 × e2); strictly in front, so no vertex or edge
     // point coincides with p.
     let a = tri.p0 - p;
@@ -356,7 +366,11 @@ fn area_terms(tri: AreaTriangle, p: vec3<f32>, s: AreaShading) -> AreaTerms {
     let al = frame_to_local(s.lf, a);
     let bl = frame_to_local(s.lf, a + tri.e1);
     let cl = frame_to_local(s.lf, a + tri.e2);
-    if s.glossy {
+    if s.fresnel_per_light {
+        let lobe = ltc_triangle_lobe(s.minv, al, bl, cl);
+        t.ltc = lobe.w;
+        t.lobe_wi = frame_to_world(s.lf, lobe.xyz);
+    } else if s.glossy {
         t.ltc = ltc_triangle_integral(s.minv, al, bl, cl);
     }
     if s.diffuse {
@@ -441,7 +455,15 @@ fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
                         d = multiscatter_eval(material_energy_curve(mat), mat.fms, abs(wo_l.z), wi_l.z);
                     }
                 }
-                l += tri.emission * (area.spec * t.ltc + d * t.omega);
+                var spec = area.spec;
+                if area.fresnel_per_light {
+                    // F at the half vector of wo and the lobe's light direction, from the
+                    // viewer's side (cos < 0: seen from inside).
+                    let h = normalize(wo + t.lobe_wi);
+                    let side = select(-1.0, 1.0, dot(ns, wo) >= 0.0);
+                    spec *= fresnel_dielectric_mode(material_fresnel(mat), side * max(dot(wo, h), 0.0), mat.eta);
+                }
+                l += tri.emission * (spec * t.ltc + d * t.omega);
                 continue;
             }
             // f(wo, ωc) |cos θc| · Le Ω⊥ / cos θc = f Le Ω⊥.

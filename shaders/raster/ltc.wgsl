@@ -98,6 +98,25 @@ fn ltc_triangle_integral(minv: vec4<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f3
     return min(abs(f.z) * FRAC_1_PI, 1.0);
 }
 
+// M ω_o: the inverse of M⁻¹ (its xz block [[a, b], [c, d]] inverted, 1 on y).
+fn ltc_from_cosine(minv: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
+    let det = minv.x * minv.w - minv.y * minv.z;
+    return vec3<f32>(minv.w * v.x - minv.y * v.z, v.y * det, -minv.z * v.x + minv.x * v.z) / det;
+}
+
+// The LTC integral over the triangle (w) and the direction (xyz, LTC frame) the lobe receives
+// the triangle's light from: the clipped polygon's vector form factor in the cosine space (the
+// clamped cosine's centroid direction over M⁻¹P) mapped back by M. (0, 0, 1, 0) when none.
+fn ltc_triangle_lobe(minv: vec4<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> vec4<f32> {
+    let f = ltc_triangle_vector(ltc_to_cosine(minv, a), ltc_to_cosine(minv, b), ltc_to_cosine(minv, c));
+    let w = ltc_from_cosine(minv, f * sign(f.z));
+    let l2 = dot(w, w);
+    if !(l2 > 0.0) || !is_finite_f32(l2) {
+        return vec4<f32>(0.0, 0.0, 1.0, 0.0);
+    }
+    return vec4<f32>(w * inverseSqrt(l2), min(abs(f.z) * FRAC_1_PI, 1.0));
+}
+
 // The LTC frame of a shading point: n, and t along wo's projection onto the tangent plane (any
 // tangent when wo ∥ n, where the isotropic lobe is symmetric about n).
 fn ltc_frame(n: vec3<f32>, wo: vec3<f32>) -> Frame {
