@@ -29,6 +29,7 @@ use super::gpu_raster::{
 use super::pipelines::{Pipelines, build_pipelines, display_pipeline, fxaa_pipeline};
 use super::readback::read_hdr;
 use super::shadows::ShadowMaps;
+use super::surface::RasterSurface;
 use super::textures::LightingTextures;
 use crate::pipeline::pop_scope;
 // The paths these had before the module split (`raster::renderer::…`), kept for callers.
@@ -142,6 +143,8 @@ pub struct Rasterizer {
     linear_sampler: wgpu::Sampler,
     shadow_sampler: wgpu::Sampler,
     pipelines: Pipelines,
+    /// Textured surfaces: vertex buffer 1, groups 1 and 2.
+    surface: RasterSurface,
     targets: Targets,
     display: Vec<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
     display_layout: wgpu::BindGroupLayout,
@@ -318,7 +321,8 @@ impl Rasterizer {
         }
         let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let (mats, _) = crate::pathtrace::gpu_scene::pack_materials(scene);
-        let (verts, idx) = gpu_raster::pack_geometry(scene);
+        let (verts, idx, sources) = gpu_raster::pack_geometry(scene);
+        let surface = RasterSurface::new(ctx, scene, &sources)?;
         let shadows = settings.shadow_size > 0;
         let (lights, mats_l) = gpu_raster::pack_lights(scene, shadows, settings.shadow_size);
         let area = gpu_raster::pack_area_lights(scene);
@@ -448,7 +452,14 @@ impl Rasterizer {
             lighting,
             linear_sampler,
             shadow_sampler,
-            pipelines: build_pipelines(ctx, &layout, spec, settings.msaa)?,
+            pipelines: build_pipelines(
+                ctx,
+                &[&layout, &surface.layouts[0], &surface.layouts[1]],
+                spec,
+                surface.textures.usage,
+                settings.msaa,
+            )?,
+            surface,
             layout,
             targets: make_targets(
                 ctx,
@@ -557,7 +568,14 @@ impl Rasterizer {
         self.lighting.ensure(ctx, &self.materials_cpu);
         let spec = KernelSpec::for_materials(&self.materials_cpu);
         if !self.pipelines.spec.serves(&spec) {
-            self.pipelines = build_pipelines(ctx, &self.layout, spec, self.settings.msaa)?;
+            let s = &self.surface;
+            self.pipelines = build_pipelines(
+                ctx,
+                &[&self.layout, &s.layouts[0], &s.layouts[1]],
+                spec,
+                s.textures.usage,
+                self.settings.msaa,
+            )?;
         }
         Ok(())
     }
@@ -652,9 +670,12 @@ impl Rasterizer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bind, &[]);
+        pass.set_bind_group(1, &self.surface.groups[0], &[]);
+        pass.set_bind_group(2, &self.surface.groups[1], &[]);
         if self.index_count > 0 {
             pass.set_pipeline(&self.pipelines.main);
             pass.set_vertex_buffer(0, self.vertices.slice(..));
+            pass.set_vertex_buffer(1, self.surface.vertices.slice(..));
             pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..self.index_count, 0, 0..1);
         }
