@@ -254,6 +254,7 @@ mod tests {
             ),
             (RASTER_SHADOW, &["shadow_vs"][..]),
             (RASTER_DISPLAY, &["display_vs", "display_fs"][..]),
+            (RASTER_FXAA, &["fxaa_vs", "fxaa_fs"][..]),
         ] {
             let module = validate(&shader).unwrap_or_else(|e| panic!("{e}"));
             for e in entries {
@@ -264,7 +265,7 @@ mod tests {
                 );
             }
         }
-        assert_eq!(ENTRIES.len(), 5, "a new entry shader gets a line above");
+        assert_eq!(ENTRIES.len(), 6, "a new entry shader gets a line above");
     }
 
     #[test]

@@ -19,7 +19,7 @@
 //!    against the single-bounce path tracer (the split-sum approximation's error), bounded per
 //!    model by the figures measured in `docs/raster-accuracy.md`.
 //! 3. `area_light_error_is_bounded`: a quad area light over a plane and over a sphere (no
-//!    occlusion), the raster's midpoint quadrature against the path tracer's NEE.
+//!    occlusion), the raster's LTC integration (exact for Lambert) against the path tracer's NEE.
 //!
 //! `SPECULA_RASTER_REPORT=<dir>` writes the measured tables (CSV) there; `docs/raster-accuracy.md`
 //! says how the charts are made from them.
@@ -376,8 +376,9 @@ fn mean_error(ras: &[[f32; 3]], pt: &RenderImage, mask: &[usize]) -> (f64, f64) 
 /// Split-sum error bounds per model family (|relative error of the sphere's mean|). Measured
 /// on lavapipe (Mesa 25.0.7, this test, 64 spp; docs/raster-accuracy.md) over every
 /// distribution and α ∈ {0.1, 0.3, 0.6, 1}, the worst |error| per family was: diffuse 0.003
-/// (SH9 band limit), Oren–Nayar 0.058 (its σ shape is not captured), conductor 0.072 (GGX
-/// α 1), dielectric 0.078 (Beckmann α 0.3; 0.109 before its reflection used its own
+/// (SH9 band limit), Oren–Nayar 0.058 (its σ shape is not captured), conductor 0.081 (Blinn
+/// α 1; 0.072 when its albedo was Schlick's F0·A + B, whose excess for gold offset part of the
+/// prefilter's lobe-shape deficit), dielectric 0.078 (Beckmann α 0.3; 0.109 before its reflection used its own
 /// exact-Fresnel albedo instead of Schlick's F0·A + B), plastic 0.013. These are the split-sum's own bias
 /// (the prefilter's n = v = r and the radiance/BSDF separation, which grow with α), not noise:
 /// the path tracer's SE is ≤ 0.017 and is allowed separately (4.5 SE). Each bound is the worst
@@ -489,16 +490,21 @@ fn ibl_split_sum_error_is_bounded() {
     );
 }
 
-/// Quadrature error bounds (|relative error of the mean|) per α, measured on lavapipe and
-/// justified in docs/raster-accuracy.md.
-fn area_bound(alpha: f32) -> f64 {
-    if alpha < 0.2 { 0.15 } else { 0.05 }
-}
+/// Area-light error bound (|relative error of the mean|), every model and α, derived in
+/// docs/raster-accuracy.md §3: Lambertian receivers are integrated exactly, so their error is
+/// the pixel-centre shading against the path tracer's pixel footprint (+0.8 % on the sphere at
+/// this resolution, +0.1 % at 3× it); the glossy lobes add the LTC fit's error integrated over
+/// the light, measured worst −3.8 % (dielectric GGX α 0.3 sphere; −3.4 % conductor GGX α 0.3
+/// sphere, −3.1 % Beckmann α 0.3 plane). The bound is that worst case rounded up, 0.04; the
+/// path tracer's noise is allowed separately (4.5 SE). (The former midpoint quadrature needed
+/// 0.15 below α 0.2: −17.8 % on the α 0.1 sphere; the dielectric with the lobe-average Fresnel
+/// E_R(μo) instead of F at the light's half vector was +19 % on the plane.)
+const AREA_BOUND: f64 = 0.04;
 
 #[test]
 fn area_light_error_is_bounded() {
     let Some(ctx) = context() else { return };
-    let (w, h) = (48u32, 36u32);
+    let (w, h) = (96u32, 72u32);
     let materials: Vec<(&str, f32, &str)> = vec![
         ("diffuse", 1.0, r#"{"bsdf":"diffuse","reflectance":0.6}"#),
         (
@@ -517,9 +523,24 @@ fn area_light_error_is_bounded() {
             r#"{"bsdf":"conductor","fresnel":"none","alpha":0.6}"#,
         ),
         (
+            "conductor beckmann",
+            0.3,
+            r#"{"bsdf":"conductor","fresnel":"none","distribution":"beckmann","alpha":0.3}"#,
+        ),
+        (
             "plastic ggx",
             0.3,
             r#"{"bsdf":"plastic","reflectance":0.5,"alpha":0.3}"#,
+        ),
+        (
+            "dielectric ggx",
+            0.3,
+            r#"{"bsdf":"dielectric","int_ior":1.5,"alpha":0.3}"#,
+        ),
+        (
+            "oren_nayar",
+            1.0,
+            r#"{"bsdf":"oren_nayar","reflectance":0.6,"sigma":0.5}"#,
         ),
     ];
     let cam = Camera::look_at(
@@ -606,11 +627,11 @@ fn area_light_error_is_bounded() {
             let (e, se) = mean_error(&ras.pixels, &pt, &mask);
             let what = if plane { "plane" } else { "sphere" };
             println!(
-                "{what:>6} {name:>14} α {alpha:<4}: quadrature relative error {e:+.4} (path tracer SE {se:.4}, {} px)",
+                "{what:>6} {name:>18} α {alpha:<4}: LTC relative error {e:+.4} (path tracer SE {se:.4}, {} px)",
                 mask.len()
             );
             rows.push(format!("{what},{name},{alpha},{e:.5},{se:.5}"));
-            if e.abs() > area_bound(*alpha) + 4.5 * se {
+            if e.abs() > AREA_BOUND + 4.5 * se {
                 failures.push(format!("{what} {name} α {alpha}: {e:+.4}"));
             }
         }

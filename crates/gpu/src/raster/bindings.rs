@@ -5,7 +5,7 @@
 //! uniform, 1 materials, 2 punctual lights, 3 area triangles, 4 shadow matrices, 5 the
 //! prefiltered environment, 6 the DFG table, 7 the background, 8 the linear sampler, 9 the
 //! shadow maps, 10 the comparison sampler, 11 per-material emission, 12 per-material IBL
-//! reflection-albedo curves.
+//! reflection-albedo curves, 13 the fitted LTC tables (area lights).
 
 use super::shadows::ShadowMaps;
 use super::textures::LightingTextures;
@@ -32,7 +32,7 @@ const fn float_texture(view_dimension: wgpu::TextureViewDimension, filterable: b
 }
 
 /// Visibility and type of every binding of `shaders/raster.wgsl` group 0, in binding order.
-const MAIN_BINDINGS: [(S, B); 13] = [
+const MAIN_BINDINGS: [(S, B); 14] = [
     (S::VERTEX_FRAGMENT, UNIFORM),
     (S::FRAGMENT, STORAGE),
     (S::FRAGMENT, STORAGE),
@@ -65,6 +65,7 @@ const MAIN_BINDINGS: [(S, B); 13] = [
     ),
     (S::FRAGMENT, STORAGE),
     (S::FRAGMENT, STORAGE),
+    (S::FRAGMENT, STORAGE),
 ];
 
 /// `shaders/raster_display.wgsl` group 0: the resolved HDR image and the display uniform.
@@ -75,6 +76,12 @@ const DISPLAY_BINDINGS: [(S, B); 2] = [
     ),
     (S::FRAGMENT, UNIFORM),
 ];
+
+/// `shaders/raster_fxaa.wgsl` group 0: the aliased HDR image.
+const FXAA_BINDINGS: [(S, B); 1] = [(
+    S::FRAGMENT,
+    float_texture(wgpu::TextureViewDimension::D2, false),
+)];
 
 /// `shaders/raster_shadow.wgsl` group 0: the layer's view-projection.
 const SHADOW_BINDINGS: [(S, B); 1] = [(S::VERTEX, UNIFORM)];
@@ -105,6 +112,11 @@ pub fn main_layout(ctx: &GpuContext) -> wgpu::BindGroupLayout {
 /// The layout of `shaders/raster_display.wgsl` group 0.
 pub fn display_layout(ctx: &GpuContext) -> wgpu::BindGroupLayout {
     layout(ctx, "raster display", &DISPLAY_BINDINGS)
+}
+
+/// The layout of `shaders/raster_fxaa.wgsl` group 0.
+pub fn fxaa_layout(ctx: &GpuContext) -> wgpu::BindGroupLayout {
+    layout(ctx, "raster fxaa", &FXAA_BINDINGS)
 }
 
 /// The layout of `shaders/raster_shadow.wgsl` group 0.
@@ -146,6 +158,7 @@ pub struct MainResources<'a> {
     pub shadow_sampler: &'a wgpu::Sampler,
     pub emission: &'a wgpu::Buffer,
     pub ibl_curves: &'a wgpu::Buffer,
+    pub ltc: &'a wgpu::Buffer,
 }
 
 /// The bind group of `shaders/raster.wgsl` group 0 (binding order at the top of this file).
@@ -183,6 +196,7 @@ pub fn main_bind_group(
             Sampler(r.shadow_sampler),
             r.emission.as_entire_binding(),
             r.ibl_curves.as_entire_binding(),
+            r.ltc.as_entire_binding(),
         ],
     )
 }

@@ -19,12 +19,14 @@
 //! Pipelines are compiled with the scene's `DISTRIBUTION`, `MASKING` and `FRESNEL_MODE`
 //! (the path tracer's [`KernelSpec`]); `set_material` recompiles only when that changes.
 
-use super::bindings::{MainResources, bind_group, display_layout, main_bind_group, main_layout};
+use super::bindings::{
+    MainResources, bind_group, display_layout, fxaa_layout, main_bind_group, main_layout,
+};
 use super::gpu_raster::{
     self, AreaTriangle, FLAG_BACKGROUND, FLAG_EMISSION, FLAG_IBL, FLAG_IBL_TRANSMISSION,
     FLAG_SHADOWS, RasterFrame, RasterLight,
 };
-use super::pipelines::{Pipelines, build_pipelines, display_pipeline};
+use super::pipelines::{Pipelines, build_pipelines, display_pipeline, fxaa_pipeline};
 use super::readback::read_hdr;
 use super::shadows::ShadowMaps;
 use super::surface::RasterSurface;
@@ -41,9 +43,12 @@ use glam::Vec3;
 use glam::camera::rh::proj::directx;
 use glam::camera::rh::view::look_to_mat4;
 use specula_brdf::MaterialDesc;
-use specula_brdf::gpu_layout::{GpuMaterial, KIND_DIELECTRIC};
+use specula_brdf::fresnel::FresnelMode;
+use specula_brdf::gpu_layout::{GpuMaterial, KIND_CONDUCTOR, KIND_DIELECTRIC};
 use specula_brdf::multiscatter::EnergyCurve;
-use specula_lighting::reflection_albedo::dielectric_reflection_albedo;
+use specula_lighting::reflection_albedo::{
+    conductor_reflection_albedo, dielectric_reflection_albedo,
+};
 use specula_lighting::tonemap::Tonemap;
 use specula_scene::{Camera, Environment, Scene};
 use std::time::{Duration, Instant};
@@ -59,11 +64,11 @@ pub struct RasterSettings {
     pub tonemap: Tonemap,
     /// 1 or 4.
     pub msaa: u32,
+    /// FXAA post-process anti-aliasing (`shaders/raster_fxaa.wgsl`) after the (resolved) main
+    /// pass; with `msaa: 1` the cheap alternative to 4× MSAA (docs/PERFORMANCE.md).
+    pub fxaa: bool,
     /// Shadow-map resolution (0: no shadows).
     pub shadow_size: u32,
-    /// Sub-triangles per edge of the area-light quadrature (n² points per emissive triangle;
-    /// Lambertian surfaces integrate each triangle exactly instead).
-    pub area_subdiv: u32,
     /// Image-based lighting from the environment.
     pub ibl: bool,
     /// The dielectric's thin-slab IBL transmission (off for comparisons with a depth-2 path
@@ -87,8 +92,8 @@ impl Default for RasterSettings {
             exposure: 0.0,
             tonemap: Tonemap::Filmic,
             msaa: 4,
+            fxaa: false,
             shadow_size: 1024,
-            area_subdiv: 3,
             ibl: true,
             ibl_transmission: true,
             background: true,
@@ -103,6 +108,8 @@ struct Targets {
     height: u32,
     color_msaa: Option<wgpu::Texture>,
     resolved: wgpu::Texture,
+    /// With FXAA: the (resolved) main pass's output, which the FXAA pass reads.
+    aliased: Option<wgpu::Texture>,
     depth: wgpu::Texture,
 }
 
@@ -116,6 +123,8 @@ pub struct Rasterizer {
     materials: wgpu::Buffer,
     /// Per material, the IBL reflection-albedo curve (binding 12).
     ibl_curves: wgpu::Buffer,
+    /// The fitted LTC tables (binding 13, `specula_lighting::ltc::gpu_table`).
+    ltc: wgpu::Buffer,
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     index_count: u32,
@@ -140,10 +149,13 @@ pub struct Rasterizer {
     display: Vec<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
     display_layout: wgpu::BindGroupLayout,
     display_uniform: wgpu::Buffer,
+    /// The FXAA pass's layout and pipeline (built with the first FXAA frame).
+    fxaa_layout: wgpu::BindGroupLayout,
+    fxaa: Option<wgpu::RenderPipeline>,
     last_frame: Duration,
 }
 
-fn make_targets(ctx: &GpuContext, w: u32, h: u32, msaa: u32) -> Targets {
+fn make_targets(ctx: &GpuContext, w: u32, h: u32, msaa: u32, fxaa: bool) -> Targets {
     let tex = |label, format, samples, usage| {
         ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some(label),
@@ -171,6 +183,14 @@ fn make_targets(ctx: &GpuContext, w: u32, h: u32, msaa: u32) -> Targets {
             1,
             attach | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
         ),
+        aliased: fxaa.then(|| {
+            tex(
+                "raster colour (before FXAA)",
+                HDR_FORMAT,
+                1,
+                attach | wgpu::TextureUsages::TEXTURE_BINDING,
+            )
+        }),
         depth: tex("raster depth", DEPTH_FORMAT, msaa, attach),
     }
 }
@@ -182,18 +202,94 @@ fn at_least_one<T: bytemuck::Pod + bytemuck::Zeroable>(mut v: Vec<T>) -> Vec<T> 
     v
 }
 
-/// The IBL curve record of one material (`EnergyCurve` of `shaders/brdf/multiscatter.wgsl`:
-/// 32 node values then E_avg): a dielectric's reflection albedo, E ≡ 1 for the rest (unread).
-fn ibl_curve(m: &GpuMaterial) -> [f32; 33] {
-    let c = if m.kind == KIND_DIELECTRIC {
-        dielectric_reflection_albedo(m)
+/// The three IBL curve records of one material (`EnergyCurve` of
+/// `shaders/brdf/multiscatter.wgsl`: 32 node values then E_avg; curve 3 m + c of binding 12):
+/// a dielectric's reflection albedo in each, an exact-Fresnel conductor's per colour channel,
+/// E ≡ 1 for the rest (unread).
+type IblCurves = [[f32; 33]; 3];
+
+fn ibl_curve(m: &GpuMaterial) -> IblCurves {
+    let curves = if m.kind == KIND_DIELECTRIC {
+        [dielectric_reflection_albedo(m); 3]
+    } else if m.kind == KIND_CONDUCTOR && m.fresnel == FresnelMode::Exact as u32 {
+        conductor_reflection_albedo(m)
     } else {
-        EnergyCurve::ONE
+        [EnergyCurve::ONE; 3]
     };
-    let mut r = [0.0; 33];
-    r[..32].copy_from_slice(&c.e);
-    r[32] = c.e_avg;
-    r
+    curves.map(|c| {
+        let mut r = [0.0; 33];
+        r[..32].copy_from_slice(&c.e);
+        r[32] = c.e_avg;
+        r
+    })
+}
+
+/// Creates the buffer `what` of `bytes` bytes with `make` after checking it against the device
+/// limit that applies (storage buffers: the binding size and the buffer size; vertex and index
+/// buffers: the buffer size), under its own out-of-memory error scope, so that a scene too
+/// large for the device is a typed error naming the buffer and the limit
+/// ([`GpuError::TooLarge`]) or the allocation that failed ([`GpuError::Wgpu`]), never a panic
+/// or a later device loss.
+fn guarded_buffer(
+    ctx: &GpuContext,
+    what: &'static str,
+    bytes: u64,
+    storage: bool,
+    make: impl FnOnce() -> wgpu::Buffer,
+) -> Result<wgpu::Buffer, GpuError> {
+    let limits = ctx.device.limits();
+    let limit = if storage {
+        limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size)
+    } else {
+        limits.max_buffer_size
+    };
+    if bytes > limit {
+        return Err(GpuError::TooLarge {
+            what,
+            needed: bytes,
+            limit,
+        });
+    }
+    let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let buffer = make();
+    pop_scope(guard, what)?;
+    Ok(buffer)
+}
+
+/// One full-screen triangle of `pipeline` with group 0 `group` into `target` (cleared first).
+fn fullscreen_pass(
+    enc: &mut wgpu::CommandEncoder,
+    label: &str,
+    target: &wgpu::TextureView,
+    pipeline: &wgpu::RenderPipeline,
+    group: &wgpu::BindGroup,
+) {
+    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: target,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, group, &[]);
+    pass.draw(0..3, 0..1);
+}
+
+/// Byte size of a slice as uploaded (at least one element, see [`at_least_one`]).
+fn byte_len<T>(v: &[T]) -> u64 {
+    (std::mem::size_of::<T>() * v.len().max(1)) as u64
 }
 
 impl Rasterizer {
@@ -230,21 +326,23 @@ impl Rasterizer {
         let shadows = settings.shadow_size > 0;
         let (lights, mats_l) = gpu_raster::pack_lights(scene, shadows, settings.shadow_size);
         let area = gpu_raster::pack_area_lights(scene);
-        let vertices = ctx
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("raster vertices"),
-                contents: bytemuck::cast_slice(&at_least_one(verts)),
-                usage: wgpu::BufferUsages::VERTEX,
-            });
+        let vertices = guarded_buffer(ctx, "raster vertices", byte_len(&verts), false, || {
+            ctx.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("raster vertices"),
+                    contents: bytemuck::cast_slice(&at_least_one(verts)),
+                    usage: wgpu::BufferUsages::VERTEX,
+                })
+        })?;
         let index_count = idx.len() as u32;
-        let indices = ctx
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("raster indices"),
-                contents: bytemuck::cast_slice(&at_least_one(idx)),
-                usage: wgpu::BufferUsages::INDEX,
-            });
+        let indices = guarded_buffer(ctx, "raster indices", byte_len(&idx), false, || {
+            ctx.device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("raster indices"),
+                    contents: bytemuck::cast_slice(&at_least_one(idx)),
+                    usage: wgpu::BufferUsages::INDEX,
+                })
+        })?;
         let layout = main_layout(ctx);
         let spec = if settings.generic {
             KernelSpec::GENERIC
@@ -252,27 +350,47 @@ impl Rasterizer {
             KernelSpec::for_materials(&mats)
         };
         let lighting = LightingTextures::new(ctx, &scene.environment, &mats);
-        let curves: Vec<[f32; 33]> = at_least_one(mats.iter().map(ibl_curve).collect());
-        let materials = storage_buffer(ctx, "raster materials", &at_least_one(mats.clone()), false);
-        let ibl_curves = storage_buffer(ctx, "raster IBL curves", &curves, false);
-        let lights_buf = storage_buffer(
-            ctx,
+        let curves: Vec<IblCurves> = at_least_one(mats.iter().map(ibl_curve).collect());
+        let storage = |what: &'static str, bytes: u64, data: &[u8]| {
+            guarded_buffer(ctx, what, bytes, true, || {
+                storage_buffer(ctx, what, data, false)
+            })
+        };
+        let mats1 = at_least_one(mats.clone());
+        let materials = storage(
+            "raster materials",
+            byte_len(&mats1),
+            bytemuck::cast_slice(&mats1),
+        )?;
+        let ibl_curves = storage(
+            "raster IBL curves",
+            byte_len(&curves),
+            bytemuck::cast_slice(&curves),
+        )?;
+        let ltc_table = specula_lighting::ltc::gpu_table();
+        let ltc = storage(
+            "raster LTC tables",
+            byte_len(&ltc_table),
+            bytemuck::cast_slice(&ltc_table),
+        )?;
+        let lights1 = at_least_one::<RasterLight>(lights.clone());
+        let lights_buf = storage(
             "raster lights",
-            &at_least_one::<RasterLight>(lights.clone()),
-            false,
-        );
-        let area_buf = storage_buffer(
-            ctx,
+            byte_len(&lights1),
+            bytemuck::cast_slice(&lights1),
+        )?;
+        let area1 = at_least_one::<AreaTriangle>(area.clone());
+        let area_buf = storage(
             "raster area lights",
-            &at_least_one::<AreaTriangle>(area.clone()),
-            false,
-        );
-        let emission = storage_buffer(
-            ctx,
+            byte_len(&area1),
+            bytemuck::cast_slice(&area1),
+        )?;
+        let emission_data = gpu_raster::pack_emission(scene);
+        let emission = storage(
             "raster emission",
-            &gpu_raster::pack_emission(scene),
-            false,
-        );
+            byte_len(&emission_data),
+            bytemuck::cast_slice(&emission_data),
+        )?;
         let shadow_maps = ShadowMaps::new(ctx, &mats_l, settings.shadow_size);
         let frame = uniform_buffer(ctx, "raster frame", &RasterFrame::zeroed_frame());
         let linear_sampler = ctx.device.create_sampler(&wgpu::SamplerDescriptor {
@@ -308,6 +426,7 @@ impl Rasterizer {
                 shadow_sampler: &shadow_sampler,
                 emission: &emission,
                 ibl_curves: &ibl_curves,
+                ltc: &ltc,
             },
         );
         let r = Self {
@@ -317,6 +436,7 @@ impl Rasterizer {
             materials,
             materials_cpu: mats,
             ibl_curves,
+            ltc,
             vertices,
             indices,
             index_count,
@@ -341,10 +461,18 @@ impl Rasterizer {
             )?,
             surface,
             layout,
-            targets: make_targets(ctx, settings.width, settings.height, settings.msaa),
+            targets: make_targets(
+                ctx,
+                settings.width,
+                settings.height,
+                settings.msaa,
+                settings.fxaa,
+            ),
             display: Vec::new(),
             display_layout: display_layout(ctx),
             display_uniform: uniform_buffer(ctx, "raster display", &[0u32; 4]),
+            fxaa_layout: fxaa_layout(ctx),
+            fxaa: None,
             last_frame: Duration::ZERO,
         };
         pop_scope(guard, "uploading the raster scene")?;
@@ -366,6 +494,7 @@ impl Rasterizer {
                 shadow_sampler: &self.shadow_sampler,
                 emission: &self.emission,
                 ibl_curves: &self.ibl_curves,
+                ltc: &self.ltc,
             },
         );
     }
@@ -399,7 +528,7 @@ impl Rasterizer {
         }
         self.settings.width = width;
         self.settings.height = height;
-        self.targets = make_targets(ctx, width, height, self.settings.msaa);
+        self.targets = make_targets(ctx, width, height, self.settings.msaa, self.settings.fxaa);
         Ok(())
     }
 
@@ -433,7 +562,7 @@ impl Rasterizer {
         );
         ctx.queue.write_buffer(
             &self.ibl_curves,
-            (index * std::mem::size_of::<[f32; 33]>()) as u64,
+            (index * std::mem::size_of::<IblCurves>()) as u64,
             bytemuck::cast_slice(&ibl_curve(&g)),
         );
         self.lighting.ensure(ctx, &self.materials_cpu);
@@ -484,7 +613,7 @@ impl Rasterizer {
             cam_pos: cam.position.to_array(),
             light_count: self.light_count,
             area_count: self.area_count,
-            area_subdiv: s.area_subdiv.max(1),
+            pad_area: 0,
             prefilter_levels: self.lighting.prefilter_levels as f32,
             flags,
             background_lod: (pixel / texel).log2().max(0.0),
@@ -501,7 +630,12 @@ impl Rasterizer {
                 .encode(enc, &self.vertices, &self.indices, self.index_count);
             self.shadows_drawn = true;
         }
-        let resolved = self.targets.resolved.create_view(&Default::default());
+        let resolved = self
+            .targets
+            .aliased
+            .as_ref()
+            .unwrap_or(&self.targets.resolved)
+            .create_view(&Default::default());
         let msaa = self
             .targets
             .color_msaa
@@ -547,6 +681,21 @@ impl Rasterizer {
         }
         pass.set_pipeline(&self.pipelines.background);
         pass.draw(0..3, 0..1);
+        drop(pass);
+        if let Some(aliased) = &self.targets.aliased {
+            let pipeline = self
+                .fxaa
+                .get_or_insert_with(|| fxaa_pipeline(ctx, &self.fxaa_layout));
+            let input = aliased.create_view(&Default::default());
+            let group = bind_group(
+                ctx,
+                "raster fxaa",
+                &self.fxaa_layout,
+                &[wgpu::BindingResource::TextureView(&input)],
+            );
+            let output = self.targets.resolved.create_view(&Default::default());
+            fullscreen_pass(enc, "raster fxaa", &output, pipeline, &group);
+        }
     }
 
     fn display_pipeline(
@@ -618,27 +767,7 @@ impl Rasterizer {
         let start = Instant::now();
         let mut enc = Self::frame_encoder(ctx);
         self.encode_scene(ctx, &mut enc);
-        {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("raster display"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &group, &[]);
-            pass.draw(0..3, 0..1);
-        }
+        fullscreen_pass(&mut enc, "raster display", target, &pipeline, &group);
         self.finish_frame(ctx, enc, start, guard)
     }
 
