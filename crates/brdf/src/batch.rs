@@ -2,8 +2,9 @@
 //! one invocation per element of the same dispatch).
 //!
 //! - [`eval_pdf_batch`] computes `Bxdf::eval_pdf` for every pair (wo[j], wi[j]). Models with a
-//!   lane kernel (Lambert; the rough GGX conductor with Smith correlated masking, visible-normal
-//!   sampling and no energy compensation) run it [`LANES`] pairs at a time: the kernel is the
+//!   lane kernel (Lambert; the rough GGX and Beckmann conductor, dielectric and plastic with
+//!   Smith correlated masking, visible-normal sampling, exact Fresnel where the model has a
+//!   choice and no energy compensation) run it [`LANES`] pairs at a time: the kernel is the
 //!   same generic function the scalar path calls with one `f32` lane, so there is one
 //!   definition of each formula, and since every lane operation is one correctly rounded IEEE
 //!   operation with nothing fused, the batch results are bit-identical to the scalar ones (the
@@ -21,6 +22,7 @@ use crate::dielectric::{DielectricLanes, RoughDielectric};
 use crate::lambert::Lambert;
 use crate::lane::{F32s, LANES, V3};
 use crate::microfacet::{BeckmannNdf, GgxNdf};
+use crate::plastic::{PlasticLanes, RoughPlastic};
 use glam::{Vec2, Vec3};
 use multiversion::multiversion;
 
@@ -327,12 +329,20 @@ batch_fn!(
     |k, a, b| grey(k.eval_pdf(a, b))
 );
 batch_fn!(lambert_batch, Lambert, |l, a, b| l.eval_pdf_lanes(a, b));
+batch_fn!(plastic_ggx_batch, RoughPlastic<GgxNdf>, |k, a, b| k
+    .eval_pdf(a, b));
+batch_fn!(
+    plastic_beckmann_batch,
+    RoughPlastic<BeckmannNdf>,
+    |k, a, b| k.eval_pdf(a, b)
+);
 
 /// Which lane kernel, if any, a BSDF runs in a batch.
 enum Kernel<'a> {
     Conductor(&'a ConductorLanes),
     Dielectric(DielectricLanes),
     Lambert(&'a Lambert),
+    Plastic(&'a PlasticLanes),
     Scalar,
 }
 
@@ -343,6 +353,7 @@ fn kernel_of(bsdf: &Bsdf) -> Kernel<'_> {
             c.lanes.as_ref().map_or(Kernel::Scalar, Kernel::Conductor)
         }
         Bsdf::Dielectric(d) => DielectricLanes::new(d).map_or(Kernel::Scalar, Kernel::Dielectric),
+        Bsdf::Plastic(p) => p.lanes.as_ref().map_or(Kernel::Scalar, Kernel::Plastic),
         _ => Kernel::Scalar,
     }
 }
@@ -380,6 +391,8 @@ fn eval_pdf_unchecked(bsdf: &Bsdf, wo: Dirs, wi: Dirs, out: &mut EvalPdfOut) {
             dielectric_beckmann_batch(&k, wo, wi, out)
         }
         Kernel::Lambert(l) => lambert_batch(l, wo, wi, out),
+        Kernel::Plastic(PlasticLanes::Ggx(k)) => plastic_ggx_batch(k, wo, wi, out),
+        Kernel::Plastic(PlasticLanes::Beckmann(k)) => plastic_beckmann_batch(k, wo, wi, out),
         Kernel::Scalar => {
             for j in 0..wo.len() {
                 let (f, p) = bsdf.eval_pdf(wo.get(j), wi.get(j));

@@ -20,7 +20,7 @@ use crate::fresnel::{
 };
 use crate::lane::{Lane, V3};
 use crate::masking::Masking;
-use crate::microfacet::{BeckmannNdf, GgxNdf, LaneNdf, Microfacet, NdfLanes};
+use crate::microfacet::{BeckmannNdf, GgxNdf, LaneNdf, Microfacet, NdfLanes, reflection_lanes};
 use crate::multiscatter::{EnergyCurve, fresnel_average, multiscatter_eval};
 use crate::reflection::{reflection_dg, reflection_pdf_m, reflection_sample};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
@@ -207,28 +207,10 @@ impl<N: LaneNdf> RoughConductor<N> {
     /// 0 where wo·h ≤ 0.
     #[inline(always)]
     pub fn eval_pdf<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (V3<L>, L) {
-        let zero = L::splat(0.0);
-        let co = wo.z.abs();
-        let ci = wi.z.abs();
-        let h = V3::new(wo.x + wi.x, wo.y + wi.y, co + ci);
-        let len2 = h.dot(h);
-        let oh = wo.x * h.x + wo.y * h.y + co * h.z;
-        // f needs both directions on one side (then h_z > 0, so |h|² > 0); the pdf also needs
-        // a front-facing facet, wo·h > 0 (it is 1 + wo·wi ≥ 0 for unit vectors).
-        let valid = (wo.z * wi.z).gt(zero);
-        let valid_pdf = valid & oh.gt(zero);
-        let d = self.ndf.d(h, len2);
-        let (vd, pd) = self
-            .ndf
-            .vis_pdf_den(V3::new(wo.x, wo.y, co), V3::new(wi.x, wi.y, ci));
-        let dv = d / vd;
-        let pdf = d / pd;
-        let fr = self.fresnel.eval(oh / len2.sqrt());
+        let (valid, dv, pdf, cos) = reflection_lanes(&self.ndf, wo, wi);
+        let fr = self.fresnel.eval(cos);
         let f = V3::new(fr.x * dv, fr.y * dv, fr.z * dv);
-        (
-            V3::select(valid, f, V3::splat([0.0; 3])),
-            L::select(valid_pdf, pdf, zero),
-        )
+        (V3::select(valid, f, V3::splat([0.0; 3])), pdf)
     }
 }
 

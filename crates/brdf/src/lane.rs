@@ -48,6 +48,9 @@ pub trait Lane:
     fn pow2i(self) -> Self;
     /// Per lane: `a` where `m` is set, else `b`.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// Per lane `t[i]` for an integer-valued `self` = i (clamped to [0, N − 1] first, NaN to 0;
+    /// the index is read from the exponent-free bits of i + 2²³, so no float → int conversion).
+    fn lookup<const N: usize>(self, t: &[f32; N]) -> Self;
 
     /// Clamped to [lo, hi] (`max` first, so NaN maps to `lo`).
     #[inline(always)]
@@ -106,6 +109,31 @@ impl Lane for f32 {
     fn select(m: bool, a: Self, b: Self) -> Self {
         if m { a } else { b }
     }
+    #[inline(always)]
+    fn lookup<const N: usize>(self, t: &[f32; N]) -> Self {
+        lookup_one(self, t)
+    }
+}
+
+/// 2²³: for 0 ≤ x < 2²³, x + 2²³ lies in [2²³, 2²⁴) where the f32 spacing is 1.
+const TWO23: f32 = 8_388_608.0;
+
+/// `t[i]` for an integer-valued `i`, clamped to [0, N − 1] (NaN maps to 0, see [`Lane::clamp`]).
+#[inline(always)]
+fn lookup_one<const N: usize>(i: f32, t: &[f32; N]) -> f32 {
+    let c = if i > 0.0 { i } else { 0.0 };
+    let c = if c < (N - 1) as f32 { c } else { (N - 1) as f32 };
+    let k = ((c + TWO23).to_bits() & 0x007f_ffff) as usize;
+    t[k.min(N - 1)]
+}
+
+/// ⌊x⌋ for 0 ≤ x < 2²³, exact: x + 2²³ − 2²³ rounds x to the nearest integer r (the spacing
+/// there is 1), and ⌊x⌋ = r − 1 where r > x. Only +, −, compare and select, so it runs on
+/// lanes; negative or NaN x gives a value ≤ 0 or NaN (callers clamp).
+#[inline(always)]
+pub fn floor_nonneg<L: Lane>(x: L) -> L {
+    let r = (x + L::splat(TWO23)) - L::splat(TWO23);
+    L::select(r.gt(x), r - L::splat(1.0), r)
 }
 
 /// 2ⁿ from the exponent bits (n integer-valued, clamped to [−126, 127]; NaN maps to −126):
@@ -228,6 +256,10 @@ impl Lane for F32s {
         F32s(self.0.map(pow2i_one))
     }
     #[inline(always)]
+    fn lookup<const N: usize>(self, t: &[f32; N]) -> Self {
+        F32s(self.0.map(|i| lookup_one(i, t)))
+    }
+    #[inline(always)]
     fn select(m: Mask32, a: Self, b: Self) -> Self {
         F32s(std::array::from_fn(|i| {
             f32::from_bits((m.0[i] & a.0[i].to_bits()) | (!m.0[i] & b.0[i].to_bits()))
@@ -291,6 +323,23 @@ mod tests {
             assert_eq!(s.0[i], want);
             assert_eq!(a.min(b).0[i], a.0[i].min(b.0[i]));
             assert_eq!(a.abs().0[i], a.0[i].abs());
+        }
+    }
+
+    #[test]
+    fn floor_and_lookup() {
+        // Exact by construction (see `floor_nonneg`): compare with f32::floor on integers, the
+        // values just below them, halves (ties of the shifter's rounding) and a large value.
+        for x in [0.0_f32, 0.49, 0.5, 1.0, 1.5, 2.5, 30.999_998, 31.0, 8_388_607.5] {
+            assert_eq!(floor_nonneg(x), x.floor(), "x {x}");
+            assert_eq!(floor_nonneg(F32s::splat(x)).0[5], x.floor(), "x {x}");
+        }
+        let t: [f32; 4] = [10.0, 11.0, 12.0, 13.0];
+        let i = F32s([-1.0, 0.0, 1.0, 2.0, 3.0, 4.0, f32::NAN, 2.0]);
+        let want = [10.0, 10.0, 11.0, 12.0, 13.0, 13.0, 10.0, 12.0];
+        assert_eq!(i.lookup(&t).0, want);
+        for (k, w) in want.iter().enumerate() {
+            assert_eq!(i.0[k].lookup(&t), *w);
         }
     }
 }

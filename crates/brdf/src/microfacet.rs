@@ -360,6 +360,36 @@ impl LaneNdf for BeckmannNdf {
     }
 }
 
+/// The shared part of the fused microfacet *reflection* kernels (conductor, plastic coat):
+/// for a pair mirrored to the upper hemisphere (x, y unchanged, c_o = |cos θo|,
+/// c_i = |cos θi|), h = wo + wi unnormalised, and (Vd, Pd) of [`LaneNdf::vis_pdf_den`]:
+///
+/// ```text
+/// D/Vd = D G2/(4 c_o c_i),   pdf = D/Pd = D G1(wo)/(4 c_o),   cos = wo·h/|h|
+/// ```
+///
+/// (Walter et al. 2007 eqs. 14 and 20; Heitz 2018 eq. 3 for the visible-normal pdf, where the
+/// |wo·m| of D_wo cancels the Jacobian 1/(4 wo·m)). Returns (valid, D/Vd, pdf, cos): `valid`
+/// is "both directions on one side" (then h_z > 0, so |h|² > 0); the pdf is already 0 where
+/// that fails or the facet is back-facing (wo·h ≤ 0; it is 1 + wo·wi ≥ 0 for unit vectors).
+/// The caller multiplies D/Vd by its Fresnel term at `cos` and selects on `valid`.
+#[inline(always)]
+pub fn reflection_lanes<L: Lane, N: LaneNdf>(ndf: &N, wo: V3<L>, wi: V3<L>) -> (L::Mask, L, L, L) {
+    let zero = L::splat(0.0);
+    let co = wo.z.abs();
+    let ci = wi.z.abs();
+    let h = V3::new(wo.x + wi.x, wo.y + wi.y, co + ci);
+    let len2 = h.dot(h);
+    let oh = wo.x * h.x + wo.y * h.y + co * h.z;
+    let valid = (wo.z * wi.z).gt(zero);
+    let valid_pdf = valid & oh.gt(zero);
+    let d = ndf.d(h, len2);
+    let (vd, pd) = ndf.vis_pdf_den(V3::new(wo.x, wo.y, co), V3::new(wi.x, wi.y, ci));
+    let dv = d / vd;
+    let pdf = d / pd;
+    (valid, dv, L::select(valid_pdf, pdf, zero), oh / len2.sqrt())
+}
+
 /// The lane form of a distribution, when it has one.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum NdfLanes {

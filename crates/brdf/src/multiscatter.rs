@@ -21,6 +21,7 @@
 //! α = √(αx αy).
 
 use crate::frame::reflect;
+use crate::lane::{Lane, floor_nonneg};
 use crate::masking::{Masking, g2};
 use crate::microfacet::{DistributionKind, LambdaMode, Microfacet};
 use glam::{Vec2, Vec3};
@@ -66,13 +67,22 @@ impl EnergyCurve {
         x * x
     }
 
-    /// E(μ) by linear interpolation in √μ between nodes (μ clamped to [0, 1]).
+    /// E(μ) by linear interpolation in √μ between nodes (μ clamped to [0, 1], NaN to 0).
     #[inline]
     pub fn eval(&self, mu: f32) -> f32 {
-        let x = mu.clamp(0.0, 1.0).sqrt() * (ENERGY_NODES - 1) as f32;
-        let i = (x as usize).min(ENERGY_NODES - 2);
-        let t = x - i as f32;
-        self.e[i] * (1.0 - t) + self.e[i + 1] * t
+        self.eval_lanes(mu)
+    }
+
+    /// [`Self::eval`] on lanes (the one definition): x = √μ · (N − 1), i = min(⌊x⌋, N − 2),
+    /// E = e[i] (1 − t) + e[i + 1] t with t = x − i.
+    #[inline(always)]
+    pub fn eval_lanes<L: Lane>(&self, mu: L) -> L {
+        let x = mu.clamp(0.0, 1.0).sqrt() * L::splat((ENERGY_NODES - 1) as f32);
+        let i = floor_nonneg(x).min(L::splat((ENERGY_NODES - 2) as f32));
+        let t = x - i;
+        let e0 = i.lookup(&self.e);
+        let e1 = (i + L::splat(1.0)).lookup(&self.e);
+        e0 * (L::splat(1.0) - t) + e1 * t
     }
 }
 

@@ -23,9 +23,10 @@
 //! ρ, else the cosine-weighted hemisphere; the pdf is the mixture.
 
 use crate::bsdf::{FLAG_DELTA, FLAG_REFLECTION, Sample, UpperBxdf};
-use crate::fresnel::{FresnelMode, fresnel_dielectric_mode};
+use crate::fresnel::{FresnelMode, fresnel_dielectric, fresnel_dielectric_mode};
+use crate::lane::{Lane, V3};
 use crate::masking::Masking;
-use crate::microfacet::Microfacet;
+use crate::microfacet::{BeckmannNdf, GgxNdf, LaneNdf, Microfacet, NdfLanes, reflection_lanes};
 use crate::multiscatter::{ENERGY_NODES, EnergyCurve, lobe_albedo};
 use crate::reflection::{reflection_dg, reflection_pdf, reflection_sample};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
@@ -43,6 +44,114 @@ pub struct Plastic {
     pub reflectance: Vec3,
     /// E(μ) of the coating reflection and its average.
     pub curve: EnergyCurve,
+    /// The fused lane kernel (rough GGX or Beckmann coat, exact Fresnel, Smith correlated
+    /// masking, visible-normal sampling), derived from the fields above by [`Plastic::new`].
+    pub lanes: Option<PlasticLanes>,
+}
+
+/// Probability of sampling the coating at coat albedo `e` = E(μo) for the mean base albedo
+/// `rho_mean`: e / (e + (1 − e) ρ̄), 1 where both vanish (lanes; scalar and batch paths).
+#[inline(always)]
+fn spec_prob_lanes<L: Lane>(e: L, rho_mean: f32) -> L {
+    let d = (L::splat(1.0) - e) * L::splat(rho_mean);
+    let s = e + d;
+    L::select(s.gt(L::splat(0.0)), e / s, L::splat(1.0))
+}
+
+/// The fused eval + pdf kernel of a rough plastic (the module's formulas) for a coat
+/// distribution `N` ([`GgxNdf`] or [`BeckmannNdf`]) with exact Fresnel: one definition for the
+/// scalar path (`f32`) and the batch path (`F32s`). Per-material constants: the diffuse
+/// factor q = ρ / (π η² (1 − ρ (1 − T_int))) per channel and the mean ρ̄.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoughPlastic<N> {
+    pub ndf: N,
+    pub eta: f32,
+    pub curve: EnergyCurve,
+    pub diffuse: [f32; 3],
+    pub rho_mean: f32,
+}
+
+impl<N: LaneNdf> RoughPlastic<N> {
+    /// Fused f and pdf, two-sided (each pair mirrored to the upper hemisphere):
+    ///
+    /// ```text
+    /// f   = F(wo·m) D/Vd + q (1 − E(c_o)) (1 − E(c_i))
+    /// pdf = P D/Pd + (1 − P) c_i/π,   P = E(c_o) / (E(c_o) + (1 − E(c_o)) ρ̄)
+    /// ```
+    ///
+    /// with D/Vd, D/Pd and m = h/|h| from [`reflection_lanes`]; both 0 for pairs on opposite
+    /// sides or on the horizon, the coat's pdf term also where wo·h ≤ 0.
+    #[inline(always)]
+    pub fn eval_pdf<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (V3<L>, L) {
+        let zero = L::splat(0.0);
+        let one = L::splat(1.0);
+        let (valid, dv, pdf_spec, cos) = reflection_lanes(&self.ndf, wo, wi);
+        let spec = fresnel_dielectric(cos, self.eta) * dv;
+        let (co, ci) = (wo.z.abs(), wi.z.abs());
+        let eo = self.curve.eval_lanes(co);
+        let k = (one - eo) * (one - self.curve.eval_lanes(ci));
+        let q = self.diffuse;
+        let f = V3::new(
+            spec + L::splat(q[0]) * k,
+            spec + L::splat(q[1]) * k,
+            spec + L::splat(q[2]) * k,
+        );
+        let ps = spec_prob_lanes(eo, self.rho_mean);
+        let pdf = ps * pdf_spec + (one - ps) * (ci * L::splat(FRAC_1_PI));
+        (
+            V3::select(valid, f, V3::splat([0.0; 3])),
+            L::select(valid, pdf, zero),
+        )
+    }
+}
+
+/// The lane kernel of a plastic, when it has one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PlasticLanes {
+    Ggx(RoughPlastic<GgxNdf>),
+    Beckmann(RoughPlastic<BeckmannNdf>),
+}
+
+impl PlasticLanes {
+    /// The kernel of a rough plastic with exact Fresnel, Smith correlated masking and a coat
+    /// distribution with a lane form ([`Microfacet::lanes`]).
+    fn new(p: &Plastic) -> Option<Self> {
+        if p.masking != Masking::SmithCorrelated || p.fresnel != FresnelMode::Exact {
+            return None;
+        }
+        let eta2 = p.eta * p.eta;
+        let t_int = (1.0 - p.curve.e_avg) / eta2;
+        let rho = p.reflectance;
+        let q = rho * (FRAC_1_PI / eta2) / (Vec3::ONE - rho * (1.0 - t_int));
+        let (eta, curve, diffuse, rho_mean) = (p.eta, p.curve, q.to_array(), p.rho_mean());
+        Some(match p.mf.lanes()? {
+            NdfLanes::Ggx(ndf) => PlasticLanes::Ggx(RoughPlastic {
+                ndf,
+                eta,
+                curve,
+                diffuse,
+                rho_mean,
+            }),
+            NdfLanes::Beckmann(ndf) => PlasticLanes::Beckmann(RoughPlastic {
+                ndf,
+                eta,
+                curve,
+                diffuse,
+                rho_mean,
+            }),
+        })
+    }
+
+    /// The kernel on one lane.
+    #[inline]
+    pub fn eval_pdf(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        let (wo, wi) = (V3::from_vec3(wo), V3::from_vec3(wi));
+        let (f, p) = match self {
+            PlasticLanes::Ggx(k) => k.eval_pdf(wo, wi),
+            PlasticLanes::Beckmann(k) => k.eval_pdf(wo, wi),
+        };
+        (f.to_vec3(), p)
+    }
 }
 
 impl Plastic {
@@ -61,6 +170,7 @@ impl Plastic {
             eta,
             reflectance,
             curve: EnergyCurve::ONE,
+            lanes: None,
         };
         let mut e = [0.0; ENERGY_NODES];
         for (j, ej) in e.iter_mut().enumerate() {
@@ -79,7 +189,14 @@ impl Plastic {
             p.curve.e_avg =
                 crate::multiscatter::fresnel_average(|c| Vec3::splat(p.fresnel_at(c))).x;
         }
+        p.lanes = PlasticLanes::new(&p);
         p
+    }
+
+    /// The mean base albedo ρ̄ (the lobe choice weighs the diffuse lobe by it).
+    #[inline]
+    fn rho_mean(&self) -> f32 {
+        self.reflectance.element_sum() / 3.0
     }
 
     /// E(μ), the coating's reflection albedo: exactly F(μ) for a smooth coat (the 32-node
@@ -121,9 +238,7 @@ impl Plastic {
     /// Probability of sampling the coating at μo.
     #[inline]
     fn spec_prob(&self, mu_o: f32) -> f32 {
-        let e = self.coat_albedo(mu_o);
-        let d = (1.0 - e) * self.reflectance.element_sum() / 3.0;
-        if e + d > 0.0 { e / (e + d) } else { 1.0 }
+        spec_prob_lanes(self.coat_albedo(mu_o), self.rho_mean())
     }
 
     /// The mixture's pdf for upper-hemisphere directions.
@@ -140,6 +255,9 @@ impl Plastic {
 
 impl UpperBxdf for Plastic {
     fn eval_upper(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        if let Some(k) = &self.lanes {
+            return k.eval_pdf(wo, wi).0;
+        }
         let spec = if self.mf.effectively_smooth() {
             0.0
         } else {
@@ -169,6 +287,10 @@ impl UpperBxdf for Plastic {
         if wi.z <= 0.0 {
             return None;
         }
+        if let Some(k) = &self.lanes {
+            let (f, pdf) = k.eval_pdf(wo_up, wi);
+            return Sample::new(wi, f, pdf, FLAG_REFLECTION);
+        }
         let spec = if self.mf.effectively_smooth() {
             0.0
         } else {
@@ -179,7 +301,18 @@ impl UpperBxdf for Plastic {
     }
 
     fn pdf_upper(&self, wo: Vec3, wi: Vec3) -> f32 {
-        self.pdf_lobes(wo, wi)
+        match &self.lanes {
+            Some(k) => k.eval_pdf(wo, wi).1,
+            None => self.pdf_lobes(wo, wi),
+        }
+    }
+
+    #[inline]
+    fn eval_pdf_upper(&self, wo: Vec3, wi: Vec3) -> (Vec3, f32) {
+        match &self.lanes {
+            Some(k) => k.eval_pdf(wo, wi),
+            None => (self.eval_upper(wo, wi), self.pdf_lobes(wo, wi)),
+        }
     }
 }
 

@@ -17,7 +17,9 @@ use specula_brdf::bench::MODELS;
 use specula_brdf::{Bsdf, Bxdf, MaterialDesc};
 
 /// Extra cases for the lane kernels: anisotropic, tiny α (clamped to MIN_ALPHA on one axis),
-/// F = 1, IORs at the bottom of the schema range and η = 1 + 0i, and a smooth lobe (zeros).
+/// F = 1, IORs at the bottom of the schema range and η = 1 + 0i, a smooth lobe (zeros), and
+/// plastics (Beckmann coat with coloured base, anisotropic coat over ρ = 0, a Schlick coat that
+/// has no lane kernel).
 const EXTRA: &[&str] = &[
     r#"{"bsdf":"conductor","alpha":[0.05,0.6],"metal":"Cu"}"#,
     r#"{"bsdf":"conductor","alpha":[0.002,0.0],"metal":"Ag"}"#,
@@ -29,6 +31,9 @@ const EXTRA: &[&str] = &[
     r#"{"bsdf":"dielectric","alpha":[0.05,0.5],"int_ior":1.33}"#,
     r#"{"bsdf":"dielectric","distribution":"beckmann","alpha":0.002,"int_ior":1.0,"ext_ior":1.5}"#,
     r#"{"bsdf":"dielectric","alpha":0.4,"int_ior":1.0001}"#,
+    r#"{"bsdf":"plastic","distribution":"beckmann","alpha":0.5,"reflectance":[0.1,0.6,1.0]}"#,
+    r#"{"bsdf":"plastic","alpha":[0.02,0.7],"reflectance":0.0,"int_ior":1.9}"#,
+    r#"{"bsdf":"plastic","alpha":0.3,"reflectance":0.5,"fresnel":"schlick"}"#,
 ];
 
 fn bsdfs() -> Vec<(String, Bsdf)> {
@@ -76,7 +81,7 @@ fn pairs() -> (DirBuf, DirBuf) {
 #[test]
 fn eval_pdf_batch_equals_scalar_bit_for_bit() {
     let all = bsdfs();
-    assert!(all.iter().filter(|(_, b)| has_lane_kernel(b)).count() >= 14);
+    assert!(all.iter().filter(|(_, b)| has_lane_kernel(b)).count() >= 16);
     let (wo, wi) = pairs();
     let n = wo.len();
     for (name, b) in &all {
