@@ -23,6 +23,12 @@
 #import brdf/dielectric
 #import brdf/plastic
 
+// f(wo, wi) and the pdf of sampling wi, together (Rust Bsdf::eval_pdf).
+struct BsdfEval {
+    f: vec3<f32>,
+    pdf: f32,
+}
+
 // BSDF kinds (Rust BsdfKind, #[repr(u32)]).
 const KIND_DIFFUSE: u32 = 0u;
 const KIND_OREN_NAYAR: u32 = 1u;
@@ -147,6 +153,16 @@ fn two_sided_pdf_upper(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     return p;
 }
 
+// f and pdf of a two-sided kind at an upper-hemisphere pair, together: the conductor runs its
+// fused kernel once (conductor_eval_pdf_upper), the other kinds their eval and pdf.
+fn two_sided_eval_pdf_upper(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> BsdfEval {
+    if has_kind(KIND_CONDUCTOR) && mat.kind == KIND_CONDUCTOR {
+        let e = conductor_eval_pdf_upper(material_conductor(mat), wo, wi);
+        return BsdfEval(e.xyz, e.w);
+    }
+    return BsdfEval(two_sided_eval_upper(mat, wo, wi), two_sided_pdf_upper(mat, wo, wi));
+}
+
 // A sample of a two-sided kind for an upper-hemisphere wo.
 fn two_sided_sample_upper(mat: GpuMaterial, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
     var s = sample_none();
@@ -215,12 +231,6 @@ fn bsdf_pdf(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     return 0.0;
 }
 
-// f(wo, wi) and the pdf of sampling wi, together (Rust Bsdf::eval_pdf).
-struct BsdfEval {
-    f: vec3<f32>,
-    pdf: f32,
-}
-
 // bsdf_eval and bsdf_pdf at one direction pair, the mirroring and the dispatch done once.
 fn bsdf_eval_pdf(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> BsdfEval {
     if is_dielectric(mat) {
@@ -229,7 +239,7 @@ fn bsdf_eval_pdf(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> BsdfEval {
     }
     let up = to_upper(wo, wi);
     if is_two_sided(mat) && up.valid {
-        return BsdfEval(two_sided_eval_upper(mat, up.wo, up.wi), two_sided_pdf_upper(mat, up.wo, up.wi));
+        return two_sided_eval_pdf_upper(mat, up.wo, up.wi);
     }
     return BsdfEval(vec3<f32>(0.0), 0.0);
 }

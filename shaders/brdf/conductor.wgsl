@@ -8,6 +8,7 @@
 
 #import brdf/frame
 #import brdf/fresnel
+#import brdf/masking
 #import brdf/microfacet
 #import brdf/multiscatter
 #import brdf/reflection
@@ -59,35 +60,82 @@ fn conductor_ms_prob(b: Conductor, mu_o: f32) -> f32 {
     return 0.0;
 }
 
-// The rough lobes (specular + compensation) for upper-hemisphere directions.
-fn conductor_eval_lobes(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+// F at cosine c in the fused kernel's form (Rust `FresnelConsts::eval`): the exact F in real
+// arithmetic (fresnel_conductor_real), Schlick, or 1.
+fn conductor_fresnel_fused(cf: ConductorFresnel, c: f32) -> vec3<f32> {
+    switch cf.mode {
+        case FRESNEL_EXACT: {
+            let r = conductor_fresnel_consts(cf.eta.x, cf.k.x);
+            let g = conductor_fresnel_consts(cf.eta.y, cf.k.y);
+            let b = conductor_fresnel_consts(cf.eta.z, cf.k.z);
+            return vec3<f32>(
+                fresnel_conductor_real(c, r.x, r.y),
+                fresnel_conductor_real(c, g.x, g.y),
+                fresnel_conductor_real(c, b.x, b.y),
+            );
+        }
+        case FRESNEL_SCHLICK: {
+            let m = clamp(1.0 - abs(c), 0.0, 1.0);
+            let m2 = m * m;
+            let w = m2 * m2 * m;
+            return cf.f0 + (vec3<f32>(1.0) - cf.f0) * w;
+        }
+        default: {
+            return vec3<f32>(1.0);
+        }
+    }
+}
+
+// Does the conductor's specular lobe run the fused kernel (Rust `ConductorLanes::new` is Some)?
+fn conductor_has_fused(b: Conductor) -> bool {
+    return b.masking == MASKING_SMITH_CORRELATED && microfacet_has_fused(b.mf);
+}
+
+// f (xyz) and pdf (w) of the specular lobe, fused where the conductor has the kernel (twin of
+// Rust `RoughConductor::eval_pdf`: f = F(wo·m) D/Vd, pdf = D/Pd, see reflection_fused), else
+// reflection_dg with the exact complex F and reflection_pdf.
+fn conductor_spec_eval_pdf(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> vec4<f32> {
+    if conductor_has_fused(b) {
+        let r = reflection_fused(b.mf, wo, wi);
+        if !r.valid {
+            return vec4<f32>(0.0);
+        }
+        return vec4<f32>(conductor_fresnel_fused(b.fresnel, r.cos_om) * r.dv, r.pdf);
+    }
     let r = reflection_dg(b.mf, b.masking, wo, wi);
     if !r.valid {
-        return vec3<f32>(0.0);
+        return vec4<f32>(0.0);
     }
-    var f = conductor_fresnel_eval(b.fresnel, dot3(wo, r.m)) * r.value;
-    if b.ms.enabled {
-        f += multiscatter_eval(b.ms.curve, b.ms.fms, wo.z, wi.z);
-    }
-    return f;
+    let f = conductor_fresnel_eval(b.fresnel, dot3(wo, r.m)) * r.value;
+    return vec4<f32>(f, reflection_pdf(b.mf, wo, wi));
 }
 
-// The rough lobes' pdf for upper-hemisphere directions.
-fn conductor_pdf_lobes(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
+// f (xyz) and pdf (w) of the rough lobes (specular + compensation) for upper-hemisphere
+// directions, computed together (Rust `Conductor::lobes_eval_pdf`).
+fn conductor_lobes_eval_pdf(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> vec4<f32> {
+    let s = conductor_spec_eval_pdf(b, wo, wi);
+    if !b.ms.enabled {
+        return s;
+    }
+    let f = s.xyz + multiscatter_eval(b.ms.curve, b.ms.fms, wo.z, wi.z);
     let p = conductor_ms_prob(b, wo.z);
-    let spec = reflection_pdf(b.mf, wo, wi);
+    var pdf = s.w;
     if p > 0.0 {
-        return (1.0 - p) * spec + p * cosine_hemisphere_pdf(wi.z);
+        pdf = (1.0 - p) * s.w + p * cosine_hemisphere_pdf(wi.z);
     }
-    return spec;
+    return vec4<f32>(f, pdf);
 }
 
-// Upper-hemisphere forms; bsdf.wgsl makes them two-sided (Rust UpperBxdf).
-fn conductor_eval_upper(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+// Upper-hemisphere forms; bsdf.wgsl makes them two-sided (Rust UpperBxdf). f (xyz), pdf (w).
+fn conductor_eval_pdf_upper(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> vec4<f32> {
     if microfacet_effectively_smooth(b.mf) {
-        return vec3<f32>(0.0);
+        return vec4<f32>(0.0);
     }
-    return conductor_eval_lobes(b, wo, wi);
+    return conductor_lobes_eval_pdf(b, wo, wi);
+}
+
+fn conductor_eval_upper(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
+    return conductor_eval_pdf_upper(b, wo, wi).xyz;
 }
 
 fn conductor_sample_upper(b: Conductor, wo_up: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
@@ -110,14 +158,10 @@ fn conductor_sample_upper(b: Conductor, wo_up: vec3<f32>, uc: f32, u: vec2<f32>)
     if wi.z <= 0.0 {
         return sample_none();
     }
-    let f = conductor_eval_lobes(b, wo_up, wi);
-    let pdf = conductor_pdf_lobes(b, wo_up, wi);
-    return sample_new(wi, f, pdf, FLAG_REFLECTION);
+    let e = conductor_lobes_eval_pdf(b, wo_up, wi);
+    return sample_new(wi, e.xyz, e.w, FLAG_REFLECTION);
 }
 
 fn conductor_pdf_upper(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
-    if microfacet_effectively_smooth(b.mf) {
-        return 0.0;
-    }
-    return conductor_pdf_lobes(b, wo, wi);
+    return conductor_eval_pdf_upper(b, wo, wi).w;
 }

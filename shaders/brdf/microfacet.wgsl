@@ -65,6 +65,99 @@ fn ggx_d_h(inv_ax: f32, inv_ay: f32, d_norm: f32, h: vec3<f32>, len2: f32) -> f3
     return d_norm * r * r;
 }
 
+// Beckmann D(m) for m = h/|h| from the unnormalised h and len2 = |h|² (Walter et al. 2007
+// eq. 25 in h): e = ((hx/αx)² + (hy/αy)²)/hz², r = |h|²/hz², D = d_norm exp(−e) r²; 0 where
+// hz = 0 or r overflows. Twin of Rust `beckmann_d_h`.
+fn beckmann_d_h(inv_ax: f32, inv_ay: f32, d_norm: f32, h: vec3<f32>, len2: f32) -> f32 {
+    let sx = h.x * inv_ax;
+    let sy = h.y * inv_ay;
+    let z2 = h.z * h.z;
+    if !(z2 > 0.0) {
+        return 0.0;
+    }
+    let e = (sx * sx + sy * sy) / z2;
+    let r = len2 / z2;
+    if !(r < f32_infinity()) {
+        return 0.0;
+    }
+    return d_norm * (exp(-e) * r) * r;
+}
+
+// ℓ(ω) = √(αx²ωx² + αy²ωy² + ωz²): the GGX Smith terms in product form (Heitz 2014 eq. 86),
+// G1 = 2|ωz|/(|ωz| + ℓ), G2/(4 cos θo cos θi) = 1/(2(ℓo |cos θi| + ℓi |cos θo|)).
+// Twin of Rust `ggx_lambda_len`.
+fn ggx_lambda_len(ax2: f32, ay2: f32, w: vec3<f32>) -> f32 {
+    return sqrt(ax2 * w.x * w.x + ay2 * w.y * w.y + w.z * w.z);
+}
+
+// Does the distribution have the fused form (Rust `Microfacet::lanes` is Some): a rough lobe
+// sampling visible normals, GGX or Beckmann with the exact Λ.
+fn microfacet_has_fused(mf: Microfacet) -> bool {
+    if mf.sampling != SAMPLING_VISIBLE || microfacet_effectively_smooth(mf) {
+        return false;
+    }
+    return mf.kind == DIST_GGX || (mf.kind == DIST_BECKMANN && mf.lambda_mode == LAMBDA_EXACT);
+}
+
+// D(h/|h|) from h and |h|² for a distribution with the fused form (Rust `LaneNdf::d`).
+fn microfacet_d_h(mf: Microfacet, h: vec3<f32>, len2: f32) -> f32 {
+    let ax = mf.alpha_x;
+    let ay = mf.alpha_y;
+    let d_norm = FRAC_1_PI / (ax * ay);
+    if mf.kind == DIST_GGX {
+        return ggx_d_h(1.0 / ax, 1.0 / ay, d_norm, h, len2);
+    }
+    return beckmann_d_h(1.0 / ax, 1.0 / ay, d_norm, h, len2);
+}
+
+// (Vd, Pd) with 1/Vd = G2(wo, wi)/(4 c_o c_i) and 1/Pd = G1(wo)/(4 c_o), for wo, wi with
+// z = c_o, c_i ≥ 0 (Rust `LaneNdf::vis_pdf_den`; Heitz 2014 eqs. 98–99): GGX
+// Vd = 2(ℓo c_i + ℓi c_o), Pd = 2(c_o + ℓo); Beckmann Vd = 4 c_o c_i (1 + Λo + Λi),
+// Pd = 4 c_o (1 + Λo).
+fn microfacet_vis_pdf_den(mf: Microfacet, wo: vec3<f32>, wi: vec3<f32>) -> vec2<f32> {
+    let ax2 = mf.alpha_x * mf.alpha_x;
+    let ay2 = mf.alpha_y * mf.alpha_y;
+    if mf.kind == DIST_GGX {
+        let lo = ggx_lambda_len(ax2, ay2, wo);
+        let li = ggx_lambda_len(ax2, ay2, wi);
+        return vec2<f32>(2.0 * (lo * wi.z + li * wo.z), 2.0 * (wo.z + lo));
+    }
+    let lo = beckmann_lambda(wo.z, ax2 * wo.x * wo.x + ay2 * wo.y * wo.y);
+    let li = beckmann_lambda(wi.z, ax2 * wi.x * wi.x + ay2 * wi.y * wi.y);
+    let four_co = 4.0 * wo.z;
+    return vec2<f32>(four_co * wi.z * (1.0 + lo + li), four_co * (1.0 + lo));
+}
+
+// The fused microfacet reflection core (Rust `reflection_lanes`).
+struct ReflectionFused {
+    // Both directions on one side.
+    valid: bool,
+    // D/Vd = D G2/(4 c_o c_i).
+    dv: f32,
+    // D/Pd = D G1(wo)/(4 c_o), already 0 unless valid and wo·h > 0.
+    pdf: f32,
+    // wo·m, m = h/|h|: the Fresnel cosine.
+    cos_om: f32,
+}
+
+// For a pair mirrored to the upper hemisphere, h = wo + wi unnormalised (Walter et al. 2007
+// eqs. 14 and 20; Heitz 2018 eq. 3 for the visible-normal pdf). `mf` must have the fused form.
+fn reflection_fused(mf: Microfacet, wo: vec3<f32>, wi: vec3<f32>) -> ReflectionFused {
+    let co = abs(wo.z);
+    let ci = abs(wi.z);
+    let h = vec3<f32>(wo.x + wi.x, wo.y + wi.y, co + ci);
+    let len2 = h.x * h.x + h.y * h.y + h.z * h.z;
+    let oh = wo.x * h.x + wo.y * h.y + co * h.z;
+    let valid = wo.z * wi.z > 0.0;
+    if !valid {
+        return ReflectionFused(false, 0.0, 0.0, 0.0);
+    }
+    let d = microfacet_d_h(mf, h, len2);
+    let den = microfacet_vis_pdf_den(mf, vec3<f32>(wo.x, wo.y, co), vec3<f32>(wi.x, wi.y, ci));
+    let pdf = select(0.0, d / den.y, oh > 0.0);
+    return ReflectionFused(true, d / den.x, pdf, oh / sqrt(len2));
+}
+
 // The normal distribution D(m), even in mz.
 fn microfacet_d(mf: Microfacet, m: vec3<f32>) -> f32 {
     let z2 = m.z * m.z;
