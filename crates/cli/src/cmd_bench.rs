@@ -5,9 +5,15 @@
 //! on N threads (`batch::eval_pdf_batch_par`, rayon). The batch is generated once (fixed
 //! seed, directions uniform on the sphere, wi mirrored to wo's side for reflection models so
 //! no evaluation is a trivial zero), the BSDF is built and the outputs allocated before the
-//! clock starts; each figure is the best of 3 runs. `--json` prints one object
+//! clock starts; each figure is the best of 3 runs. With `--gpu` each model is also evaluated on
+//! the GPU adapter (lavapipe here): the fused WGSL `bsdf_eval_pdf` over the same pairs, one
+//! invocation per pair, pipeline specialised for the material; the figure is the fastest of
+//! `--gpu-reps` dispatches of the whole batch, timed by GPU timestamps around the pass where
+//! the device has them, else by the host wall clock from submit to completion (upload and
+//! compilation excluded; see `specula_gpu::bench_brdf`). `--json` prints one object
 //! {"threads": N, "simd": "...", "pairs": n, "models": {"model": {"scalar": .., "batch_1t": ..,
-//! "batch_nt": .., "lanes": bool}}}.
+//! "batch_nt": .., "lanes": bool[, "gpu": ..]}}[, "gpu": {"device": "...", "timing": "...",
+//! "repetitions": r}]}.
 
 use anyhow::Context;
 use glam::Vec3;
@@ -41,6 +47,12 @@ pub struct BrdfArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Also measure the GPU batch figure (the fused WGSL eval+pdf) on the adapter.
+    #[arg(long)]
+    pub gpu: bool,
+    /// Dispatches of the whole batch per model for the GPU figure (the fastest is reported).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub gpu_reps: u32,
 }
 
 fn batch(n: usize, reflection_only: bool) -> Vec<(Vec3, Vec3)> {
@@ -105,13 +117,20 @@ pub fn run(cmd: &BenchCommand) -> anyhow::Result<bool> {
     let (any_o, any_i) = soa(&any);
     let mut out = EvalPdfBuf::zeros(args.pairs);
     let mut models = serde_json::Map::new();
+    let gpu = if args.gpu {
+        Some(specula_gpu::GpuContext::new().context("opening a GPU adapter for --gpu")?)
+    } else {
+        None
+    };
+    let mut gpu_timing = None;
     if !args.json {
         println!(
-            "{:<28} {:>10} {:>12} {:>14}  (SIMD: {})",
+            "{:<28} {:>10} {:>12} {:>14}{}  (SIMD: {})",
             "model",
             "scalar",
             "batch 1 thr",
             format!("batch {threads} thr"),
+            if gpu.is_some() { "        GPU" } else { "" },
             simd_target()
         );
     }
@@ -157,34 +176,65 @@ pub fn run(cmd: &BenchCommand) -> anyhow::Result<bool> {
         });
         batch_err.with_context(|| format!("batch of model {name}"))?;
         let lanes = has_lane_kernel(&bsdf);
+        let gpu_mevals = match &gpu {
+            Some(ctx) => {
+                let mat = specula_brdf::gpu_layout::GpuMaterial::from_bsdf(&bsdf);
+                let r = specula_gpu::bench_brdf::run(ctx, &mat, pairs, args.gpu_reps as usize)
+                    .with_context(|| format!("GPU batch of model {name}"))?;
+                gpu_timing = Some(r.timing);
+                Some(r.mevals)
+            }
+            None => None,
+        };
         if args.json {
-            models.insert(
-                (*name).into(),
-                serde_json::json!({
-                    "scalar": round3(scalar),
-                    "batch_1t": round3(single),
-                    "batch_nt": round3(multi),
-                    "lanes": lanes,
-                }),
-            );
+            let mut m = serde_json::json!({
+                "scalar": round3(scalar),
+                "batch_1t": round3(single),
+                "batch_nt": round3(multi),
+                "lanes": lanes,
+            });
+            if let Some(g) = gpu_mevals {
+                m["gpu"] = serde_json::json!(round3(g));
+            }
+            models.insert((*name).into(), m);
         } else {
             let tag = if lanes { "" } else { " (scalar loop)" };
-            println!("{name:<28} {scalar:>8.2} M {single:>10.2} M {multi:>12.2} M{tag}");
+            let g = gpu_mevals.map_or(String::new(), |g| format!(" {g:>9.2} M"));
+            println!("{name:<28} {scalar:>8.2} M {single:>10.2} M {multi:>12.2} M{g}{tag}");
         }
     }
+    let timing = |t: Option<specula_gpu::buffer::TimingSource>| match t {
+        Some(specula_gpu::buffer::TimingSource::Timestamp) => "GPU timestamps around the pass",
+        _ => "host wall clock, submit to completion",
+    };
     if args.json {
-        let doc = serde_json::json!({
+        let mut doc = serde_json::json!({
             "threads": threads,
             "simd": simd_target(),
             "pairs": args.pairs,
             "models": serde_json::Value::Object(models),
         });
+        if let Some(ctx) = &gpu {
+            doc["gpu"] = serde_json::json!({
+                "device": ctx.describe(),
+                "timing": timing(gpu_timing),
+                "repetitions": args.gpu_reps,
+            });
+        }
         println!("{doc}");
     } else {
         println!(
             "(Mevals/s; one eval = f(wo, wi) and pdf(wo, wi) fused; {} pairs per model)",
             args.pairs
         );
+        if let Some(ctx) = &gpu {
+            println!(
+                "(GPU: {}; fastest of {} dispatches of the whole batch, {})",
+                ctx.describe(),
+                args.gpu_reps,
+                timing(gpu_timing)
+            );
+        }
     }
     Ok(true)
 }

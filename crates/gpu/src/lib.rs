@@ -19,6 +19,7 @@
 //! This crate never re-implements a formula: everything shading-related comes from
 //! `shaders/brdf`, whose CPU twin is `crates/brdf`.
 
+pub mod bench_brdf;
 pub mod buffer;
 pub mod compose;
 pub mod conformance;

@@ -302,5 +302,9 @@ mod tests {
             declared(&crate::kernel::CONFORMANCE_GROUPS),
             reflected(&CONFORMANCE)
         );
+        assert_eq!(
+            declared(&crate::bench_brdf::BENCH_BRDF_GROUPS),
+            reflected(&crate::shader::BENCH_BRDF)
+        );
     }
 }

@@ -231,6 +231,7 @@ mod tests {
         for (shader, entry) in [
             (PATHTRACE, PATHTRACE_ENTRY),
             (CONFORMANCE, CONFORMANCE_ENTRY),
+            (BENCH_BRDF, crate::bench_brdf::BENCH_BRDF_ENTRY),
         ] {
             let module = validate(&shader).unwrap_or_else(|e| panic!("{e}"));
             assert!(module.entry_points.iter().any(|e| e.name == entry));
@@ -264,7 +265,7 @@ mod tests {
                 );
             }
         }
-        assert_eq!(ENTRIES.len(), 5, "a new entry shader gets a line above");
+        assert_eq!(ENTRIES.len(), 6, "a new entry shader gets a line above");
     }
 
     #[test]
