@@ -122,7 +122,11 @@ const TWO23: f32 = 8_388_608.0;
 #[inline(always)]
 fn lookup_one<const N: usize>(i: f32, t: &[f32; N]) -> f32 {
     let c = if i > 0.0 { i } else { 0.0 };
-    let c = if c < (N - 1) as f32 { c } else { (N - 1) as f32 };
+    let c = if c < (N - 1) as f32 {
+        c
+    } else {
+        (N - 1) as f32
+    };
     let k = ((c + TWO23).to_bits() & 0x007f_ffff) as usize;
     t[k.min(N - 1)]
 }
@@ -330,7 +334,17 @@ mod tests {
     fn floor_and_lookup() {
         // Exact by construction (see `floor_nonneg`): compare with f32::floor on integers, the
         // values just below them, halves (ties of the shifter's rounding) and a large value.
-        for x in [0.0_f32, 0.49, 0.5, 1.0, 1.5, 2.5, 30.999_998, 31.0, 8_388_607.5] {
+        for x in [
+            0.0_f32,
+            0.49,
+            0.5,
+            1.0,
+            1.5,
+            2.5,
+            30.999_998,
+            31.0,
+            8_388_607.5,
+        ] {
             assert_eq!(floor_nonneg(x), x.floor(), "x {x}");
             assert_eq!(floor_nonneg(F32s::splat(x)).0[5], x.floor(), "x {x}");
         }
