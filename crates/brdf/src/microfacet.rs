@@ -30,7 +30,9 @@
 
 use crate::frame::{cos_theta, sin2_theta};
 use crate::lane::{Lane, V3};
-use crate::special::{GL16_LN_X, GL16_W, erf_inv, erf_inv_1p, erfc, exp, expm1};
+use crate::special::{
+    GL16_LN_X, GL16_W, erf_inv, erf_inv_1p, erfc, erfc_small_nonneg, exp, exp_in_range, expm1,
+};
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
@@ -440,7 +442,10 @@ pub fn beckmann_lambda<L: Lane>(c: L, s2: L) -> L {
     let a = c / s2.sqrt();
     let live = s2.gt(zero) & a.le(L::splat(9.0));
     let a = L::select(live, a, L::splat(1.0));
-    let l = L::splat(0.5) * (exp(-a * a) / (a * L::splat(PI.sqrt())) - erfc(a));
+    // a ∈ (0, 9] here (NaN and the dead lanes were replaced by 1), so −a² ∈ [−81, 0) and the
+    // erfc exponent lie in the range of the unchecked forms: the same bits as exp and erfc.
+    let l =
+        L::splat(0.5) * (exp_in_range(-a * a) / (a * L::splat(PI.sqrt())) - erfc_small_nonneg(a));
     L::select(live, l.max(zero), zero)
 }
 

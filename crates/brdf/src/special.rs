@@ -1,6 +1,8 @@
 //! Special functions with stated accuracy, shared by the models. Twin: `shaders/brdf/special.wgsl`.
 //!
 //! - `exp`: Cephes `expf` on lanes (≤ 1 ulp), the one exponential of the lane kernels.
+//!   `exp_in_range` / `erfc_small_nonneg` are the same operations without the range checks, for
+//!   arguments bounded by construction (CPU lanes only: the WGSL twin uses the builtin `exp`).
 //! - `erfc`: Chebyshev fit of Press et al., *Numerical Recipes* (2nd ed., §6.2, `erfcc`),
 //!   fractional error < 1.2·10⁻⁷ everywhere. `erf = 1 − erfc`.
 //! - `erf_inv`: Giles 2010, "Approximating the erfinv function" (GPU Computing Gems Jade,
@@ -90,10 +92,25 @@ pub const GL16_LN_X: [f32; 16] = [
 /// NaN gives NaN.
 #[inline(always)]
 pub fn exp<L: Lane>(x: L) -> L {
-    const LO: f32 = -87.3;
-    const HI: f32 = 88.3;
+    let e = exp_in_range(x.clamp(EXP_LO, EXP_HI));
+    let e = L::select(x.lt(L::splat(EXP_LO)), L::splat(0.0), e);
+    let e = L::select(x.gt(L::splat(EXP_HI)), L::splat(f32::INFINITY), e);
+    // NaN: every compare is false and the clamp maps NaN to LO; give NaN back.
+    L::select(x.ne(x), x, e)
+}
+
+/// Lower end of the range of [`exp_in_range`].
+pub const EXP_LO: f32 = -87.3;
+/// Upper end of the range of [`exp_in_range`].
+pub const EXP_HI: f32 = 88.3;
+
+/// [`exp`] for an argument the caller knows to lie in [[`EXP_LO`], [`EXP_HI`]] (not NaN): the
+/// same operations without the range clamp and the three selects, so the same bits there
+/// (outside that range the result is meaningless). For the lane kernels whose arguments are
+/// bounded by construction (Beckmann's Λ: −a² and the erfc exponent for a ∈ [0, 9]).
+#[inline(always)]
+pub fn exp_in_range<L: Lane>(xc: L) -> L {
     const SHIFT: f32 = 12_582_912.0; // 1.5·2²³: adding it rounds to an integer.
-    let xc = x.clamp(LO, HI);
     let t = xc * L::splat(std::f32::consts::LOG2_E) + L::splat(SHIFT);
     let n = t - L::splat(SHIFT);
     // ln 2 = C1 + C2 with C1 = 355/512 (9 bits, so n·C1 is exact for |n| ≤ 2¹⁵).
@@ -105,18 +122,29 @@ pub fn exp<L: Lane>(x: L) -> L {
     p = p * r + L::splat(0.166_666_65);
     p = p * r + L::splat(0.5);
     let y = p * (r * r) + r + L::splat(1.0);
-    let e = y * n.pow2i();
-    let e = L::select(x.lt(L::splat(LO)), L::splat(0.0), e);
-    let e = L::select(x.gt(L::splat(HI)), L::splat(f32::INFINITY), e);
-    // NaN: every compare is false and the clamp maps NaN to LO; give NaN back.
-    L::select(x.ne(x), x, e)
+    y * n.pow2i()
 }
 
 /// Complementary error function (Numerical Recipes `erfcc`, fractional error < 1.2e-7), on
 /// lanes; the exponential is [`exp`] (≤ 1 ulp, so the fit's bound still dominates).
 #[inline(always)]
 pub fn erfc<L: Lane>(x: L) -> L {
-    let z = x.abs();
+    let ans = erfc_parts(x.abs(), exp);
+    L::select(x.ge(L::splat(0.0)), ans, L::splat(2.0) - ans)
+}
+
+/// erfc(z) for z ∈ [0, 9] (the fit's exponent −z² − 1.27 + … then lies in [−83, 0], inside
+/// [`exp_in_range`]'s range): the same bits as [`erfc`] there, without the range checks of
+/// the exponential and the sign select. For Beckmann's Λ, whose a is bounded so.
+#[inline(always)]
+pub fn erfc_small_nonneg<L: Lane>(z: L) -> L {
+    erfc_parts(z, exp_in_range)
+}
+
+/// The Numerical Recipes fit t·exp(−z² + P(t)), t = 1/(1 + z/2), for z = |x|, with the given
+/// exponential.
+#[inline(always)]
+fn erfc_parts<L: Lane>(z: L, exp: impl Fn(L) -> L) -> L {
     let t = L::splat(1.0) / (L::splat(1.0) + L::splat(0.5) * z);
     let c = |v: f32| L::splat(v);
     let poly = -z * z - c(1.265_512_2)
@@ -128,8 +156,7 @@ pub fn erfc<L: Lane>(x: L) -> L {
                             + t * (c(-1.135_204)
                                 + t * (c(1.488_515_9)
                                     + t * (c(-0.822_152_23) + t * c(0.170_872_77)))))))));
-    let ans = t * exp(poly);
-    L::select(x.ge(L::splat(0.0)), ans, L::splat(2.0) - ans)
+    t * exp(poly)
 }
 
 /// Error function, 1 − erfc(x) (absolute error < 1.2e-7).
@@ -265,6 +292,17 @@ mod tests {
         assert_eq!(exp(88.4_f32), f32::INFINITY);
         assert!(exp(f32::NAN).is_nan());
         assert_eq!(exp(0.0_f32), 1.0);
+    }
+
+    #[test]
+    fn unchecked_forms_give_the_same_bits_in_their_range() {
+        // Their doc's claim: inside the range the checks are identities, so 0 ulp.
+        for i in 0..=20_000 {
+            let x = EXP_LO + (EXP_HI - EXP_LO) * i as f32 / 20_000.0;
+            assert_eq!(exp_in_range(x).to_bits(), exp(x).to_bits(), "x {x}");
+            let z = 9.0 * i as f32 / 20_000.0;
+            assert_eq!(erfc_small_nonneg(z).to_bits(), erfc(z).to_bits(), "z {z}");
+        }
     }
 
     #[test]
