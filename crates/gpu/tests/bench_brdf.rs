@@ -9,9 +9,9 @@ mod adapter;
 
 use glam::Vec3;
 use rand::{Rng, SeedableRng};
+use specula_brdf::MaterialDesc;
 use specula_brdf::bench::MODELS;
 use specula_brdf::gpu_layout::GpuMaterial;
-use specula_brdf::MaterialDesc;
 use specula_gpu::conformance::{TOLERANCE, ZERO_FLOOR};
 
 #[test]
