@@ -231,6 +231,7 @@ mod tests {
         for (shader, entry) in [
             (PATHTRACE, PATHTRACE_ENTRY),
             (CONFORMANCE, CONFORMANCE_ENTRY),
+            (BENCH_BRDF, crate::bench_brdf::BENCH_BRDF_ENTRY),
         ] {
             let module = validate(&shader).unwrap_or_else(|e| panic!("{e}"));
             assert!(module.entry_points.iter().any(|e| e.name == entry));
