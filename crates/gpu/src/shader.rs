@@ -266,7 +266,7 @@ mod tests {
                 );
             }
         }
-        assert_eq!(ENTRIES.len(), 6, "a new entry shader gets a line above");
+        assert_eq!(ENTRIES.len(), 7, "a new entry shader gets a line above");
     }
 
     #[test]
