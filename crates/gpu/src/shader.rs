@@ -231,6 +231,7 @@ mod tests {
         for (shader, entry) in [
             (PATHTRACE, PATHTRACE_ENTRY),
             (CONFORMANCE, CONFORMANCE_ENTRY),
+            (BENCH_BRDF, crate::bench_brdf::BENCH_BRDF_ENTRY),
         ] {
             let module = validate(&shader).unwrap_or_else(|e| panic!("{e}"));
             assert!(module.entry_points.iter().any(|e| e.name == entry));
@@ -254,6 +255,7 @@ mod tests {
             ),
             (RASTER_SHADOW, &["shadow_vs"][..]),
             (RASTER_DISPLAY, &["display_vs", "display_fs"][..]),
+            (RASTER_FXAA, &["fxaa_vs", "fxaa_fs"][..]),
         ] {
             let module = validate(&shader).unwrap_or_else(|e| panic!("{e}"));
             for e in entries {
@@ -264,7 +266,7 @@ mod tests {
                 );
             }
         }
-        assert_eq!(ENTRIES.len(), 5, "a new entry shader gets a line above");
+        assert_eq!(ENTRIES.len(), 7, "a new entry shader gets a line above");
     }
 
     #[test]

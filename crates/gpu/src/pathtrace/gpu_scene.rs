@@ -49,13 +49,15 @@ use specula_scene::{BvhNode, EnvironmentKind, Scene};
 /// nearer-child-first traversal keeps at most one pending sibling per level plus two.
 pub const MAX_BVH_DEPTH: usize = 62;
 
-/// `Params::flags` bit: no next-event estimation (BSDF sampling only).
-pub const FLAG_NO_NEE: u32 = 1;
+/// `Params::flags` bit: no next-event estimation (BSDF sampling only). The `PT_FLAG_*` bits
+/// are [`Params::flags`]'s, named as in `shaders/pathtrace.wgsl`; the `FLAG_*` / `SCENE_*`
+/// bits below are [`SceneInfo::flags`]'s (another field: equal values do not collide).
+pub const PT_FLAG_NO_NEE: u32 = 1;
 /// `Params::flags` bit: independent samples (pcg4d) instead of Owen-scrambled Sobol.
-pub const FLAG_INDEPENDENT: u32 = 2;
+pub const PT_FLAG_INDEPENDENT: u32 = 2;
 /// `Params::flags` bit: light sampling only (with NEE): light samples weighted 1, emitters
 /// reached by a non-delta BSDF sample weighted 0.
-pub const FLAG_LIGHT_ONLY: u32 = 4;
+pub const PT_FLAG_LIGHT_ONLY: u32 = 4;
 /// `SceneInfo::flags` bit: the vertex buffer carries UVs and the textures are bound.
 pub const FLAG_TEXTURES: u32 = 2;
 /// `SceneInfo::flags` bit: the vertex buffer carries tangents after the UVs.
@@ -95,7 +97,7 @@ pub struct Params {
     pub cam_forward: [f32; 3],
     pub aspect: f32,
     pub cam_right: [f32; 3],
-    /// [`FLAG_NO_NEE`], [`FLAG_INDEPENDENT`].
+    /// [`PT_FLAG_NO_NEE`], [`PT_FLAG_INDEPENDENT`], [`PT_FLAG_LIGHT_ONLY`].
     pub flags: u32,
     pub cam_up: [f32; 3],
     pub rr_depth: u32,
@@ -374,6 +376,23 @@ impl GpuScene {
     /// Uploads `scene`. Fails when an array exceeds the device's binding limit or the BVH is
     /// deeper than [`MAX_BVH_DEPTH`].
     pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<Self, GpuError> {
+        Self::upload(ctx, scene, false)
+    }
+
+    /// Uploads `scene` for the preview pipeline: every material replaced by its Lambert
+    /// stand-in ([`super::preview::preview_material`]) and no textures (vertex colours stay),
+    /// so that its [`Self::spec`] is the diffuse-only kernel whatever the scene holds.
+    /// The scene is copied once to drop its textures (host memory of one more scene while
+    /// uploading).
+    pub fn preview(ctx: &GpuContext, scene: &Scene) -> Result<Self, GpuError> {
+        let bare = Scene {
+            textures: Vec::new(),
+            ..scene.clone()
+        };
+        Self::upload(ctx, &bare, true)
+    }
+
+    fn upload(ctx: &GpuContext, scene: &Scene, preview: bool) -> Result<Self, GpuError> {
         let depth = scene.bvh.stats.max_depth;
         if depth > MAX_BVH_DEPTH {
             return Err(GpuError::InvalidInput(format!(
@@ -385,7 +404,10 @@ impl GpuScene {
             vertex_count: scene.positions.len() as u32,
             ..SceneInfo::default()
         };
-        let (mats, ext) = pack_materials(scene);
+        let (mut mats, ext) = pack_materials(scene);
+        if preview {
+            mats = mats.iter().map(super::preview::preview_material).collect();
+        }
         let mut vertices: Vec<f32> = Vec::with_capacity(6 * scene.positions.len());
         vertices.extend(scene.positions.iter().flatten());
         vertices.extend(scene.normals.iter().flatten());
@@ -533,6 +555,34 @@ impl GpuScene {
             .write_buffer(&self.materials, offset, bytemuck::bytes_of(material));
         self.material_records = records;
         self.spec = spec;
+        Ok(())
+    }
+
+    /// The packed materials as on the device.
+    pub fn material_records(&self) -> &[GpuMaterial] {
+        &self.material_records
+    }
+
+    /// Replaces every material on the device (one buffer write) whatever pipeline will render
+    /// them; [`Self::spec`] becomes theirs. Fails, changing nothing, when the count differs.
+    pub(crate) fn replace_materials(
+        &mut self,
+        ctx: &GpuContext,
+        records: &[GpuMaterial],
+    ) -> Result<(), GpuError> {
+        if records.len() != self.material_records.len() {
+            return Err(GpuError::InvalidInput(format!(
+                "{} materials for a scene of {}",
+                records.len(),
+                self.material_records.len()
+            )));
+        }
+        if records != self.material_records.as_slice() {
+            ctx.queue
+                .write_buffer(&self.materials, 0, bytemuck::cast_slice(records));
+            self.material_records = records.to_vec();
+            self.spec = KernelSpec::for_materials(records);
+        }
         Ok(())
     }
 }

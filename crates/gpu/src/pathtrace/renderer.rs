@@ -12,7 +12,8 @@
 //! bit for bit however the timing turned out.
 
 use super::gpu_scene::{
-    FLAG_INDEPENDENT, FLAG_LIGHT_ONLY, FLAG_NO_NEE, GpuScene, KernelSpec, Params, SCENE_BINDINGS,
+    GpuScene, KernelSpec, PT_FLAG_INDEPENDENT, PT_FLAG_LIGHT_ONLY, PT_FLAG_NO_NEE, Params,
+    SCENE_BINDINGS,
 };
 use super::image::RenderImage;
 use crate::buffer::{read_buffer, storage_buffer, uniform_buffer};
@@ -200,7 +201,12 @@ impl PathTracer {
         Self::compile(ctx, scene.spec, scene.textures.usage)
     }
 
-    fn compile(ctx: &GpuContext, spec: KernelSpec, usage: TextureUsage) -> Result<Self, GpuError> {
+    /// Compiles `spec` with the texture, UV-transform and vertex-colour paths of `usage`.
+    pub(crate) fn compile(
+        ctx: &GpuContext,
+        spec: KernelSpec,
+        usage: TextureUsage,
+    ) -> Result<Self, GpuError> {
         let mut constants = spec.constants();
         constants.extend(usage.constants());
         let kernel = ComputeKernel::new(
@@ -294,14 +300,14 @@ impl PathTracer {
             aspect: w as f32 / h as f32,
             cam_right: cam.right().to_array(),
             cam_up: cam.up.to_array(),
-            flags: if settings.nee { 0 } else { FLAG_NO_NEE }
+            flags: if settings.nee { 0 } else { PT_FLAG_NO_NEE }
                 | if settings.independent {
-                    FLAG_INDEPENDENT
+                    PT_FLAG_INDEPENDENT
                 } else {
                     0
                 }
                 | if settings.light_only {
-                    FLAG_LIGHT_ONLY
+                    PT_FLAG_LIGHT_ONLY
                 } else {
                     0
                 },

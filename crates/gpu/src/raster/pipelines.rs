@@ -8,7 +8,7 @@ use crate::device::GpuContext;
 use crate::error::GpuError;
 use crate::pathtrace::KernelSpec;
 use crate::pipeline::pop_scope;
-use crate::shader::{RASTER, RASTER_DISPLAY, RASTER_SHADOW};
+use crate::shader::{RASTER, RASTER_DISPLAY, RASTER_FXAA, RASTER_SHADOW};
 use crate::textures::TextureUsage;
 
 fn module(ctx: &GpuContext, label: &str, source: &'static str) -> wgpu::ShaderModule {
@@ -196,15 +196,49 @@ pub fn display_pipeline(
     layout: &wgpu::BindGroupLayout,
     format: wgpu::TextureFormat,
 ) -> wgpu::RenderPipeline {
-    let m = module(ctx, "raster display", RASTER_DISPLAY.text);
-    let pl = pipeline_layout(ctx, "raster display", &[layout]);
+    let entry = ("display_vs", "display_fs");
+    fullscreen_pipeline(
+        ctx,
+        "raster display",
+        RASTER_DISPLAY.text,
+        entry,
+        layout,
+        format,
+    )
+}
+
+/// The FXAA pass (`shaders/raster_fxaa.wgsl`): the aliased HDR image into the resolved one.
+pub fn fxaa_pipeline(ctx: &GpuContext, layout: &wgpu::BindGroupLayout) -> wgpu::RenderPipeline {
+    let entry = ("fxaa_vs", "fxaa_fs");
+    fullscreen_pipeline(
+        ctx,
+        "raster fxaa",
+        RASTER_FXAA.text,
+        entry,
+        layout,
+        HDR_FORMAT,
+    )
+}
+
+/// A full-screen-triangle pipeline of `source`'s (vertex, fragment) entry points into `format`
+/// (no depth, no blending, one sample).
+fn fullscreen_pipeline(
+    ctx: &GpuContext,
+    label: &str,
+    source: &'static str,
+    (vs, fs): (&str, &str),
+    layout: &wgpu::BindGroupLayout,
+    format: wgpu::TextureFormat,
+) -> wgpu::RenderPipeline {
+    let m = module(ctx, label, source);
+    let pl = pipeline_layout(ctx, label, &[layout]);
     ctx.device
         .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("raster display"),
+            label: Some(label),
             layout: Some(&pl),
             vertex: wgpu::VertexState {
                 module: &m,
-                entry_point: Some("display_vs"),
+                entry_point: Some(vs),
                 compilation_options: Default::default(),
                 buffers: &[],
             },
@@ -213,7 +247,7 @@ pub fn display_pipeline(
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &m,
-                entry_point: Some("display_fs"),
+                entry_point: Some(fs),
                 compilation_options: Default::default(),
                 targets: &[Some(wgpu::ColorTargetState {
                     format,
