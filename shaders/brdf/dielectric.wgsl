@@ -51,7 +51,8 @@ fn dielectric_half_vector(b: Dielectric, wo: vec3<f32>, wi: vec3<f32>) -> HalfVe
     if co == 0.0 || ci == 0.0 {
         return none;
     }
-    let refl = co * ci > 0.0;
+    // Same side by the signs: the product underflows to 0 below |cos| ~ 1e-19.
+    let refl = (co > 0.0) == (ci > 0.0);
     var etap = 1.0;
     if !refl {
         if co > 0.0 {
@@ -95,7 +96,8 @@ fn dielectric_eval_rough(b: Dielectric, wo: vec3<f32>, wi: vec3<f32>) -> vec2<f3
         return vec2<f32>(0.0);
     }
     if hv.reflect {
-        let v = d * g * f / abs(4.0 * co * ci);
+        // Divided one cosine at a time: 4·co·ci underflows to 0 when both are below ~1e-19.
+        let v = d * f * (g / abs(4.0 * co)) / abs(ci);
         let pdf = pdf_m / (4.0 * abs(dot3(wo, m))) * r / (r + t);
         return vec2<f32>(v, pdf);
     }

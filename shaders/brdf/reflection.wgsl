@@ -32,7 +32,8 @@ fn reflection_dg(mf: Microfacet, masking: u32, wo: vec3<f32>, wi: vec3<f32>) -> 
         return ReflectionDg(0.0, vec3<f32>(0.0), false);
     }
     let m = h / sqrt(len2);
-    let v = microfacet_d(mf, m) * g2(mf, masking, wo, wi, m) / (4.0 * co * ci);
+    // Divided one cosine at a time: 4·co·ci underflows to 0 when both are below ~1e-19.
+    let v = microfacet_d(mf, m) * (g2(mf, masking, wo, wi, m) / (4.0 * co)) / ci;
     return ReflectionDg(v, m, true);
 }
 

@@ -64,7 +64,9 @@ impl Dielectric {
         if co == 0.0 || ci == 0.0 {
             return None;
         }
-        let reflect = co * ci > 0.0;
+        // Same side by the signs: the product co·ci underflows to 0 below |cos| ≈ 1e-19 and
+        // would send a same-side pair down the transmission branch.
+        let reflect = (co > 0.0) == (ci > 0.0);
         let etap = if reflect {
             1.0
         } else if co > 0.0 {
@@ -107,7 +109,8 @@ impl Dielectric {
             return (0.0, 0.0);
         }
         if reflect {
-            let v = d * g * f / (4.0 * co * ci).abs();
+            // Divided one cosine at a time: 4·co·ci underflows to 0 when both are below ≈ 1e-19.
+            let v = d * f * (g / (4.0 * co).abs()) / ci.abs();
             let pdf = pdf_m / (4.0 * wo.dot(m).abs()) * r / (r + t);
             (v, pdf)
         } else {
@@ -167,7 +170,8 @@ impl<N: LaneNdf> RoughDielectric<N> {
     pub fn eval_pdf<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (L, L) {
         let zero = L::splat(0.0);
         let one = L::splat(1.0);
-        let reflect = (wo.z * wi.z).gt(zero);
+        // By the signs, not the product (which underflows for |cos| below ≈ 1e-19).
+        let reflect = (wo.z.gt(zero) & wi.z.gt(zero)) | (wo.z.lt(zero) & wi.z.lt(zero));
         let from_out = wo.z.gt(zero);
         let etap = L::select(
             reflect,

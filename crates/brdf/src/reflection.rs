@@ -24,7 +24,8 @@ pub fn reflection_dg(mf: &Microfacet, masking: Masking, wo: Vec3, wi: Vec3) -> O
         return None;
     }
     let m = h / len2.sqrt();
-    let v = mf.d(m) * g2(mf, masking, wo, wi, m) / (4.0 * co * ci);
+    // Divided one cosine at a time: 4·co·ci underflows to 0 when both are below ≈ 1e-19.
+    let v = mf.d(m) * (g2(mf, masking, wo, wi, m) / (4.0 * co)) / ci;
     Some((v, m))
 }
 

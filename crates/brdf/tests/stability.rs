@@ -216,3 +216,136 @@ proptest! {
         prop_assert!(((a - c).abs() - sup * tol).max_element() <= 1e-6, "{} vs {}", a, c);
     }
 }
+
+/// A value over the schema's whole range, log-spaced so every decade is drawn, plus the range's
+/// exact ends (and 0 where the schema allows it).
+fn arb_log(lo: f32, hi: f32, zero: bool) -> impl Strategy<Value = f32> {
+    let (l, h) = (lo.ln(), hi.ln());
+    let ends = if zero {
+        vec![0.0, lo, hi]
+    } else {
+        vec![lo, hi]
+    };
+    prop_oneof![
+        4 => (l..=h).prop_map(f32::exp).prop_map(move |x| x.clamp(lo, hi)),
+        1 => proptest::sample::select(ends),
+    ]
+}
+
+/// Directions including the exact normal (z = ±1), exactly grazing (z = ±0) and near-grazing.
+fn arb_dir_edges() -> impl Strategy<Value = Vec3> {
+    let z = prop_oneof![
+        3 => -1.0_f32..=1.0,
+        1 => proptest::sample::select(vec![1.0_f32, -1.0, 0.0, -0.0, 1e-7, -1e-7, 1e-30]),
+    ];
+    (z, 0.0_f32..std::f32::consts::TAU).prop_map(|(z, phi)| dir_from_cos(z, phi))
+}
+
+/// A material anywhere in the schema's accepted ranges (`material.rs`: 0 ≤ α ≤ ALPHA_MAX,
+/// every η in IOR_RANGE, 0 ≤ k ≤ K_MAX, 0 ≤ σ ≤ SIGMA_MAX), every model, distribution, masking
+/// and Fresnel mode, multiscatter on or off.
+fn arb_material_full_range() -> impl Strategy<Value = String> {
+    use specula_brdf::material::{ALPHA_MAX, IOR_RANGE, K_MAX, SIGMA_MAX};
+    let bsdf = prop_oneof![
+        Just("diffuse"),
+        Just("oren_nayar"),
+        Just("conductor"),
+        Just("dielectric"),
+        Just("plastic")
+    ];
+    let dist = prop_oneof![Just("ggx"), Just("beckmann"), Just("blinn")];
+    let mask = prop_oneof![
+        Just("smith_correlated"),
+        Just("smith_separable"),
+        Just("v_cavity")
+    ];
+    let fres = prop_oneof![Just("exact"), Just("schlick"), Just("none")];
+    let alpha = (
+        arb_log(1e-7, ALPHA_MAX, true),
+        arb_log(1e-7, ALPHA_MAX, true),
+    );
+    let ior = (
+        arb_log(IOR_RANGE.0, IOR_RANGE.1, false),
+        arb_log(IOR_RANGE.0, IOR_RANGE.1, false),
+    );
+    let cond = (
+        arb_log(IOR_RANGE.0, IOR_RANGE.1, false),
+        arb_log(1e-7, K_MAX, true),
+    );
+    let misc = (0.0_f32..=1.0, 0.0_f32..=SIGMA_MAX, any::<bool>());
+    (bsdf, dist, mask, fres, alpha, ior, cond, misc).prop_map(
+        |(b, d, m, f, (ax, ay), (int, ext), (eta, k), (rho, sigma, ms))| {
+            let alpha = if d == "blinn" { format!("{ax}") } else { format!("[{ax},{ay}]") };
+            let fres = if b == "conductor" && f == "schlick" { "exact" } else { f };
+            // Energy compensation is a conductor option only (the schema refuses it elsewhere).
+            let ms = ms && b == "conductor";
+            let extra = if b == "conductor" {
+                format!(r#","eta":[{eta},{eta},{eta}],"k":[{k},{k},{k}]"#)
+            } else {
+                String::new()
+            };
+            format!(
+                r#"{{"bsdf":"{b}","distribution":"{d}","masking":"{m}","fresnel":"{fres}","alpha":{alpha},"int_ior":{int},"ext_ior":{ext},"reflectance":{rho},"sigma":{sigma},"multiscatter":{ms}{extra}}}"#
+            )
+        },
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+    /// Issue 12's property over the schema's full parameter space: every accepted material gives
+    /// finite, non-negative f and pdf and finite, non-negative sample weights, for any direction
+    /// pair including exactly normal and exactly grazing ones. A document the schema refuses
+    /// (a combination a model does not take) is skipped, never built.
+    #[test]
+    fn full_schema_range_is_finite_and_non_negative(
+        json in arb_material_full_range(), wo in arb_dir_edges(), wi in arb_dir_edges(),
+        uc in 0.0_f32..1.0, ux in 0.0_f32..1.0, uy in 0.0_f32..1.0
+    ) {
+        let Ok(desc) = MaterialDesc::from_json_str(&json) else {
+            return Ok(());
+        };
+        let b = desc.build();
+        let f = b.eval(wo, wi);
+        let p = b.pdf(wo, wi);
+        prop_assert!(finite_nonneg(f), "{}: eval({}, {}) = {}", json, wo, wi, f);
+        prop_assert!(p.is_finite() && p >= 0.0, "{}: pdf({}, {}) = {}", json, wo, wi, p);
+        if let Some(s) = b.sample(wo, uc, Vec2::new(ux, uy)) {
+            prop_assert!(finite_nonneg(s.f) && finite_nonneg(s.weight), "{}: sample {:?}", json, s);
+            prop_assert!(s.pdf.is_finite() && s.pdf > 0.0, "{}: sample pdf {:?}", json, s);
+        }
+    }
+}
+
+/// The property above skips documents the schema refuses; this keeps it from passing vacuously:
+/// the generator's documents must nearly all be accepted materials (refusals come only from
+/// combinations a model does not take).
+#[test]
+fn full_range_documents_are_accepted() {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    let mut runner = TestRunner::deterministic();
+    let strategy = arb_material_full_range();
+    let n = 2000;
+    let mut refused = Vec::new();
+    for _ in 0..n {
+        let json = strategy.new_tree(&mut runner).unwrap().current();
+        if let Err(e) = MaterialDesc::from_json_str(&json) {
+            refused.push(format!("{json}: {e}"));
+        }
+    }
+    let mut reasons: Vec<String> = refused
+        .iter()
+        .map(|r| r.rsplit(": ").next().unwrap_or("").to_string())
+        .collect();
+    reasons.sort();
+    reasons.dedup();
+    eprintln!("{} of {n} refused: {reasons:?}", refused.len());
+    assert!(
+        refused.len() * 20 <= n,
+        "{} of {n} refused, e.g. {:?}",
+        refused.len(),
+        refused.first()
+    );
+}
