@@ -160,7 +160,8 @@ fn total_internal_reflection_reflects_everything() {
     assert!(!s.is_transmission());
 }
 
-fn arb_material() -> impl Strategy<Value = String> {
+/// Every model, distribution, masking and Fresnel mode of the schema.
+fn arb_modes() -> impl Strategy<Value = (&'static str, &'static str, &'static str, &'static str)> {
     let bsdf = prop_oneof![
         Just("diffuse"),
         Just("oren_nayar"),
@@ -175,8 +176,12 @@ fn arb_material() -> impl Strategy<Value = String> {
         Just("v_cavity")
     ];
     let fres = prop_oneof![Just("exact"), Just("schlick"), Just("none")];
-    (bsdf, dist, mask, fres, 0.0_f32..1.5, 0.0_f32..1.5, 0.2_f32..3.0, 0.0_f32..1.0, 0.0_f32..1.5)
-        .prop_map(|(b, d, m, f, ax, ay, ior, rho, sigma)| {
+    (bsdf, dist, mask, fres)
+}
+
+fn arb_material() -> impl Strategy<Value = String> {
+    (arb_modes(), 0.0_f32..1.5, 0.0_f32..1.5, 0.2_f32..3.0, 0.0_f32..1.0, 0.0_f32..1.5)
+        .prop_map(|((b, d, m, f), ax, ay, ior, rho, sigma)| {
             let alpha = if d == "blinn" { format!("{ax}") } else { format!("[{ax},{ay}]") };
             let fres = if b == "conductor" && f == "schlick" { "exact" } else { f };
             let extra = if b == "conductor" { r#","metal":"Cu""# } else { "" };
@@ -246,20 +251,6 @@ fn arb_dir_edges() -> impl Strategy<Value = Vec3> {
 /// and Fresnel mode, multiscatter on or off.
 fn arb_material_full_range() -> impl Strategy<Value = String> {
     use specula_brdf::material::{ALPHA_MAX, IOR_RANGE, K_MAX, SIGMA_MAX};
-    let bsdf = prop_oneof![
-        Just("diffuse"),
-        Just("oren_nayar"),
-        Just("conductor"),
-        Just("dielectric"),
-        Just("plastic")
-    ];
-    let dist = prop_oneof![Just("ggx"), Just("beckmann"), Just("blinn")];
-    let mask = prop_oneof![
-        Just("smith_correlated"),
-        Just("smith_separable"),
-        Just("v_cavity")
-    ];
-    let fres = prop_oneof![Just("exact"), Just("schlick"), Just("none")];
     let alpha = (
         arb_log(1e-7, ALPHA_MAX, true),
         arb_log(1e-7, ALPHA_MAX, true),
@@ -273,8 +264,8 @@ fn arb_material_full_range() -> impl Strategy<Value = String> {
         arb_log(1e-7, K_MAX, true),
     );
     let misc = (0.0_f32..=1.0, 0.0_f32..=SIGMA_MAX, any::<bool>());
-    (bsdf, dist, mask, fres, alpha, ior, cond, misc).prop_map(
-        |(b, d, m, f, (ax, ay), (int, ext), (eta, k), (rho, sigma, ms))| {
+    (arb_modes(), alpha, ior, cond, misc).prop_map(
+        |((b, d, m, f), (ax, ay), (int, ext), (eta, k), (rho, sigma, ms))| {
             let alpha = if d == "blinn" { format!("{ax}") } else { format!("[{ax},{ay}]") };
             let fres = if b == "conductor" && f == "schlick" { "exact" } else { f };
             // Energy compensation is a conductor option only (the schema refuses it elsewhere).

@@ -4,33 +4,13 @@
 
 use glam::{Mat3, Vec3};
 use specula_scene::MeshInput;
+use specula_scene::mesh::grid_indices;
 use std::f32::consts::TAU;
 
 /// A UV sphere of radius 1 at the origin (`rings` × `segments` quads), with normals
 /// (`specula_scene::mesh::uv_sphere`).
 pub fn uv_sphere(rings: u32, segments: u32, material: u32) -> MeshInput {
     specula_scene::mesh::uv_sphere(Vec3::ZERO, 1.0, rings, segments, material)
-}
-
-/// Two triangles per cell of a (`rows` + 1) × (`cols` + 1) vertex grid, wound outward for the
-/// sphere and torus parametrisations; `poles` drops the degenerate triangle of each cell in
-/// the first and last row (a UV sphere's poles).
-fn grid_indices(rows: u32, cols: u32, poles: bool) -> Vec<[u32; 3]> {
-    let row = cols + 1;
-    let mut indices = Vec::new();
-    for r in 0..rows {
-        for c in 0..cols {
-            let a = r * row + c;
-            let b = a + row;
-            if !(poles && r == 0) {
-                indices.push([a, b, a + 1]);
-            }
-            if !(poles && r == rows - 1) {
-                indices.push([a + 1, b, b + 1]);
-            }
-        }
-    }
-    indices
 }
 
 /// `m` scaled by `scale`, rotated by `rot` and moved by `offset` (normals rotated).

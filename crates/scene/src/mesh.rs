@@ -26,20 +26,7 @@ pub fn uv_sphere(center: Vec3, radius: f32, rings: u32, segments: u32, material:
             normals.push(n.to_array());
         }
     }
-    let row = segments + 1;
-    let mut indices = Vec::new();
-    for i in 0..rings {
-        for j in 0..segments {
-            let a = i * row + j;
-            let b = a + row;
-            if i > 0 {
-                indices.push([a, b, a + 1]);
-            }
-            if i + 1 < rings {
-                indices.push([a + 1, b, b + 1]);
-            }
-        }
-    }
+    let indices = grid_indices(rings, segments, true);
     MeshInput {
         positions,
         normals: Some(normals),
@@ -47,6 +34,27 @@ pub fn uv_sphere(center: Vec3, radius: f32, rings: u32, segments: u32, material:
         material,
         ..Default::default()
     }
+}
+
+/// Two triangles per cell of a (`rows` + 1) × (`cols` + 1) vertex grid, wound outward for the
+/// sphere and torus parametrisations; `poles` drops the degenerate triangle of each cell in
+/// the first and last row (a UV sphere's poles).
+pub fn grid_indices(rows: u32, cols: u32, poles: bool) -> Vec<[u32; 3]> {
+    let row = cols + 1;
+    let mut indices = Vec::new();
+    for r in 0..rows {
+        for c in 0..cols {
+            let a = r * row + c;
+            let b = a + row;
+            if !(poles && r == 0) {
+                indices.push([a, b, a + 1]);
+            }
+            if !(poles && r == rows - 1) {
+                indices.push([a + 1, b, b + 1]);
+            }
+        }
+    }
+    indices
 }
 
 #[cfg(test)]
