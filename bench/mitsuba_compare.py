@@ -29,6 +29,7 @@ import argparse
 import json
 import math
 import os
+import re
 import struct
 import subprocess
 import sys
@@ -140,8 +141,8 @@ def run_specula(binary, gltf, spp, seed, out, w, h):
            "--width", str(w), "--height", str(h), "--max-depth", str(MAX_DEPTH), "--out", out]
     r = subprocess.run(cmd, capture_output=True, text=True, check=True)
     line = r.stdout.strip().splitlines()[-1]
-    parts = [p.strip() for p in line.split(",")]
-    secs = float(parts[2][:-2])
+    # "W×H, N spp, S s (first sample after T s), …": S is the sampling time.
+    secs = float(re.search(r"spp, ([0-9.]+) s\b", line).group(1))
     driver = line.split("driver ", 1)[1] if "driver " in line else "unknown"
     return secs, driver
 

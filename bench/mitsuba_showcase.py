@@ -40,6 +40,7 @@ import argparse
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import time
@@ -170,12 +171,13 @@ def run_specula(binary, spp, seed, out, width=WIDTH, height=HEIGHT):
     r = subprocess.run(cmd, capture_output=True, text=True, check=True)
     wall = time.perf_counter() - t0
     print(r.stdout.strip(), flush=True)
-    # "360x240, 16 spp, 16.59 s, ..." : the sampling time Specula itself reports.
+    # "360x240, 16 spp, 16.59 s (first sample after 2.1 s), ...": the sampling time Specula
+    # itself reports.
     secs = None
     for line in r.stdout.splitlines():
-        parts = [p.strip() for p in line.split(",")]
-        if len(parts) > 2 and parts[1].endswith("spp") and parts[2].endswith(" s"):
-            secs = float(parts[2][:-2])
+        m = re.search(r"spp, ([0-9.]+) s\b", line)
+        if m:
+            secs = float(m.group(1))
     return secs if secs is not None else wall
 
 

@@ -155,8 +155,78 @@ fn load_material(index: u32) -> GpuMaterial {
     return m;
 }
 
-fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
+// The state of one path between two iterations of the kernel's loop (path regeneration: a lane
+// whose path ended starts its pixel's next sample in the same loop, see `pathtrace_main`).
+struct PathState {
+    rng: Rng,
+    // The ray of the path's next segment.
+    o: vec3<f32>,
+    d: vec3<f32>,
+    // Radiance so far and path throughput.
+    l: vec3<f32>,
+    beta: vec3<f32>,
+    // Solid-angle pdf of the BSDF sample that produced d, and whether it was a delta lobe
+    // (the camera ray counts as delta: emitters it sees get weight 1).
+    prev_pdf: f32,
+    prev_delta: bool,
+    // Material of the current vertex (PT_NO_MATERIAL before the first hit), and of the vertex
+    // where a non-finite value was first seen (PT_FINITE: none).
+    cur_mat: u32,
+    bad: u32,
+    // Segments traced so far + 1.
+    segment: u32,
+    // A shadow ray left pending by next-event estimation, traced by the next iteration; its
+    // contribution shadow_l is added when nothing occludes it.
+    shadow: bool,
+    shadow_o: vec3<f32>,
+    shadow_d: vec3<f32>,
+    shadow_t: f32,
+    shadow_l: vec3<f32>,
+    // False once the path has ended (its pending shadow ray, if any, is still traced).
+    alive: bool,
+}
+
+// Sample `sample` of pixel (px, py): its camera ray (the first draw of its random numbers).
+fn path_begin(px: u32, py: u32, sample: u32) -> PathState {
+    var p: PathState;
     var rng = Rng(vec4<u32>(px, py, sample, params.seed), 0u);
+    let jitter = ld_next4(&rng, (params.flags & PT_FLAG_INDEPENDENT) != 0u);
+    p.rng = rng;
+    let ndc_x = 2.0 * (f32(px) + jitter.x) / f32(params.width) - 1.0;
+    let ndc_y = 1.0 - 2.0 * (f32(py) + jitter.y) / f32(params.height);
+    p.d = normalize(params.cam_forward + params.cam_right * (ndc_x * params.tan_half_fov * params.aspect) + params.cam_up * (ndc_y * params.tan_half_fov));
+    p.o = params.cam_pos;
+    p.l = vec3<f32>(0.0);
+    p.beta = vec3<f32>(1.0);
+    p.prev_pdf = 0.0;
+    p.prev_delta = true;
+    p.cur_mat = PT_NO_MATERIAL;
+    p.bad = PT_FINITE;
+    p.segment = 1u;
+    p.shadow = false;
+    p.shadow_o = vec3<f32>(0.0);
+    p.shadow_d = vec3<f32>(0.0);
+    p.shadow_t = 0.0;
+    p.shadow_l = vec3<f32>(0.0);
+    p.alive = true;
+    return p;
+}
+
+// The sample's radiance once its path has ended, with the material where it went non-finite.
+fn path_result(p: PathState) -> PathSample {
+    var bad = p.bad;
+    if bad == PT_FINITE && !is_finite_vec3(p.l) {
+        bad = p.cur_mat;
+    }
+    return PathSample(p.l, bad);
+}
+
+// One iteration of a path: traces either the path's next segment or the shadow ray that
+// next-event estimation left pending, and shades what it found. Returns true when the path has
+// ended (no segment and no shadow ray left). The one `trace` call site (one inlined copy of the
+// traversal and its stack). The random numbers are drawn in the same order as with a shadow ray
+// traced on the spot, so the image does not depend on this schedule.
+fn path_step(p: ptr<function, PathState>) -> bool {
     let nee = (params.flags & PT_FLAG_NO_NEE) == 0u;
     let light_only = nee && (params.flags & PT_FLAG_LIGHT_ONLY) != 0u;
     let independent = (params.flags & PT_FLAG_INDEPENDENT) != 0u;
@@ -164,191 +234,156 @@ fn radiance(px: u32, py: u32, sample: u32) -> PathSample {
     let have_tri = scene_info.emitter_count > 0u;
     let p_env = scene_info.p_env;
 
-    let jitter = ld_next4(&rng, independent);
-    let ndc_x = 2.0 * (f32(px) + jitter.x) / f32(params.width) - 1.0;
-    let ndc_y = 1.0 - 2.0 * (f32(py) + jitter.y) / f32(params.height);
-    var d = normalize(params.cam_forward + params.cam_right * (ndc_x * params.tan_half_fov * params.aspect) + params.cam_up * (ndc_y * params.tan_half_fov));
-    var o = params.cam_pos;
-
-    var l = vec3<f32>(0.0);
-    var beta = vec3<f32>(1.0);
-    // Solid-angle pdf of the BSDF sample that produced d, and whether it was a delta lobe
-    // (the camera ray counts as delta: emitters it sees get weight 1).
-    var prev_pdf = 0.0;
-    var prev_delta = true;
-    // Material of the current vertex (PT_NO_MATERIAL before the first hit), and of the vertex
-    // where a non-finite value was first seen (PT_FINITE: none).
-    var cur_mat = PT_NO_MATERIAL;
-    var bad = PT_FINITE;
-    // The one `trace` call site (one inlined copy of the traversal and its stack): an
-    // iteration traces either the path's next segment or the shadow ray that next-event
-    // estimation left pending, whose contribution is added when nothing occludes it. The random
-    // numbers are drawn in the same order as with a shadow ray traced on the spot, so the image
-    // does not depend on this schedule.
-    var segment = 1u;
-    var shadow = false;
-    var shadow_o = vec3<f32>(0.0);
-    var shadow_d = vec3<f32>(0.0);
-    var shadow_t = 0.0;
-    var shadow_l = vec3<f32>(0.0);
-    // False once the path has ended (its pending shadow ray, if any, is still traced).
-    var alive = true;
-    loop {
-        var ray_o = o;
-        var ray_d = d;
-        var ray_t = PT_INF;
-        if shadow {
-            ray_o = shadow_o;
-            ray_d = shadow_d;
-            ray_t = shadow_t;
-        }
-        let h = trace(ray_o, ray_d, ray_t, shadow);
-        if shadow {
-            shadow = false;
-            if !h.found {
-                l += shadow_l;
-            }
-            if !alive {
-                break;
-            }
-            continue;
-        }
-        if segment > params.max_depth {
-            break;
-        }
+    let shadow = (*p).shadow;
+    var ray_o = (*p).o;
+    var ray_d = (*p).d;
+    var ray_t = PT_INF;
+    if shadow {
+        ray_o = (*p).shadow_o;
+        ray_d = (*p).shadow_d;
+        ray_t = (*p).shadow_t;
+    }
+    let h = trace(ray_o, ray_d, ray_t, shadow);
+    if shadow {
+        (*p).shadow = false;
         if !h.found {
-            if have_env {
-                var w = 1.0;
-                if nee && !prev_delta {
-                    w = select(power_heuristic(prev_pdf, p_env * env_pdf(d)), 0.0, light_only);
-                }
-                l += beta * env_eval(d) * w;
-            }
-            break;
+            (*p).l += (*p).shadow_l;
         }
-        let cr = triangle_cross(h.triangle);
-        let tri = triangles[h.triangle];
-        cur_mat = tri.w;
-        let tc = triangle_tex_coords(tri, h.b1, h.b2);
-        // One-sided emitter: it emits on the side of its winding normal.
-        let le = material_emission(tri.w, tc);
-        if dot(cr, d) < 0.0 && max3(le) > 0.0 {
+        return !(*p).alive;
+    }
+    let d = (*p).d;
+    if (*p).segment > params.max_depth {
+        return true;
+    }
+    if !h.found {
+        if have_env {
             var w = 1.0;
-            if nee && !prev_delta {
-                w = select(power_heuristic(prev_pdf, emitter_hit_pdf(h.triangle, cr, d, h.t, 1.0 - p_env)), 0.0, light_only);
+            if nee && !(*p).prev_delta {
+                w = select(power_heuristic((*p).prev_pdf, p_env * env_pdf(d)), 0.0, light_only);
             }
-            l += beta * le * w;
+            (*p).l += (*p).beta * env_eval(d) * w;
         }
-        if segment >= params.max_depth {
-            break;
+        return true;
+    }
+    let cr = triangle_cross(h.triangle);
+    let tri = triangles[h.triangle];
+    (*p).cur_mat = tri.w;
+    let tc = triangle_tex_coords(tri, h.b1, h.b2);
+    // One-sided emitter: it emits on the side of its winding normal.
+    let le = material_emission(tri.w, tc);
+    if dot(cr, d) < 0.0 && max3(le) > 0.0 {
+        var w = 1.0;
+        if nee && !(*p).prev_delta {
+            w = select(power_heuristic((*p).prev_pdf, emitter_hit_pdf(h.triangle, cr, d, h.t, 1.0 - p_env)), 0.0, light_only);
         }
-        let v = surface_point(h.triangle, h.b1, h.b2);
-        var mat = load_material(tri.w);
-        var ng = v.ng;
-        var ns = v.ns;
-        let colors = vertex_colors_on() && (scene_info.flags & SCENE_COLORS) != 0u;
-        if textures_on() || colors {
-            let ext = material_ext[tri.w];
-            var base = material_texel(tri.w, SLOT_BASE_COLOR, ext.base_color_texture, tc);
-            if colors {
-                base *= triangle_color(tri, h.b1, h.b2);
-            }
-            mat = surface_material(mat, ext, base, material_texel(tri.w, SLOT_METALLIC_ROUGHNESS, ext.metallic_roughness_texture, tc));
-            if textures_on() && ext.normal_texture != NO_TEXTURE && (scene_info.flags & SCENE_TANGENTS) != 0u {
-                ns = surface_normal(ext, material_texel(tri.w, SLOT_NORMAL, ext.normal_texture, tc), triangle_tangent(tri, h.b1, h.b2), ns, ng);
-            }
+        (*p).l += (*p).beta * le * w;
+    }
+    if (*p).segment >= params.max_depth {
+        return true;
+    }
+    let v = surface_point(h.triangle, h.b1, h.b2);
+    var mat = load_material(tri.w);
+    var ng = v.ng;
+    var ns = v.ns;
+    let colors = vertex_colors_on() && (scene_info.flags & SCENE_COLORS) != 0u;
+    if textures_on() || colors {
+        let ext = material_ext[tri.w];
+        var base = material_texel(tri.w, SLOT_BASE_COLOR, ext.base_color_texture, tc);
+        if colors {
+            base *= triangle_color(tri, h.b1, h.b2);
         }
-        let wo = -d;
-        // A two-sided model sees both normals turned to face wo; a transmitter keeps them
-        // (wo.z < 0 then means inside).
-        if (bsdf_flags(mat) & BSDF_TRANSMISSION) == 0u && dot(wo, ng) < 0.0 {
-            ng = -ng;
-            ns = -ns;
+        mat = surface_material(mat, ext, base, material_texel(tri.w, SLOT_METALLIC_ROUGHNESS, ext.metallic_roughness_texture, tc));
+        if textures_on() && ext.normal_texture != NO_TEXTURE && (scene_info.flags & SCENE_TANGENTS) != 0u {
+            ns = surface_normal(ext, material_texel(tri.w, SLOT_NORMAL, ext.normal_texture, tc), triangle_tangent(tri, h.b1, h.b2), ns, ng);
         }
-        let frame = frame_from_normal(ns);
-        let wo_l = frame_to_local(frame, wo);
+    }
+    let wo = -d;
+    // A two-sided model sees both normals turned to face wo; a transmitter keeps them
+    // (wo.z < 0 then means inside).
+    if (bsdf_flags(mat) & BSDF_TRANSMISSION) == 0u && dot(wo, ng) < 0.0 {
+        ng = -ng;
+        ns = -ns;
+    }
+    let frame = frame_from_normal(ns);
+    let wo_l = frame_to_local(frame, wo);
+    let beta = (*p).beta;
 
-        // Next-event estimation (one more segment: allowed since segment < max_depth).
-        if nee && (have_env || have_tri) {
-            let ul = ld_next4(&rng, independent);
-            var ls: LightSample;
-            if have_env && (!have_tri || ul.x < p_env) {
-                let es = env_sample(ul.yz);
-                ls = LightSample(es.dir, es.radiance, p_env * es.pdf, PT_INF);
-            } else {
-                ls = emitter_sample(ul.yzw, v.p, 1.0 - p_env);
-            }
-            if ls.pdf > 0.0 && is_finite_f32(ls.pdf) && max3(ls.radiance) > 0.0 {
-                let wi_l = frame_to_local(frame, ls.wi);
-                if sides_agree(wo, ls.wi, ng, wo_l, wi_l) {
-                    let e = bsdf_eval_pdf(mat, wo_l, wi_l);
-                    let f = e.f * abs(wi_l.z);
-                    let contrib = beta * f * ls.radiance * (select(power_heuristic(ls.pdf, e.pdf), 1.0, light_only) / ls.pdf);
-                    if !is_finite_vec3(contrib) {
-                        bad = cur_mat;
-                        break;
-                    }
-                    if max3(contrib) > 0.0 {
-                        shadow = true;
-                        shadow_o = offset_origin(v.p, ng, ls.wi);
-                        shadow_d = ls.wi;
-                        shadow_t = ls.t_max;
-                        shadow_l = contrib;
-                    }
+    // Next-event estimation (one more segment: allowed since segment < max_depth).
+    if nee && (have_env || have_tri) {
+        var rng = (*p).rng;
+        let ul = ld_next4(&rng, independent);
+        (*p).rng = rng;
+        var ls: LightSample;
+        if have_env && (!have_tri || ul.x < p_env) {
+            let es = env_sample(ul.yz);
+            ls = LightSample(es.dir, es.radiance, p_env * es.pdf, PT_INF);
+        } else {
+            ls = emitter_sample(ul.yzw, v.p, 1.0 - p_env);
+        }
+        if ls.pdf > 0.0 && is_finite_f32(ls.pdf) && max3(ls.radiance) > 0.0 {
+            let wi_l = frame_to_local(frame, ls.wi);
+            if sides_agree(wo, ls.wi, ng, wo_l, wi_l) {
+                let e = bsdf_eval_pdf(mat, wo_l, wi_l);
+                let f = e.f * abs(wi_l.z);
+                let contrib = beta * f * ls.radiance * (select(power_heuristic(ls.pdf, e.pdf), 1.0, light_only) / ls.pdf);
+                if !is_finite_vec3(contrib) {
+                    (*p).bad = (*p).cur_mat;
+                    return true;
+                }
+                if max3(contrib) > 0.0 {
+                    (*p).shadow = true;
+                    (*p).shadow_o = offset_origin(v.p, ng, ls.wi);
+                    (*p).shadow_d = ls.wi;
+                    (*p).shadow_t = ls.t_max;
+                    (*p).shadow_l = contrib;
                 }
             }
         }
+    }
 
-        // BSDF sampling continues the path.
-        // (a one-pass loop: `break` ends the path, after its pending shadow ray)
-        loop {
-            let ub = ld_next4(&rng, independent);
-            let s = bsdf_sample(mat, wo_l, ub.x, ub.yz);
-            if !s.valid {
-                alive = false;
-                break;
-            }
-            let wi = frame_to_world(frame, s.wi);
-            if !sides_agree(wo, wi, ng, wo_l, s.wi) {
-                alive = false;
-                break;
-            }
-            beta *= s.weight;
-            prev_delta = (s.flags & FLAG_DELTA) != 0u;
-            prev_pdf = s.pdf;
-            o = offset_origin(v.p, ng, wi);
-            d = normalize3(wi);
-            if segment >= params.rr_depth {
-                let q = min(max3(beta), 0.95);
-                if !(ub.w < q) {
-                    alive = false;
-                    break;
-                }
-                beta /= q;
-            }
-            if !is_finite_vec3(beta) || !is_finite_vec3(l) {
-                bad = cur_mat;
-                alive = false;
-                break;
-            }
-            if max3(beta) <= 0.0 {
-                alive = false;
-                break;
-            }
-            break;
-        }
-        if !alive {
-            if shadow {
-                continue;
-            }
-            break;
-        }
-        segment += 1u;
+    // BSDF sampling continues the path; a path that ends here still traces its pending
+    // shadow ray.
+    (*p).alive = bsdf_continue(p, mat, frame, wo, wo_l, ng, v.p, independent);
+    if !(*p).alive {
+        return !(*p).shadow;
     }
-    if bad == PT_FINITE && !is_finite_vec3(l) {
-        bad = cur_mat;
+    (*p).segment += 1u;
+    return false;
+}
+
+// The BSDF-sampling half of a path vertex: the next segment's ray, throughput and pdf, and
+// Russian roulette. Returns false when the path ends here.
+fn bsdf_continue(p: ptr<function, PathState>, mat: GpuMaterial, frame: Frame, wo: vec3<f32>, wo_l: vec3<f32>, ng: vec3<f32>, pos: vec3<f32>, independent: bool) -> bool {
+    var rng = (*p).rng;
+    let ub = ld_next4(&rng, independent);
+    (*p).rng = rng;
+    let s = bsdf_sample(mat, wo_l, ub.x, ub.yz);
+    if !s.valid {
+        return false;
     }
-    return PathSample(l, bad);
+    let wi = frame_to_world(frame, s.wi);
+    if !sides_agree(wo, wi, ng, wo_l, s.wi) {
+        return false;
+    }
+    var beta = (*p).beta * s.weight;
+    (*p).prev_delta = (s.flags & FLAG_DELTA) != 0u;
+    (*p).prev_pdf = s.pdf;
+    (*p).o = offset_origin(pos, ng, wi);
+    (*p).d = normalize3(wi);
+    if (*p).segment >= params.rr_depth {
+        let q = min(max3(beta), 0.95);
+        if !(ub.w < q) {
+            (*p).beta = beta;
+            return false;
+        }
+        beta /= q;
+    }
+    (*p).beta = beta;
+    if !is_finite_vec3(beta) || !is_finite_vec3((*p).l) {
+        (*p).bad = (*p).cur_mat;
+        return false;
+    }
+    return max3(beta) > 0.0;
 }
 
 // Counts a non-finite sample; the first one recorded also leaves its pixel and material.
@@ -368,16 +403,31 @@ fn pathtrace_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let index = py * params.width + px;
     var acc = accum[index];
-    for (var s = 0u; s < params.samples; s += 1u) {
-        let r = radiance(px, py, params.sample0 + s);
-        var c = r.l;
-        // A non-finite sample (a numerical failure upstream) is dropped and counted.
-        if r.bad_material != PT_FINITE {
-            record_nonfinite(index, r.bad_material);
-            c = vec3<f32>(0.0);
+    // Path regeneration (Novák et al. 2010): a lane whose path ended starts the pixel's next
+    // sample in the same loop, so a SIMD group (8 invocations on lavapipe) runs until its
+    // lanes' summed path lengths are done rather than its longest path once per sample. Each
+    // pixel still adds its samples in sample order.
+    if params.samples > 0u {
+        var s = 0u;
+        var p = path_begin(px, py, params.sample0);
+        loop {
+            if path_step(&p) {
+                let r = path_result(p);
+                var c = r.l;
+                // A non-finite sample (a numerical failure upstream) is dropped and counted.
+                if r.bad_material != PT_FINITE {
+                    record_nonfinite(index, r.bad_material);
+                    c = vec3<f32>(0.0);
+                }
+                let y = luminance(c);
+                acc += vec4<f32>(c, y * y);
+                s += 1u;
+                if s >= params.samples {
+                    break;
+                }
+                p = path_begin(px, py, params.sample0 + s);
+            }
         }
-        let y = luminance(c);
-        acc += vec4<f32>(c, y * y);
     }
     accum[index] = acc;
 }

@@ -11,7 +11,12 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 fn main() {
-    let shaders = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shaders");
+    // Read at run time, not `env!` at the build script's compile time: cargo's fingerprints are
+    // workspace-relative, so a target directory copied to another checkout (a git worktree)
+    // reuses this compiled script, and a compiled-in path would keep reading, and watching, the
+    // first checkout's shaders.
+    let manifest = std::env::var("CARGO_MANIFEST_DIR").expect("CARGO_MANIFEST_DIR");
+    let shaders = Path::new(&manifest).join("../../shaders");
     println!("cargo::rerun-if-changed={}", shaders.display());
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("OUT_DIR"));
     let mut entries: Vec<String> = std::fs::read_dir(&shaders)

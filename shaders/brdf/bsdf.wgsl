@@ -153,11 +153,16 @@ fn two_sided_pdf_upper(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     return p;
 }
 
-// f and pdf of a two-sided kind at an upper-hemisphere pair, together: the conductor runs its
-// fused kernel once (conductor_eval_pdf_upper), the other kinds their eval and pdf.
+// f and pdf of a two-sided kind at an upper-hemisphere pair, together: the conductor and the
+// plastic run their fused kernels once (conductor_eval_pdf_upper, plastic_eval_pdf_upper),
+// the other kinds their eval and pdf.
 fn two_sided_eval_pdf_upper(mat: GpuMaterial, wo: vec3<f32>, wi: vec3<f32>) -> BsdfEval {
     if has_kind(KIND_CONDUCTOR) && mat.kind == KIND_CONDUCTOR {
         let e = conductor_eval_pdf_upper(material_conductor(mat), wo, wi);
+        return BsdfEval(e.xyz, e.w);
+    }
+    if has_kind(KIND_PLASTIC) && mat.kind == KIND_PLASTIC {
+        let e = plastic_eval_pdf_upper(material_plastic(mat), wo, wi);
         return BsdfEval(e.xyz, e.w);
     }
     return BsdfEval(two_sided_eval_upper(mat, wo, wi), two_sided_pdf_upper(mat, wo, wi));

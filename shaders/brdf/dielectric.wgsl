@@ -52,7 +52,7 @@ fn dielectric_half_vector(b: Dielectric, wo: vec3<f32>, wi: vec3<f32>) -> HalfVe
         return none;
     }
     // Same side by the signs: the product underflows to 0 below |cos| ~ 1e-19.
-    let refl = (co > 0.0) == (ci > 0.0);
+    let refl = same_side(co, ci);
     var etap = 1.0;
     if !refl {
         if co > 0.0 {
@@ -70,7 +70,7 @@ fn dielectric_half_vector(b: Dielectric, wo: vec3<f32>, wi: vec3<f32>) -> HalfVe
     if m.z < 0.0 {
         m = -m;
     }
-    if dot3(m, wi) * ci < 0.0 || dot3(m, wo) * co < 0.0 {
+    if opposite_sides(dot3(m, wi), ci) || opposite_sides(dot3(m, wo), co) {
         return none;
     }
     return HalfVector(m, etap, refl, true);
@@ -174,7 +174,7 @@ fn dielectric_sample(b: Dielectric, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> Bsd
     var wi: vec3<f32>;
     if uc < r / (r + t) {
         wi = reflect(wo, m);
-        if wi.z * wo.z <= 0.0 {
+        if !same_side(wi.z, wo.z) {
             return sample_none();
         }
     } else {
@@ -183,14 +183,14 @@ fn dielectric_sample(b: Dielectric, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> Bsd
             return sample_none();
         }
         wi = rt.wt;
-        if wi.z * wo.z >= 0.0 {
+        if !opposite_sides(wi.z, wo.z) {
             return sample_none();
         }
     }
     wi = normalize3(wi);
     let fp = dielectric_eval_rough(b, wo, wi);
     var flags = FLAG_TRANSMISSION;
-    if wi.z * wo.z > 0.0 {
+    if same_side(wi.z, wo.z) {
         flags = FLAG_REFLECTION;
     }
     return sample_new(wi, vec3<f32>(fp.x), fp.y, flags);

@@ -56,7 +56,19 @@ fn tan2_theta(w: vec3<f32>) -> f32 {
 
 // True when both directions lie strictly on the same side of the surface.
 fn same_hemisphere(a: vec3<f32>, b: vec3<f32>) -> bool {
-    return a.z * b.z > 0.0;
+    return same_side(a.z, b.z);
+}
+
+// a and b strictly on one side of 0: a·b > 0 decided by the signs (the product underflows to 0
+// for e.g. two cosines of 1e-30). Twin: Rust frame::same_side.
+fn same_side(a: f32, b: f32) -> bool {
+    return (a > 0.0 && b > 0.0) || (a < 0.0 && b < 0.0);
+}
+
+// a and b strictly on opposite sides of 0: a·b < 0 decided by the signs. Twin: Rust
+// frame::opposite_sides.
+fn opposite_sides(a: f32, b: f32) -> bool {
+    return (a > 0.0 && b < 0.0) || (a < 0.0 && b > 0.0);
 }
 
 // Mirror reflection of w about the unit normal n: 2(w·n)n − w.

@@ -7,7 +7,7 @@
 //   D(m) = 1 / (π αx αy ((mx/αx)² + (my/αy)² + mz²)²); Λ = x / (2(1 + √(1 + x))),
 //   x = (αx²ωx² + αy²ωy²)/ωz² (Heitz 2014 eq. 86 without cancellation).
 // - Beckmann: Walter et al. 2007 eq. 25; exact Λ = (exp(−a²)/(a√π) − erfc(a))/2 (Heitz 2014
-//   eq. 80); Walter's rational fit (eq. 27) as LAMBDA_WALTER.
+//   eq. 80) = exp(−a²) h(a)/(2√π a), h = 1 − √π a erfcx(a) (erfcx_deficit); Walter's rational fit (eq. 27) as LAMBDA_WALTER.
 // - Blinn–Phong: Walter et al. 2007 eq. 30, n = 2/α² − 2; exact Smith Λ by the projected-area
 //   identity (Heitz 2014 eq. 17) with a 16-point Gauss–Legendre rule in u = cos^{n+1} θm,
 //   integrating Λ's excess over ω·m directly (no subtraction).
@@ -148,12 +148,16 @@ fn reflection_fused(mf: Microfacet, wo: vec3<f32>, wi: vec3<f32>) -> ReflectionF
     let h = vec3<f32>(wo.x + wi.x, wo.y + wi.y, co + ci);
     let len2 = h.x * h.x + h.y * h.y + h.z * h.z;
     let oh = wo.x * h.x + wo.y * h.y + co * h.z;
-    let valid = wo.z * wi.z > 0.0;
-    if !valid {
+    // One side by the signs; |h|² a normal f32 and Vd > 0 (both fail only when both cosines
+    // are below ~1e-19: then f = pdf = 0, not 0/0). Twin of Rust reflection_lanes.
+    if !same_side(wo.z, wi.z) || len2 < F32_MIN_POSITIVE {
         return ReflectionFused(false, 0.0, 0.0, 0.0);
     }
     let d = microfacet_d_h(mf, h, len2);
     let den = microfacet_vis_pdf_den(mf, vec3<f32>(wo.x, wo.y, co), vec3<f32>(wi.x, wi.y, ci));
+    if !(den.x > 0.0) {
+        return ReflectionFused(false, 0.0, 0.0, 0.0);
+    }
     let pdf = select(0.0, d / den.y, oh > 0.0);
     return ReflectionFused(true, d / den.x, pdf, oh / sqrt(len2));
 }
@@ -293,7 +297,8 @@ fn microfacet_sample_visible(mf: Microfacet, w: vec3<f32>, u: vec2<f32>) -> vec3
     }
 }
 
-// Exact Beckmann Λ for |cos θ| = c and s2 = αx²ωx² + αy²ωy².
+// Exact Beckmann Λ for |cos θ| = c and s2 = αx²ωx² + αy²ωy²: (exp(−a²)/(a√π) − erfc(a))/2
+// = exp(−a²) h(a)/(2√π a), a = c/√s2, h = erfcx_deficit (one exponential, no cancellation).
 fn beckmann_lambda(c: f32, s2: f32) -> f32 {
     if s2 == 0.0 {
         return 0.0;
@@ -302,8 +307,7 @@ fn beckmann_lambda(c: f32, s2: f32) -> f32 {
     if a > 9.0 {
         return 0.0;
     }
-    let l = 0.5 * (exp(-a * a) / (a * sqrt(PI)) - erfc(a));
-    return max(l, 0.0);
+    return exp(-a * a) * erfcx_deficit(a) / (a * (2.0 * sqrt(PI)));
 }
 
 // Walter et al. 2007 eq. 27 as a Λ (pbrt-v3 BeckmannDistribution::Lambda).

@@ -11,6 +11,7 @@
 #import common/math
 #import brdf/frame
 #import brdf/fresnel
+#import brdf/masking
 #import brdf/microfacet
 #import brdf/multiscatter
 #import brdf/reflection
@@ -52,16 +53,26 @@ fn plastic_diffuse(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     if wo.z <= 0.0 || wi.z <= 0.0 {
         return vec3<f32>(0.0);
     }
+    return plastic_diffuse_at(b, plastic_coat_albedo(b, wo.z), plastic_coat_albedo(b, wi.z));
+}
+
+// The diffuse lobe from the coat albedos eo = E(μo), ei = E(μi).
+fn plastic_diffuse_at(b: Plastic, eo: f32, ei: f32) -> vec3<f32> {
     let eta2 = b.eta * b.eta;
     let t_int = (1.0 - b.curve.e_avg) / eta2;
     let rho = b.reflectance;
-    let k = (1.0 - plastic_coat_albedo(b, wo.z)) * (1.0 - plastic_coat_albedo(b, wi.z)) * FRAC_1_PI / eta2;
+    let k = (1.0 - eo) * (1.0 - ei) * FRAC_1_PI / eta2;
     return rho * k / (vec3<f32>(1.0) - rho * (1.0 - t_int));
 }
 
 // Probability of sampling the coating at μo.
 fn plastic_spec_prob(b: Plastic, mu_o: f32) -> f32 {
-    let e = plastic_coat_albedo(b, mu_o);
+    return plastic_spec_prob_at(b, plastic_coat_albedo(b, mu_o));
+}
+
+// Probability of sampling the coating at coat albedo e = E(μo): e / (e + (1 − e) ρ̄), 1 where
+// both vanish (Rust `spec_prob_lanes`).
+fn plastic_spec_prob_at(b: Plastic, e: f32) -> f32 {
     let d = (1.0 - e) * (b.reflectance.x + b.reflectance.y + b.reflectance.z) / 3.0;
     if e + d > 0.0 {
         return e / (e + d);
@@ -121,4 +132,31 @@ fn plastic_sample_upper(b: Plastic, wo_up: vec3<f32>, uc: f32, u: vec2<f32>) -> 
 
 fn plastic_pdf_upper(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> f32 {
     return plastic_pdf_lobes(b, wo, wi);
+}
+
+// Does the plastic run the fused kernel (Rust `PlasticLanes::new` is Some): a rough coat with
+// exact Fresnel, Smith correlated masking and a distribution with the fused form.
+fn plastic_has_fused(b: Plastic) -> bool {
+    return b.masking == MASKING_SMITH_CORRELATED && b.fresnel == FRESNEL_EXACT
+        && microfacet_has_fused(b.mf);
+}
+
+// f (xyz) and pdf (w) for upper-hemisphere directions, together (twin of Rust
+// `RoughPlastic::eval_pdf`):
+//   f   = F(wo·m) D/Vd + f_diff,   pdf = P D/Pd + (1 − P) cos θi/π,   P = plastic_spec_prob
+// with D/Vd, D/Pd and wo·m from reflection_fused (one D, one Λ(wo) for both), E(μo) looked up
+// once for f_diff and P. Where the kernel does not apply: eval and pdf separately.
+fn plastic_eval_pdf_upper(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> vec4<f32> {
+    if !plastic_has_fused(b) {
+        return vec4<f32>(plastic_eval_upper(b, wo, wi), plastic_pdf_upper(b, wo, wi));
+    }
+    let r = reflection_fused(b.mf, wo, wi);
+    if !r.valid {
+        return vec4<f32>(0.0);
+    }
+    let spec = fresnel_dielectric(r.cos_om, b.eta) * r.dv;
+    let eo = energy_curve_eval(b.curve, wo.z);
+    let f = vec3<f32>(spec) + plastic_diffuse_at(b, eo, energy_curve_eval(b.curve, wi.z));
+    let ps = plastic_spec_prob_at(b, eo);
+    return vec4<f32>(f, ps * r.pdf + (1.0 - ps) * cosine_hemisphere_pdf(wi.z));
 }

@@ -2,6 +2,7 @@
 // Twin: crates/brdf/src/sample.rs
 
 #import common/math
+#import brdf/frame
 
 // Sample flags (Rust FLAG_*).
 const FLAG_REFLECTION: u32 = 1u;
@@ -42,9 +43,9 @@ struct UpperPair {
     valid: bool,
 }
 
-// Reflection-only models are two-sided: both directions on one side, mirrored up.
+// Reflection-only models are two-sided: both directions on one side (by the signs), mirrored up.
 fn to_upper(wo: vec3<f32>, wi: vec3<f32>) -> UpperPair {
-    if wo.z * wi.z <= 0.0 {
+    if !same_side(wo.z, wi.z) {
         return UpperPair(wo, wi, false);
     }
     if wo.z < 0.0 {

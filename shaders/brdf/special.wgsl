@@ -64,6 +64,19 @@ fn erfc(x: f32) -> f32 {
     return 2.0 - ans;
 }
 
+// h(a) = 1 − √π a erfcx(a), erfcx(a) = exp(a²) erfc(a), for a ∈ [0, 9]: the bracket of
+// Beckmann's exact Λ = exp(−a²) h(a)/(2√π a). Rational fit P₄(a)/Q₆(a) with positive
+// coefficients (tests/reference/fit_erfcx_deficit.py), relative error < 6e-7 in f32. Twin of
+// Rust `erfcx_deficit`.
+fn erfcx_deficit(a: f32) -> f32 {
+    let p = 1.0 + a * (0.95212233 + a * (0.46483564 + a * (0.12485485 + a * 0.016019808)));
+    let q = 1.0
+        + a * (2.7245758
+            + a * (3.294028
+                + a * (2.2866116 + a * (0.97696805 + a * (0.24975345 + a * 0.03203851)))));
+    return p / q;
+}
+
 // Error function, 1 − erfc(x).
 fn erf(x: f32) -> f32 {
     return 1.0 - erfc(x);

@@ -22,7 +22,7 @@
 //! the interface is absent in every Fresnel mode: light passes straight through with weight 1.
 
 use crate::bsdf::{Bxdf, FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION, Sample};
-use crate::frame::refract;
+use crate::frame::{opposite_sides, refract, same_side};
 use crate::fresnel::fresnel_dielectric;
 use crate::fresnel::{
     FresnelMode, f0_from_ior, fresnel_dielectric_mode, fresnel_dielectric_transmittance,
@@ -66,7 +66,7 @@ impl Dielectric {
         }
         // Same side by the signs: the product co·ci underflows to 0 below |cos| ≈ 1e-19 and
         // would send a same-side pair down the transmission branch.
-        let reflect = (co > 0.0) == (ci > 0.0);
+        let reflect = same_side(co, ci);
         let etap = if reflect {
             1.0
         } else if co > 0.0 {
@@ -83,7 +83,7 @@ impl Dielectric {
         if m.z < 0.0 {
             m = -m;
         }
-        if m.dot(wi) * ci < 0.0 || m.dot(wo) * co < 0.0 {
+        if opposite_sides(m.dot(wi), ci) || opposite_sides(m.dot(wo), co) {
             return None;
         }
         Some((m, etap, reflect))
@@ -171,7 +171,7 @@ impl<N: LaneNdf> RoughDielectric<N> {
         let zero = L::splat(0.0);
         let one = L::splat(1.0);
         // By the signs, not the product (which underflows for |cos| below ≈ 1e-19).
-        let reflect = (wo.z.gt(zero) & wi.z.gt(zero)) | (wo.z.lt(zero) & wi.z.lt(zero));
+        let reflect = same_side(wo.z, wi.z);
         let from_out = wo.z.gt(zero);
         let etap = L::select(
             reflect,
@@ -191,8 +191,8 @@ impl<N: LaneNdf> RoughDielectric<N> {
         let ok = wo.z.ne(zero)
             & wi.z.ne(zero)
             & len2.gt(zero)
-            & !(im * wi.z).lt(zero)
-            & !(om * wo.z).lt(zero);
+            & !opposite_sides(im, wi.z)
+            & !opposite_sides(om, wo.z);
         let (co, ci) = (wo.z.abs(), wi.z.abs());
         let d = self.ndf.d(h, len2);
         let (vd, pd) = self
@@ -319,20 +319,20 @@ impl Bxdf for Dielectric {
         let t = 1.0 - r;
         let wi = if uc < r / (r + t) {
             let wi = crate::frame::reflect(wo, m);
-            if wi.z * wo.z <= 0.0 {
+            if !same_side(wi.z, wo.z) {
                 return None;
             }
             wi
         } else {
             let (wi, _) = refract(wo, m, self.eta)?;
-            if wi.z * wo.z >= 0.0 {
+            if !opposite_sides(wi.z, wo.z) {
                 return None;
             }
             wi
         };
         let wi = wi.normalize();
         let (f, pdf) = self.eval_rough(wo, wi);
-        let flags = if wi.z * wo.z > 0.0 {
+        let flags = if same_side(wi.z, wo.z) {
             FLAG_REFLECTION
         } else {
             FLAG_TRANSMISSION

@@ -5,6 +5,7 @@
 //! components directly — `sin²θ = x² + y²` rather than `1 − cos²θ` — so they keep full relative
 //! precision near the pole, and `tan²θ = sin²θ / cos²θ` is guarded at the horizon.
 
+use crate::lane::Lane;
 use glam::Vec3;
 
 /// cos θ of a unit vector in the local frame.
@@ -36,10 +37,29 @@ pub fn tan2_theta(w: Vec3) -> f32 {
     }
 }
 
-/// True when both directions lie on the same side of the surface (strictly).
+/// True when both directions lie on the same side of the surface (strictly): [`same_side`] of
+/// their cosines.
 #[inline]
 pub fn same_hemisphere(a: Vec3, b: Vec3) -> bool {
-    a.z * b.z > 0.0
+    same_side(a.z, b.z)
+}
+
+/// Per lane: `a` and `b` strictly on one side of 0 (both > 0 or both < 0), i.e. a·b > 0 decided
+/// by the signs. The product itself underflows to 0 when |a·b| is below the smallest f32
+/// (≈ 1e-45; 1.2e-38 on GPUs that flush subnormals), e.g. two cosines of 1e-30, and would
+/// call a same-side pair "not on one side". Twin: `same_side` in `shaders/brdf/frame.wgsl`.
+#[inline(always)]
+pub fn same_side<L: Lane>(a: L, b: L) -> L::Mask {
+    let zero = L::splat(0.0);
+    (a.gt(zero) & b.gt(zero)) | (a.lt(zero) & b.lt(zero))
+}
+
+/// Per lane: `a` and `b` strictly on opposite sides of 0, i.e. a·b < 0 decided by the signs
+/// (see [`same_side`]). Twin: `opposite_sides` in `shaders/brdf/frame.wgsl`.
+#[inline(always)]
+pub fn opposite_sides<L: Lane>(a: L, b: L) -> L::Mask {
+    let zero = L::splat(0.0);
+    (a.gt(zero) & b.lt(zero)) | (a.lt(zero) & b.gt(zero))
 }
 
 /// Mirror reflection of `w` about the unit normal `n`: 2(w·n)n − w.

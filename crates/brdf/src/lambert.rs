@@ -2,6 +2,7 @@
 //! Twin: `shaders/brdf/lambert.wgsl`.
 
 use crate::bsdf::{FLAG_REFLECTION, Sample, UpperBxdf};
+use crate::frame::same_side;
 use crate::lane::{Lane, V3};
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use glam::{Vec2, Vec3};
@@ -14,11 +15,12 @@ pub struct Lambert {
 }
 
 impl Lambert {
-    /// Fused f = ρ/π and pdf = |cos θi|/π for pairs on one side, else 0 (lanes; the one
+    /// Fused f = ρ/π and pdf = |cos θi|/π for pairs on one side (by the signs of the cosines,
+    /// [`same_side`]: at cosines of 1e-30 the product would underflow), else 0 (lanes; the one
     /// definition behind `eval`, `pdf` and the batch path).
     #[inline(always)]
     pub fn eval_pdf_lanes<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (V3<L>, L) {
-        let valid = (wo.z * wi.z).gt(L::splat(0.0));
+        let valid = same_side(wo.z, wi.z);
         let f = (self.reflectance * FRAC_1_PI).to_array();
         let pdf = wi.z.abs() * L::splat(FRAC_1_PI);
         (

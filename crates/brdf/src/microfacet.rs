@@ -9,7 +9,8 @@
 //!   x / (2(1 + √(1 + x))) with x = (αx²ωx² + αy²ωy²)/ωz² so it stays exact for small x.
 //! - Beckmann: Walter et al. 2007, eq. 25: D(m) = exp(−((mx/αx)² + (my/αy)²)/mz²)/(π αx αy mz⁴);
 //!   Λ = (erf(a) − 1)/2 + exp(−a²)/(2a√π), a = 1/(α tanθ) (Heitz 2014, eq. 80), evaluated as
-//!   (exp(−a²)/(a√π) − erfc(a))/2 with a relative-precision erfc. Walter's rational fit (eq. 27)
+//!   exp(−a²) h(a)/(2√π a) with h(a) = 1 − √π a erfcx(a) a rational fit (`special`), so one
+//!   exponential and no cancelling difference. Walter's rational fit (eq. 27)
 //!   is available as the named option [`LambdaMode::Walter`].
 //! - Blinn–Phong: Blinn 1977 with the normalisation of Walter et al. 2007, eq. 30:
 //!   D(m) = (n + 2)/(2π) cosⁿθm, n = 2/α² − 2 (clamped at 0 for α > 1), isotropic only.
@@ -28,10 +29,10 @@
 //! - Full-NDF sampling (pdf D(m) cos θm): Walter et al. 2007, eqs. 28, 35 and 29 (Blinn via
 //!   cos θm = u^{1/(n+2)}).
 
-use crate::frame::{cos_theta, sin2_theta};
+use crate::frame::{cos_theta, same_side, sin2_theta};
 use crate::lane::{Lane, V3};
 use crate::special::{
-    GL16_LN_X, GL16_W, erf_inv, erf_inv_1p, erfc, erfc_small_nonneg, exp, exp_in_range, expm1,
+    GL16_LN_X, GL16_W, erf_inv, erf_inv_1p, erfc, erfcx_deficit, exp, exp_in_range, expm1,
 };
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
@@ -372,9 +373,13 @@ impl LaneNdf for BeckmannNdf {
 ///
 /// (Walter et al. 2007 eqs. 14 and 20; Heitz 2018 eq. 3 for the visible-normal pdf, where the
 /// |wo·m| of D_wo cancels the Jacobian 1/(4 wo·m)). Returns (valid, D/Vd, pdf, cos): `valid`
-/// is "both directions on one side" (then h_z > 0, so |h|² > 0); the pdf is already 0 where
-/// that fails or the facet is back-facing (wo·h ≤ 0; it is 1 + wo·wi ≥ 0 for unit vectors).
-/// The caller multiplies D/Vd by its Fresnel term at `cos` and selects on `valid`.
+/// is "both directions on one side", by the signs ([`same_side`]: the product c_o c_i
+/// underflows at cosines of 1e-30), and the pair representable: |h|² a normal f32 and Vd > 0.
+/// Those two fail only when both cosines are below ≈ 1e-19 (|h|² ≥ h_z² = (c_o + c_i)²; Vd
+/// holds the product c_o c_i for Beckmann), where D(h, |h|²) and D/Vd would be 0/0: the pair
+/// then has f = pdf = 0, never NaN. The pdf is also 0 where the facet is back-facing
+/// (wo·h ≤ 0; it is 1 + wo·wi ≥ 0 for unit vectors). The caller multiplies D/Vd by its
+/// Fresnel term at `cos` and selects on `valid`.
 #[inline(always)]
 pub fn reflection_lanes<L: Lane, N: LaneNdf>(ndf: &N, wo: V3<L>, wi: V3<L>) -> (L::Mask, L, L, L) {
     let zero = L::splat(0.0);
@@ -383,10 +388,10 @@ pub fn reflection_lanes<L: Lane, N: LaneNdf>(ndf: &N, wo: V3<L>, wi: V3<L>) -> (
     let h = V3::new(wo.x + wi.x, wo.y + wi.y, co + ci);
     let len2 = h.dot(h);
     let oh = wo.x * h.x + wo.y * h.y + co * h.z;
-    let valid = (wo.z * wi.z).gt(zero);
-    let valid_pdf = valid & oh.gt(zero);
     let d = ndf.d(h, len2);
     let (vd, pd) = ndf.vis_pdf_den(V3::new(wo.x, wo.y, co), V3::new(wi.x, wi.y, ci));
+    let valid = same_side(wo.z, wi.z) & len2.ge(L::splat(f32::MIN_POSITIVE)) & vd.gt(zero);
+    let valid_pdf = valid & oh.gt(zero);
     let dv = d / vd;
     let pdf = d / pd;
     (valid, dv, L::select(valid_pdf, pdf, zero), oh / len2.sqrt())
@@ -434,19 +439,22 @@ pub fn beckmann_d_h<L: Lane>(inv_ax: f32, inv_ay: f32, d_norm: f32, h: V3<L>, le
 }
 
 /// Exact Beckmann Λ for |cos θ| = `c` and s2 = αx²ωx² + αy²ωy² (so a = c/√s2), on lanes:
-/// Λ = (exp(−a²)/(a√π) − erfc(a))/2 (Heitz 2014, eq. 80), 0 where s2 = 0 (the normal) or
-/// a > 9 (exp(−81) underflows the remaining terms: Λ < 1e-37), clamped at 0.
+/// Λ = (exp(−a²)/(a√π) − erfc(a))/2 (Heitz 2014, eq. 80), evaluated as
+/// exp(−a²) h(a)/(2√π a) with h(a) = 1 − √π a erfcx(a) ([`erfcx_deficit`], relative error
+/// < 6·10⁻⁷): one exponential, two divisions, and no difference of nearly equal terms (the
+/// difference form had 2 exponentials, 3 divisions, and lost ≈ log₂(2a²) bits for large a).
+/// Relative error ≲ 1·10⁻⁶ + 1.2·10⁻⁷ a² (the rounding of a² in the exponent); 0 where s2 = 0
+/// (the normal) or a > 9 (Λ < 1e-37 there), +∞ at a = 0 (the horizon).
 #[inline(always)]
 pub fn beckmann_lambda<L: Lane>(c: L, s2: L) -> L {
     let zero = L::splat(0.0);
     let a = c / s2.sqrt();
     let live = s2.gt(zero) & a.le(L::splat(9.0));
     let a = L::select(live, a, L::splat(1.0));
-    // a ∈ (0, 9] here (NaN and the dead lanes were replaced by 1), so −a² ∈ [−81, 0) and the
-    // erfc exponent lie in the range of the unchecked forms: the same bits as exp and erfc.
-    let l =
-        L::splat(0.5) * (exp_in_range(-a * a) / (a * L::splat(PI.sqrt())) - erfc_small_nonneg(a));
-    L::select(live, l.max(zero), zero)
+    // a ∈ [0, 9] here (NaN and the dead lanes were replaced by 1), so −a² ∈ [−81, 0] lies in
+    // the range of the unchecked exponential; every factor is positive (h > 0).
+    let l = exp_in_range(-a * a) * erfcx_deficit(a) / (a * L::splat(2.0 * PI.sqrt()));
+    L::select(live, l, zero)
 }
 
 /// Walter et al. 2007 eq. 27 as a Λ (pbrt-v3 `BeckmannDistribution::Lambda`).

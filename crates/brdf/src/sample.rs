@@ -1,6 +1,7 @@
 //! The sample record of every model and the two-sided mirroring. Twin:
 //! `shaders/brdf/sample.wgsl`.
 
+use crate::frame::same_side;
 use glam::Vec3;
 
 /// Sample flag: the sampled direction is on the side of `wo` (reflection).
@@ -57,12 +58,13 @@ impl Sample {
     }
 }
 
-/// Reflection-only models are two-sided (pbrt-v4): both directions must be on one side, and a
-/// configuration below the surface is mirrored to the upper hemisphere. Returns the mirrored
+/// Reflection-only models are two-sided (pbrt-v4): both directions must be on one side (by the
+/// signs, [`same_side`]), and a configuration below the surface is mirrored to the upper
+/// hemisphere. Returns the mirrored
 /// pair and the sign to mirror sampled directions back.
 #[inline]
 pub fn to_upper(wo: Vec3, wi: Vec3) -> Option<(Vec3, Vec3)> {
-    if wo.z * wi.z <= 0.0 {
+    if !same_side(wo.z, wi.z) {
         return None;
     }
     if wo.z < 0.0 {

@@ -1,10 +1,13 @@
 //! Special functions with stated accuracy, shared by the models. Twin: `shaders/brdf/special.wgsl`.
 //!
 //! - `exp`: Cephes `expf` on lanes (≤ 1 ulp), the one exponential of the lane kernels.
-//!   `exp_in_range` / `erfc_small_nonneg` are the same operations without the range checks, for
-//!   arguments bounded by construction (CPU lanes only: the WGSL twin uses the builtin `exp`).
+//!   `exp_in_range` is the same operations without the range checks, for arguments bounded by
+//!   construction (CPU lanes only: the WGSL twin uses the builtin `exp`).
 //! - `erfc`: Chebyshev fit of Press et al., *Numerical Recipes* (2nd ed., §6.2, `erfcc`),
 //!   fractional error < 1.2·10⁻⁷ everywhere. `erf = 1 − erfc`.
+//! - `erfcx_deficit`: h(a) = 1 − √π a erfcx(a) (erfcx(a) = exp(a²) erfc(a), the scaled
+//!   complementary error function) on [0, 9], a rational fit P₄/Q₆ made for Beckmann's Λ
+//!   (`tests/reference/fit_erfcx_deficit.py`), relative error < 6·10⁻⁷ in f32.
 //! - `erf_inv`: Giles 2010, "Approximating the erfinv function" (GPU Computing Gems Jade,
 //!   ch. 10), single-precision branch, relative error ≈ 4·10⁻⁷ on (−1, 1) except within 10⁻⁶ of ±1.
 //!   `erf_inv_1p(β)` = erf⁻¹(β − 1) takes 1 + x directly (same series), for arguments near −1.
@@ -107,7 +110,7 @@ pub const EXP_HI: f32 = 88.3;
 /// [`exp`] for an argument the caller knows to lie in [[`EXP_LO`], [`EXP_HI`]] (not NaN): the
 /// same operations without the range clamp and the three selects, so the same bits there
 /// (outside that range the result is meaningless). For the lane kernels whose arguments are
-/// bounded by construction (Beckmann's Λ: −a² and the erfc exponent for a ∈ [0, 9]).
+/// bounded by construction (Beckmann's Λ: −a² for a ∈ [0, 9]).
 #[inline(always)]
 pub fn exp_in_range<L: Lane>(xc: L) -> L {
     const SHIFT: f32 = 12_582_912.0; // 1.5·2²³: adding it rounds to an integer.
@@ -129,22 +132,8 @@ pub fn exp_in_range<L: Lane>(xc: L) -> L {
 /// lanes; the exponential is [`exp`] (≤ 1 ulp, so the fit's bound still dominates).
 #[inline(always)]
 pub fn erfc<L: Lane>(x: L) -> L {
-    let ans = erfc_parts(x.abs(), exp);
-    L::select(x.ge(L::splat(0.0)), ans, L::splat(2.0) - ans)
-}
-
-/// erfc(z) for z ∈ [0, 9] (the fit's exponent −z² − 1.27 + … then lies in [−83, 0], inside
-/// [`exp_in_range`]'s range): the same bits as [`erfc`] there, without the range checks of
-/// the exponential and the sign select. For Beckmann's Λ, whose a is bounded so.
-#[inline(always)]
-pub fn erfc_small_nonneg<L: Lane>(z: L) -> L {
-    erfc_parts(z, exp_in_range)
-}
-
-/// The Numerical Recipes fit t·exp(−z² + P(t)), t = 1/(1 + z/2), for z = |x|, with the given
-/// exponential.
-#[inline(always)]
-fn erfc_parts<L: Lane>(z: L, exp: impl Fn(L) -> L) -> L {
+    let z = x.abs();
+    // The Numerical Recipes fit t·exp(−z² + P(t)), t = 1/(1 + z/2).
     let t = L::splat(1.0) / (L::splat(1.0) + L::splat(0.5) * z);
     let c = |v: f32| L::splat(v);
     let poly = -z * z - c(1.265_512_2)
@@ -156,7 +145,34 @@ fn erfc_parts<L: Lane>(z: L, exp: impl Fn(L) -> L) -> L {
                             + t * (c(-1.135_204)
                                 + t * (c(1.488_515_9)
                                     + t * (c(-0.822_152_23) + t * c(0.170_872_77)))))))));
-    t * exp(poly)
+    let ans = t * exp(poly);
+    L::select(x.ge(L::splat(0.0)), ans, L::splat(2.0) - ans)
+}
+
+/// h(a) = 1 − √π a erfcx(a) for a ∈ [0, 9], erfcx(a) = exp(a²) erfc(a): the bracket of
+/// Beckmann's exact Smith Λ = (exp(−a²)/(a√π) − erfc(a))/2 = exp(−a²) h(a)/(2√π a) (Heitz 2014,
+/// eq. 80), so that Λ takes one exponential and no difference of nearly equal terms (erfc(a) ≈
+/// exp(−a²)/(a√π)·(1 − 1/(2a²)) for large a: the difference form loses ≈ log₂(2a²) bits).
+///
+/// A rational fit P₄(a)/Q₆(a), Q(0) = 1, all coefficients positive (so Horner's sums have no
+/// cancellation), made for this crate by `tests/reference/fit_erfcx_deficit.py` (linearised
+/// least squares with Lawson's weights against f64 `erfc`): h(0) = 1 and h(a) → 1/(2a²) like
+/// the function. Relative error of the fit 3.5·10⁻⁹ on [0, 9]; in f32 (coefficients rounded,
+/// ten Horner steps of ≤ ½ ulp each and the division) < 6·10⁻⁷, tested against an f64
+/// reference in `erfcx_deficit_relative_error`. Positive and finite on [0, 9]. Twin:
+/// `erfcx_deficit` in `shaders/brdf/special.wgsl`.
+#[inline(always)]
+pub fn erfcx_deficit<L: Lane>(a: L) -> L {
+    let c = |v: f32| L::splat(v);
+    let p = c(1.0)
+        + a * (c(0.952_122_33)
+            + a * (c(0.464_835_64) + a * (c(0.124_854_85) + a * c(0.016_019_808))));
+    let q = c(1.0)
+        + a * (c(2.724_575_8)
+            + a * (c(3.294_028)
+                + a * (c(2.286_611_6)
+                    + a * (c(0.976_968_05) + a * (c(0.249_753_45) + a * c(0.032_038_51))))));
+    p / q
 }
 
 /// Error function, 1 − erfc(x) (absolute error < 1.2e-7).
@@ -300,9 +316,55 @@ mod tests {
         for i in 0..=20_000 {
             let x = EXP_LO + (EXP_HI - EXP_LO) * i as f32 / 20_000.0;
             assert_eq!(exp_in_range(x).to_bits(), exp(x).to_bits(), "x {x}");
-            let z = 9.0 * i as f32 / 20_000.0;
-            assert_eq!(erfc_small_nonneg(z).to_bits(), erfc(z).to_bits(), "z {z}");
         }
+    }
+
+    /// erfc(x) in f64 with full relative precision: the Maclaurin series of erf below 2
+    /// (terms ≤ 2²ⁿ/n!, so 1 − erf keeps ≈ 13 digits: erfc(2) = 4.7e-3), and for x ≥ 2 the
+    /// continued fraction erfc(x) = exp(−x²)/√π · 1/(x + (1/2)/(x + 1/(x + (3/2)/(x + …)))),
+    /// evaluated bottom-up with 200 terms (converged to < 1e-15 there).
+    fn erfc64(x: f64) -> f64 {
+        if x < 2.0 {
+            let (mut term, mut sum) = (x, x);
+            for n in 1..200 {
+                term *= -x * x / n as f64;
+                sum += term / (2 * n + 1) as f64;
+            }
+            1.0 - sum * 2.0 / std::f64::consts::PI.sqrt()
+        } else {
+            let mut f = x;
+            for k in (1..200).rev() {
+                f = x + (k as f64 / 2.0) / f;
+            }
+            (-x * x).exp() / std::f64::consts::PI.sqrt() / f
+        }
+    }
+
+    #[test]
+    fn erfc64_reference_is_consistent() {
+        // The two branches of the reference meet at 2 (series vs continued fraction), and
+        // erfc(1) = 0.157299207050285… (Abramowitz & Stegun table 7.1).
+        let (lo, hi) = (erfc64(2.0 - 1e-12), erfc64(2.0));
+        assert!(((lo - hi) / hi).abs() < 1e-11, "{lo} vs {hi}");
+        assert!((erfc64(1.0) - 0.157_299_207_050_285).abs() < 1e-14);
+    }
+
+    #[test]
+    fn erfcx_deficit_relative_error() {
+        // The doc's bound: fit 3.5e-9 plus the f32 evaluation (ten Horner steps and one
+        // division, ≤ ½ ulp = 6e-8 each, and the rounding of the coefficients): < 6e-7,
+        // against 1 − √π a exp(a²) erfc(a) in f64 (which loses ≤ 3 of 16 digits at a = 9).
+        let mut worst = 0.0_f64;
+        for i in 0..=90_000 {
+            let a = i as f32 / 10_000.0;
+            let x = f64::from(a);
+            let want = 1.0 - std::f64::consts::PI.sqrt() * x * (x * x).exp() * erfc64(x);
+            let got = f64::from(erfcx_deficit(a));
+            worst = worst.max((got / want - 1.0).abs());
+            let l = erfcx_deficit(crate::lane::F32s::splat(a));
+            assert_eq!(l.0[2].to_bits(), erfcx_deficit(a).to_bits());
+        }
+        assert!(worst < 6e-7, "worst relative error {worst}");
     }
 
     #[test]

@@ -340,3 +340,111 @@ fn full_range_documents_are_accepted() {
         refused.first()
     );
 }
+
+/// Issue 12: the side of a pair is decided by the signs of the cosines, never by their product,
+/// which underflows to 0 at cosines of 1e-30 (1e-60 is below the smallest f32) and made Lambert,
+/// the two-sided mirroring (`to_upper`) and the microfacet reflection core return 0 instead of
+/// the value. At c = 1e-30 the values are the c → 0 limits of the formulas, derived here:
+/// - Lambert: f = ρ/π, pdf = c/π.
+/// - GGX, α = 0.5, wo = (1, 0, c), wi = (0, 1, c): h = (1, 1, 2c), so m is horizontal to
+///   O(c) and D(m) = 1/(π α² cos⁴θm (1 + tan²θm/α²)²) → α²/π (cos²θm tan²θm → 1);
+///   Λ = (−1 + √(1 + α² tan²θ))/2 → α/(2c) − 1/2 for both directions, so G2 = 1/(1 + Λo + Λi)
+///   → c/α and G1(wo) → 2c/α; f = D G2/(4c²) → α/(4π c) and the visible-normal pdf
+///   D G1(wo)/(4c) → α/(2π).
+///
+/// The neglected terms are O(c/α) = 2e-30 relative; what is left is f32 rounding of a dozen
+/// operations (≲ 1e-6), so the tolerance is 1e-5 relative. Checked through `Bsdf::eval_pdf` and
+/// the batch path (16 copies: two full 8-lane blocks), on both sides of the surface.
+///
+/// Pairs whose half vector itself underflows (|h|² below the smallest normal f32: the exact
+/// mirror pair at grazing, h = (0, 0, 2c)) or whose Beckmann visibility denominator
+/// 4 c_o c_i (1 + Λo + Λi) does, are returned as f = pdf = 0 (`microfacet::reflection_lanes`);
+/// before, D(h, |h|²) was 0/0 there, hidden by the product test for c < 1e-22 and a NaN between
+/// 1e-22 and 1e-19. They must be finite and non-negative.
+#[test]
+fn cosines_of_1e_minus_30_keep_their_values() {
+    use specula_brdf::batch::{Dirs, EvalPdfOut, eval_pdf_batch};
+    use std::f32::consts::PI;
+    const C: f32 = 1e-30;
+    let a: f32 = 0.5;
+    let ggx = r#"{"bsdf":"conductor","distribution":"ggx","alpha":0.5,"fresnel":"none"}"#;
+    let beckmann = r#"{"bsdf":"conductor","distribution":"beckmann","alpha":0.5,"fresnel":"none"}"#;
+    let (x, y, mirror) = (
+        Vec3::new(1.0, 0.0, C),
+        Vec3::new(0.0, 1.0, C),
+        Vec3::new(-1.0, 0.0, C),
+    );
+    // (material, wo, wi, expected (f, pdf), or None: finite and ≥ 0 only)
+    type Case<'a> = (&'a str, Vec3, Vec3, Option<(f32, f32)>);
+    let cases: [Case; 5] = [
+        (
+            r#"{"bsdf":"diffuse","reflectance":0.5}"#,
+            x,
+            Vec3::new(-0.6, 0.8, C),
+            Some((0.5 / PI, C / PI)),
+        ),
+        (ggx, x, y, Some((a / (4.0 * PI * C), a / (2.0 * PI)))),
+        (ggx, x, mirror, None),
+        (beckmann, x, mirror, None),
+        (beckmann, x, y, None),
+    ];
+    let close = |got: f32, want: f32| (got - want).abs() <= 1e-5 * want.abs();
+    let mut problems = Vec::new();
+    for (json, wo, wi, want) in cases {
+        let b = material(json);
+        for side in [1.0_f32, -1.0] {
+            let (wo, wi) = (
+                Vec3::new(wo.x, wo.y, side * wo.z),
+                Vec3::new(wi.x, wi.y, side * wi.z),
+            );
+            let (f, pdf) = b.eval_pdf(wo, wi);
+            let n = 16;
+            let col = |v: f32| vec![v; n];
+            let (wox, woy, woz, wix, wiy, wiz) = (
+                col(wo.x),
+                col(wo.y),
+                col(wo.z),
+                col(wi.x),
+                col(wi.y),
+                col(wi.z),
+            );
+            let (mut fr, mut fg, mut fb, mut p) = (col(0.0), col(0.0), col(0.0), col(0.0));
+            eval_pdf_batch(
+                &b,
+                Dirs {
+                    x: &wox,
+                    y: &woy,
+                    z: &woz,
+                },
+                Dirs {
+                    x: &wix,
+                    y: &wiy,
+                    z: &wiz,
+                },
+                EvalPdfOut {
+                    f: [&mut fr, &mut fg, &mut fb],
+                    pdf: &mut p,
+                },
+            )
+            .expect("batch");
+            let mut got = vec![("eval_pdf", f, pdf)];
+            for k in 0..n {
+                got.push(("batch", Vec3::new(fr[k], fg[k], fb[k]), p[k]));
+            }
+            for (path, f, pdf) in got {
+                let ok = match want {
+                    Some((f_want, pdf_want)) => {
+                        (0..3).all(|c| close(f[c], f_want)) && close(pdf, pdf_want)
+                    }
+                    None => finite_nonneg(f) && pdf.is_finite() && pdf >= 0.0,
+                };
+                if !ok {
+                    problems.push(format!(
+                        "{json} {path} wo {wo:?} wi {wi:?}: f {f} pdf {pdf:e}, expected {want:?}"
+                    ));
+                }
+            }
+        }
+    }
+    assert!(problems.is_empty(), "\n{}", problems.join("\n"));
+}

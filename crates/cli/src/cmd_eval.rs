@@ -96,11 +96,23 @@ fn parse_line(text: &str) -> Result<(&str, Vec3, Vec3), String> {
 /// converted by [`Scan::number`] (correctly rounded, as serde_json with `float_roundtrip`).
 /// `None` for anything else — another key order, a malformed number — and the caller parses
 /// the line with [`parse_line`], so both paths accept the same lines with the same values.
-fn parse_fast(text: &[u8]) -> Option<(&[u8], [f64; 3], [f64; 3])> {
+///
+/// `known` is the material text of the previous line, if any (an extent this function found
+/// before): when the line's material starts with exactly those bytes, brace matching would
+/// stop at the same end (it is a deterministic scan of the same bytes, which end with the
+/// object's closing brace), so one comparison replaces the scan.
+fn parse_fast<'a>(text: &'a [u8], known: Option<&[u8]>) -> Option<(&'a [u8], [f64; 3], [f64; 3])> {
     let mut p = Scan { b: text, i: 0 };
     p.byte(b'{')?;
     p.key(b"material")?;
-    let material = p.object()?;
+    p.ws();
+    let material = match known {
+        Some(k) if !k.is_empty() && text[p.i..].starts_with(k) => {
+            p.i += k.len();
+            (p.i - k.len(), p.i)
+        }
+        _ => p.object()?,
+    };
     p.byte(b',')?;
     p.key(b"wo")?;
     let wo = p.triple()?;
@@ -199,7 +211,7 @@ impl Scan<'_> {
     }
 
     /// A JSON number: -?(0|[1-9][0-9]*)(.[0-9]+)?([eE][+-]?[0-9]+)?, as serde_json gives it
-    /// to an f64 field. With at most 19 significant digits m and a decimal exponent |e| ≤ 22
+    /// to an f64 field. With at most 19 digits m (leading zeros counted) and a decimal exponent |e| ≤ 22
     /// and m < 2⁵³, v = m × 10ᵉ or m / 10⁻ᵉ is one correctly rounded operation on exact
     /// operands (Clinger 1990, the fast path of every correct parser); otherwise the text goes
     /// to `str::parse::<f64>` (correctly rounded). Out of f64 range: `None` (serde_json
@@ -213,27 +225,20 @@ impl Scan<'_> {
         if neg {
             i += 1;
         }
+        // Every digit (leading zeros included) goes into m while there are at most 19 of them,
+        // so m is exact (< 10¹⁹ < 2⁶⁴); a longer mantissa takes the slow path below.
         let mut m: u64 = 0;
-        let mut sig = 0u32; // significant digits seen (m holds the first 19)
+        let mut nd = 0usize;
         let mut e10: i64 = 0;
-        let mut digit = |c: u8, frac: bool| {
-            if m == 0 && c == b'0' {
-                // A leading zero: no significant digit yet.
-            } else {
-                if sig < 19 {
-                    m = m * 10 + u64::from(c - b'0');
-                }
-                sig += 1;
-            }
-            if frac {
-                e10 -= 1;
-            }
-        };
         match *b.get(i)? {
-            b'0' => i += 1,
+            b'0' => {
+                i += 1;
+                nd = 1;
+            }
             b'1'..=b'9' => {
                 while let Some(&c) = b.get(i).filter(|c| c.is_ascii_digit()) {
-                    digit(c, false);
+                    m = m.wrapping_mul(10).wrapping_add(u64::from(c - b'0'));
+                    nd += 1;
                     i += 1;
                 }
             }
@@ -243,12 +248,14 @@ impl Scan<'_> {
             i += 1;
             let s = i;
             while let Some(&c) = b.get(i).filter(|c| c.is_ascii_digit()) {
-                digit(c, true);
+                m = m.wrapping_mul(10).wrapping_add(u64::from(c - b'0'));
                 i += 1;
             }
             if i == s {
                 return None;
             }
+            nd += i - s;
+            e10 = -((i - s) as i64);
         }
         if matches!(b.get(i), Some(b'e' | b'E')) {
             i += 1;
@@ -275,7 +282,7 @@ impl Scan<'_> {
             e10 += if eneg { -e } else { e };
         }
         self.i = i;
-        let v = if sig <= 19 && m < (1 << 53) && (-22..=22).contains(&e10) {
+        let v = if nd <= 19 && m < (1 << 53) && (-22..=22).contains(&e10) {
             let x = m as f64;
             let k = e10.unsigned_abs() as usize;
             let v = if e10 < 0 { x / POW10[k] } else { x * POW10[k] };
@@ -379,7 +386,8 @@ fn eval_block(cache: &Cache, block: &[u8], first_line: usize) -> (Vec<u8>, bool)
         rest = r;
         let raw = raw.strip_suffix(b"\n").unwrap_or(raw);
         let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
-        let fast = parse_fast(raw).and_then(|(mb, wo, wi)| {
+        let known = run.as_ref().map(|r| r.material.as_bytes());
+        let fast = parse_fast(raw, known).and_then(|(mb, wo, wi)| {
             // The fast path's material bytes are valid (UTF-8 and JSON) once they built: the
             // current run's material, or the cache's verdict. A material that fails goes
             // through serde so that the line gets serde's error, exactly as without the fast
@@ -583,14 +591,27 @@ mod tests {
     fn fast_path_agrees_with_serde() {
         for line in CANONICAL {
             let (m, wo, wi) =
-                parse_fast(line.as_bytes()).unwrap_or_else(|| panic!("declined {line}"));
+                parse_fast(line.as_bytes(), None).unwrap_or_else(|| panic!("declined {line}"));
             let l: Line = serde_json::from_str(line).expect(line);
             assert_eq!(m, l.material.get().as_bytes(), "{line}");
             assert_eq!(wo.map(f64::to_bits), l.wo.map(f64::to_bits), "{line}");
             assert_eq!(wi.map(f64::to_bits), l.wi.map(f64::to_bits), "{line}");
+            // With the previous line's material known (this one's, or another line's): the
+            // same extent and values as the scan.
+            for other in CANONICAL {
+                let k = parse_fast(other.as_bytes(), None).expect(other).0;
+                assert_eq!(
+                    parse_fast(line.as_bytes(), Some(k)),
+                    Some((m, wo, wi)),
+                    "{line}"
+                );
+            }
         }
         for line in DECLINED {
-            assert!(parse_fast(line.as_bytes()).is_none(), "accepted {line}");
+            assert!(
+                parse_fast(line.as_bytes(), None).is_none(),
+                "accepted {line}"
+            );
         }
     }
 
@@ -611,7 +632,7 @@ mod tests {
             let v = (u - 0.5) * 10f64.powi(e);
             for t in [format!("{v}"), format!("{v:e}"), format!("{v:.9}")] {
                 let line = format!(r#"{{"material":{{}},"wo":[{t},0,1],"wi":[0,0,1]}}"#);
-                let (_, wo, _) = parse_fast(line.as_bytes()).expect(&line);
+                let (_, wo, _) = parse_fast(line.as_bytes(), None).expect(&line);
                 let l: Line = serde_json::from_str(&line).expect(&line);
                 assert_eq!(wo[0].to_bits(), l.wo[0].to_bits(), "{t}");
             }

@@ -9,7 +9,9 @@
 //! `{"mean_ms": …, "p95_ms": …, "cpu_ms": …, "width": …, "height": …, "adapter": …}`
 //! (`cpu_ms`: the process's CPU time per frame, summed over its threads — lavapipe's
 //! rasteriser threads included — a figure that other load on the machine does not inflate;
-//! null where `/proc` has no per-thread `schedstat`).
+//! null where `/proc` has no per-thread `schedstat`; with `--passes` also
+//! `"passes": {"depth pre-pass": …, "main": …, …}`, each pass's mean GPU time from timestamp
+//! queries).
 //!
 //! The NaN guard: when the first frame has pixels whose shaded value was not finite, a
 //! `warning:` line names their count, the first pixel and its material (stderr).
@@ -66,6 +68,27 @@ pub struct RasterArgs {
     /// Turn off image-based lighting (for A/B frame-time measurements).
     #[arg(long)]
     pub no_ibl: bool,
+    /// Turn off the depth pre-pass (for A/B frame-time measurements).
+    #[arg(long)]
+    pub no_prepass: bool,
+    /// Draw in the index buffer's order instead of front to back (for A/B measurements).
+    #[arg(long)]
+    pub no_sort: bool,
+    /// Shade at this fraction of the resolution and scale the image up (bilinear), in (0, 1].
+    #[arg(long, default_value_t = 1.0, value_name = "S")]
+    pub render_scale: f32,
+    /// The editor's interactive settings (`RasterSettings::interactive`: 1× MSAA, no FXAA,
+    /// its render scale), overriding --msaa, --fxaa and --render-scale.
+    #[arg(long)]
+    pub interactive: bool,
+    /// With --frames: per-pass GPU times (timestamp queries), mean over the frames; with
+    /// --json a `"passes"` object of milliseconds.
+    #[arg(long, requires = "frames")]
+    pub passes: bool,
+    /// Also render the reference still frame (4× MSAA, full resolution, no FXAA) and print
+    /// the RMS difference of c/(1 + c) against it (`"rms_vs_msaa4"` with --json).
+    #[arg(long)]
+    pub reference_error: bool,
 }
 
 /// CPU time of this process so far, summed over its threads (`/proc/self/task/*/schedstat`,
@@ -109,6 +132,12 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
     if !args.exposure.is_finite() {
         bail!("--exposure must be a finite number of stops");
     }
+    if !(args.render_scale > 0.0 && args.render_scale <= 1.0) {
+        bail!(
+            "--render-scale {}: allowed values are in (0, 1]",
+            args.render_scale
+        );
+    }
     let mut scene = load_scene(&path, args.env.as_deref())?;
     crate::cmd_simplify::apply(&mut scene, args.simplify)?;
     let (width, height) = resolution(args.width, args.height, scene.camera.aspect);
@@ -121,7 +150,15 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
         fxaa: args.fxaa,
         shadow_size: args.shadow_size,
         ibl: !args.no_ibl,
+        depth_prepass: !args.no_prepass,
+        front_to_back: !args.no_sort,
+        render_scale: args.render_scale,
         ..RasterSettings::default()
+    };
+    let settings = if args.interactive {
+        settings.interactive()
+    } else {
+        settings
     };
     let ctx = GpuContext::new().context("creating the GPU device")?;
     let mut raster = Rasterizer::new(&ctx, &scene, settings)
@@ -140,6 +177,21 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
             bad.count
         );
     }
+    let reference_rms = if args.reference_error {
+        let s = *raster.settings();
+        raster.set_quality(&ctx, 4, false, 1.0)?;
+        let reference = raster.render_hdr(&ctx).context("rendering the reference")?;
+        raster.set_quality(&ctx, s.msaa, s.fxaa, s.render_scale)?;
+        let rms = image
+            .display_rms(&reference)
+            .context("the reference has another size")?;
+        if !args.json {
+            println!("RMS of c/(1 + c) against 4× MSAA at full resolution: {rms:.5}");
+        }
+        Some(rms)
+    } else {
+        None
+    };
     if let (Some(out), Some(format)) = (&out, format) {
         let display = Display {
             exposure: args.exposure,
@@ -159,6 +211,11 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
     match args.frames {
         Some(n) => {
             let mut ms = Vec::with_capacity(n as usize);
+            let timing = args.passes && raster.set_pass_timing(&ctx, true);
+            if args.passes && !timing {
+                bail!("--passes: the device has no timestamp queries");
+            }
+            let mut passes: Vec<(&'static str, f64)> = Vec::new();
             let cpu0 = process_cpu_seconds();
             for _ in 0..n {
                 ms.push(
@@ -168,23 +225,38 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
                         .as_secs_f64()
                         * 1e3,
                 );
+                for &(label, d) in raster.pass_times() {
+                    let ms = d.as_secs_f64() * 1e3 / f64::from(n);
+                    match passes.iter_mut().find(|(l, _)| *l == label) {
+                        Some((_, sum)) => *sum += ms,
+                        None => passes.push((label, ms)),
+                    }
+                }
             }
             let (mean, p95) = frame_stats(&ms);
             let cpu_ms = cpu0
                 .zip(process_cpu_seconds())
                 .map(|(a, b)| (b - a) * 1e3 / f64::from(n));
             if args.json {
-                println!(
-                    "{}",
-                    serde_json::json!({
-                        "mean_ms": mean,
-                        "p95_ms": p95,
-                        "cpu_ms": cpu_ms,
-                        "width": width,
-                        "height": height,
-                        "adapter": ctx.describe(),
-                    })
-                );
+                let mut line = serde_json::json!({
+                    "mean_ms": mean,
+                    "p95_ms": p95,
+                    "cpu_ms": cpu_ms,
+                    "width": width,
+                    "height": height,
+                    "adapter": ctx.describe(),
+                });
+                if let Some(rms) = reference_rms {
+                    line["rms_vs_msaa4"] = serde_json::json!(rms);
+                }
+                if timing {
+                    let p: serde_json::Map<String, serde_json::Value> = passes
+                        .iter()
+                        .map(|(l, ms)| ((*l).to_string(), serde_json::json!(ms)))
+                        .collect();
+                    line["passes"] = serde_json::Value::Object(p);
+                }
+                println!("{line}");
             } else {
                 let cpu = cpu_ms.map_or_else(String::new, |c| format!(", CPU {c:.1} ms/frame"));
                 println!(
@@ -192,6 +264,9 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
                     1e3 / mean.max(1e-9),
                     ctx.describe()
                 );
+                for (label, ms) in &passes {
+                    println!("  {label}: {ms:.2} ms (GPU timestamps, mean)");
+                }
             }
         }
         None => println!(

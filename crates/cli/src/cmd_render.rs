@@ -20,7 +20,7 @@ use specula_gpu::pathtrace::{
 };
 use specula_scene::{Environment, Scene};
 use std::path::{Path, PathBuf};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// The bundled default scene, relative to the current directory.
 const DEFAULT_SCENE: &str = "assets/showcase.gltf";
@@ -210,10 +210,21 @@ fn progress_bar(settings: &RenderSettings) -> ProgressBar {
     }
 }
 
-fn summary(image: &RenderImage, stats: &RenderStats, driver: &str) -> String {
+/// The summary line. `first_sample` is the time from the command's start (scene load, upload
+/// and pipeline compile included: lavapipe compiles at the first dispatch) to the end of the
+/// first dispatch, the cold-start figure of issue 8.
+fn summary(
+    image: &RenderImage,
+    stats: &RenderStats,
+    driver: &str,
+    first_sample: Option<Duration>,
+) -> String {
     let rss = peak_rss().map_or_else(|| "n/a".to_string(), |b| format!("{:.1} MiB", mib(b)));
+    let first = first_sample.map_or_else(String::new, |t| {
+        format!(" (first sample after {:.2} s)", t.as_secs_f64())
+    });
     format!(
-        "{}×{}, {} spp, {:.2} s, {:.2} Msamples/s, peak RSS {rss}, GPU buffers {:.2} MiB, driver {driver}",
+        "{}×{}, {} spp, {:.2} s{first}, {:.2} Msamples/s, peak RSS {rss}, GPU buffers {:.2} MiB, driver {driver}",
         image.width,
         image.height,
         image.spp,
@@ -264,6 +275,7 @@ pub fn resolution(width: Option<u32>, height: Option<u32>, aspect: Option<f32>) 
 
 /// `specula render`.
 pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
+    let started = Instant::now();
     let path = scene_path(args.scene.as_deref());
     let format = check_output(&args.out)?;
     let display = Display {
@@ -301,8 +313,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     drop(scene);
     let tracer = PathTracer::for_scene(&ctx, &gpu).context("compiling the path tracer")?;
     let bar = progress_bar(&settings);
+    let mut first_sample = None;
     let (image, stats) = tracer
         .render(&ctx, &gpu, &settings, |p: &Progress| {
+            first_sample.get_or_insert_with(|| started.elapsed());
             match settings.budget {
                 Budget::Samples(_) => bar.set_position(p.done),
                 Budget::Time(_) => {
@@ -315,7 +329,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     bar.finish_and_clear();
     write_image(&image, &args.out, format, display)?;
     println!("wrote {}", args.out.display());
-    println!("{}", summary(&image, &stats, &ctx.driver()));
+    println!("{}", summary(&image, &stats, &ctx.driver(), first_sample));
     let samples = u64::from(image.width) * u64::from(image.height) * u64::from(image.spp);
     if let Some(w) = nonfinite_warning(&stats.nonfinite, &names, samples) {
         eprintln!("{w}");

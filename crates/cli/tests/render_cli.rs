@@ -140,6 +140,11 @@ fn unlit_scene_gets_studio_and_a_clean_terminal() {
         stdout.contains("driver "),
         "the summary names the driver: {stdout}"
     );
+    // The cold-start figure of issue 8: time from the command's start to the first dispatch.
+    assert!(
+        stdout.contains("(first sample after "),
+        "the summary gives the time to the first sample: {stdout}"
+    );
     let (ok, err) = render(
         &[
             "--spp",

@@ -13,7 +13,7 @@ use crate::plots::PlotKind;
 use crate::plots::PlotsPanel;
 use crate::presets::{GROUPS, PRESETS};
 use crate::simplify_panel::SimplifyPanel;
-use crate::viewport::{EnvChoice, OrbitCamera, PreviewObject, ToneChoice, ViewJob};
+use crate::viewport::{EnvChoice, OrbitCamera, Pipeline, PreviewObject, ToneChoice, ViewJob};
 use eframe::{egui, egui_wgpu};
 use egui::{Key, KeyboardShortcut, Modifiers, Ui};
 use glam::Vec3;
@@ -190,7 +190,17 @@ pub struct EditorApp {
     /// Raster-vs-path-traced error of the current view (the "Error" plot).
     #[serde(skip)]
     pub error_series: ErrorSeries,
+    /// What the viewport showed last frame (materials A and B, camera) and when it last
+    /// changed: the view is interactive for [`INTERACTIVE_HOLD`] after a change.
+    #[serde(skip)]
+    last_view: Option<(MaterialDesc, MaterialDesc, OrbitCamera)>,
+    #[serde(skip)]
+    view_changed: Option<std::time::Instant>,
 }
+
+/// How long after the last change of the camera or a material the viewport draws interactive
+/// frames ([`ViewJob::interactive`]); then one still frame.
+pub const INTERACTIVE_HOLD: std::time::Duration = std::time::Duration::from_millis(250);
 
 impl Default for EditorApp {
     fn default() -> Self {
@@ -224,6 +234,8 @@ impl Default for EditorApp {
             gpu: None,
             viewport_rect: None,
             error_series: ErrorSeries::default(),
+            last_view: None,
+            view_changed: None,
         }
     }
 }
@@ -704,7 +716,14 @@ impl EditorApp {
     }
 
     /// The job of slot `slot` at `rect`'s size.
-    fn job(&self, slot: Slot, rect: egui::Rect, ppp: f32, linear: bool) -> ViewJob {
+    fn job(
+        &self,
+        slot: Slot,
+        rect: egui::Rect,
+        ppp: f32,
+        linear: bool,
+        interactive: bool,
+    ) -> ViewJob {
         ViewJob {
             material: match slot {
                 Slot::A => self.rendered_material().clone(),
@@ -720,6 +739,32 @@ impl EditorApp {
             background: self.background,
             max_spp: self.max_spp,
             linear,
+            interactive,
+        }
+    }
+
+    /// True while the camera or a material changed less than [`INTERACTIVE_HOLD`] ago (asks
+    /// for a repaint when the hold ends, so the still frame follows).
+    fn interactive(&mut self, ctx: &egui::Context) -> bool {
+        let now = std::time::Instant::now();
+        let view = (
+            self.rendered_material().clone(),
+            self.material_b.clone(),
+            self.camera,
+        );
+        if self.last_view.as_ref() != Some(&view) {
+            if self.last_view.is_some() {
+                self.view_changed = Some(now);
+            }
+            self.last_view = Some(view);
+        }
+        let since = self.view_changed.map(|t| now.duration_since(t));
+        match since {
+            Some(d) if d < INTERACTIVE_HOLD => {
+                ctx.request_repaint_after(INTERACTIVE_HOLD - d);
+                true
+            }
+            _ => false,
         }
     }
 
@@ -770,15 +815,17 @@ impl EditorApp {
         painter.rect_filled(rect, 0.0, egui::Color32::from_gray(24));
         // The error plot needs raster and path-traced images of material A, linear.
         let want_error = self.plots.kind == PlotKind::Error;
+        let interactive = self.interactive(ui.ctx());
         let mut wanted: Vec<(PaneKey, ViewJob)> = Vec::new();
         for key in [Some(left), right].into_iter().flatten() {
             let linear = want_error && key.1 == Slot::A;
-            wanted.push((key, self.job(key.1, rect, ppp, linear)));
+            wanted.push((key, self.job(key.1, rect, ppp, linear, interactive)));
         }
         if want_error {
             for mode in [ViewMode::Raster, ViewMode::PathTraced] {
                 if !wanted.iter().any(|(k, _)| *k == (mode, Slot::A)) {
-                    wanted.push(((mode, Slot::A), self.job(Slot::A, rect, ppp, true)));
+                    let job = self.job(Slot::A, rect, ppp, true, interactive);
+                    wanted.push(((mode, Slot::A), job));
                 }
             }
         }
@@ -838,12 +885,19 @@ impl EditorApp {
                 (None, Some(s)) if key.0 == ViewMode::Raster => format!(
                     "{slot}{name} · {:.0} ms/frame · {}×{}",
                     s.seconds * 1e3,
-                    pane.job().map_or(0, |j| j.width),
-                    pane.job().map_or(0, |j| j.height),
+                    s.size.0,
+                    s.size.1,
                 ),
                 (None, Some(s)) => format!(
-                    "{slot}{name} · {} spp · {:.2} Msamples/s · {:.1} s",
-                    s.spp, s.msamples_per_s, s.seconds
+                    "{slot}{name}{} · {} spp · {:.2} Msamples/s · {:.1} s",
+                    match s.pipeline {
+                        Pipeline::Final => "",
+                        Pipeline::Preview => " (preview: compiling the material's kernel…)",
+                        Pipeline::PreviewOnly => " (preview only)",
+                    },
+                    s.spp,
+                    s.msamples_per_s,
+                    s.seconds
                 ),
                 (None, None) => format!("{slot}{name} · starting…"),
             };
@@ -982,8 +1036,10 @@ impl EditorApp {
             ps.len() == shown.iter().flatten().count()
                 && ps.iter().all(|(mode, p)| {
                     p.current
-                        && p.last
-                            .is_some_and(|s| *mode == ViewMode::Raster || s.spp >= plan.frames)
+                        && p.last.is_some_and(|s| {
+                            *mode == ViewMode::Raster
+                                || (s.spp >= plan.frames && s.pipeline != Pipeline::Preview)
+                        })
                 })
         });
         let ready =
@@ -1181,6 +1237,10 @@ fn update_error(gpu: &GpuView, changed: &[PaneKey], series: &mut ErrorSeries) {
     let (Some(rl), Some(pl), Some(stats)) = (&r.linear, &p.linear, p.last) else {
         return;
     };
+    if stats.pipeline != Pipeline::Final {
+        // The preview's Lambert stand-ins are not the material: no error to plot.
+        return;
+    }
     if series.points.last().is_some_and(|l| l.spp >= stats.spp) {
         series.clear();
     }

@@ -4,7 +4,7 @@
 
 use crate::path_view::PathTracedViewport;
 use crate::raster_view::RasterViewport;
-use crate::viewport::{ViewImage, ViewJob, Viewport};
+use crate::viewport::{Pipeline, ViewImage, ViewJob, Viewport};
 use eframe::{egui, egui_wgpu};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -68,6 +68,10 @@ pub struct ViewStats {
     pub msamples_per_s: f64,
     pub seconds: f64,
     pub slices: u32,
+    /// Which pipeline drew it (the path tracer's preview while its kernel compiles).
+    pub pipeline: Pipeline,
+    /// Its size in pixels.
+    pub size: (u32, u32),
 }
 
 /// One renderer with its texture.
@@ -192,6 +196,8 @@ impl GpuView {
                     msamples_per_s: img.msamples_per_s,
                     seconds: img.elapsed.as_secs_f64(),
                     slices: img.slices,
+                    pipeline: img.pipeline,
+                    size: (img.width, img.height),
                 });
                 changed.push(*key);
             }

@@ -1,63 +1,95 @@
-//! The progressive path-traced viewport: `specula_gpu::pathtrace::ProgressiveRender` on a
-//! device of its own ([`crate::worker_device`]), on a worker thread.
+//! The progressive path-traced viewport: `specula_gpu::pathtrace::LiveRender` on a worker
+//! thread, its preview device the worker's own ([`crate::worker_device`]), its full device made
+//! on `LiveRender`'s compile thread on the same adapter.
 //!
-//! One accumulation per scene and size: the worker advances it by slices of about
-//! `ProgressiveRender::slice_target` (each sweep adds one sample per pixel, in Sobol order, so
-//! after n sweeps the image equals `PathTracer::render` with n samples), reads it back and
-//! sends the tonemapped image after each [`ADVANCE`]. A job is applied as the cheapest update:
-//! a camera move is `set_camera`, an edit `set_material` (both restart the accumulation from
-//! sample 0); exposure, tonemap and background only change the display of the samples so far.
-//! A change of object, environment or size — or a material the compiled pipeline cannot
-//! render — rebuilds the scene, with the pipeline of `PathTracer::for_scene` (compiled once
-//! per specialisation and kept). The UI thread never waits on a slice or a compile.
+//! First pixels come at once from the preview pipeline (every material as its Lambert
+//! stand-in, one kernel for every scene, always compiled) when the viewport starts and when an
+//! edit changes the material's model (a new specialisation); the kernel specialised to the
+//! scene takes over when it is compiled (or at once when it was compiled before), and the
+//! accumulation restarts. Each sweep adds one sample per pixel in Sobol order, so once the
+//! specialised kernel shows, after n sweeps the image equals `PathTracer::render` with n
+//! samples. A job is applied as the cheapest update: `set_material` (an edit), `set_camera`,
+//! `resize`, `set_scene` (another object or environment; the pipelines are kept); exposure,
+//! tonemap and background only change the display of the samples so far. The worker reads
+//! the accumulation back and sends a tonemapped image after each [`ADVANCE`] at first, then
+//! less and less often ([`image_interval`]): each image costs a readback, a tonemap and a UI
+//! frame, CPU the samples need on a CPU driver. The UI thread never waits on a slice or a
+//! compile.
 //!
 //! Background off: a pixel whose centre ray misses the scene (CPU BVH, [`coverage`]) shows
 //! black, as in the raster viewport.
 
 use crate::viewport::{
-    EnvChoice, Msg, OrbitCamera, PreviewObject, ViewImage, ViewJob, WorkerLink, WorkerViewport,
-    build_scene, edited_materials, latest, next_job, tonemap,
+    EnvChoice, Msg, OrbitCamera, Pipeline, PreviewObject, ViewImage, ViewJob, WorkerLink,
+    WorkerViewport, build_scene, edited_materials, latest, latest_within, next_job, tonemap,
 };
+use crate::worker_device::{LossSlot, WorkerDevice, share};
 use specula_brdf::MaterialDesc;
 use specula_brdf::gpu_layout::GpuMaterial;
-use specula_gpu::GpuContext;
-use specula_gpu::pathtrace::{GpuScene, KernelSpec, PathTracer, ProgressiveRender, RenderSettings};
+use specula_gpu::pathtrace::{DeviceFactory, LiveRender, RenderSettings};
+use specula_gpu::{GpuContext, GpuError};
 use specula_scene::{Camera, Scene};
-use std::collections::HashMap;
-use std::sync::Arc;
+use std::sync::{Arc, PoisonError};
 use std::time::{Duration, Instant};
 
-/// Sampling between two images sent to the UI (each image is a readback of the accumulator).
+/// Sampling between two images sent to the UI at the start of an accumulation.
 pub const ADVANCE: Duration = Duration::from_millis(80);
+
+/// Longest time between two images of one accumulation.
+pub const MAX_IMAGE_INTERVAL: Duration = Duration::from_secs(1);
+
+/// How long the worker waits between two looks at a compile when the preview's samples are
+/// done.
+const SWAP_POLL: Duration = Duration::from_millis(50);
+
+/// Time between two images, `elapsed` into an accumulation: [`ADVANCE`] for the first
+/// second (the image changes fast), then `elapsed / 8` up to [`MAX_IMAGE_INTERVAL`] (the
+/// noise falls as 1/√spp: later images change less).
+pub fn image_interval(elapsed: Duration) -> Duration {
+    (elapsed / 8).clamp(ADVANCE, MAX_IMAGE_INTERVAL)
+}
+
+/// Called on the compile thread before the full device is made (tests hold it there to see
+/// the preview; [`PathTracedViewport::with_compile_gate`]).
+pub type CompileGate = Arc<dyn Fn() + Send + Sync>;
 
 /// The progressive path tracer on a worker thread.
 pub struct PathTracedViewport;
 
 impl PathTracedViewport {
-    /// Spawns the worker, rendering on a device of its own on `adapter` (eframe's). `repaint`
+    /// Spawns the worker, rendering on devices of its own on `adapter` (eframe's). `repaint`
     /// is called when an image is ready.
     #[expect(
         clippy::new_ret_no_self,
         reason = "a constructor of the worker viewport"
     )]
     pub fn new(adapter: wgpu::Adapter, repaint: impl Fn() + Send + 'static) -> WorkerViewport {
+        Self::with_compile_gate(adapter, repaint, Arc::new(|| {}))
+    }
+
+    /// As [`Self::new`], `gate` called on the compile thread before the full device is made
+    /// (it returns when the specialised kernel may be compiled).
+    pub fn with_compile_gate(
+        adapter: wgpu::Adapter,
+        repaint: impl Fn() + Send + 'static,
+        gate: CompileGate,
+    ) -> WorkerViewport {
+        let full_adapter = adapter.clone();
         WorkerViewport::spawn(
             "Path traced",
             "specula path tracer",
             adapter,
             repaint,
-            worker,
+            move |link| worker(link, full_adapter, gate),
         )
     }
 }
 
-/// What forces a new scene and accumulation.
+/// What forces a new scene (everything else is an update of the same `LiveRender`).
 #[derive(Clone, PartialEq)]
 struct SceneKey {
     object: PreviewObject,
     env: EnvChoice,
-    width: u32,
-    height: u32,
 }
 
 impl SceneKey {
@@ -65,22 +97,22 @@ impl SceneKey {
         Self {
             object: job.object.clone(),
             env: job.env.clone(),
-            width: job.width.max(8),
-            height: job.height.max(8),
         }
     }
 }
 
-/// Pipelines by specialisation and texture support (`PathTracer::for_scene`'s choice).
-type Tracers = HashMap<(KernelSpec, bool), PathTracer>;
+fn size_of(job: &ViewJob) -> (u32, u32) {
+    (job.width.max(8), job.height.max(8))
+}
 
 struct State {
     key: SceneKey,
+    size: (u32, u32),
     /// The CPU scene (for the background mask).
-    scene: Scene,
-    gpu: GpuScene,
-    tracer: (KernelSpec, bool),
-    progressive: ProgressiveRender,
+    scene: Arc<Scene>,
+    live: LiveRender,
+    /// Where the full device (made on the compile thread) records its loss.
+    full_lost: LossSlot,
     edited: Vec<usize>,
     material: MaterialDesc,
     camera: OrbitCamera,
@@ -91,38 +123,57 @@ struct State {
     started: Instant,
     sampling: Duration,
     images: u32,
+    /// The last image sent of this accumulation.
+    last_image: Option<Shown>,
+    /// The background compile's failure was reported.
+    failure_told: bool,
 }
 
-fn build(ctx: &GpuContext, tracers: &mut Tracers, job: &ViewJob) -> Result<State, String> {
-    let key = SceneKey::of(job);
-    let scene = build_scene(job)?;
-    let gpu = GpuScene::new(ctx, &scene).map_err(|e| e.to_string())?;
-    let tk = (gpu.spec, gpu.uses_textures());
-    let tracer = match tracers.entry(tk) {
-        std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-        std::collections::hash_map::Entry::Vacant(v) => {
-            let t = Instant::now();
-            let pt = PathTracer::for_scene(ctx, &gpu).map_err(|e| e.to_string())?;
-            if std::env::var_os("SPECULA_EDITOR_DEBUG").is_some() {
-                eprintln!("debug: pipeline {tk:?} in {:?}", t.elapsed());
-            }
-            v.insert(pt)
-        }
-    };
-    let settings = RenderSettings {
-        width: key.width,
-        height: key.height,
+/// When an image was sent, the job it showed and its samples.
+#[derive(Clone, Copy)]
+struct Shown {
+    at: Instant,
+    job: u64,
+    spp: u32,
+    rows: u32,
+}
+
+fn settings(size: (u32, u32)) -> RenderSettings {
+    RenderSettings {
+        width: size.0,
+        height: size.1,
         ..RenderSettings::default()
+    }
+}
+
+fn build(
+    ctx: &GpuContext,
+    adapter: &wgpu::Adapter,
+    gate: &CompileGate,
+    job: &ViewJob,
+) -> Result<State, String> {
+    let scene = Arc::new(build_scene(job)?);
+    let full_lost = LossSlot::default();
+    let factory: DeviceFactory = {
+        let (adapter, lost, gate) = (adapter.clone(), full_lost.clone(), gate.clone());
+        Arc::new(move || {
+            gate();
+            WorkerDevice::with_loss_slot(&adapter, lost.clone())
+                .map(|d| d.ctx)
+                .map_err(GpuError::Background)
+        })
     };
-    let progressive =
-        ProgressiveRender::new(ctx, tracer, &gpu, &settings).map_err(|e| e.to_string())?;
+    let size = size_of(job);
+    let live =
+        LiveRender::with_device_factory(share(ctx), Arc::clone(&scene), &settings(size), factory)
+            .map_err(|e| e.to_string())?;
     Ok(State {
-        key,
+        key: SceneKey::of(job),
+        size,
         edited: edited_materials(&scene),
         scene,
-        gpu,
-        tracer: tk,
-        progressive,
+        live,
+        full_lost,
         material: job.material.clone(),
         camera: job.camera,
         mask: None,
@@ -130,41 +181,52 @@ fn build(ctx: &GpuContext, tracers: &mut Tracers, job: &ViewJob) -> Result<State
         started: Instant::now(),
         sampling: Duration::ZERO,
         images: 0,
+        last_image: None,
+        failure_told: false,
     })
 }
 
 /// Brings `state` to `job` by the cheapest update (module doc).
 fn apply(
     ctx: &GpuContext,
-    tracers: &mut Tracers,
+    adapter: &wgpu::Adapter,
+    gate: &CompileGate,
     state: &mut Option<State>,
     job: &ViewJob,
 ) -> Result<(), String> {
-    if let Some(s) = state.as_mut().filter(|s| s.key == SceneKey::of(job)) {
-        if s.material != job.material {
-            let g = GpuMaterial::from_bsdf(&job.material.build());
-            let tracer = &tracers[&s.tracer];
-            let ok = s.edited.iter().try_for_each(|&i| {
-                s.progressive
-                    .set_material(ctx, tracer, &mut s.gpu, i as u32, &g)
-            });
-            if ok.is_err() {
-                // The pipeline does not serve the new material: a new scene and pipeline.
-                *state = None;
-                return apply(ctx, tracers, state, job);
-            }
-            s.material = job.material.clone();
-        }
-        if s.camera != job.camera {
-            s.progressive.set_camera(ctx, &job.camera.camera());
-            s.camera = job.camera;
-            s.mask = None;
-        }
+    let Some(s) = state.as_mut() else {
+        *state = Some(build(ctx, adapter, gate, job)?);
         return Ok(());
+    };
+    let e = |e: GpuError| e.to_string();
+    if s.key != SceneKey::of(job) {
+        // Another object or environment: its camera and material are the job's.
+        let scene = Arc::new(build_scene(job)?);
+        s.live.set_scene(Arc::clone(&scene)).map_err(e)?;
+        s.edited = edited_materials(&scene);
+        s.scene = scene;
+        s.key = SceneKey::of(job);
+        s.material = job.material.clone();
+        s.camera = job.camera;
+        s.mask = None;
     }
-    // Drop the old scene first: its buffers go before the new ones are allocated.
-    *state = None;
-    *state = Some(build(ctx, tracers, job)?);
+    if s.size != size_of(job) {
+        s.size = size_of(job);
+        s.live.resize(s.size.0, s.size.1).map_err(e)?;
+        s.mask = None;
+    }
+    if s.material != job.material {
+        let g = GpuMaterial::from_bsdf(&job.material.build());
+        for &i in &s.edited {
+            s.live.set_material(i as u32, &g).map_err(e)?;
+        }
+        s.material = job.material.clone();
+    }
+    if s.camera != job.camera {
+        s.live.set_camera(&job.camera.camera());
+        s.camera = job.camera;
+        s.mask = None;
+    }
     Ok(())
 }
 
@@ -198,64 +260,111 @@ pub fn mean_rows(sum: &[[f32; 4]], width: u32, spp: u32, rows_ahead: u32) -> Vec
         .collect()
 }
 
-/// One step: sample for [`ADVANCE`] unless the job's samples are done, then read back and
-/// build the image (`None` before the first completed sweep). Returns the image and whether
-/// sampling is finished.
-fn step(
-    ctx: &GpuContext,
-    tracers: &Tracers,
-    s: &mut State,
-    job: &ViewJob,
-    received: u64,
-) -> Result<(Option<ViewImage>, bool), String> {
-    if s.generation != s.progressive.generation() {
-        s.generation = s.progressive.generation();
+/// Where the worker stands after a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Progress {
+    /// More samples to take.
+    Sampling,
+    /// The preview's samples are done; the specialised kernel compiles (look again soon).
+    AwaitingSwap,
+    /// The job's samples are done.
+    Finished,
+}
+
+/// Pixel samples taken in the shown accumulation.
+fn total(s: &State) -> f64 {
+    let (w, h) = s.size;
+    f64::from(w) * (f64::from(h) * f64::from(s.live.spp()) + f64::from(s.live.rows_ahead()))
+}
+
+/// Restarts the counters when the shown accumulation restarted.
+fn follow_generation(s: &mut State) {
+    if s.generation != s.live.generation() {
+        s.generation = s.live.generation();
         s.started = Instant::now();
         s.sampling = Duration::ZERO;
         s.images = 0;
+        s.last_image = None;
     }
-    let tracer = &tracers[&s.tracer];
-    let done = s.progressive.spp() >= job.max_spp;
-    let total = |s: &State| {
-        f64::from(s.key.width)
-            * (f64::from(s.key.height) * f64::from(s.progressive.spp())
-                + f64::from(s.progressive.rows_ahead()))
+}
+
+/// One step: sample for [`ADVANCE`] unless the job's samples are done, then, when an image
+/// is due ([`image_interval`], or a job the last image did not show), read back and build it
+/// (`None` before the first completed sweep).
+fn step(
+    s: &mut State,
+    job: &ViewJob,
+    received: u64,
+) -> Result<(Option<ViewImage>, Progress, Option<String>), String> {
+    let e = |e: GpuError| e.to_string();
+    s.live.poll().map_err(e)?;
+    follow_generation(s);
+    let mut notice = None;
+    let pipeline = match (s.live.is_preview(), s.live.background_error()) {
+        (false, _) => Pipeline::Final,
+        (true, None) => Pipeline::Preview,
+        (true, Some(err)) => {
+            if !s.failure_told {
+                s.failure_told = true;
+                notice = Some(format!(
+                    "the material's specialised kernel failed ({err}); showing the preview"
+                ));
+            }
+            Pipeline::PreviewOnly
+        }
+    };
+    let done = s.live.spp() >= job.max_spp;
+    let progress = match (done, pipeline) {
+        (false, _) => Progress::Sampling,
+        (true, Pipeline::Preview) => Progress::AwaitingSwap,
+        (true, _) => Progress::Finished,
     };
     if !done {
         let t = Instant::now();
         let before = total(s);
-        let stats = s
-            .progressive
-            .advance(ctx, tracer, ADVANCE)
-            .map_err(|e| e.to_string())?;
+        let frame = s.live.advance(ADVANCE).map_err(e)?;
+        let before = if frame.generation == s.generation {
+            before
+        } else {
+            // The specialised kernel took over in this call: a new accumulation.
+            follow_generation(s);
+            return Ok((None, Progress::Sampling, notice));
+        };
         // Sampling time = the slices' own time (paths / their rate), not the wall time of the
         // call (the first dispatch of a pipeline also waits for lavapipe's shader JIT).
         let paths = total(s) - before;
-        if stats.msamples_per_second > 0.0 {
-            s.sampling += Duration::from_secs_f64(paths / (stats.msamples_per_second * 1e6));
+        if frame.frame.msamples_per_second > 0.0 {
+            s.sampling += Duration::from_secs_f64(paths / (frame.frame.msamples_per_second * 1e6));
         }
         if std::env::var_os("SPECULA_EDITOR_DEBUG").is_some() {
             eprintln!(
-                "debug: advance {}x{} spp {} rows {} {:?}",
-                s.key.width,
-                s.key.height,
-                s.progressive.spp(),
-                s.progressive.rows_ahead(),
+                "debug: advance {}x{} spp {} rows {} preview {} {:?}",
+                s.size.0,
+                s.size.1,
+                s.live.spp(),
+                s.live.rows_ahead(),
+                frame.preview,
                 t.elapsed()
             );
         }
     }
-    let (spp, rows) = (s.progressive.spp(), s.progressive.rows_ahead());
-    if spp == 0 {
-        return Ok((None, false));
+    let (spp, rows) = (s.live.spp(), s.live.rows_ahead());
+    let due = match s.last_image {
+        None => true,
+        Some(last) if last.job != received => true,
+        // Nothing new to show (the preview's samples are done, the compile goes on).
+        Some(last) if (last.spp, last.rows) == (spp, rows) => false,
+        Some(last) => done || last.at.elapsed() >= image_interval(s.started.elapsed()),
+    };
+    if spp == 0 || !due {
+        return Ok((None, progress, notice));
     }
-    let (w, h) = (s.key.width, s.key.height);
-    let img = s.progressive.image(ctx).map_err(|e| e.to_string())?;
+    let (w, h) = s.size;
+    let img = s.live.image().map_err(e)?;
     let mut mean = mean_rows(&img.sum, w, spp, rows);
     if !job.background {
-        let mask = s
-            .mask
-            .get_or_insert_with(|| coverage(&s.scene, &job.camera.camera(), w, h));
+        let (scene, cam) = (&s.scene, job.camera.camera());
+        let mask = s.mask.get_or_insert_with(|| coverage(scene, &cam, w, h));
         for (p, hit) in mean.iter_mut().zip(mask.iter()) {
             if !hit {
                 *p = [0.0; 3];
@@ -265,6 +374,12 @@ fn step(
     let mut rgba = Vec::new();
     tonemap(&mean, job.exposure, job.tonemap, &mut rgba);
     s.images += 1;
+    s.last_image = Some(Shown {
+        at: Instant::now(),
+        job: received,
+        spp,
+        rows,
+    });
     let paths = total(s);
     Ok((
         Some(ViewImage {
@@ -277,13 +392,14 @@ fn step(
             msamples_per_s: paths / s.sampling.as_secs_f64().max(1e-9) / 1e6,
             slices: s.images,
             job: received,
+            pipeline,
         }),
-        done,
+        progress,
+        notice,
     ))
 }
 
-fn worker(mut link: WorkerLink) {
-    let mut tracers = Tracers::new();
+fn worker(mut link: WorkerLink, adapter: wgpu::Adapter, gate: CompileGate) {
     let mut state: Option<State> = None;
     let mut pending: Option<ViewJob> = None;
     let mut received = 0u64;
@@ -297,25 +413,44 @@ fn worker(mut link: WorkerLink) {
         };
         loop {
             let result = link.device.get().and_then(|d| {
-                apply(&d.ctx, &mut tracers, &mut state, &job)?;
+                apply(&d.ctx, &adapter, &gate, &mut state, &job)?;
                 let s = state.as_mut().expect("applied above");
-                step(&d.ctx, &tracers, s, &job, received)
+                step(s, &job, received)
             });
-            if link.recover() {
-                // Lost: the pipelines and buffers went with the device; same job, new device.
+            let full_lost = state.as_ref().and_then(|s| {
+                s.full_lost
+                    .lock()
+                    .unwrap_or_else(PoisonError::into_inner)
+                    .take()
+            });
+            if let Some(reason) = full_lost {
+                // The compile device was lost: a new LiveRender (both devices), same job.
                 state = None;
-                tracers.clear();
+                if !link.send(Msg::DeviceLost(reason)) {
+                    return;
+                }
                 pending = Some(job);
                 continue 'jobs;
             }
-            let finished = match result {
-                Ok((image, finished)) => {
+            if link.recover() {
+                // Lost: the pipelines and buffers went with the device; same job, new device.
+                state = None;
+                pending = Some(job);
+                continue 'jobs;
+            }
+            let progress = match result {
+                Ok((image, progress, notice)) => {
+                    if let Some(n) = notice
+                        && !link.send(Msg::Notice(n))
+                    {
+                        return;
+                    }
                     if let Some(i) = image
                         && !link.send(Msg::Image(i))
                     {
                         return;
                     }
-                    finished
+                    progress
                 }
                 Err(e) => {
                     state = None;
@@ -325,14 +460,18 @@ fn worker(mut link: WorkerLink) {
                     continue 'jobs;
                 }
             };
-            match latest(&link.rx, &mut received) {
+            let next = match progress {
+                Progress::Sampling => latest(&link.rx, &mut received),
+                Progress::AwaitingSwap => latest_within(&link.rx, &mut received, SWAP_POLL),
+                Progress::Finished => continue 'jobs,
+            };
+            match next {
                 // A new job updates the render; a stop abandons this one.
                 Ok(Some(Some(next))) => {
                     pending = Some(next);
                     continue 'jobs;
                 }
                 Ok(Some(None)) => continue 'jobs,
-                Ok(None) if finished => continue 'jobs,
                 Ok(None) => {}
                 Err(()) => return,
             }

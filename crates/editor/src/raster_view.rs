@@ -11,14 +11,26 @@
 //! sends the bytes; the UI uploads only the newest image of a frame (`WorkerViewport::poll`
 //! drops older ones). Edits made during a frame coalesce into the next one. When the job asks
 //! for the linear image (the raster-vs-path-traced error) it also reads the HDR target back.
+//!
+//! While the view changes ([`ViewJob::interactive`]: a drag, a run of edits) the worker draws
+//! with a second rasterizer at 1× MSAA and [`INTERACTIVE_SCALE`] of the resolution; when the
+//! view holds still the next job is not interactive and the 4× rasterizer draws the full
+//! frame. The second rasterizer is made, and its first frame drawn (lavapipe compiles
+//! pipelines there), on a helper thread with a device of its own, started after the first
+//! still frame: the worker never waits for that compile (until it is ready, interactive
+//! frames are still frames). The
+//! interactive frame's cost and error against the still one: docs/PERFORMANCE.md, the editor
+//! section.
 
 use crate::viewport::{
-    Msg, ToneChoice, ViewImage, ViewJob, WorkerLink, WorkerViewport, build_scene, edited_materials,
-    next_job,
+    Msg, Pipeline, ToneChoice, ViewImage, ViewJob, WorkerLink, WorkerViewport, build_scene,
+    edited_materials, next_job,
 };
+use crate::worker_device::WorkerDevice;
 use specula_gpu::GpuContext;
 use specula_gpu::raster::{RasterSettings, Rasterizer};
 use std::sync::Arc;
+use std::thread::JoinHandle;
 use std::time::Instant;
 
 /// Format of the texture the raster viewport hands to egui: egui 0.37 samples user textures
@@ -38,7 +50,14 @@ impl RasterViewport {
         reason = "a constructor of the worker viewport"
     )]
     pub fn new(adapter: wgpu::Adapter, repaint: impl Fn() + Send + 'static) -> WorkerViewport {
-        WorkerViewport::spawn("Raster", "specula rasterizer", adapter, repaint, worker)
+        let own = adapter.clone();
+        WorkerViewport::spawn(
+            "Raster",
+            "specula rasterizer",
+            adapter,
+            repaint,
+            move |link| worker(link, own),
+        )
     }
 }
 
@@ -62,15 +81,50 @@ impl SceneKey {
     }
 }
 
-struct State {
-    key: SceneKey,
+/// Resolution of the interactive frame relative to the job's (per axis).
+pub const INTERACTIVE_SCALE: f32 = 0.5;
+
+/// MSAA of the interactive frame (the still frame: `RasterSettings::default`'s 4×).
+pub const INTERACTIVE_MSAA: u32 = 1;
+
+/// One rasterizer with its target and readback buffer.
+struct View {
     raster: Rasterizer,
-    edited: Vec<usize>,
     material: specula_brdf::MaterialDesc,
     texture: wgpu::Texture,
     /// Where the display image is copied for the readback (`padded_row` bytes per row).
     staging: wgpu::Buffer,
     padded_row: u32,
+}
+
+/// The interactive rasterizer, on its own device.
+enum Moving {
+    /// Not started (no still frame yet).
+    None,
+    /// Made on a helper thread.
+    Building(JoinHandle<Result<(WorkerDevice, View), String>>),
+    Ready(Box<(WorkerDevice, View)>),
+    /// Making it, or a frame on it, failed: the still one draws every frame.
+    Failed,
+}
+
+struct State {
+    key: SceneKey,
+    edited: Vec<usize>,
+    /// The still frame (4× MSAA, the job's size).
+    still: View,
+    moving: Moving,
+}
+
+/// The size of `job`'s frame, interactive or still.
+fn frame_size(job: &ViewJob, interactive: bool) -> (u32, u32) {
+    let (w, h) = (job.width.max(8), job.height.max(8));
+    if interactive {
+        let s = |v: u32| ((v as f32 * INTERACTIVE_SCALE) as u32).max(8);
+        (s(w), s(h))
+    } else {
+        (w, h)
+    }
 }
 
 fn target(ctx: &GpuContext, w: u32, h: u32) -> wgpu::Texture {
@@ -154,71 +208,173 @@ fn read_rgba(
     Ok(out)
 }
 
-/// Applies `job` to the state (building it when the scene changed) and renders one frame.
+/// Builds a rasterizer for `job`'s scene at `msaa` and `size`.
+fn make_view(
+    ctx: &GpuContext,
+    scene: &specula_scene::Scene,
+    job: &ViewJob,
+    msaa: u32,
+    (w, h): (u32, u32),
+) -> Result<View, String> {
+    let settings = RasterSettings {
+        width: w,
+        height: h,
+        exposure: job.exposure,
+        tonemap: job.tonemap.into(),
+        background: job.background,
+        msaa,
+        ..RasterSettings::default()
+    };
+    let raster = Rasterizer::new(ctx, scene, settings).map_err(|e| e.to_string())?;
+    let (staging, padded_row) = staging(ctx, w, h);
+    Ok(View {
+        raster,
+        material: job.material.clone(),
+        texture: target(ctx, w, h),
+        staging,
+        padded_row,
+    })
+}
+
+/// Starts making the interactive rasterizer of `job` on a helper thread: a device of its own
+/// on `adapter`, the rasterizer, one frame drawn (the pipelines compile there).
+fn spawn_moving(
+    adapter: &wgpu::Adapter,
+    job: &ViewJob,
+) -> Option<JoinHandle<Result<(WorkerDevice, View), String>>> {
+    let (adapter, job) = (adapter.clone(), job.clone());
+    std::thread::Builder::new()
+        .name("specula raster interactive".into())
+        .spawn(move || {
+            let dev = WorkerDevice::new(&adapter)?;
+            let scene = build_scene(&job)?;
+            let mut v = make_view(
+                &dev.ctx,
+                &scene,
+                &job,
+                INTERACTIVE_MSAA,
+                frame_size(&job, true),
+            )?;
+            draw(&dev.ctx, &mut v, &[], &job, true)?;
+            Ok((dev, v))
+        })
+        .ok()
+}
+
+/// What [`draw`] returns: frame time, RGBA8 bytes, linear radiance when asked.
+type Drawn = (std::time::Duration, Vec<u8>, Option<Vec<[f32; 3]>>);
+
+/// Brings `v` to `job` (size, the edited materials `edited`, camera, exposure), draws and reads
+/// the display image back: (frame time, RGBA8 bytes, linear radiance when asked).
+fn draw(
+    ctx: &GpuContext,
+    v: &mut View,
+    edited: &[usize],
+    job: &ViewJob,
+    interactive: bool,
+) -> Result<Drawn, String> {
+    let (w, h) = frame_size(job, interactive);
+    if v.texture.width() != w || v.texture.height() != h {
+        v.raster.resize(ctx, w, h).map_err(|e| e.to_string())?;
+        v.texture = target(ctx, w, h);
+        (v.staging, v.padded_row) = staging(ctx, w, h);
+    }
+    if v.material != job.material {
+        for &i in edited {
+            v.raster
+                .set_material(ctx, i, &job.material)
+                .map_err(|e| e.to_string())?;
+        }
+        v.material = job.material.clone();
+    }
+    v.raster.set_camera(job.camera.camera());
+    v.raster.set_exposure(job.exposure);
+    let view = v.texture.create_view(&Default::default());
+    let frame_time = v
+        .raster
+        .render_to(ctx, &view, VIEW_FORMAT)
+        .map_err(|e| e.to_string())?;
+    let pixels = read_rgba(ctx, &v.texture, &v.staging, v.padded_row)?;
+    let linear = if job.linear {
+        Some(v.raster.render_hdr(ctx).map_err(|e| e.to_string())?.pixels)
+    } else {
+        None
+    };
+    Ok((frame_time, pixels, linear))
+}
+
+/// Applies `job` to the state (building it when the scene changed) and renders one frame,
+/// interactive or still (module doc). Abandoned helper threads go to `orphans`.
 fn frame(
     ctx: &GpuContext,
+    adapter: &wgpu::Adapter,
     state: &mut Option<State>,
+    orphans: &mut Vec<JoinHandle<Result<(WorkerDevice, View), String>>>,
     job: &ViewJob,
     received: u64,
 ) -> Result<ViewImage, String> {
     let start = Instant::now();
-    let (w, h) = (job.width.max(8), job.height.max(8));
     let key = SceneKey::of(job);
     if state.as_ref().is_none_or(|s| s.key != key) {
-        // Drop the old rasterizer first: its textures and buffers go before the new ones.
-        *state = None;
+        // Drop the old rasterizers first: their textures and buffers go before the new ones.
+        if let Some(State {
+            moving: Moving::Building(h),
+            ..
+        }) = state.take()
+        {
+            orphans.push(h);
+        }
         let scene = build_scene(job)?;
-        let settings = RasterSettings {
-            width: w,
-            height: h,
-            exposure: job.exposure,
-            tonemap: job.tonemap.into(),
-            background: job.background,
-            ..RasterSettings::default()
-        };
-        let raster = Rasterizer::new(ctx, &scene, settings).map_err(|e| e.to_string())?;
-        let (staging, padded_row) = staging(ctx, w, h);
+        let still = make_view(
+            ctx,
+            &scene,
+            job,
+            RasterSettings::default().msaa,
+            frame_size(job, false),
+        )?;
         *state = Some(State {
             key,
-            raster,
             edited: edited_materials(&scene),
-            material: job.material.clone(),
-            texture: target(ctx, w, h),
-            staging,
-            padded_row,
+            still,
+            moving: Moving::None,
         });
     }
     let s = state.as_mut().expect("built above");
-    if s.texture.width() != w || s.texture.height() != h {
-        s.raster.resize(ctx, w, h).map_err(|e| e.to_string())?;
-        s.texture = target(ctx, w, h);
-        (s.staging, s.padded_row) = staging(ctx, w, h);
-    }
-    if s.material != job.material {
-        for &i in &s.edited {
-            s.raster
-                .set_material(ctx, i, &job.material)
-                .map_err(|e| e.to_string())?;
+    if let Moving::Building(h) = &s.moving
+        && h.is_finished()
+        && let Moving::Building(h) = std::mem::replace(&mut s.moving, Moving::Failed)
+    {
+        match h.join() {
+            Ok(Ok(ready)) => s.moving = Moving::Ready(Box::new(ready)),
+            Ok(Err(e)) => debug(&format!("interactive rasterizer: {e}")),
+            Err(_) => debug("interactive rasterizer: the thread panicked"),
         }
-        s.material = job.material.clone();
     }
-    s.raster.set_camera(job.camera.camera());
-    s.raster.set_exposure(job.exposure);
-    let view = s.texture.create_view(&Default::default());
-    let frame_time = s
-        .raster
-        .render_to(ctx, &view, VIEW_FORMAT)
-        .map_err(|e| e.to_string())?;
-    let pixels = read_rgba(ctx, &s.texture, &s.staging, s.padded_row)?;
-    let linear = if job.linear {
-        let hdr = s.raster.render_hdr(ctx).map_err(|e| e.to_string())?;
-        Some(Arc::new(hdr.pixels))
-    } else {
-        None
+    // The error plot compares the still frame with the path tracer's, pixel for pixel.
+    let interactive = job.interactive && !job.linear && matches!(s.moving, Moving::Ready(_));
+    let (frame_time, pixels, linear) = match &mut s.moving {
+        Moving::Ready(m) if interactive => {
+            let (dev, v) = m.as_mut();
+            let drawn = draw(&dev.ctx, v, &s.edited, job, true);
+            if let Some(e) = dev.lost().or_else(|| drawn.as_ref().err().cloned()) {
+                debug(&format!("interactive rasterizer: {e}"));
+                s.moving = Moving::Failed;
+                draw(ctx, &mut s.still, &s.edited, job, false)?
+            } else {
+                drawn?
+            }
+        }
+        _ => draw(ctx, &mut s.still, &s.edited, job, false)?,
     };
+    if matches!(s.moving, Moving::None) {
+        // After the first still frame: start the interactive rasterizer's compile.
+        s.moving = spawn_moving(adapter, job).map_or(Moving::Failed, Moving::Building);
+    }
+    let interactive = interactive && !matches!(s.moving, Moving::Failed);
+    let (w, h) = frame_size(job, interactive);
     if std::env::var_os("SPECULA_EDITOR_DEBUG").is_some() {
         eprintln!(
-            "debug: raster {w}x{h} frame {frame_time:?}, job {:?}",
+            "debug: raster {w}x{h} interactive {interactive} frame {frame_time:?}, job {:?}",
             start.elapsed()
         );
     }
@@ -226,17 +382,27 @@ fn frame(
         width: w,
         height: h,
         pixels,
-        linear,
+        linear: linear.map(Arc::new),
         spp: 1,
         elapsed: frame_time,
         msamples_per_s: f64::from(w) * f64::from(h) / frame_time.as_secs_f64().max(1e-9) / 1e6,
         slices: 1,
         job: received,
+        pipeline: Pipeline::Final,
     })
 }
 
-fn worker(mut link: WorkerLink) {
+/// A line on stderr under `SPECULA_EDITOR_DEBUG` (the interactive rasterizer is an
+/// optimisation: without it every frame is a still frame, nothing the user must know).
+fn debug(msg: &str) {
+    if std::env::var_os("SPECULA_EDITOR_DEBUG").is_some() {
+        eprintln!("debug: {msg}");
+    }
+}
+
+fn worker(mut link: WorkerLink, adapter: wgpu::Adapter) {
     let mut state: Option<State> = None;
+    let mut orphans = Vec::new();
     let mut received = 0u64;
     let mut retry: Option<ViewJob> = None;
     // `next_job` skips to the newest queued job: edits made during a frame coalesce.
@@ -244,7 +410,8 @@ fn worker(mut link: WorkerLink) {
         let result = link
             .device
             .get()
-            .and_then(|d| frame(&d.ctx, &mut state, &job, received));
+            .and_then(|d| frame(&d.ctx, &adapter, &mut state, &mut orphans, &job, received));
+        orphans.retain(|h| !h.is_finished());
         if link.recover() {
             // Lost: new device, new rasterizer, same job.
             state = None;
@@ -259,7 +426,18 @@ fn worker(mut link: WorkerLink) {
             }
         };
         if !link.send(msg) {
-            return;
+            break;
         }
+    }
+    // No helper thread may still hold a device when the worker ends (WorkerViewport::drop).
+    if let Some(State {
+        moving: Moving::Building(h),
+        ..
+    }) = state.take()
+    {
+        orphans.push(h);
+    }
+    for h in orphans {
+        let _ = h.join();
     }
 }

@@ -181,6 +181,9 @@ pub struct ViewJob {
     pub max_spp: u32,
     /// Also deliver the linear radiance (for the raster-vs-path-traced error).
     pub linear: bool,
+    /// The camera or the material is changing (a drag, a run of edits): the raster draws
+    /// its cheap interactive frame ([`crate::raster_view`]); the path tracer ignores it.
+    pub interactive: bool,
 }
 
 impl Default for ViewJob {
@@ -197,6 +200,7 @@ impl Default for ViewJob {
             background: true,
             max_spp: 4096,
             linear: false,
+            interactive: false,
         }
     }
 }
@@ -222,6 +226,22 @@ pub struct ViewImage {
     /// Jobs the worker had received when it rendered this image (compare with the number of
     /// `restart` calls to tell whether the image shows the newest job).
     pub job: u64,
+    /// Which pipeline drew it.
+    pub pipeline: Pipeline,
+}
+
+/// Which pipeline drew a viewport image.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Pipeline {
+    /// The renderer's own: the rasterizer's, or the path tracer's kernel specialised to the
+    /// scene's materials.
+    #[default]
+    Final,
+    /// The path tracer's preview (every material drawn as its Lambert stand-in,
+    /// `specula_gpu::pathtrace::preview`) while the specialised kernel compiles.
+    Preview,
+    /// The preview, because the specialised kernel failed to compile (a notice says why).
+    PreviewOnly,
 }
 
 /// A renderer behind the viewport.
@@ -357,6 +377,8 @@ pub(crate) enum Msg {
     Error(String),
     /// The device was lost and recreated (the reason).
     DeviceLost(String),
+    /// Something the user should know that is not an error of the image (shown once).
+    Notice(String),
 }
 
 /// A renderer on its own worker thread: jobs go in over a channel, images and errors come
@@ -516,6 +538,7 @@ impl Viewport for WorkerViewport {
                     "{}: GPU device lost ({r}); recreated the device and the renderer",
                     self.name
                 )),
+                Msg::Notice(n) => self.notices.push(format!("{}: {n}", self.name)),
             }
         }
         newest
@@ -573,6 +596,22 @@ pub(crate) fn latest(rx: &Receiver<Command>, count: &mut u64) -> Result<Option<C
             Err(TryRecvError::Empty) => return Ok(newest),
             Err(TryRecvError::Disconnected) => return Err(()),
         }
+    }
+}
+
+/// As [`latest`], waiting up to `timeout` for a first command.
+pub(crate) fn latest_within(
+    rx: &Receiver<Command>,
+    count: &mut u64,
+    timeout: Duration,
+) -> Result<Option<Command>, ()> {
+    match rx.recv_timeout(timeout) {
+        Ok(c) => {
+            *count += u64::from(c.is_some());
+            Ok(latest(rx, count)?.or(Some(c)))
+        }
+        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => Ok(None),
+        Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => Err(()),
     }
 }
 

@@ -50,10 +50,24 @@ pub fn lower_thread_priority() {
 }
 use std::sync::{Arc, Mutex, PoisonError};
 
+/// Where a device's loss is recorded (the first reason).
+pub type LossSlot = Arc<Mutex<Option<String>>>;
+
 /// A device of the worker's own, with its loss recorded.
 pub struct WorkerDevice {
     pub ctx: GpuContext,
-    lost: Arc<Mutex<Option<String>>>,
+    lost: LossSlot,
+}
+
+/// Another handle on `ctx`'s adapter, device and queue (wgpu handles are reference counted).
+pub fn share(ctx: &GpuContext) -> GpuContext {
+    GpuContext {
+        adapter: ctx.adapter.clone(),
+        device: ctx.device.clone(),
+        queue: ctx.queue.clone(),
+        info: ctx.info.clone(),
+        timestamps: ctx.timestamps,
+    }
 }
 
 /// The same physical adapter as `adapter` (name, vendor, device, backend) seen through a new
@@ -91,6 +105,12 @@ impl WorkerDevice {
     /// tracer binds 9 storage buffers, more than wgpu's default 8) and `TIMESTAMP_QUERY` when
     /// offered.
     pub fn new(adapter: &wgpu::Adapter) -> Result<Self, String> {
+        Self::with_loss_slot(adapter, LossSlot::default())
+    }
+
+    /// As [`Self::new`], the loss recorded in `lost` (which the caller keeps: the path
+    /// tracer's second device, made on `LiveRender`'s compile thread, reports through it).
+    pub fn with_loss_slot(adapter: &wgpu::Adapter, lost: LossSlot) -> Result<Self, String> {
         let adapter = &own_adapter(adapter);
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -104,7 +124,6 @@ impl WorkerDevice {
             ..Default::default()
         }))
         .map_err(|e| format!("could not create the viewport's GPU device: {e}"))?;
-        let lost = Arc::new(Mutex::new(None));
         let l = lost.clone();
         device.set_device_lost_callback(move |reason, message| {
             let text = match reason {

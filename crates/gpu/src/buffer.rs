@@ -38,6 +38,29 @@ pub fn storage_buffer<T: Pod>(
         })
 }
 
+/// A zeroed read-write storage buffer of `bytes` bytes (wgpu zero-initialises a buffer before
+/// its first use), created under an out-of-memory error scope: nothing is staged on the host,
+/// and an allocation the device cannot make is [`GpuError::Wgpu`] naming `operation`, not a panic
+/// of wgpu's uncaptured-error handler. The caller checks `bytes` against the device limits.
+pub fn zeroed_storage_buffer(
+    ctx: &GpuContext,
+    label: &'static str,
+    operation: &'static str,
+    bytes: u64,
+) -> Result<wgpu::Buffer, GpuError> {
+    let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: bytes.max(16).next_multiple_of(4),
+        usage: wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    crate::pipeline::pop_scope(guard, operation)?;
+    Ok(buffer)
+}
+
 /// A uniform buffer holding one `Pod` value.
 pub fn uniform_buffer<T: Pod>(ctx: &GpuContext, label: &str, value: &T) -> wgpu::Buffer {
     ctx.device
@@ -57,6 +80,8 @@ pub fn wait(ctx: &GpuContext) -> Result<(), GpuError> {
 }
 
 /// Copies `count` values of `T` from the start of `src` (a `COPY_SRC` buffer) to the host.
+/// A staging buffer the device cannot allocate ([`GpuError::Wgpu`]) or a host vector the
+/// process cannot reserve ([`GpuError::Readback`]) is an error, not a panic or an abort.
 pub fn read_buffer<T: Pod>(
     ctx: &GpuContext,
     src: &wgpu::Buffer,
@@ -66,12 +91,14 @@ pub fn read_buffer<T: Pod>(
     if size == 0 {
         return Ok(Vec::new());
     }
+    let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback"),
         size,
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
+    crate::pipeline::pop_scope(guard, "allocating a readback buffer")?;
     let mut enc = ctx
         .device
         .create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -91,7 +118,14 @@ pub fn read_buffer<T: Pod>(
         let view = staging
             .get_mapped_range(..)
             .map_err(|e| GpuError::Readback(e.to_string()))?;
-        bytemuck::pod_collect_to_vec::<u8, T>(&view)
+        let mut out: Vec<T> = Vec::new();
+        out.try_reserve_exact(count)
+            .map_err(|e| GpuError::Readback(format!("{size} bytes of host memory: {e}")))?;
+        out.extend(
+            view.chunks_exact(std::mem::size_of::<T>())
+                .map(bytemuck::pod_read_unaligned::<T>),
+        );
+        out
     };
     staging.unmap();
     Ok(out)

@@ -206,3 +206,63 @@ fn renders_are_deterministic() {
         "another seed changed only {differing} values"
     );
 }
+
+/// Sobol direction numbers v_1 … v_32 (32-bit fixed point) of the primitive polynomial of
+/// degree `s` with inner coefficients `a` (bit s−1−i = a_i) and initial `m` (Bratley & Fox
+/// 1988: m_k = 2 a_1 m_{k−1} ⊕ … ⊕ 2^{s−1} a_{s−1} m_{k−s+1} ⊕ 2^s m_{k−s} ⊕ m_{k−s},
+/// v_k = m_k · 2^{32−k}).
+fn sobol_directions(s: usize, a: u32, m0: &[u32]) -> [u32; 32] {
+    let mut m: Vec<u64> = m0.iter().map(|&x| u64::from(x)).collect();
+    for k in s..32 {
+        let mut v = m[k - s] ^ (m[k - s] << s);
+        for i in 1..s {
+            if (a >> (s - 1 - i)) & 1 == 1 {
+                v ^= m[k - i] << i;
+            }
+        }
+        m.push(v);
+    }
+    std::array::from_fn(|k| ((m[k] << (31 - k)) & 0xffff_ffff) as u32)
+}
+
+/// `SOBOL_NIBBLES` in shaders/common/rng.wgsl is exactly the XOR table of the Joe & Kuo
+/// direction numbers it documents (dimensions 1–3: x + 1, x² + x + 1, x³ + x + 1), so the
+/// nibble lookup gives the same Sobol points as a loop over the index bits. Exact (integers).
+#[test]
+fn sobol_nibble_table_matches_direction_numbers() {
+    let src = include_str!("../../../shaders/common/rng.wgsl");
+    let start = src.find("var<private> SOBOL_NIBBLES").expect("table");
+    let body = &src[start..];
+    let body = &body[body.find("= array").expect("init")..body.find(");").expect("end")];
+    let words: Vec<u32> = body
+        .split("0x")
+        .skip(1)
+        .map(|w| u32::from_str_radix(&w[..8], 16).expect("hex"))
+        .collect();
+    assert_eq!(words.len(), 3 * 128);
+    let dims = [
+        sobol_directions(1, 0, &[1]),
+        sobol_directions(2, 1, &[1, 3]),
+        sobol_directions(3, 1, &[1, 3, 1]),
+    ];
+    // The first numbers of dimension 1 as Joe & Kuo list them (a check of the recurrence).
+    assert_eq!(
+        &dims[0][..4],
+        &[0x8000_0000, 0xc000_0000, 0xa000_0000, 0xf000_0000]
+    );
+    for j in 0..8 {
+        for m in 0..16 {
+            for (d, dirs) in dims.iter().enumerate() {
+                let want = (0..4)
+                    .filter(|b| (m >> b) & 1 == 1)
+                    .fold(0u32, |x, b| x ^ dirs[4 * j + b]);
+                assert_eq!(
+                    words[3 * (16 * j + m) + d],
+                    want,
+                    "nibble {j}, mask {m}, dim {}",
+                    d + 1
+                );
+            }
+        }
+    }
+}

@@ -24,6 +24,12 @@
 //! new specialisation in the background (or takes it from the cache). The scene's buffers
 //! exist on both devices (twice the scene's GPU bytes).
 //!
+//! A viewport keeps one `LiveRender` for its whole life: [`LiveRender::set_scene`] (another
+//! object or environment) and [`LiveRender::resize`] keep both devices and every compiled
+//! pipeline, so they cost an upload, not a compile, when the specialisation is one seen
+//! before. [`LiveRender::with_device_factory`] lets the caller make the full device (the
+//! editor's on the window's adapter, with its loss recorded).
+//!
 //! What the full pipeline accumulates is exactly [`ProgressiveRender`]'s (so, after n sweeps,
 //! `PathTracer::render` with `Budget::Samples(n)`, bit for bit).
 
@@ -43,6 +49,9 @@ use std::time::Duration;
 /// A pipeline's identity: its specialisation and the texture paths compiled in.
 type Key = (KernelSpec, TextureUsage);
 
+/// Makes the full device; called on the compile thread, once per [`LiveRender`].
+pub type DeviceFactory = Arc<dyn Fn() -> Result<GpuContext, GpuError> + Send + Sync>;
+
 /// What one [`LiveRender::advance`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LiveFrame {
@@ -60,10 +69,14 @@ pub struct LiveFrame {
 struct Full {
     ctx: GpuContext,
     scene: GpuScene,
+    /// Which [`LiveRender::set_scene`] call `scene` is the upload of (0: the first scene).
+    epoch: u64,
     /// Compiled pipelines (a few at most: one per set of kinds the edits went through).
     tracers: Vec<(Key, PathTracer)>,
     /// The accumulation and the index in `tracers` of the pipeline it renders with.
     view: Option<(usize, ProgressiveRender)>,
+    /// Image size of `view`.
+    view_size: (u32, u32),
 }
 
 impl Full {
@@ -89,6 +102,7 @@ impl Full {
         self.scene.camera = *cam;
         let view = ProgressiveRender::new(&self.ctx, &self.tracers[i].1, &self.scene, settings)?;
         self.view = Some((i, view));
+        self.view_size = (settings.width, settings.height);
         Ok(true)
     }
 }
@@ -103,14 +117,23 @@ enum Background {
     Failed(String),
 }
 
-/// Compiles and warms, on a worker thread, the pipeline serving `materials`; creates the full
-/// device and uploads the scene first when `full` is `None`.
-fn spawn_compile(
-    full: Option<Box<Full>>,
+/// What a background compile works on.
+struct CompileJob {
     scene: Arc<Scene>,
+    /// The scene's [`Full::epoch`].
+    epoch: u64,
     materials: Vec<GpuMaterial>,
     settings: RenderSettings,
     cam: Camera,
+}
+
+/// Compiles and warms, on a worker thread, the pipeline serving `job.materials`; creates the
+/// full device (`factory`) and uploads the scene first when `full` is `None`, uploads it again
+/// when `full` holds an older scene ([`LiveRender::set_scene`]).
+fn spawn_compile(
+    full: Option<Box<Full>>,
+    factory: DeviceFactory,
+    job: CompileJob,
 ) -> Result<JoinHandle<Result<Box<Full>, GpuError>>, GpuError> {
     std::thread::Builder::new()
         .name("specula-pipeline".into())
@@ -118,24 +141,32 @@ fn spawn_compile(
             let mut full = match full {
                 Some(f) => f,
                 None => {
-                    let ctx = GpuContext::new()?;
-                    let gpu = GpuScene::new(&ctx, &scene)?;
+                    let ctx = factory()?;
+                    let gpu = GpuScene::new(&ctx, &job.scene)?;
                     Box::new(Full {
                         ctx,
                         scene: gpu,
+                        epoch: job.epoch,
                         tracers: Vec::new(),
                         view: None,
+                        view_size: (0, 0),
                     })
                 }
             };
-            full.scene.replace_materials(&full.ctx, &materials)?;
+            if full.epoch != job.epoch {
+                // Another scene: the old accumulation and buffers go before the new upload.
+                full.view = None;
+                full.scene = GpuScene::new(&full.ctx, &job.scene)?;
+                full.epoch = job.epoch;
+            }
+            full.scene.replace_materials(&full.ctx, &job.materials)?;
             let key = full.key();
             if !full.tracers.iter().any(|(k, _)| *k == key) {
                 let tracer = PathTracer::compile(&full.ctx, key.0, key.1)?;
                 full.tracers.push((key, tracer));
             }
             // Binding dispatches once: lavapipe compiles the pipeline there.
-            full.bind_cached(&settings, &cam)?;
+            full.bind_cached(&job.settings, &job.cam)?;
             Ok(full)
         })
         .map_err(|e| GpuError::Background(format!("starting the compile thread: {e}")))
@@ -160,6 +191,10 @@ pub struct LiveRender {
     generation: u64,
     /// Pipelines compiled so far by the background (a material parameter edit adds none).
     compiles: u32,
+    /// Incremented by every [`Self::set_scene`] (the full side re-uploads when its
+    /// [`Full::epoch`] differs).
+    epoch: u64,
+    factory: DeviceFactory,
 }
 
 impl LiveRender {
@@ -171,14 +206,29 @@ impl LiveRender {
         scene: Arc<Scene>,
         settings: &RenderSettings,
     ) -> Result<Self, GpuError> {
+        Self::with_device_factory(ctx, scene, settings, Arc::new(GpuContext::new))
+    }
+
+    /// As [`Self::new`], the full device made by `factory` (on the compile thread) instead of
+    /// [`GpuContext::new`].
+    pub fn with_device_factory(
+        ctx: GpuContext,
+        scene: Arc<Scene>,
+        settings: &RenderSettings,
+        factory: DeviceFactory,
+    ) -> Result<Self, GpuError> {
         let (materials, _) = super::gpu_scene::pack_materials(&scene);
         let camera = scene.camera;
         let handle = spawn_compile(
             None,
-            Arc::clone(&scene),
-            materials.clone(),
-            *settings,
-            camera,
+            Arc::clone(&factory),
+            CompileJob {
+                scene: Arc::clone(&scene),
+                epoch: 0,
+                materials: materials.clone(),
+                settings: *settings,
+                cam: camera,
+            },
         )?;
         let preview_scene = GpuScene::preview(&ctx, &scene)?;
         let preview_tracer = PathTracer::for_scene(&ctx, &preview_scene)?;
@@ -196,12 +246,16 @@ impl LiveRender {
             showing_full: false,
             generation: 0,
             compiles: 1,
+            epoch: 0,
+            factory,
         })
     }
 
     /// Takes a finished background compile: the full pipeline is shown when it serves the
-    /// current materials; otherwise the next compile starts.
-    fn poll(&mut self) -> Result<(), GpuError> {
+    /// current scene, materials and size; otherwise the next compile starts. [`Self::advance`]
+    /// calls it first; a caller that stopped advancing (its samples are done) calls it to
+    /// learn whether the preview gave way ([`Self::is_preview`]).
+    pub fn poll(&mut self) -> Result<(), GpuError> {
         let Background::Compiling(handle) = &self.background else {
             return Ok(());
         };
@@ -224,9 +278,16 @@ impl LiveRender {
                 return Ok(());
             }
         };
+        if full.epoch != self.epoch {
+            // The scene changed while it compiled: upload it and compile for it.
+            return self.start_compile(Some(full));
+        }
         // Edits made while it compiled.
         full.scene.replace_materials(&full.ctx, &self.materials)?;
-        if full.serving() || full.bind_cached(&self.settings, &self.camera)? {
+        let size = (self.settings.width, self.settings.height);
+        if (full.serving() && full.view_size == size)
+            || full.bind_cached(&self.settings, &self.camera)?
+        {
             if let Some((_, view)) = &mut full.view {
                 view.set_camera(&full.ctx, &self.camera);
             }
@@ -234,18 +295,24 @@ impl LiveRender {
             self.showing_full = true;
             self.generation += 1;
         } else {
-            self.start_compile(full)?;
+            self.start_compile(Some(full))?;
         }
         Ok(())
     }
 
-    fn start_compile(&mut self, full: Box<Full>) -> Result<(), GpuError> {
+    /// Compiles the full pipeline on a worker: on `full`'s device, or on a new device from the
+    /// factory when there is none (`None`: the previous one failed).
+    fn start_compile(&mut self, full: Option<Box<Full>>) -> Result<(), GpuError> {
         self.background = Background::Compiling(spawn_compile(
-            Some(full),
-            Arc::clone(&self.scene),
-            self.materials.clone(),
-            self.settings,
-            self.camera,
+            full,
+            Arc::clone(&self.factory),
+            CompileJob {
+                scene: Arc::clone(&self.scene),
+                epoch: self.epoch,
+                materials: self.materials.clone(),
+                settings: self.settings,
+                cam: self.camera,
+            },
         )?);
         self.compiles += 1;
         Ok(())
@@ -297,7 +364,13 @@ impl LiveRender {
         }
     }
 
-    /// Pipelines the background has compiled or is compiling (a parameter edit adds none).
+    /// Changes on every restart of the displayed accumulation (as [`LiveFrame::generation`]).
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// Pipelines the background has compiled or is compiling (a parameter edit adds none; a
+    /// [`Self::set_scene`] counts one, compiled or taken from the cache).
     pub fn compiles(&self) -> u32 {
         self.compiles
     }
@@ -360,7 +433,68 @@ impl LiveRender {
         else {
             unreachable!("matched above");
         };
-        self.start_compile(full)
+        self.start_compile(Some(full))
+    }
+
+    /// Renders at `width × height` from now on (both accumulations restart; no compile).
+    pub fn resize(&mut self, width: u32, height: u32) -> Result<(), GpuError> {
+        let settings = RenderSettings {
+            width,
+            height,
+            ..self.settings
+        };
+        self.preview_scene.camera = self.camera;
+        let view = ProgressiveRender::new(
+            &self.preview_ctx,
+            &self.preview_tracer,
+            &self.preview_scene,
+            &settings,
+        )?;
+        self.preview_view = view;
+        self.settings = settings;
+        self.generation += 1;
+        if let Background::Idle(full) = &mut self.background
+            && full.view.is_some()
+        {
+            // Idle: its pipeline serves the scene (a bind, no compile). Compiling: `poll`
+            // binds at the new size.
+            full.bind_cached(&self.settings, &self.camera)?;
+        }
+        Ok(())
+    }
+
+    /// Replaces the scene (another object or environment; its camera becomes the camera):
+    /// the preview shows it at once (its pipeline compiled again only when the new preview
+    /// scene needs other texture paths), the full device uploads it and binds or compiles its
+    /// pipeline in the background (from the cache when seen before).
+    pub fn set_scene(&mut self, scene: Arc<Scene>) -> Result<(), GpuError> {
+        let preview_scene = GpuScene::preview(&self.preview_ctx, &scene)?;
+        if !self.preview_tracer.serves_scene(&preview_scene) {
+            self.preview_tracer = PathTracer::for_scene(&self.preview_ctx, &preview_scene)?;
+        }
+        self.preview_view = ProgressiveRender::new(
+            &self.preview_ctx,
+            &self.preview_tracer,
+            &preview_scene,
+            &self.settings,
+        )?;
+        self.preview_scene = preview_scene;
+        self.materials = super::gpu_scene::pack_materials(&scene).0;
+        self.camera = scene.camera;
+        self.scene = scene;
+        self.epoch += 1;
+        self.generation += 1;
+        self.showing_full = false;
+        match std::mem::replace(&mut self.background, Background::Failed(String::new())) {
+            Background::Idle(full) => self.start_compile(Some(full)),
+            // `poll` sees the older epoch and starts again.
+            compiling @ Background::Compiling(_) => {
+                self.background = compiling;
+                Ok(())
+            }
+            // The full device failed before: another scene may compile.
+            Background::Failed(_) => self.start_compile(None),
+        }
     }
 
     /// The displayed accumulation and its device.
@@ -395,5 +529,18 @@ impl LiveRender {
     /// ([`ProgressiveRender::rows_ahead`]).
     pub fn rows_ahead(&self) -> u32 {
         self.shown().1.rows_ahead()
+    }
+}
+
+impl Drop for LiveRender {
+    /// Waits for a background compile to end, so that no thread still holds the full device
+    /// when the owner goes on (a Vulkan device torn down while the process exits can
+    /// deadlock lavapipe: `crates/editor`'s `WorkerViewport` drop).
+    fn drop(&mut self) {
+        if let Background::Compiling(handle) =
+            std::mem::replace(&mut self.background, Background::Failed(String::new()))
+        {
+            let _ = handle.join();
+        }
     }
 }

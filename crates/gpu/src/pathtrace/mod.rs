@@ -38,7 +38,7 @@ pub mod renderer;
 
 pub use gpu_scene::{GpuScene, KernelSpec};
 pub use image::{RenderImage, luminance};
-pub use live::{LiveFrame, LiveRender};
+pub use live::{DeviceFactory, LiveFrame, LiveRender};
 pub use progressive::{FrameStats, ProgressiveRender};
 pub use renderer::{Budget, NonFinite, PathTracer, Progress, RenderSettings, RenderStats};
 

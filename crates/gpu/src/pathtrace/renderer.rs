@@ -16,7 +16,7 @@ use super::gpu_scene::{
     SCENE_BINDINGS,
 };
 use super::image::RenderImage;
-use crate::buffer::{read_buffer, storage_buffer, uniform_buffer};
+use crate::buffer::{read_buffer, storage_buffer, uniform_buffer, zeroed_storage_buffer};
 use crate::device::GpuContext;
 use crate::error::GpuError;
 use crate::pipeline::{BindingDecl, ComputeKernel};
@@ -38,6 +38,11 @@ pub const PATHTRACE_GROUPS: [&[BindingDecl]; 3] =
 
 /// Workgroup size of `pathtrace_main` (`@workgroup_size(8, 8)`).
 pub const WORKGROUP: u32 = 8;
+
+/// Fewest samples per pixel one dispatch takes (unless fewer are left): the kernel regenerates
+/// paths (`shaders/pathtrace.wgsl`), so an invocation's SIMD group runs for the sum of its
+/// lanes' path lengths over these samples rather than for its longest path once per sample.
+pub const MIN_BATCH: u32 = 8;
 
 /// How many samples to take.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -325,12 +330,14 @@ impl PathTracer {
         params: &Params,
     ) -> Result<Bound, GpuError> {
         let pixels = u64::from(params.width) * u64::from(params.height);
-        let accum = storage_buffer(
+        // Zeroed on the device, not uploaded from a host vector of zeros; an allocation the
+        // device cannot make is an error.
+        let accum = zeroed_storage_buffer(
             ctx,
             "accumulator",
-            &vec![[0.0f32; 4]; pixels as usize],
-            true,
-        );
+            "allocating the accumulator",
+            pixels * 16,
+        )?;
         let uniform = uniform_buffer(ctx, "pathtrace params", params);
         let nonfinite = storage_buffer(ctx, "non-finite samples", &[0u32; 4], true);
         let scene_group = self.kernel.bind_group(
@@ -446,7 +453,10 @@ impl PathTracer {
             if remaining == 0 {
                 break;
             }
-            let k = ((budget(rate) / pixels as f64).floor() as u32).clamp(1, remaining.min(256));
+            // At least MIN_BATCH samples per invocation (fewer rows per dispatch instead), so
+            // path regeneration has paths to start when a lane's path ends early.
+            let k = ((budget(rate) / pixels as f64).floor() as u32)
+                .clamp(MIN_BATCH.min(remaining), remaining.min(256));
             let mut y = 0u32;
             while y < h {
                 let rows_f = (budget(rate) / (f64::from(w) * f64::from(k))).floor();

@@ -140,6 +140,82 @@ pub fn pack_geometry(scene: &Scene) -> (Vec<RasterVertex>, Vec<u32>, Vec<u32>) {
     (vertices, indices, sources)
 }
 
+/// One draw of the main pass: a run of consecutive triangles of one material in the index
+/// buffer (indices `first .. first + count`), with the bounding sphere of its vertices for the
+/// front-to-back order ([`sort_front_to_back`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DrawRun {
+    pub first: u32,
+    pub count: u32,
+    /// The material of every triangle of the run (`u32::MAX`: mixed, see [`MAX_RUNS`]).
+    pub material: u32,
+    pub center: Vec3,
+    pub radius: f32,
+}
+
+/// At most this many draws per frame: a scene whose materials alternate more often than this
+/// along the index buffer is drawn as one run in its own order (no front-to-back sorting).
+pub const MAX_RUNS: usize = 256;
+
+/// The runs of consecutive same-material triangles of `indices` (materials and positions
+/// from `vertices`), in index-buffer order; one mixed run when there are more than
+/// [`MAX_RUNS`]. Empty for an empty index buffer.
+pub fn draw_runs(vertices: &[RasterVertex], indices: &[u32]) -> Vec<DrawRun> {
+    let material = |t: usize| vertices[indices[3 * t] as usize].material;
+    let tris = indices.len() / 3;
+    let mut bounds: Vec<(u32, u32, u32)> = Vec::new();
+    let mut t = 0;
+    while t < tris {
+        let m = material(t);
+        let start = t;
+        while t < tris && material(t) == m {
+            t += 1;
+        }
+        bounds.push((3 * start as u32, 3 * (t - start) as u32, m));
+    }
+    if bounds.len() > MAX_RUNS {
+        bounds = vec![(0, indices.len() as u32, u32::MAX)];
+    }
+    bounds
+        .into_iter()
+        .map(|(first, count, material)| {
+            let range = &indices[first as usize..(first + count) as usize];
+            let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+            for &i in range {
+                let p = Vec3::from_array(vertices[i as usize].position);
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+            let (center, radius) = if lo.cmple(hi).all() && (hi - lo).is_finite() {
+                ((lo + hi) * 0.5, (hi - lo).length() * 0.5)
+            } else {
+                (Vec3::ZERO, 0.0)
+            };
+            DrawRun {
+                first,
+                count,
+                material,
+                center,
+                radius,
+            }
+        })
+        .collect()
+}
+
+/// Orders `runs` front to back for a camera at `eye`: by the distance to the centre of each
+/// run's bounding sphere, nearest first (stable, so equal distances keep the index-buffer
+/// order). A heuristic (a large run behind small ones can have the nearer centre); the depth
+/// pre-pass is what makes every sample shade once regardless of the order.
+pub fn sort_front_to_back(runs: &mut [DrawRun], eye: Vec3) {
+    runs.sort_by(|a, b| {
+        let (da, db) = (
+            a.center.distance_squared(eye),
+            b.center.distance_squared(eye),
+        );
+        da.total_cmp(&db)
+    });
+}
+
 /// The scene's emissive triangles as area lights (emission of the material; emissive
 /// textures are not applied).
 pub fn pack_area_lights(scene: &Scene) -> Vec<AreaTriangle> {
@@ -295,6 +371,51 @@ pub fn pack_lights(
 mod tests {
     use super::*;
     use std::mem::{offset_of, size_of};
+
+    fn vertex(x: f32, material: u32) -> RasterVertex {
+        RasterVertex {
+            position: [x, 0.0, 0.0],
+            material,
+            ..Default::default()
+        }
+    }
+
+    /// Runs follow the material changes along the index buffer (a material seen again later
+    /// is a new run), cover every index once, and bound their own vertices; the sort puts the
+    /// nearest centre first.
+    #[test]
+    fn draw_runs_split_at_material_changes() {
+        let v = [
+            vertex(0.0, 0),
+            vertex(1.0, 0),
+            vertex(2.0, 0),
+            vertex(10.0, 1),
+            vertex(11.0, 1),
+            vertex(12.0, 1),
+        ];
+        let idx = [0, 1, 2, 0, 2, 1, 3, 4, 5, 2, 1, 0];
+        let mut runs = draw_runs(&v, &idx);
+        let spans: Vec<(u32, u32, u32)> = runs
+            .iter()
+            .map(|r| (r.first, r.count, r.material))
+            .collect();
+        assert_eq!(spans, [(0, 6, 0), (6, 3, 1), (9, 3, 0)]);
+        assert_eq!(runs[1].center, Vec3::new(11.0, 0.0, 0.0));
+        assert_eq!(runs[1].radius, 1.0);
+        sort_front_to_back(&mut runs, Vec3::new(20.0, 0.0, 0.0));
+        assert_eq!(runs[0].material, 1);
+        assert!(draw_runs(&v, &[]).is_empty());
+        // More runs than MAX_RUNS: one mixed run over everything.
+        let many: Vec<u32> = (0..=MAX_RUNS)
+            .flat_map(|k| if k % 2 == 0 { [0, 1, 2] } else { [3, 4, 5] })
+            .collect();
+        let one = draw_runs(&v, &many);
+        assert_eq!(one.len(), 1);
+        assert_eq!(
+            (one[0].first, one[0].count, one[0].material),
+            (0, many.len() as u32, u32::MAX)
+        );
+    }
 
     #[test]
     fn layouts_match_wgsl() {

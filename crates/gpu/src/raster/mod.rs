@@ -12,6 +12,7 @@
 //! - [`surface`]: textured surfaces: UV sets, vertex colours and tangents (vertex buffer 1),
 //!   material records (group 1) and the scene's textures (group 2, shared with the path tracer).
 //! - [`readback`]: the linear image back to the host, with the NaN guard's count.
+//! - [`timing`]: per-pass GPU timestamps of a frame.
 //! - [`renderer`]: the [`Rasterizer`] (the frame, the editor API).
 //!
 //! What is shaded how, and the approximations with their sources, are documented at the top of
@@ -38,6 +39,7 @@ pub mod renderer;
 pub mod shadows;
 pub mod surface;
 pub mod textures;
+pub mod timing;
 
 pub use readback::{HdrImage, NonFinite};
 pub use renderer::{RasterSettings, Rasterizer};

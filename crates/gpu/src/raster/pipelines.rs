@@ -48,22 +48,31 @@ pub struct Pipelines {
     pub spec: KernelSpec,
     /// Texture, UV-transform and vertex-colour code compiled in.
     pub usage: TextureUsage,
-    /// The scene: `raster_vs` / `raster_fs`, depth test `Less` with writes.
+    /// Sample count the pipelines were compiled for.
+    pub msaa: u32,
+    /// The scene: `raster_vs` / `raster_fs`; depth test `Less` with writes, or with the depth
+    /// pre-pass `LessEqual` without writes (only the nearest fragment of each sample passes,
+    /// so each sample is shaded once).
     pub main: wgpu::RenderPipeline,
+    /// The depth pre-pass: `raster_vs` (the same vertex code as [`Self::main`], `@invariant`
+    /// position, so the depths agree exactly) and no fragment stage, depth `Less` with writes.
+    pub prepass: Option<wgpu::RenderPipeline>,
     /// The environment behind the scene, drawn after it: a full-screen triangle at the far
     /// plane with depth test `LessEqual` and no writes, so it shades only the pixels no
     /// geometry covers (the depth buffer still holds its clear value 1 there).
     pub background: wgpu::RenderPipeline,
 }
 
-/// Compiles the main-pass pipelines for `spec` and `usage` at `msaa` samples; `layouts` are
-/// those of groups 0 (main), 1 (material records) and 2 (textures).
+/// Compiles the main-pass pipelines for `spec` and `usage` at `msaa` samples, with the depth
+/// pre-pass when `prepass`; `layouts` are those of groups 0 (main), 1 (material records) and
+/// 2 (textures).
 pub fn build_pipelines(
     ctx: &GpuContext,
     layouts: &[&wgpu::BindGroupLayout; 3],
     spec: KernelSpec,
     usage: TextureUsage,
     msaa: u32,
+    prepass: bool,
 ) -> Result<Pipelines, GpuError> {
     let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let m = module(ctx, "raster", RASTER.text);
@@ -85,45 +94,77 @@ pub fn build_pipelines(
         write_mask: wgpu::ColorWrites::ALL,
     })];
     let stride = std::mem::size_of::<RasterVertex>() as u64;
-    let main = ctx
-        .device
-        .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("raster main"),
-            layout: Some(&pl),
-            vertex: wgpu::VertexState {
-                module: &m,
-                entry_point: Some("raster_vs"),
-                compilation_options: options.clone(),
-                buffers: &[
-                    Some(wgpu::VertexBufferLayout {
-                        array_stride: stride,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &VERTEX_ATTRIBUTES,
-                    }),
-                    Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<SurfaceVertex>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &SURFACE_ATTRIBUTES,
-                    }),
-                ],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                front_face: wgpu::FrontFace::Ccw,
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(depth_state(true, wgpu::CompareFunction::Less)),
-            multisample,
-            fragment: Some(wgpu::FragmentState {
-                module: &m,
-                entry_point: Some("raster_fs"),
-                compilation_options: options.clone(),
-                targets: &target,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+    let buffers = [
+        Some(wgpu::VertexBufferLayout {
+            array_stride: stride,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &VERTEX_ATTRIBUTES,
+        }),
+        Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<SurfaceVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &SURFACE_ATTRIBUTES,
+        }),
+    ];
+    let vertex = wgpu::VertexState {
+        module: &m,
+        entry_point: Some("raster_vs"),
+        compilation_options: options.clone(),
+        buffers: &buffers,
+    };
+    let primitive = wgpu::PrimitiveState {
+        topology: wgpu::PrimitiveTopology::TriangleList,
+        front_face: wgpu::FrontFace::Ccw,
+        cull_mode: None,
+        ..Default::default()
+    };
+    let main_depth = if prepass {
+        depth_state(false, wgpu::CompareFunction::LessEqual)
+    } else {
+        depth_state(true, wgpu::CompareFunction::Less)
+    };
+    let prepass = prepass.then(|| {
+        ctx.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("raster depth pre-pass"),
+                layout: Some(&pl),
+                vertex: vertex.clone(),
+                primitive,
+                depth_stencil: Some(depth_state(true, wgpu::CompareFunction::Less)),
+                multisample,
+                fragment: None,
+                multiview_mask: None,
+                cache: None,
+            })
+    });
+    let main_for = |consts: &[(&str, f64)]| {
+        let options = wgpu::PipelineCompilationOptions {
+            constants: consts,
+            ..Default::default()
+        };
+        ctx.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("raster main"),
+                layout: Some(&pl),
+                vertex: wgpu::VertexState {
+                    compilation_options: options.clone(),
+                    ..vertex.clone()
+                },
+                primitive,
+                depth_stencil: Some(main_depth.clone()),
+                multisample,
+                fragment: Some(wgpu::FragmentState {
+                    module: &m,
+                    entry_point: Some("raster_fs"),
+                    compilation_options: options,
+                    targets: &target,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    };
+    let main = main_for(&consts);
+
     let background = ctx
         .device
         .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -151,7 +192,9 @@ pub fn build_pipelines(
     Ok(Pipelines {
         spec,
         usage,
+        msaa,
         main,
+        prepass,
         background,
     })
 }

@@ -63,6 +63,30 @@ pub fn decode(data: &[u8], width: u32, height: u32, row: usize) -> HdrImage {
     }
 }
 
+impl HdrImage {
+    /// The RMS difference from `other` of the display-like value c / (1 + c) per channel
+    /// (negative values as 0; bounded, so a highlight does not dominate), over every pixel and
+    /// channel: the error measure of the anti-aliasing and interactive-quality figures in
+    /// docs/PERFORMANCE.md. `None` when the sizes differ or the images are empty.
+    pub fn display_rms(&self, other: &HdrImage) -> Option<f64> {
+        let same = (self.width, self.height) == (other.width, other.height);
+        if !same || self.pixels.is_empty() || self.pixels.len() != other.pixels.len() {
+            return None;
+        }
+        let display = |c: f32| {
+            let c = f64::from(c.max(0.0));
+            if c.is_finite() { c / (1.0 + c) } else { 1.0 }
+        };
+        let sum: f64 = self
+            .pixels
+            .iter()
+            .zip(&other.pixels)
+            .flat_map(|(p, q)| (0..3).map(move |k| (display(p[k]) - display(q[k])).powi(2)))
+            .sum();
+        Some((sum / (3 * self.pixels.len()) as f64).sqrt())
+    }
+}
+
 /// Copies `texture` (`Rgba16Float`, `width` × `height`) to the host and decodes it.
 pub fn read_hdr(
     ctx: &GpuContext,
@@ -157,5 +181,23 @@ mod tests {
         assert_eq!(material_of(-1.0), Some(0));
         let ok = decode(&texel([1.0, 2.0, 3.0, 1.0]), 1, 1, 8);
         assert_eq!(ok.non_finite, NonFinite::default());
+    }
+
+    /// c / (1 + c): 1 → 0.5 and 3 → 0.75, so one channel of three differing gives
+    /// √(0.25² / 3); other sizes are refused.
+    #[test]
+    fn display_rms_of_known_images() {
+        let image = |pixels: Vec<[f32; 3]>| HdrImage {
+            width: pixels.len() as u32,
+            height: 1,
+            pixels,
+            non_finite: NonFinite::default(),
+        };
+        let a = image(vec![[1.0, 0.0, 0.0]]);
+        let b = image(vec![[3.0, 0.0, -1.0]]);
+        let e = a.display_rms(&b).expect("same size");
+        assert!((e - (0.0625f64 / 3.0).sqrt()).abs() < 1e-12, "{e}");
+        assert_eq!(a.display_rms(&a), Some(0.0));
+        assert_eq!(a.display_rms(&image(vec![[1.0; 3]; 2])), None);
     }
 }

@@ -5,15 +5,31 @@
 //! ## Passes of a frame
 //! 1. Shadow maps ([`super::shadows`], when the scene has punctual lights and shadows are on):
 //!    drawn once, on the first frame after [`Rasterizer::new`] (geometry and lights never change
-//!    afterwards).
-//! 2. Main pass, 4× MSAA into `Rgba16Float` (linear radiance) resolved to a single-sample
-//!    texture: the scene, shaded by `raster_fs`, then the background (the environment,
-//!    bilinear, at the level matching the pixel footprint) at the far plane, only where no
-//!    geometry is ([`super::pipelines::Pipelines::background`]).
-//! 3. Display (only [`Rasterizer::render_to`]): exposure, the filmic curve and sRGB into the
-//!    caller's texture. [`Rasterizer::render_hdr`] instead reads the linear image back
-//!    ([`super::readback`], with the NaN guard's count), and the CLI applies the same transform
-//!    on the CPU (`specula_lighting::tonemap`).
+//!    afterwards, so an orbiting camera never redraws them).
+//! 2. Depth pre-pass ([`RasterSettings::depth_prepass`]): the scene's depth only, no fragment
+//!    shader, so that the main pass shades each sample once (its depth test `LessEqual`
+//!    without writes passes only the nearest fragment).
+//! 3. Main pass, 4× MSAA (or 1×, [`RasterSettings::msaa`]) into `Rgba16Float` (linear
+//!    radiance) resolved to a single-sample texture at the internal size
+//!    ([`RasterSettings::render_scale`]): the scene, one draw per run of one material
+//!    ([`super::gpu_raster::draw_runs`], nearest first when [`RasterSettings::front_to_back`]),
+//!    shaded by `raster_fs`, then the background (the environment, bilinear, at the level
+//!    matching the pixel footprint) at the far plane, only where no geometry is
+//!    ([`super::pipelines::Pipelines::background`]). With FXAA its output is filtered into the
+//!    resolved texture.
+//! 4. Display (only [`Rasterizer::render_to`]): exposure, the filmic curve and sRGB into the
+//!    caller's texture, scaled up bilinearly when the internal size is smaller.
+//!    [`Rasterizer::render_hdr`] instead reads the linear image back ([`super::readback`],
+//!    with the NaN guard's count; scaled up by the same pass in its linear mode), and the CLI
+//!    applies the same transform on the CPU (`specula_lighting::tonemap`).
+//!
+//! Views and the display and FXAA bind groups are made once per target set, not per frame;
+//! per-pass GPU times are readable with [`Rasterizer::set_pass_timing`].
+//!
+//! ## Interactive quality
+//! [`Rasterizer::set_interactive`] (the editor's switch while the camera or a material is
+//! changing) and [`Rasterizer::set_quality`] change the sample count, FXAA and render scale
+//! without rebuilding the scene; the pipelines of each sample count are compiled once and kept.
 //!
 //! ## Specialisation
 //! Pipelines are compiled with the scene's `DISTRIBUTION`, `MASKING` and `FRESNEL_MODE`
@@ -23,7 +39,7 @@ use super::bindings::{
     MainResources, bind_group, display_layout, fxaa_layout, main_bind_group, main_layout,
 };
 use super::gpu_raster::{
-    self, AreaTriangle, FLAG_BACKGROUND, FLAG_EMISSION, FLAG_IBL, FLAG_IBL_TRANSMISSION,
+    self, AreaTriangle, DrawRun, FLAG_BACKGROUND, FLAG_EMISSION, FLAG_IBL, FLAG_IBL_TRANSMISSION,
     FLAG_SHADOWS, RasterFrame, RasterLight,
 };
 use super::pipelines::{Pipelines, build_pipelines, display_pipeline, fxaa_pipeline};
@@ -31,6 +47,7 @@ use super::readback::read_hdr;
 use super::shadows::ShadowMaps;
 use super::surface::RasterSurface;
 use super::textures::LightingTextures;
+use super::timing::PassTimer;
 use crate::pipeline::pop_scope;
 // The paths these had before the module split (`raster::renderer::…`), kept for callers.
 pub use super::readback::HdrImage;
@@ -82,6 +99,44 @@ pub struct RasterSettings {
     /// scene, so `set_material` never recompiles (tests that sweep materials; an editor that
     /// prefers no compile stalls).
     pub generic: bool,
+    /// Depth pre-pass: the geometry's depth first (no fragment shader), then the shading
+    /// pass with depth test `LessEqual` and no writes, so each sample is shaded once however
+    /// much the geometry overlaps. The image is the same as without it (only exact depth ties
+    /// between two surfaces may resolve differently).
+    pub depth_prepass: bool,
+    /// Draw the scene's runs of one material nearest first (by bounding-sphere centre), so
+    /// early depth rejection skips more of what lies behind (without the pre-pass) or the
+    /// pre-pass writes less depth.
+    pub front_to_back: bool,
+    /// Internal resolution as a fraction of `width` × `height`, in (0, 1]: the scene is shaded
+    /// at ⌈s·width⌉ × ⌈s·height⌉ and the display pass scales it up (bilinear) to the output
+    /// size ([`Rasterizer::render_to`], [`Rasterizer::render_hdr`]).
+    pub render_scale: f32,
+}
+
+impl RasterSettings {
+    /// The settings of an interactive frame (camera or material changing in the editor):
+    /// these settings with 1× MSAA, no FXAA and the internal resolution at
+    /// [`Self::INTERACTIVE_SCALE`]. Its speed and its error against the 4× still frame are in
+    /// docs/PERFORMANCE.md ("Issue 9, fourth pass").
+    pub fn interactive(self) -> Self {
+        Self {
+            msaa: 1,
+            fxaa: false,
+            render_scale: Self::INTERACTIVE_SCALE,
+            ..self
+        }
+    }
+
+    /// The internal resolution scale of [`Self::interactive`].
+    pub const INTERACTIVE_SCALE: f32 = 0.5;
+
+    /// The internal (shaded) size for these settings: ⌈s·width⌉ × ⌈s·height⌉, at least 1.
+    pub fn internal_size(&self) -> (u32, u32) {
+        let s = self.render_scale;
+        let scaled = |n: u32| ((n as f32 * s).ceil() as u32).clamp(1, n.max(1));
+        (scaled(self.width), scaled(self.height))
+    }
 }
 
 impl Default for RasterSettings {
@@ -99,6 +154,9 @@ impl Default for RasterSettings {
             background: true,
             emission: true,
             generic: false,
+            depth_prepass: true,
+            front_to_back: true,
+            render_scale: 1.0,
         }
     }
 }
@@ -106,11 +164,32 @@ impl Default for RasterSettings {
 struct Targets {
     width: u32,
     height: u32,
-    color_msaa: Option<wgpu::Texture>,
     resolved: wgpu::Texture,
     /// With FXAA: the (resolved) main pass's output, which the FXAA pass reads.
     aliased: Option<wgpu::Texture>,
-    depth: wgpu::Texture,
+    /// At a render scale below 1: the linear image scaled up to the output size
+    /// ([`Rasterizer::render_hdr`]).
+    upscaled: Option<wgpu::Texture>,
+    /// Views of the textures above (and of the MSAA colour and the depth texture, which the
+    /// views keep alive), made once per target set.
+    views: TargetViews,
+    /// The display pass's bind group over `resolved` (made at the first `render_to`).
+    display_group: Option<wgpu::BindGroup>,
+    /// The FXAA pass's bind group over `aliased` (made at the first FXAA frame).
+    fxaa_group: Option<wgpu::BindGroup>,
+}
+
+/// The views a frame renders through (not re-made per frame).
+struct TargetViews {
+    /// What the main pass draws into: the MSAA texture, or the single-sample one.
+    color: wgpu::TextureView,
+    /// Where the main pass resolves to (MSAA only).
+    resolve: Option<wgpu::TextureView>,
+    /// The single-sample result of the main pass (`aliased` with FXAA, else `resolved`).
+    main_out: wgpu::TextureView,
+    /// `resolved`: the FXAA output and the display input.
+    resolved: wgpu::TextureView,
+    depth: wgpu::TextureView,
 }
 
 /// The rasterizer over one uploaded scene.
@@ -128,6 +207,8 @@ pub struct Rasterizer {
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     index_count: u32,
+    /// The draws of the main pass (runs of one material, index-buffer order).
+    runs: Vec<DrawRun>,
     lights: wgpu::Buffer,
     light_count: u32,
     area: wgpu::Buffer,
@@ -143,6 +224,14 @@ pub struct Rasterizer {
     linear_sampler: wgpu::Sampler,
     shadow_sampler: wgpu::Sampler,
     pipelines: Pipelines,
+    /// Pipelines of the same specialisation compiled for other sample counts (kept so that
+    /// switching between the interactive and the still settings compiles each once).
+    spare_pipelines: Vec<Pipelines>,
+    /// The settings `new` was given: what [`Rasterizer::set_interactive`]`(false)` restores.
+    still: RasterSettings,
+    /// Per-pass GPU timestamps, when on ([`Rasterizer::set_pass_timing`]).
+    timer: Option<PassTimer>,
+    pass_times: Vec<(&'static str, Duration)>,
     /// Textured surfaces: vertex buffer 1, groups 1 and 2.
     surface: RasterSurface,
     targets: Targets,
@@ -155,13 +244,16 @@ pub struct Rasterizer {
     last_frame: Duration,
 }
 
-fn make_targets(ctx: &GpuContext, w: u32, h: u32, msaa: u32, fxaa: bool) -> Targets {
-    let tex = |label, format, samples, usage| {
+/// The targets of `s` at its internal size ([`RasterSettings::internal_size`]).
+fn make_targets(ctx: &GpuContext, s: &RasterSettings) -> Targets {
+    let (w, h) = s.internal_size();
+    let (msaa, fxaa) = (s.msaa, s.fxaa);
+    let sized = |label, format, samples, usage, (width, height): (u32, u32)| {
         ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some(label),
             size: wgpu::Extent3d {
-                width: w,
-                height: h,
+                width,
+                height,
                 depth_or_array_layers: 1,
             },
             mip_level_count: 1,
@@ -172,26 +264,50 @@ fn make_targets(ctx: &GpuContext, w: u32, h: u32, msaa: u32, fxaa: bool) -> Targ
             view_formats: &[],
         })
     };
+    let tex = |label, format, samples, usage| sized(label, format, samples, usage, (w, h));
     let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
+    let color_msaa = (msaa > 1).then(|| tex("raster colour (msaa)", HDR_FORMAT, msaa, attach));
+    let resolved = tex(
+        "raster colour",
+        HDR_FORMAT,
+        1,
+        attach | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+    );
+    let aliased = fxaa.then(|| {
+        tex(
+            "raster colour (before FXAA)",
+            HDR_FORMAT,
+            1,
+            attach | wgpu::TextureUsages::TEXTURE_BINDING,
+        )
+    });
+    let depth = tex("raster depth", DEPTH_FORMAT, msaa, attach);
+    let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+    let main_out = view(aliased.as_ref().unwrap_or(&resolved));
+    let views = TargetViews {
+        color: color_msaa.as_ref().map_or_else(|| main_out.clone(), view),
+        resolve: color_msaa.as_ref().map(|_| main_out.clone()),
+        main_out,
+        resolved: view(&resolved),
+        depth: view(&depth),
+    };
     Targets {
         width: w,
         height: h,
-        color_msaa: (msaa > 1).then(|| tex("raster colour (msaa)", HDR_FORMAT, msaa, attach)),
-        resolved: tex(
-            "raster colour",
-            HDR_FORMAT,
-            1,
-            attach | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-        ),
-        aliased: fxaa.then(|| {
-            tex(
-                "raster colour (before FXAA)",
+        resolved,
+        aliased,
+        upscaled: ((w, h) != (s.width, s.height)).then(|| {
+            sized(
+                "raster colour (scaled up)",
                 HDR_FORMAT,
                 1,
-                attach | wgpu::TextureUsages::TEXTURE_BINDING,
+                attach | wgpu::TextureUsages::COPY_SRC,
+                (s.width, s.height),
             )
         }),
-        depth: tex("raster depth", DEPTH_FORMAT, msaa, attach),
+        views,
+        display_group: None,
+        fxaa_group: None,
     }
 }
 
@@ -258,13 +374,15 @@ fn guarded_buffer(
     Ok(buffer)
 }
 
-/// One full-screen triangle of `pipeline` with group 0 `group` into `target` (cleared first).
+/// One full-screen triangle of `pipeline` with group 0 `group` into `target` (cleared first),
+/// with `timestamps` around the pass when given.
 fn fullscreen_pass(
     enc: &mut wgpu::CommandEncoder,
     label: &str,
     target: &wgpu::TextureView,
     pipeline: &wgpu::RenderPipeline,
     group: &wgpu::BindGroup,
+    timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
 ) {
     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some(label),
@@ -278,7 +396,7 @@ fn fullscreen_pass(
             },
         })],
         depth_stencil_attachment: None,
-        timestamp_writes: None,
+        timestamp_writes: timestamps,
         occlusion_query_set: None,
         multiview_mask: None,
     });
@@ -313,15 +431,11 @@ impl Rasterizer {
                 settings.width, settings.height
             )));
         }
-        if !matches!(settings.msaa, 1 | 4) {
-            return Err(GpuError::InvalidInput(format!(
-                "msaa {} (allowed: 1, 4)",
-                settings.msaa
-            )));
-        }
+        check_quality(settings.msaa, settings.render_scale)?;
         let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let (mats, _) = crate::pathtrace::gpu_scene::pack_materials(scene);
         let (verts, idx, sources) = gpu_raster::pack_geometry(scene);
+        let runs = gpu_raster::draw_runs(&verts, &idx);
         let surface = RasterSurface::new(ctx, scene, &sources)?;
         let shadows = settings.shadow_size > 0;
         let (lights, mats_l) = gpu_raster::pack_lights(scene, shadows, settings.shadow_size);
@@ -440,6 +554,7 @@ impl Rasterizer {
             vertices,
             indices,
             index_count,
+            runs,
             light_count: lights.len() as u32,
             lights: lights_buf,
             area_count: area.len() as u32,
@@ -458,19 +573,18 @@ impl Rasterizer {
                 spec,
                 surface.textures.usage,
                 settings.msaa,
+                settings.depth_prepass,
             )?,
+            spare_pipelines: Vec::new(),
+            still: settings,
+            timer: None,
+            pass_times: Vec::new(),
             surface,
             layout,
-            targets: make_targets(
-                ctx,
-                settings.width,
-                settings.height,
-                settings.msaa,
-                settings.fxaa,
-            ),
+            targets: make_targets(ctx, &settings),
             display: Vec::new(),
             display_layout: display_layout(ctx),
-            display_uniform: uniform_buffer(ctx, "raster display", &[0u32; 4]),
+            display_uniform: uniform_buffer(ctx, "raster display", &[0u32; 8]),
             fxaa_layout: fxaa_layout(ctx),
             fxaa: None,
             last_frame: Duration::ZERO,
@@ -528,8 +642,80 @@ impl Rasterizer {
         }
         self.settings.width = width;
         self.settings.height = height;
-        self.targets = make_targets(ctx, width, height, self.settings.msaa, self.settings.fxaa);
+        self.still.width = width;
+        self.still.height = height;
+        self.targets = make_targets(ctx, &self.settings);
         Ok(())
+    }
+
+    /// Switches the sample count (1 or 4), FXAA and the internal resolution scale without
+    /// rebuilding the scene: new targets, and the pipelines of that sample count (compiled on
+    /// the first switch to it, then kept; lavapipe compiles a pipeline at its first draw).
+    pub fn set_quality(
+        &mut self,
+        ctx: &GpuContext,
+        msaa: u32,
+        fxaa: bool,
+        render_scale: f32,
+    ) -> Result<(), GpuError> {
+        check_quality(msaa, render_scale)?;
+        let s = &self.settings;
+        if (s.msaa, s.fxaa, s.render_scale) == (msaa, fxaa, render_scale) {
+            return Ok(());
+        }
+        if msaa != self.pipelines.msaa {
+            let spare = self.spare_pipelines.iter().position(|p| p.msaa == msaa);
+            let next = match spare {
+                Some(i) => self.spare_pipelines.swap_remove(i),
+                None => {
+                    let su = &self.surface;
+                    build_pipelines(
+                        ctx,
+                        &[&self.layout, &su.layouts[0], &su.layouts[1]],
+                        self.pipelines.spec,
+                        su.textures.usage,
+                        msaa,
+                        self.settings.depth_prepass,
+                    )?
+                }
+            };
+            let old = std::mem::replace(&mut self.pipelines, next);
+            self.spare_pipelines.push(old);
+        }
+        self.settings.msaa = msaa;
+        self.settings.fxaa = fxaa;
+        self.settings.render_scale = render_scale;
+        self.targets = make_targets(ctx, &self.settings);
+        Ok(())
+    }
+
+    /// The editor's switch: `true` while the camera or a material is changing
+    /// ([`RasterSettings::interactive`]: 1× MSAA, no FXAA, [`RasterSettings::INTERACTIVE_SCALE`]),
+    /// `false` for the still frame (the MSAA, FXAA and scale `new` was given). Each setting's
+    /// pipelines compile once, at its first frame.
+    pub fn set_interactive(&mut self, ctx: &GpuContext, interactive: bool) -> Result<(), GpuError> {
+        let q = if interactive {
+            self.still.interactive()
+        } else {
+            self.still
+        };
+        self.set_quality(ctx, q.msaa, q.fxaa, q.render_scale)
+    }
+
+    /// Turns per-pass GPU timestamps on or off ([`Self::pass_times`]); returns whether they
+    /// are on (the device needs `TIMESTAMP_QUERY`, which lavapipe offers). While on, each
+    /// frame reads its timestamps back after the frame time was taken.
+    pub fn set_pass_timing(&mut self, ctx: &GpuContext, on: bool) -> bool {
+        self.timer = if on { PassTimer::new(ctx) } else { None };
+        self.pass_times.clear();
+        self.timer.is_some()
+    }
+
+    /// The GPU time of each pass of the last frame (empty unless [`Self::set_pass_timing`] is
+    /// on): `"shadow maps"` (first frame only), `"depth pre-pass"`, `"main"` (the scene and
+    /// the background), `"fxaa"`, `"display"` (only `render_to`).
+    pub fn pass_times(&self) -> &[(&'static str, Duration)] {
+        &self.pass_times
     }
 
     /// Replaces the environment: new background, SH and prefiltered tables (no rebuild of the
@@ -575,15 +761,19 @@ impl Rasterizer {
                 spec,
                 s.textures.usage,
                 self.settings.msaa,
+                self.settings.depth_prepass,
             )?;
+            self.spare_pipelines.clear();
         }
         Ok(())
     }
 
     fn frame_uniform(&self) -> RasterFrame {
-        let (w, h) = (self.targets.width, self.targets.height);
+        // The internal height sets the background's level; the aspect is the output's (the
+        // internal size rounds each side up separately).
+        let h = self.targets.height;
         let cam = &self.camera;
-        let aspect = w as f32 / h as f32;
+        let aspect = self.settings.width as f32 / self.settings.height as f32;
         let (near, far) = near_far(self.bounds, cam);
         let view = look_to_mat4(cam.position, cam.forward, cam.up);
         let proj = directx::perspective(cam.yfov, aspect, near, far);
@@ -622,29 +812,70 @@ impl Rasterizer {
         }
     }
 
+    /// The draws of this frame in order (front to back when that is on).
+    fn draw_order(&self) -> Vec<DrawRun> {
+        let mut runs = self.runs.clone();
+        if self.settings.front_to_back {
+            gpu_raster::sort_front_to_back(&mut runs, self.camera.position);
+        }
+        runs
+    }
+
     fn encode_scene(&mut self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder) {
         ctx.queue
             .write_buffer(&self.frame, 0, bytemuck::bytes_of(&self.frame_uniform()));
+        if let Some(t) = &mut self.timer {
+            t.begin_frame();
+        }
         if self.settings.shadow_size > 0 && !self.shadows_drawn {
+            let timer = self.timer.as_mut();
             self.shadows
-                .encode(enc, &self.vertices, &self.indices, self.index_count);
+                .encode(enc, &self.vertices, &self.indices, self.index_count, timer);
             self.shadows_drawn = true;
         }
-        let resolved = self
-            .targets
-            .aliased
+        let views = &self.targets.views;
+        let (view, resolve, depth) = (&views.color, views.resolve.as_ref(), &views.depth);
+        let order = self.draw_order();
+        let draw = |pass: &mut wgpu::RenderPass<'_>| {
+            pass.set_vertex_buffer(0, self.vertices.slice(..));
+            pass.set_vertex_buffer(1, self.surface.vertices.slice(..));
+            pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+            for r in &order {
+                pass.draw_indexed(r.first..r.first + r.count, 0, 0..1);
+            }
+        };
+        let groups = [&self.bind, &self.surface.groups[0], &self.surface.groups[1]];
+        let prepass = self
+            .pipelines
+            .prepass
             .as_ref()
-            .unwrap_or(&self.targets.resolved)
-            .create_view(&Default::default());
-        let msaa = self
-            .targets
-            .color_msaa
-            .as_ref()
-            .map(|t| t.create_view(&Default::default()));
-        let depth = self.targets.depth.create_view(&Default::default());
-        let (view, resolve) = match &msaa {
-            Some(m) => (m, Some(&resolved)),
-            None => (&resolved, None),
+            .filter(|_| !order.is_empty());
+        if let Some(pipeline) = prepass {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("raster depth pre-pass"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: self.timer.as_mut().and_then(|t| t.pass("depth pre-pass")),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            for (i, g) in groups.iter().enumerate() {
+                pass.set_bind_group(i as u32, *g, &[]);
+            }
+            pass.set_pipeline(pipeline);
+            draw(&mut pass);
+        }
+        let depth_load = if prepass.is_some() {
+            wgpu::LoadOp::Load
+        } else {
+            wgpu::LoadOp::Clear(1.0)
         };
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("raster main"),
@@ -658,43 +889,49 @@ impl Rasterizer {
                 },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth,
+                view: depth,
                 depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
+                    load: depth_load,
                     store: wgpu::StoreOp::Discard,
                 }),
                 stencil_ops: None,
             }),
-            timestamp_writes: None,
+            timestamp_writes: self.timer.as_mut().and_then(|t| t.pass("main")),
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_bind_group(0, &self.bind, &[]);
-        pass.set_bind_group(1, &self.surface.groups[0], &[]);
-        pass.set_bind_group(2, &self.surface.groups[1], &[]);
-        if self.index_count > 0 {
+        for (i, g) in groups.iter().enumerate() {
+            pass.set_bind_group(i as u32, *g, &[]);
+        }
+        if !order.is_empty() {
             pass.set_pipeline(&self.pipelines.main);
-            pass.set_vertex_buffer(0, self.vertices.slice(..));
-            pass.set_vertex_buffer(1, self.surface.vertices.slice(..));
-            pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..self.index_count, 0, 0..1);
+            draw(&mut pass);
         }
         pass.set_pipeline(&self.pipelines.background);
         pass.draw(0..3, 0..1);
         drop(pass);
-        if let Some(aliased) = &self.targets.aliased {
+        if self.targets.aliased.is_some() {
             let pipeline = self
                 .fxaa
                 .get_or_insert_with(|| fxaa_pipeline(ctx, &self.fxaa_layout));
-            let input = aliased.create_view(&Default::default());
-            let group = bind_group(
-                ctx,
+            let t = &mut self.targets;
+            let group = t.fxaa_group.get_or_insert_with(|| {
+                bind_group(
+                    ctx,
+                    "raster fxaa",
+                    &self.fxaa_layout,
+                    &[wgpu::BindingResource::TextureView(&t.views.main_out)],
+                )
+            });
+            let timer = self.timer.as_mut().and_then(|t| t.pass("fxaa"));
+            fullscreen_pass(
+                enc,
                 "raster fxaa",
-                &self.fxaa_layout,
-                &[wgpu::BindingResource::TextureView(&input)],
+                &t.views.resolved,
+                pipeline,
+                group,
+                timer,
             );
-            let output = self.targets.resolved.create_view(&Default::default());
-            fullscreen_pass(enc, "raster fxaa", &output, pipeline, &group);
         }
     }
 
@@ -719,10 +956,17 @@ impl Rasterizer {
         start: Instant,
         guard: wgpu::ErrorScopeGuard,
     ) -> Result<Duration, GpuError> {
+        let mut enc = enc;
+        if let Some(t) = &self.timer {
+            t.resolve(&mut enc);
+        }
         ctx.queue.submit([enc.finish()]);
         wait(ctx)?;
         self.last_frame = start.elapsed();
         pop_scope(guard, "rendering a raster frame")?;
+        if let Some(t) = &self.timer {
+            self.pass_times = t.read(ctx)?;
+        }
         Ok(self.last_frame)
     }
 
@@ -735,7 +979,8 @@ impl Rasterizer {
 
     /// Renders a frame into `target` (a view of a texture the caller owns, of `format` and of
     /// the rasterizer's size; resize first when it changes): exposure, the filmic curve and
-    /// sRGB encoding (by the hardware for `*Srgb` formats). Blocks until the GPU is done and
+    /// sRGB encoding (by the hardware for `*Srgb` formats), scaled up from the internal size
+    /// when [`RasterSettings::render_scale`] is below 1. Blocks until the GPU is done and
     /// records the frame time.
     pub fn render_to(
         &mut self,
@@ -743,36 +988,56 @@ impl Rasterizer {
         target: &wgpu::TextureView,
         format: wgpu::TextureFormat,
     ) -> Result<Duration, GpuError> {
+        self.render_display(ctx, target, format, false)
+    }
+
+    /// A frame and the display pass into `target`: the display transform, or with `linear`
+    /// only the scaling to the output size (radiance and the NaN guard's alpha unchanged).
+    fn render_display(
+        &mut self,
+        ctx: &GpuContext,
+        target: &wgpu::TextureView,
+        format: wgpu::TextureFormat,
+        linear: bool,
+    ) -> Result<Duration, GpuError> {
         let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let pipeline = self.display_pipeline(ctx, format);
         let s = &self.settings;
+        // `struct Display` of shaders/raster_display.wgsl.
         let uniform = [
             s.exposure.exp2().to_bits(),
             s.tonemap.tag(),
-            u32::from(!format.is_srgb()),
+            u32::from(!format.is_srgb() && !linear),
+            u32::from(linear),
+            s.width,
+            s.height,
+            0,
             0,
         ];
         ctx.queue
             .write_buffer(&self.display_uniform, 0, bytemuck::cast_slice(&uniform));
-        let hdr = self.targets.resolved.create_view(&Default::default());
-        let group = bind_group(
-            ctx,
-            "raster display",
-            &self.display_layout,
-            &[
-                wgpu::BindingResource::TextureView(&hdr),
-                self.display_uniform.as_entire_binding(),
-            ],
-        );
         let start = Instant::now();
         let mut enc = Self::frame_encoder(ctx);
         self.encode_scene(ctx, &mut enc);
-        fullscreen_pass(&mut enc, "raster display", target, &pipeline, &group);
+        let t = &mut self.targets;
+        let group = t.display_group.get_or_insert_with(|| {
+            bind_group(
+                ctx,
+                "raster display",
+                &self.display_layout,
+                &[
+                    wgpu::BindingResource::TextureView(&t.views.resolved),
+                    self.display_uniform.as_entire_binding(),
+                ],
+            )
+        });
+        let timer = self.timer.as_mut().and_then(|t| t.pass("display"));
+        fullscreen_pass(&mut enc, "raster display", target, &pipeline, group, timer);
         self.finish_frame(ctx, enc, start, guard)
     }
 
     /// Renders one frame without reading it back (the frame time is recorded: GPU work from
-    /// submit to completion, no readback).
+    /// submit to completion, no readback; at a render scale below 1 the internal image only).
     pub fn render_frame(&mut self, ctx: &GpuContext) -> Result<Duration, GpuError> {
         let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let start = Instant::now();
@@ -782,16 +1047,44 @@ impl Rasterizer {
     }
 
     /// Renders one frame and reads back the linear radiance (no exposure, no tonemap) with
-    /// the NaN guard's count of non-finite pixels ([`HdrImage::non_finite`]).
+    /// the NaN guard's count of non-finite pixels ([`HdrImage::non_finite`]), at the output
+    /// size (at a render scale below 1, scaled up by the display pass's bilinear filter, as
+    /// [`Self::render_to`] shows it).
     pub fn render_hdr(&mut self, ctx: &GpuContext) -> Result<HdrImage, GpuError> {
-        self.render_frame(ctx)?;
-        read_hdr(
-            ctx,
-            &self.targets.resolved,
-            self.targets.width,
-            self.targets.height,
-        )
+        let Some(up) = self.targets.upscaled.as_ref() else {
+            self.render_frame(ctx)?;
+            return read_hdr(
+                ctx,
+                &self.targets.resolved,
+                self.targets.width,
+                self.targets.height,
+            );
+        };
+        let view = up.create_view(&Default::default());
+        self.render_display(ctx, &view, HDR_FORMAT, true)?;
+        let up = self
+            .targets
+            .upscaled
+            .as_ref()
+            .unwrap_or(&self.targets.resolved);
+        read_hdr(ctx, up, up.width(), up.height())
     }
+}
+
+/// Checks a sample count (1 or 4: what lavapipe offers) and an internal resolution scale in
+/// (0, 1].
+fn check_quality(msaa: u32, render_scale: f32) -> Result<(), GpuError> {
+    if !matches!(msaa, 1 | 4) {
+        return Err(GpuError::InvalidInput(format!(
+            "msaa {msaa} (allowed: 1, 4)"
+        )));
+    }
+    if !(render_scale > 0.0 && render_scale <= 1.0) {
+        return Err(GpuError::InvalidInput(format!(
+            "render scale {render_scale} (allowed: (0, 1])"
+        )));
+    }
+    Ok(())
 }
 
 /// Near and far planes for a camera and the scene's bounding sphere (far just past the

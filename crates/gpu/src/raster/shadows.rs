@@ -5,6 +5,7 @@
 use super::DEPTH_FORMAT;
 use super::bindings::{bind_group, shadow_layout};
 use super::pipelines::shadow_pipeline;
+use super::timing::PassTimer;
 use crate::buffer::{storage_buffer, uniform_buffer};
 use crate::device::GpuContext;
 use glam::Mat4;
@@ -59,13 +60,15 @@ impl ShadowMaps {
         }
     }
 
-    /// Records one depth pass per layer over the scene's geometry.
+    /// Records one depth pass per layer over the scene's geometry (the first timed as
+    /// `"shadow maps"` when `timer` is given: the layers are alike).
     pub fn encode(
         &self,
         enc: &mut wgpu::CommandEncoder,
         vertices: &wgpu::Buffer,
         indices: &wgpu::Buffer,
         index_count: u32,
+        mut timer: Option<&mut PassTimer>,
     ) {
         for (layer, (_, group)) in self.layers.iter().enumerate() {
             let view = self.texture.create_view(&wgpu::TextureViewDescriptor {
@@ -85,7 +88,11 @@ impl ShadowMaps {
                     }),
                     stencil_ops: None,
                 }),
-                timestamp_writes: None,
+                timestamp_writes: if layer == 0 {
+                    timer.as_mut().and_then(|t| t.pass("shadow maps"))
+                } else {
+                    None
+                },
                 occlusion_query_set: None,
                 multiview_mask: None,
             });

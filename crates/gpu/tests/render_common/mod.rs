@@ -408,3 +408,58 @@ pub fn row_bits(img: &RenderImage, width: u32, rows: std::ops::Range<u32>) -> Ve
         .map(|x| x.to_bits())
         .collect()
 }
+
+/// A device on the same adapter with the adapter's limits except
+/// `max_storage_buffer_binding_size` = `limit` (the limit tests: a scene too large for a device
+/// without the gigabytes an absurd scene would cost the test machine).
+pub fn small_device(ctx: &GpuContext, limit: u64) -> GpuContext {
+    let limits = wgpu::Limits {
+        max_storage_buffer_binding_size: limit,
+        ..ctx.adapter.limits()
+    };
+    let (device, queue) = pollster::block_on(ctx.adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("small limits"),
+        required_limits: limits,
+        ..Default::default()
+    }))
+    .expect("a device with lower limits");
+    GpuContext::from_existing(ctx.adapter.clone(), device, queue)
+}
+
+/// A 4 × 4 diffuse floor at y = 0 and an emissive n × n grid of quads (2 n² triangles, one
+/// emitter each) facing down over it at y = 2.
+pub fn emitter_grid_scene(n: u32) -> Scene {
+    let mut b = SceneBuilder::new("many emitters");
+    let floor = b.add_material(material(r#"{"bsdf":"diffuse","reflectance":0.5}"#));
+    let mut light = material(r#"{"bsdf":"diffuse","reflectance":0.0}"#);
+    light.emission = [1.0; 3];
+    let light = b.add_material(light);
+    b.add_mesh(quad(
+        [-2.0, 0.0, 2.0],
+        [2.0, 0.0, 2.0],
+        [2.0, 0.0, -2.0],
+        [-2.0, 0.0, -2.0],
+        floor,
+    ))
+    .expect("floor");
+    let mut grid = MeshInput::default();
+    let s = 1.0 / n as f32;
+    for i in 0..=n {
+        for j in 0..=n {
+            grid.positions
+                .push([i as f32 * s - 0.5, 2.0, j as f32 * s - 0.5]);
+        }
+    }
+    grid.normals = Some(vec![[0.0, -1.0, 0.0]; grid.positions.len()]);
+    for i in 0..n {
+        for j in 0..n {
+            let v = |a: u32, c: u32| a * (n + 1) + c;
+            // Counter-clockwise seen from below: faces down.
+            grid.indices.push([v(i, j), v(i + 1, j), v(i + 1, j + 1)]);
+            grid.indices.push([v(i, j), v(i + 1, j + 1), v(i, j + 1)]);
+        }
+    }
+    grid.material = light;
+    b.add_mesh(grid).expect("emitters");
+    b.build()
+}
