@@ -213,11 +213,15 @@ fn bsdf_sample(mat: GpuMaterial, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSa
     if is_dielectric(mat) {
         return dielectric_sample(material_dielectric(mat), wo, uc, u);
     }
-    if !is_two_sided(mat) || wo.z == 0.0 {
+    if !is_two_sided(mat) || on_horizon(wo.z) {
         return sample_none();
     }
     let below = wo.z < 0.0;
     var s = two_sided_sample_upper(mat, select(wo, flip_z(wo), below), uc, u);
+    // bsdf_eval and bsdf_pdf are 0 there (to_upper), so neither is a sample.
+    if on_horizon(s.wi.z) {
+        return sample_none();
+    }
     if below {
         s.wi = flip_z(s.wi);
     }

@@ -48,7 +48,7 @@ fn dielectric_half_vector(b: Dielectric, wo: vec3<f32>, wi: vec3<f32>) -> HalfVe
     let none = HalfVector(vec3<f32>(0.0), 1.0, false, false);
     let co = wo.z;
     let ci = wi.z;
-    if co == 0.0 || ci == 0.0 {
+    if on_horizon(co) || on_horizon(ci) {
         return none;
     }
     // Same side by the signs: the product underflows to 0 below |cos| ~ 1e-19.
@@ -134,7 +134,7 @@ fn dielectric_eval(b: Dielectric, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
 }
 
 fn dielectric_sample(b: Dielectric, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> BsdfSample {
-    if wo.z == 0.0 {
+    if on_horizon(wo.z) {
         return sample_none();
     }
     if dielectric_is_specular(b) {
@@ -157,7 +157,7 @@ fn dielectric_sample(b: Dielectric, wo: vec3<f32>, uc: f32, u: vec2<f32>) -> Bsd
             return sample_none();
         }
         let wi = rt.wt;
-        if wi.z == 0.0 {
+        if on_horizon(wi.z) {
             return sample_none();
         }
         let etap = rt.etap;

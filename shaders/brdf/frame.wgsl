@@ -59,16 +59,26 @@ fn same_hemisphere(a: vec3<f32>, b: vec3<f32>) -> bool {
     return same_side(a.z, b.z);
 }
 
-// a and b strictly on one side of 0: a·b > 0 decided by the signs (the product underflows to 0
-// for e.g. two cosines of 1e-30). Twin: Rust frame::same_side.
-fn same_side(a: f32, b: f32) -> bool {
-    return (a > 0.0 && b > 0.0) || (a < 0.0 && b < 0.0);
+// |cos θ| below which a direction is on the horizon, on neither side: f = pdf = 0 and no sample
+// (products of two cosines below 1e-19 underflow, and GPUs flush them to 0). Twin: Rust
+// frame::COS_HORIZON (the reasoning and what it drops are written there).
+const COS_HORIZON: f32 = 1e-9;
+
+// Is the cosine c on the horizon? NaN counts as on the horizon. Twin: Rust frame::on_horizon.
+fn on_horizon(c: f32) -> bool {
+    return !(abs(c) >= COS_HORIZON);
 }
 
-// a and b strictly on opposite sides of 0: a·b < 0 decided by the signs. Twin: Rust
+// a and b strictly on one side of the surface, off the horizon: a·b > 0 decided by the signs
+// (the product underflows to 0 for e.g. two cosines of 1e-30). Twin: Rust frame::same_side.
+fn same_side(a: f32, b: f32) -> bool {
+    return (a >= COS_HORIZON && b >= COS_HORIZON) || (a <= -COS_HORIZON && b <= -COS_HORIZON);
+}
+
+// a and b strictly on opposite sides of the surface, off the horizon. Twin: Rust
 // frame::opposite_sides.
 fn opposite_sides(a: f32, b: f32) -> bool {
-    return (a > 0.0 && b < 0.0) || (a < 0.0 && b > 0.0);
+    return (a >= COS_HORIZON && b <= -COS_HORIZON) || (a <= -COS_HORIZON && b >= COS_HORIZON);
 }
 
 // Mirror reflection of w about the unit normal n: 2(w·n)n − w.

@@ -56,13 +56,17 @@ fn plastic_diffuse(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> vec3<f32> {
     return plastic_diffuse_at(b, plastic_coat_albedo(b, wo.z), plastic_coat_albedo(b, wi.z));
 }
 
+// The diffuse lobe's factor q = ρ / (π (η² (1 − ρ) + ρ (1 − E_avg))) per channel, 0 where the
+// denominator is 0 (no cancellation at ρ = 1, η ≫ 1). Twin: Rust plastic::diffuse_factor.
+fn plastic_diffuse_factor(rho: vec3<f32>, eta: f32, e_avg: f32) -> vec3<f32> {
+    let d = (vec3<f32>(1.0) - rho) * (eta * eta) + rho * (1.0 - e_avg);
+    let q = rho / (PI * d);
+    return select(vec3<f32>(0.0), q, d > vec3<f32>(0.0));
+}
+
 // The diffuse lobe from the coat albedos eo = E(μo), ei = E(μi).
 fn plastic_diffuse_at(b: Plastic, eo: f32, ei: f32) -> vec3<f32> {
-    let eta2 = b.eta * b.eta;
-    let t_int = (1.0 - b.curve.e_avg) / eta2;
-    let rho = b.reflectance;
-    let k = (1.0 - eo) * (1.0 - ei) * FRAC_1_PI / eta2;
-    return rho * k / (vec3<f32>(1.0) - rho * (1.0 - t_int));
+    return plastic_diffuse_factor(b.reflectance, b.eta, b.curve.e_avg) * ((1.0 - eo) * (1.0 - ei));
 }
 
 // Probability of sampling the coating at μo.

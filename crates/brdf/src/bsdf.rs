@@ -1,6 +1,7 @@
 //! The closed set of BSDFs and the one dispatch over it. Twin: `shaders/brdf/bsdf.wgsl`
 //! (`bsdf_flags`, `bsdf_eval`, `bsdf_pdf`, `bsdf_eval_pdf`, `bsdf_sample`).
 
+use crate::frame::on_horizon;
 use crate::material::BsdfKind;
 use crate::{
     conductor::Conductor, dielectric::Dielectric, lambert::Lambert, oren_nayar::OrenNayar,
@@ -37,7 +38,8 @@ pub trait Bxdf {
 /// A reflection-only model written for the upper hemisphere only; the blanket [`Bxdf`] impl
 /// below makes it two-sided (Mitsuba 3's `twosided`, pbrt-v4's reflection models): both
 /// directions must be on one side, a configuration below the surface is mirrored up, and a
-/// sampled direction is mirrored back. Written once here and once in the WGSL dispatch
+/// sampled direction is mirrored back. A direction on the horizon (`frame::COS_HORIZON`) is on
+/// no side: f = pdf = 0 and no sample. Written once here and once in the WGSL dispatch
 /// (`bsdf_eval` / `bsdf_sample` / `bsdf_pdf` of `shaders/brdf/bsdf.wgsl` mirror for every kind
 /// whose `bsdf_flags` has `BSDF_TWO_SIDED`).
 pub trait UpperBxdf {
@@ -63,12 +65,16 @@ impl<T: UpperBxdf> Bxdf for T {
     }
 
     fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<Sample> {
-        if wo.z == 0.0 {
+        if on_horizon(wo.z) {
             return None;
         }
         let below = wo.z < 0.0;
         let wo_up = if below { flip_z(wo) } else { wo };
         let mut s = self.sample_upper(wo_up, uc, u)?;
+        // `eval` and `pdf` are 0 there (`to_upper`), so neither is a sample.
+        if on_horizon(s.wi.z) {
+            return None;
+        }
         if below {
             s.wi = flip_z(s.wi);
         }

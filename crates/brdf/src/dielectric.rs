@@ -22,7 +22,7 @@
 //! the interface is absent in every Fresnel mode: light passes straight through with weight 1.
 
 use crate::bsdf::{Bxdf, FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION, Sample};
-use crate::frame::{opposite_sides, refract, same_side};
+use crate::frame::{on_horizon, opposite_sides, refract, same_side};
 use crate::fresnel::fresnel_dielectric;
 use crate::fresnel::{
     FresnelMode, f0_from_ior, fresnel_dielectric_mode, fresnel_dielectric_transmittance,
@@ -61,7 +61,7 @@ impl Dielectric {
     /// degenerate or the facet is back-facing for either direction.
     fn half_vector(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, f32, bool)> {
         let (co, ci) = (wo.z, wi.z);
-        if co == 0.0 || ci == 0.0 {
+        if on_horizon(co) || on_horizon(ci) {
             return None;
         }
         // Same side by the signs: the product co·ci underflows to 0 below |cos| ≈ 1e-19 and
@@ -188,8 +188,8 @@ impl<N: LaneNdf> RoughDielectric<N> {
         let m = V3::new(h.x / len, h.y / len, h.z / len);
         let om = wo.dot(m);
         let im = wi.dot(m);
-        let ok = wo.z.ne(zero)
-            & wi.z.ne(zero)
+        // Off the horizon (frame::COS_HORIZON): reflection or transmission, never neither.
+        let ok = (reflect | opposite_sides(wo.z, wi.z))
             & len2.gt(zero)
             & !opposite_sides(im, wi.z)
             & !opposite_sides(om, wo.z);
@@ -272,7 +272,7 @@ impl Bxdf for Dielectric {
     }
 
     fn sample(&self, wo: Vec3, uc: f32, u: Vec2) -> Option<Sample> {
-        if wo.z == 0.0 {
+        if on_horizon(wo.z) {
             return None;
         }
         if self.is_specular() {
@@ -298,7 +298,7 @@ impl Bxdf for Dielectric {
             } else {
                 refract(wo, Vec3::Z, self.eta)?
             };
-            if wi.z == 0.0 {
+            if on_horizon(wi.z) {
                 return None;
             }
             let ft = t / wi.z.abs() / (etap * etap);

@@ -44,22 +44,40 @@ pub fn same_hemisphere(a: Vec3, b: Vec3) -> bool {
     same_side(a.z, b.z)
 }
 
-/// Per lane: `a` and `b` strictly on one side of 0 (both > 0 or both < 0), i.e. a·b > 0 decided
-/// by the signs. The product itself underflows to 0 when |a·b| is below the smallest f32
-/// (≈ 1e-45; 1.2e-38 on GPUs that flush subnormals), e.g. two cosines of 1e-30, and would
-/// call a same-side pair "not on one side". Twin: `same_side` in `shaders/brdf/frame.wgsl`.
-#[inline(always)]
-pub fn same_side<L: Lane>(a: L, b: L) -> L::Mask {
-    let zero = L::splat(0.0);
-    (a.gt(zero) & b.gt(zero)) | (a.lt(zero) & b.lt(zero))
+/// |cos θ| below which a direction lies on the horizon: on neither side of the surface, so every
+/// model gives f = pdf = 0 for a pair with such a direction and no sample from or to it.
+///
+/// Why not exactly 0: below ≈ 1e-19 the products of two cosines underflow (below 1.2e-38 GPUs
+/// flush to 0, the CPU goes subnormal), 1/cos² overflows against α² ≤ 10⁴, and the twins then
+/// disagree or give 0/0 (issue 12's full-range test found NaN in every microfacet model there).
+/// At 1e-9 a product of two cosines is ≥ 1e-18 and tan²θ·α² ≤ 1e22, far inside the normal f32
+/// range. What is dropped is a band of half-width 1e-9 rad: a 1e-9 fraction of the hemisphere's
+/// solid angle and ~1e-18 of its projected solid angle, far below any f32 integral's rounding.
+/// Twin: `COS_HORIZON` in `shaders/brdf/frame.wgsl`.
+pub const COS_HORIZON: f32 = 1e-9;
+
+/// Is the cosine `c` on the horizon ([`COS_HORIZON`])? NaN counts as on the horizon.
+#[inline]
+pub fn on_horizon(c: f32) -> bool {
+    c.is_nan() || c.abs() < COS_HORIZON
 }
 
-/// Per lane: `a` and `b` strictly on opposite sides of 0, i.e. a·b < 0 decided by the signs
-/// (see [`same_side`]). Twin: `opposite_sides` in `shaders/brdf/frame.wgsl`.
+/// Per lane: `a` and `b` strictly on one side of the surface (both ≥ [`COS_HORIZON`] or both
+/// ≤ −[`COS_HORIZON`]), i.e. a·b > 0 decided by the signs. The product itself underflows to 0
+/// when |a·b| is below the smallest f32 (≈ 1e-45; 1.2e-38 on GPUs that flush subnormals) and
+/// would call a same-side pair "not on one side". Twin: `same_side` in `shaders/brdf/frame.wgsl`.
+#[inline(always)]
+pub fn same_side<L: Lane>(a: L, b: L) -> L::Mask {
+    let (lo, hi) = (L::splat(-COS_HORIZON), L::splat(COS_HORIZON));
+    (a.ge(hi) & b.ge(hi)) | (a.le(lo) & b.le(lo))
+}
+
+/// Per lane: `a` and `b` strictly on opposite sides of the surface, off the horizon (see
+/// [`same_side`]). Twin: `opposite_sides` in `shaders/brdf/frame.wgsl`.
 #[inline(always)]
 pub fn opposite_sides<L: Lane>(a: L, b: L) -> L::Mask {
-    let zero = L::splat(0.0);
-    (a.gt(zero) & b.lt(zero)) | (a.lt(zero) & b.gt(zero))
+    let (lo, hi) = (L::splat(-COS_HORIZON), L::splat(COS_HORIZON));
+    (a.ge(hi) & b.le(lo)) | (a.le(lo) & b.ge(hi))
 }
 
 /// Mirror reflection of `w` about the unit normal `n`: 2(w·n)n − w.

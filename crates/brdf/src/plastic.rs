@@ -58,6 +58,19 @@ fn spec_prob_lanes<L: Lane>(e: L, rho_mean: f32) -> L {
     L::select(s.gt(L::splat(0.0)), e / s, L::splat(1.0))
 }
 
+/// The diffuse lobe's per-material factor q = ρ / (π η² (1 − ρ (1 − T_int))) per channel, in
+/// the form q = ρ / (π (η² (1 − ρ) + ρ (1 − E_avg))) (T_int = (1 − E_avg)/η² multiplied out):
+/// no cancellation when ρ = 1 and T_int is below an ulp of 1 (η ≫ 1, or E_avg → 1), where
+/// the first form divided 0 by 0. The denominator is ≥ 0 for ρ ≤ 1 and E_avg ≤ 1; where it is
+/// 0 (ρ = 1 and a coat that reflects everything) no light enters and q = 0. Twin:
+/// `plastic_diffuse_factor` in `shaders/brdf/plastic.wgsl`.
+#[inline]
+pub fn diffuse_factor(rho: Vec3, eta: f32, e_avg: f32) -> Vec3 {
+    let d = (Vec3::ONE - rho) * (eta * eta) + rho * (1.0 - e_avg);
+    let q = rho / (std::f32::consts::PI * d);
+    Vec3::select(d.cmpgt(Vec3::ZERO), q, Vec3::ZERO)
+}
+
 /// The fused eval + pdf kernel of a rough plastic (the module's formulas) for a coat
 /// distribution `N` ([`GgxNdf`] or [`BeckmannNdf`]) with exact Fresnel: one definition for the
 /// scalar path (`f32`) and the batch path (`F32s`). Per-material constants: the diffuse
@@ -119,10 +132,7 @@ impl PlasticLanes {
         if p.masking != Masking::SmithCorrelated || p.fresnel != FresnelMode::Exact {
             return None;
         }
-        let eta2 = p.eta * p.eta;
-        let t_int = (1.0 - p.curve.e_avg) / eta2;
-        let rho = p.reflectance;
-        let q = rho * (FRAC_1_PI / eta2) / (Vec3::ONE - rho * (1.0 - t_int));
+        let q = diffuse_factor(p.reflectance, p.eta, p.curve.e_avg);
         let (eta, curve, diffuse, rho_mean) = (p.eta, p.curve, q.to_array(), p.rho_mean());
         Some(match p.mf.lanes()? {
             NdfLanes::Ggx(ndf) => PlasticLanes::Ggx(RoughPlastic {
@@ -228,11 +238,8 @@ impl Plastic {
         if wo.z <= 0.0 || wi.z <= 0.0 {
             return Vec3::ZERO;
         }
-        let eta2 = self.eta * self.eta;
-        let t_int = (1.0 - self.curve.e_avg) / eta2;
-        let rho = self.reflectance;
-        let k = (1.0 - self.coat_albedo(wo.z)) * (1.0 - self.coat_albedo(wi.z)) * FRAC_1_PI / eta2;
-        rho * k / (Vec3::ONE - rho * (1.0 - t_int))
+        let k = (1.0 - self.coat_albedo(wo.z)) * (1.0 - self.coat_albedo(wi.z));
+        diffuse_factor(self.reflectance, self.eta, self.curve.e_avg) * k
     }
 
     /// Probability of sampling the coating at μo.

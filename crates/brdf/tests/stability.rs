@@ -241,7 +241,7 @@ fn arb_log(lo: f32, hi: f32, zero: bool) -> impl Strategy<Value = f32> {
 fn arb_dir_edges() -> impl Strategy<Value = Vec3> {
     let z = prop_oneof![
         3 => -1.0_f32..=1.0,
-        1 => proptest::sample::select(vec![1.0_f32, -1.0, 0.0, -0.0, 1e-7, -1e-7, 1e-30]),
+        1 => proptest::sample::select(vec![1.0_f32, -1.0, 0.0, -0.0, 1e-7, -1e-7, 2e-9, -2e-9, 5e-10, 1e-30]),
     ];
     (z, 0.0_f32..std::f32::consts::TAU).prop_map(|(z, phi)| dir_from_cos(z, phi))
 }
@@ -342,9 +342,10 @@ fn full_range_documents_are_accepted() {
 }
 
 /// Issue 12: the side of a pair is decided by the signs of the cosines, never by their product,
-/// which underflows to 0 at cosines of 1e-30 (1e-60 is below the smallest f32) and made Lambert,
-/// the two-sided mirroring (`to_upper`) and the microfacet reflection core return 0 instead of
-/// the value. At c = 1e-30 the values are the c → 0 limits of the formulas, derived here:
+/// which underflows to 0 at small cosines and made Lambert, the two-sided mirroring
+/// (`to_upper`) and the microfacet reflection core return 0 instead of the value. Just above
+/// the horizon (`frame::COS_HORIZON` = 1e-9), at c = 2e-9 (c² = 4e-18: a product that
+/// underflowed at 1e-30), the values are the c → 0 limits of the formulas, derived here:
 /// - Lambert: f = ρ/π, pdf = c/π.
 /// - GGX, α = 0.5, wo = (1, 0, c), wi = (0, 1, c): h = (1, 1, 2c), so m is horizontal to
 ///   O(c) and D(m) = 1/(π α² cos⁴θm (1 + tan²θm/α²)²) → α²/π (cos²θm tan²θm → 1);
@@ -352,20 +353,28 @@ fn full_range_documents_are_accepted() {
 ///   → c/α and G1(wo) → 2c/α; f = D G2/(4c²) → α/(4π c) and the visible-normal pdf
 ///   D G1(wo)/(4c) → α/(2π).
 ///
-/// The neglected terms are O(c/α) = 2e-30 relative; what is left is f32 rounding of a dozen
+/// The neglected terms are O(c/α) = 4e-9 relative; what is left is f32 rounding of a dozen
 /// operations (≲ 1e-6), so the tolerance is 1e-5 relative. Checked through `Bsdf::eval_pdf` and
 /// the batch path (16 copies: two full 8-lane blocks), on both sides of the surface.
 ///
-/// Pairs whose half vector itself underflows (|h|² below the smallest normal f32: the exact
-/// mirror pair at grazing, h = (0, 0, 2c)) or whose Beckmann visibility denominator
-/// 4 c_o c_i (1 + Λo + Λi) does, are returned as f = pdf = 0 (`microfacet::reflection_lanes`);
-/// before, D(h, |h|²) was 0/0 there, hidden by the product test for c < 1e-22 and a NaN between
-/// 1e-22 and 1e-19. They must be finite and non-negative.
+/// The exact mirror pair (h = (0, 0, 2c)) and the Beckmann pairs must be finite and
+/// non-negative. On the horizon (c = 5e-10 and c = 1e-30, where products of two cosines
+/// underflow and the full-range test found NaN in every microfacet model) every pair is on no
+/// side: f = pdf = 0, exactly.
 #[test]
-fn cosines_of_1e_minus_30_keep_their_values() {
+fn cosines_near_the_horizon_keep_their_values() {
+    check_grazing_pairs(2e-9, false);
+    check_grazing_pairs(5e-10, true);
+    check_grazing_pairs(1e-30, true);
+}
+
+/// The pairs of [`cosines_near_the_horizon_keep_their_values`] at cosine `C`, expecting the
+/// limits above, or zeros when `on_horizon`.
+fn check_grazing_pairs(c: f32, on_horizon: bool) {
     use specula_brdf::batch::{Dirs, EvalPdfOut, eval_pdf_batch};
     use std::f32::consts::PI;
-    const C: f32 = 1e-30;
+    #[allow(non_snake_case)]
+    let C = c;
     let a: f32 = 0.5;
     let ggx = r#"{"bsdf":"conductor","distribution":"ggx","alpha":0.5,"fresnel":"none"}"#;
     let beckmann = r#"{"bsdf":"conductor","distribution":"beckmann","alpha":0.5,"fresnel":"none"}"#;
@@ -376,7 +385,7 @@ fn cosines_of_1e_minus_30_keep_their_values() {
     );
     // (material, wo, wi, expected (f, pdf), or None: finite and ≥ 0 only)
     type Case<'a> = (&'a str, Vec3, Vec3, Option<(f32, f32)>);
-    let cases: [Case; 5] = [
+    let mut cases: [Case; 5] = [
         (
             r#"{"bsdf":"diffuse","reflectance":0.5}"#,
             x,
@@ -388,6 +397,11 @@ fn cosines_of_1e_minus_30_keep_their_values() {
         (beckmann, x, mirror, None),
         (beckmann, x, y, None),
     ];
+    if on_horizon {
+        for case in &mut cases {
+            case.3 = Some((0.0, 0.0));
+        }
+    }
     let close = |got: f32, want: f32| (got - want).abs() <= 1e-5 * want.abs();
     let mut problems = Vec::new();
     for (json, wo, wi, want) in cases {
@@ -440,7 +454,7 @@ fn cosines_of_1e_minus_30_keep_their_values() {
                 };
                 if !ok {
                     problems.push(format!(
-                        "{json} {path} wo {wo:?} wi {wi:?}: f {f} pdf {pdf:e}, expected {want:?}"
+                        "c {C:e} {json} {path} wo {wo:?} wi {wi:?}: f {f} pdf {pdf:e}, expected {want:?}"
                     ));
                 }
             }

@@ -112,8 +112,13 @@ fn random_desc(rng: &mut Pcg64, bsdf: BsdfKind, distribution: DistributionKind) 
 }
 
 /// cos θ values drawn one time in three: exactly normal and grazing (both signs of zero),
-/// near-grazing down to 10⁻³⁰ (whose products underflow), and just off the normal.
-const EDGE_COS: [f32; 14] = [
+/// near-grazing down to 10⁻³⁰ (whose products underflow), either side of the horizon band
+/// (`frame::COS_HORIZON` = 1e-9: 2e-9 is evaluated, 5e-10 is on no side), and just off the
+/// normal.
+const EDGE_COS: [f32; 17] = [
+    2e-9,
+    -2e-9,
+    5e-10,
     1.0,
     -1.0,
     0.0,
@@ -296,12 +301,12 @@ fn cpu_check(b: &Bsdf, r: &Record) -> (String, Option<&'static str>) {
     (text, problem)
 }
 
-// Ignored until the failures it finds are fixed: on seed 1 (lavapipe, Mesa 25.0.7) 1 869 of
-// 90 112 records break the property on the GPU and 1 707 on the CPU reference, in conductors
-// (e.g. multiscatter at |cos θo| = 1e-19), dielectrics and plastics. Run it with
-// `cargo test --release -p specula-gpu --test full_range -- --ignored`.
+// It found, on its first run (seed 1, lavapipe, Mesa 25.0.7), 1 869 of 90 112 records breaking
+// the property on the GPU and 1 707 on the CPU reference: cosines of 1e-19 and 1e-30 (products
+// underflowing; now on the horizon, `frame::COS_HORIZON`) in conductors, dielectrics and
+// plastics, and plastics with a channel of ρ = 1 under a coat with T_int below an ulp of 1
+// (`plastic::diffuse_factor`). `SPECULA_FULL_RANGE_SEEDS=12` passed after the fixes.
 #[test]
-#[ignore = "finds non-finite values in both twins (issue 12, open): run with --ignored"]
 fn gpu_full_schema_range_is_finite_and_non_negative() {
     let Some(ctx) = adapter::context_for("gpu_full_schema_range_is_finite_and_non_negative") else {
         return;
