@@ -3,14 +3,15 @@
 # targets of fuzz/src/bin and runs each for SECONDS (default 60) from the seeds in fuzz/seeds/.
 # A crash (a panic: the profile aborts) fails the run and is copied to fuzz/crashes/<target>/;
 # turn it into a corpus file of the loader's tests (crates/scene/tests/data/bad or the material
-# fuzz test) with the fix. Needs `cargo install cargo-afl --locked` (it builds AFL++ itself).
-# Usage: bash fuzz/run.sh [SECONDS] [TARGET...]   (targets: material scene exr hdr)
+# fuzz test; an eval_line crash a line of crates/brdf/src/eval_line.rs's tests) with the fix.
+# Needs `cargo install cargo-afl --locked` (it builds AFL++ itself).
+# Usage: bash fuzz/run.sh [SECONDS] [TARGET...]   (targets: material eval_line scene exr hdr)
 set -euo pipefail
 cd "$(dirname "$0")"
 secs="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(material scene exr hdr)
+[ ${#targets[@]} -eq 0 ] && targets=(material eval_line scene exr hdr)
 # Non-interactive AFL++: no UI, no CPU-governor or core-pattern checks (CI containers cannot
 # change them; both only affect speed or crash triage, not what is found).
 export AFL_NO_UI=1 AFL_SKIP_CPUFREQ=1 AFL_I_DONT_CARE_ABOUT_MISSING_CRASHES=1 AFL_NO_AFFINITY=1
@@ -22,6 +23,7 @@ for t in "${targets[@]}"; do
     dict=()
     case "$t" in
         material) dict=(-x dict/material.dict) ;;
+        eval_line) dict=(-x dict/material.dict -x dict/eval_line.dict) ;;
         scene) dict=(-x dict/gltf.dict) ;;
     esac
     rm -rf "out/$t" && mkdir -p out

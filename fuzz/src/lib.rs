@@ -96,3 +96,40 @@ pub fn environment(ext: &str, data: &[u8]) {
         assert!(!e.to_string().is_empty(), "an error without a message");
     }
 }
+
+/// `specula eval` input lines (`specula_brdf::eval_line`): the fast path must never disagree
+/// with serde_json. For every line the fast path accepts whose material text is JSON, serde_json
+/// must accept the line with the same material text and the same six numbers bit for bit; with
+/// the material known from a previous line the fast path must give the same result as its scan;
+/// the reference and `parse_line` must return (never panic) on any line.
+pub fn eval_line(data: &[u8]) {
+    use specula_brdf::eval_line::{parse_fast, parse_line, parse_reference};
+    for raw in data.split(|&b| b == b'\n') {
+        let raw = raw.strip_suffix(b"\r").unwrap_or(raw);
+        let text = std::str::from_utf8(raw).ok();
+        if let Some(t) = text {
+            let _ = parse_line(t);
+        }
+        let Some((m, wo, wi)) = parse_fast(raw, None) else {
+            continue;
+        };
+        assert_eq!(
+            parse_fast(raw, Some(m)),
+            Some((m, wo, wi)),
+            "known material"
+        );
+        let material_is_json = std::str::from_utf8(m)
+            .ok()
+            .is_some_and(|s| serde_json::from_str::<serde::de::IgnoredAny>(s).is_ok());
+        let Some(t) = text.filter(|_| material_is_json) else {
+            continue;
+        };
+        let (rm, rwo, rwi) = match parse_reference(t) {
+            Ok(r) => r,
+            Err(e) => panic!("fast path accepted, serde_json refused: {e}\n{t}"),
+        };
+        assert_eq!(rm.as_bytes(), m, "material text\n{t}");
+        assert_eq!(rwo.map(f64::to_bits), wo.map(f64::to_bits), "wo\n{t}");
+        assert_eq!(rwi.map(f64::to_bits), wi.map(f64::to_bits), "wi\n{t}");
+    }
+}

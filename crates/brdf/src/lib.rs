@@ -24,6 +24,7 @@ pub mod bench;
 pub mod bsdf;
 pub mod conductor;
 pub mod dielectric;
+pub mod eval_line;
 pub mod frame;
 pub mod fresnel;
 pub mod gpu_layout;
