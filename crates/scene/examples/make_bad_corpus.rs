@@ -361,6 +361,14 @@ fn write_rule_cases(dir: &Path, good: &[u8]) {
             d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(2);
             d["accessors"].as_array_mut().unwrap().push(json!({"bufferView": 0, "componentType": 5121, "normalized": true, "count": 3, "type": "VEC3"}));
         });
+        // bufferView 0 read as normals: element 0 is the position (0, 0, 0).
+        with("rule_normal_zero.gltf", &|d: &mut Value| {
+            d["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(2);
+            d["accessors"]
+                .as_array_mut()
+                .unwrap()
+                .push(json!({"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}));
+        });
         with("rule_position_short.gltf", &|d: &mut Value| {
             d["accessors"][0]["componentType"] = json!(5122);
             d["bufferViews"][0]["byteStride"] = json!(8);

@@ -997,7 +997,11 @@ impl Loader<'_> {
                 self.read_floats::<3>(&pos_acc, "POSITION", Dimensions::Vec3)?;
             self.check_bounds(&pos_acc, &positions)?;
             let mut normals = match prim.get(&gltf::Semantic::Normals) {
-                Some(a) => Some(self.read_floats::<3>(&a, "NORMAL", Dimensions::Vec3)?),
+                Some(a) => {
+                    let ns = self.read_floats::<3>(&a, "NORMAL", Dimensions::Vec3)?;
+                    self.check_normals(&a, &ns)?;
+                    Some(ns)
+                }
                 None => None,
             };
             let uvs = match prim.get(&gltf::Semantic::TexCoords(0)) {
@@ -1136,6 +1140,32 @@ impl Loader<'_> {
                 .map_err(perr)?;
         }
         Ok(())
+    }
+
+    /// NORMAL values must be unit length (glTF 2.0 §3.7.2.1; glTF-Validator ACCESSOR_NON_UNIT).
+    /// What matters for rendering is a normal with no direction: a zero (or subnormal) vector
+    /// is refused, naming the element. A non-zero normal off unit length is accepted and
+    /// normalised by both renderers (exporters write them; the direction is unambiguous).
+    fn check_normals(&self, acc: &gltf::Accessor, normals: &[[f32; 3]]) -> Result<(), SceneError> {
+        let bad = normals.iter().position(|n| {
+            let l2 = n.iter().map(|&c| f64::from(c) * f64::from(c)).sum::<f64>();
+            l2.is_finite() && l2 < 1e-12
+        });
+        match bad {
+            None => Ok(()),
+            Some(i) => {
+                let n = normals[i];
+                Err(SceneError::Accessor {
+                    path: self.path.to_path_buf(),
+                    index: acc.index(),
+                    semantic: "NORMAL".into(),
+                    message: format!(
+                        "element {i} is ({}, {}, {}), of length 0; NORMAL must be unit length (ACCESSOR_NON_UNIT)",
+                        n[0], n[1], n[2]
+                    ),
+                })
+            }
+        }
     }
 
     /// POSITION values within the accessor's `min`/`max` (glTF-Validator ACCESSOR_MIN_MISMATCH /

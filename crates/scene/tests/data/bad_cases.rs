@@ -245,6 +245,15 @@ pub const CASES: &[(&str, &[&str])] = &[
         ],
     ),
     (
+        "rule_normal_zero.gltf",
+        &[
+            "accessor 2 (NORMAL)",
+            "element 0 is (0, 0, 0)",
+            "length 0",
+            "ACCESSOR_NON_UNIT",
+        ],
+    ),
+    (
         "rule_offset_alignment.gltf",
         &["accessors[0].byteOffset", "ACCESSOR_OFFSET_ALIGNMENT"],
     ),
