@@ -43,8 +43,10 @@ pub struct ScreenshotPlan {
 }
 
 /// A scripted measurement run (for `docs/PERFORMANCE.md`): [`LATENCY_EDITS`] edits each waiting
-/// for its first image of the edit (edit-to-pixel latency), then `rapid` edits one per UI frame
-/// (the history, plot cache and viewport must keep resident memory flat), then `rapid` UI
+/// for its first image of the edit (edit-to-pixel latency: the first image of the edited view,
+/// interactive or still) and then for its still frame (edit-to-still latency: after
+/// [`INTERACTIVE_HOLD`]), then `rapid` edits one per UI frame (the history, plot cache and
+/// viewport must keep resident memory flat: RSS sampled every quarter), then `rapid` UI
 /// frames each orbiting the camera a little (a drag: the material and plots unchanged), with
 /// the UI frame intervals and the viewport's own image rate of both phases.
 #[derive(Clone, Debug, Default)]
@@ -53,7 +55,10 @@ pub struct EditBench {
     done_latency: u32,
     done_rapid: u32,
     pending: Option<std::time::Instant>,
+    /// The pending edit's first image arrived.
+    pending_seen: bool,
     latencies_ms: Vec<f64>,
+    still_ms: Vec<f64>,
     rss_kb: Vec<u64>,
     last_frame: Option<std::time::Instant>,
     frame_ms: Vec<f64>,
@@ -196,6 +201,9 @@ pub struct EditorApp {
     last_view: Option<(MaterialDesc, MaterialDesc, OrbitCamera)>,
     #[serde(skip)]
     view_changed: Option<std::time::Instant>,
+    /// The viewport's jobs of this frame were interactive.
+    #[serde(skip)]
+    shown_interactive: bool,
 }
 
 /// How long after the last change of the camera or a material the viewport draws interactive
@@ -236,6 +244,7 @@ impl Default for EditorApp {
             error_series: ErrorSeries::default(),
             last_view: None,
             view_changed: None,
+            shown_interactive: false,
         }
     }
 }
@@ -297,15 +306,25 @@ impl EditorApp {
 
     /// Every shown pane has an image of its newest job.
     fn shown_current(&self) -> bool {
+        self.shown_all(|p| p.current)
+    }
+
+    /// Does every shown pane have an image of its newest view ([`Pane::current_view`]:
+    /// interactive or still)?
+    fn shown_view_current(&self) -> bool {
+        self.shown_all(|p| p.current_view)
+    }
+
+    /// Does every shown pane have an image, and `test` hold for it?
+    fn shown_all(&self, test: impl Fn(&crate::panes::Pane) -> bool) -> bool {
         let Some(g) = &self.gpu else {
             return false;
         };
         let (l, r) = self.shown_panes();
-        [Some(l), r].into_iter().flatten().all(|k| {
-            g.panes
-                .get(&k)
-                .is_some_and(|p| p.current && p.last.is_some())
-        })
+        [Some(l), r]
+            .into_iter()
+            .flatten()
+            .all(|k| g.panes.get(&k).is_some_and(|p| p.last.is_some() && test(p)))
     }
 
     /// Swaps materials A and B (one undo step for A).
@@ -816,15 +835,25 @@ impl EditorApp {
         // The error plot needs raster and path-traced images of material A, linear.
         let want_error = self.plots.kind == PlotKind::Error;
         let interactive = self.interactive(ui.ctx());
+        self.shown_interactive = interactive;
         let mut wanted: Vec<(PaneKey, ViewJob)> = Vec::new();
         for key in [Some(left), right].into_iter().flatten() {
             let linear = want_error && key.1 == Slot::A;
+            // Only the raster draws interactive frames; a path-traced job that changed in
+            // `interactive` alone would restart its accumulation when the hold ends.
+            let interactive = interactive && key.0 == ViewMode::Raster;
             wanted.push((key, self.job(key.1, rect, ppp, linear, interactive)));
         }
         if want_error {
             for mode in [ViewMode::Raster, ViewMode::PathTraced] {
                 if !wanted.iter().any(|(k, _)| *k == (mode, Slot::A)) {
-                    let job = self.job(Slot::A, rect, ppp, true, interactive);
+                    let job = self.job(
+                        Slot::A,
+                        rect,
+                        ppp,
+                        true,
+                        interactive && mode == ViewMode::Raster,
+                    );
                     wanted.push(((mode, Slot::A), job));
                 }
             }
@@ -952,10 +981,20 @@ impl EditorApp {
             let images = self.shown_images();
             let mut edit = None;
             if b.done_latency < LATENCY_EDITS {
+                if let Some(t0) = b.pending
+                    && !b.pending_seen
+                    && self.shown_view_current()
+                {
+                    b.latencies_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+                    b.pending_seen = true;
+                }
                 match b.pending {
-                    Some(t0) if current => {
-                        b.latencies_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+                    // The still frame: the job after the hold, or an interactive job drawn
+                    // still; the hold must be over so the job is the last of the edit.
+                    Some(t0) if current && b.pending_seen && !self.shown_interactive => {
+                        b.still_ms.push(t0.elapsed().as_secs_f64() * 1e3);
                         b.pending = None;
+                        b.pending_seen = false;
                         b.done_latency += 1;
                     }
                     Some(_) => {}
@@ -976,8 +1015,12 @@ impl EditorApp {
                 }
                 edit = Some(b.done_rapid);
                 b.done_rapid += 1;
-                if b.done_rapid == b.rapid {
+                // RSS after each quarter of the edits: growth that continues is a leak, a
+                // step early on is a one-time allocation (e.g. the interactive rasterizer).
+                if b.done_rapid % (b.rapid / 4).max(1) == 0 || b.done_rapid == b.rapid {
                     b.rss_kb.extend(rss_kb());
+                }
+                if b.done_rapid == b.rapid {
                     b.phases[1] = Some((now, images));
                 }
             } else if b.done_orbit < b.rapid {
@@ -1116,11 +1159,20 @@ impl EditorApp {
                             b.latencies_ms.len()
                         );
                         println!(
-                            "rss_kb before_rapid_edits {} after {} edits {} at_exit {}",
+                            "edit_to_still_ms mean {:.1} p50 {:.1} p95 {:.1} (n = {})",
+                            mean(&b.still_ms),
+                            percentile(&b.still_ms, 0.5),
+                            percentile(&b.still_ms, 0.95),
+                            b.still_ms.len()
+                        );
+                        let series: Vec<String> = b.rss_kb.iter().map(u64::to_string).collect();
+                        println!(
+                            "rss_kb before_rapid_edits {} after {} edits {} at_exit {} (each quarter: {})",
                             b.rss_kb.first().copied().unwrap_or(0),
                             b.rapid,
-                            b.rss_kb.get(1).copied().unwrap_or(0),
-                            rss_kb().unwrap_or(0)
+                            b.rss_kb.last().copied().unwrap_or(0),
+                            rss_kb().unwrap_or(0),
+                            series.join(" ")
                         );
                         println!("history entries {}", self.history.len());
                     }

@@ -86,6 +86,12 @@ pub struct Pane {
     sent: u64,
     /// The newest image shows the newest job.
     pub current: bool,
+    /// The first job sent of the newest view ([`ViewJob::same_view`]): jobs from it on differ
+    /// at most in `interactive`.
+    view_since: u64,
+    /// The newest image shows the newest view (the newest job's material and camera), drawn
+    /// interactive or still: the edit-to-pixel latency ends here.
+    pub current_view: bool,
     /// Linear radiance of the newest image, when the job asked for it.
     pub linear: Option<Arc<Vec<[f32; 3]>>>,
     /// Images received (all jobs).
@@ -102,6 +108,8 @@ impl Pane {
             last: None,
             sent: 0,
             current: false,
+            view_since: 0,
+            current_view: false,
             linear: None,
             images: 0,
             running: false,
@@ -163,6 +171,7 @@ impl GpuView {
                 // A stopped pane's job is forgotten: showing it again restarts it.
                 pane.last_job = None;
                 pane.current = false;
+                pane.current_view = false;
             }
         }
         let mut changed = Vec::new();
@@ -179,16 +188,23 @@ impl GpuView {
                 })
             });
             if pane.last_job.as_ref() != Some(job) {
+                let same_view = pane.last_job.as_ref().is_some_and(|l| l.same_view(job));
                 pane.renderer.restart(job.clone());
                 pane.last_job = Some(job.clone());
                 pane.sent += 1;
                 pane.current = false;
+                if !same_view {
+                    pane.view_since = pane.sent;
+                    pane.current_view = false;
+                }
                 pane.running = true;
             }
             self.notices.extend(pane.renderer.take_notices());
             if let Some(img) = pane.renderer.poll() {
                 upload(&self.render_state, pane, &img);
                 pane.current = img.job == pane.sent;
+                // Images come in job order; every job from `view_since` on shows this view.
+                pane.current_view = img.job >= pane.view_since;
                 pane.linear = img.linear.clone();
                 pane.images += 1;
                 pane.last = Some(ViewStats {

@@ -114,6 +114,11 @@ struct State {
     /// The still frame (4× MSAA, the job's size).
     still: View,
     moving: Moving,
+    /// The newest frame drawn by the still rasterizer and its job: when the job that ends an
+    /// interactive run shows the same view ([`ViewJob::same_view`]: the interactive
+    /// rasterizer was not ready, so that frame was already a still one) it is sent again
+    /// instead of drawn again.
+    last_still: Option<(ViewJob, Drawn)>,
 }
 
 /// The size of `job`'s frame, interactive or still.
@@ -303,6 +308,14 @@ fn draw(
     Ok((frame_time, pixels, linear))
 }
 
+/// Draws `job` with the still rasterizer and keeps the frame as [`State::last_still`].
+fn still_frame(ctx: &GpuContext, s: &mut State, job: &ViewJob) -> Result<Drawn, String> {
+    s.last_still = None;
+    let drawn = draw(ctx, &mut s.still, &s.edited, job, false)?;
+    s.last_still = Some((job.clone(), drawn.clone()));
+    Ok(drawn)
+}
+
 /// Applies `job` to the state (building it when the scene changed) and renders one frame,
 /// interactive or still (module doc). Abandoned helper threads go to `orphans`.
 fn frame(
@@ -337,6 +350,7 @@ fn frame(
             edited: edited_materials(&scene),
             still,
             moving: Moving::None,
+            last_still: None,
         });
     }
     let s = state.as_mut().expect("built above");
@@ -352,19 +366,25 @@ fn frame(
     }
     // The error plot compares the still frame with the path tracer's, pixel for pixel.
     let interactive = job.interactive && !job.linear && matches!(s.moving, Moving::Ready(_));
+    let reuse = !job.interactive && s.last_still.as_ref().is_some_and(|(j, _)| j.same_view(job));
     let (frame_time, pixels, linear) = match &mut s.moving {
+        _ if reuse => s
+            .last_still
+            .as_ref()
+            .map(|(_, d)| d.clone())
+            .expect("checked"),
         Moving::Ready(m) if interactive => {
             let (dev, v) = m.as_mut();
             let drawn = draw(&dev.ctx, v, &s.edited, job, true);
             if let Some(e) = dev.lost().or_else(|| drawn.as_ref().err().cloned()) {
                 debug(&format!("interactive rasterizer: {e}"));
                 s.moving = Moving::Failed;
-                draw(ctx, &mut s.still, &s.edited, job, false)?
+                still_frame(ctx, s, job)?
             } else {
                 drawn?
             }
         }
-        _ => draw(ctx, &mut s.still, &s.edited, job, false)?,
+        _ => still_frame(ctx, s, job)?,
     };
     if matches!(s.moving, Moving::None) {
         // After the first still frame: start the interactive rasterizer's compile.

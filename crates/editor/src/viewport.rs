@@ -186,6 +186,17 @@ pub struct ViewJob {
     pub interactive: bool,
 }
 
+impl ViewJob {
+    /// Do both jobs show the same view (every field but [`Self::interactive`], which changes
+    /// only how the raster draws it)? An image of either then shows the pixels of the other's
+    /// material and camera.
+    pub fn same_view(&self, other: &ViewJob) -> bool {
+        let mut a = self.clone();
+        a.interactive = other.interactive;
+        a == *other
+    }
+}
+
 impl Default for ViewJob {
     fn default() -> Self {
         Self {
