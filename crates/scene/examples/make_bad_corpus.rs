@@ -186,14 +186,34 @@ pub fn write_corpus(dir: &Path) {
     d["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
     write_json(&dir, "required_extension.gltf", &d);
 
-    let textured = |png: &[u8]| {
+    let textured_as = |mime: &str, bytes: &[u8]| {
         let mut d = with_uvs(triangle_doc(&good, None));
         d["meshes"][0]["primitives"][0]["material"] = json!(0);
         d["materials"] = json!([{"name": "textured", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]);
         d["textures"] = json!([{"source": 0}]);
-        d["images"] = json!([{"uri": format!("data:image/png;base64,{}", base64(png))}]);
+        d["images"] = json!([{"uri": format!("data:{mime};base64,{}", base64(bytes))}]);
         d
     };
+    let textured = |png: &[u8]| textured_as("image/png", png);
+    // A 64 × 64 baseline JPEG cut at 4/5 (its entropy-coded data ends early), an empty image,
+    // and a KTX2 container (KHR_texture_basisu's format, which the loader does not decode).
+    let jpeg = {
+        let mut out = Vec::new();
+        let px: Vec<u8> = (0..64 * 64 * 3).map(|i| (i * 7 % 251) as u8).collect();
+        image::codecs::jpeg::JpegEncoder::new_with_quality(&mut out, 90)
+            .encode(&px, 64, 64, image::ExtendedColorType::Rgb8)
+            .expect("jpeg");
+        out
+    };
+    write_json(
+        &dir,
+        "truncated_jpeg.gltf",
+        &textured_as("image/jpeg", &jpeg[..jpeg.len() * 4 / 5]),
+    );
+    write_json(&dir, "empty_texture.gltf", &textured_as("image/png", b""));
+    let mut ktx2 = b"\xabKTX 20\xbb\r\n\x1a\n".to_vec();
+    ktx2.extend([0u8; 64]);
+    write_json(&dir, "ktx2_texture.gltf", &textured_as("image/ktx2", &ktx2));
     write_json(
         &dir,
         "corrupt_texture.gltf",

@@ -47,6 +47,19 @@ pub fn srgb_to_linear(c: f32) -> f32 {
     }
 }
 
+/// Does a JPEG's last scan end with the end-of-image marker FF D9 (ITU-T T.81 §B.2.1)? The
+/// decoder fills a scan whose entropy-coded data ends early with grey and reports no error, so
+/// a truncated file would be read silently. FF D9 cannot occur inside entropy-coded data (an FF
+/// byte there is followed by 00 or a restart marker D0–D7), and an EXIF thumbnail's own FF D9
+/// comes before the main image's start-of-scan FF DA.
+fn jpeg_complete(bytes: &[u8]) -> bool {
+    let last = |m: u8| bytes.windows(2).rposition(|w| w == [0xFF, m]);
+    match (last(0xDA), last(0xD9)) {
+        (Some(sos), Some(eoi)) => eoi > sos,
+        _ => false,
+    }
+}
+
 impl Texture {
     /// Decodes PNG or JPEG bytes (format guessed from the content).
     pub(crate) fn decode(
@@ -63,8 +76,14 @@ impl Texture {
         let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
             .map_err(|e| bad(format!("cannot read image data: {e}")))?;
-        if reader.format().is_none() {
-            return Err(bad("unknown image format (expected PNG or JPEG)".into()));
+        match reader.format() {
+            None => return Err(bad("unknown image format (expected PNG or JPEG)".into())),
+            Some(image::ImageFormat::Jpeg) if !jpeg_complete(bytes) => {
+                return Err(bad(
+                    "truncated JPEG: no end-of-image marker (FFD9) after the last scan".into(),
+                ));
+            }
+            _ => {}
         }
         let mut limits = image::Limits::default();
         limits.max_alloc = Some(MAX_TEXTURE_TEXELS * 4);

@@ -213,3 +213,45 @@ fn corpus_matches_its_generator() {
         );
     }
 }
+
+/// A complete JPEG base-colour texture (glTF images are PNG or JPEG) loads with its size and
+/// colours: a solid 64 × 64 JPEG of sRGB (200, 100, 50) at quality 95 decodes to within 2 levels
+/// per channel (a flat block has only a DC coefficient, quantised by ≤ 2 at that quality), so the
+/// mean linear colour is the sRGB decode of those levels within the slope of the curve times
+/// 2/255. The document is the bad corpus's `truncated_jpeg.gltf` with its image made whole.
+#[test]
+fn a_complete_jpeg_texture_loads() {
+    let bad = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad/truncated_jpeg.gltf");
+    let mut doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&bad).expect("corpus file")).expect("json");
+    let rgb = [200u8, 100, 50];
+    let px: Vec<u8> = (0..64 * 64).flat_map(|_| rgb).collect();
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 95)
+        .encode(&px, 64, 64, image::ExtendedColorType::Rgb8)
+        .expect("encode");
+    doc["images"][0]["uri"] =
+        serde_json::json!(format!("data:image/jpeg;base64,{}", base64::encode(&jpeg)));
+    let dir = std::env::temp_dir().join(format!("specula-jpeg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("jpeg.gltf");
+    std::fs::write(&path, serde_json::to_vec(&doc).expect("json")).expect("write");
+    let s = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(s.textures.len(), 1);
+    let t = &s.textures[0];
+    assert_eq!((t.width, t.height), (64, 64));
+    assert!(t.srgb, "a base-colour texture is sRGB");
+    let mean = t.mean_linear_rgb();
+    for k in 0..3 {
+        let c = f32::from(rgb[k]) / 255.0;
+        let want = specula_scene::texture::srgb_to_linear(c);
+        let slope = (specula_scene::texture::srgb_to_linear((c + 0.01).min(1.0)) - want) / 0.01;
+        let tol = slope * 2.0 / 255.0 + 1e-6;
+        assert!(
+            (mean[k] - want).abs() <= tol,
+            "channel {k}: mean {} vs {want} (tol {tol})",
+            mean[k]
+        );
+    }
+}

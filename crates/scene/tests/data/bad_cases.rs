@@ -110,6 +110,18 @@ pub const CASES: &[(&str, &[&str])] = &[
     ("corrupt_texture.gltf", &["image 0", "corrupt image"]),
     ("texture_0x0.gltf", &["image 0", "Invalid image dimensions"]),
     (
+        "truncated_jpeg.gltf",
+        &["image 0", "truncated JPEG", "end-of-image marker"],
+    ),
+    (
+        "empty_texture.gltf",
+        &["image 0", "unknown image format (expected PNG or JPEG)"],
+    ),
+    (
+        "ktx2_texture.gltf",
+        &["image 0", "unknown image format (expected PNG or JPEG)"],
+    ),
+    (
         "texture_65536x65536.gltf",
         &["texture texel count 4294967296 exceeds the limit of 67108864"],
     ),
