@@ -366,13 +366,16 @@ fn frame(
     }
     // The error plot compares the still frame with the path tracer's, pixel for pixel.
     let interactive = job.interactive && !job.linear && matches!(s.moving, Moving::Ready(_));
-    let reuse = !job.interactive && s.last_still.as_ref().is_some_and(|(j, _)| j.same_view(job));
-    let (frame_time, pixels, linear) = match &mut s.moving {
-        _ if reuse => s
-            .last_still
+    let reused = if job.interactive {
+        None
+    } else {
+        s.last_still
             .as_ref()
+            .filter(|(j, _)| j.same_view(job))
             .map(|(_, d)| d.clone())
-            .expect("checked"),
+    };
+    let (frame_time, pixels, linear) = match &mut s.moving {
+        _ if reused.is_some() => reused.unwrap_or_default(),
         Moving::Ready(m) if interactive => {
             let (dev, v) = m.as_mut();
             let drawn = draw(&dev.ctx, v, &s.edited, job, true);
