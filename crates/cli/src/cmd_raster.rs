@@ -129,9 +129,7 @@ pub fn run(args: &RasterArgs) -> anyhow::Result<bool> {
     if !matches!(args.msaa, 1 | 4) {
         bail!("--msaa {}: allowed values are 1 and 4", args.msaa);
     }
-    if !args.exposure.is_finite() {
-        bail!("--exposure must be a finite number of stops");
-    }
+    crate::cmd_render::check_exposure(args.exposure)?;
     if !(args.render_scale > 0.0 && args.render_scale <= 1.0) {
         bail!(
             "--render-scale {}: allowed values are in (0, 1]",

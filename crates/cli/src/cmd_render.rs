@@ -257,6 +257,15 @@ pub fn nonfinite_warning(nf: &NonFinite, names: &[String], samples: u64) -> Opti
 }
 
 /// Width and height from the arguments and the camera's aspect ratio.
+/// `--exposure` of `render` and `raster`: a finite number of stops (NaN or ±∞ would make every
+/// PNG pixel NaN before the tonemap).
+pub fn check_exposure(ev: f32) -> anyhow::Result<()> {
+    if !ev.is_finite() {
+        bail!("--exposure {ev}: allowed values are finite numbers of stops");
+    }
+    Ok(())
+}
+
 pub fn resolution(width: Option<u32>, height: Option<u32>, aspect: Option<f32>) -> (u32, u32) {
     let aspect = aspect.filter(|a| a.is_finite() && *a > 0.0);
     match (width, height) {
@@ -278,6 +287,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     let started = Instant::now();
     let path = scene_path(args.scene.as_deref());
     let format = check_output(&args.out)?;
+    check_exposure(args.exposure)?;
     let display = Display {
         exposure: args.exposure,
         tonemap: args.tonemap.into(),
