@@ -113,6 +113,62 @@ fn save_and_reload() {
     assert_eq!(load_material(&path).unwrap().bsdf, BsdfKind::Plastic);
 }
 
+/// Issue 12: a save that cannot happen (a missing directory, a path that is a directory, a parent
+/// that is a file) shows an error naming the path, changes neither the material nor the history,
+/// leaves the previously saved file as it was and creates nothing.
+#[test]
+fn a_failed_save_shows_the_error_and_keeps_the_old_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("saved.json");
+    let mut h = harness(gold());
+    h.state_mut().file_path = good.display().to_string();
+    h.get_by_label("Save").click();
+    h.run();
+    let old = std::fs::read(&good).expect("first save");
+    choose(&mut h, "Distribution", "Blinn–Phong");
+    let material = h.state().material.clone();
+    let history = h.state().history.len();
+    for target in [
+        dir.path().join("missing").join("m.json"),
+        dir.path().to_path_buf(),
+        good.join("m.json"),
+    ] {
+        h.state_mut().file_path = target.display().to_string();
+        h.get_by_label("Save").click();
+        h.run();
+        let status = h.state().status.clone().expect("a status message");
+        assert!(status.error, "{}: {status:?}", target.display());
+        assert!(
+            status.text.contains("could not save")
+                && status.text.contains(&target.display().to_string()),
+            "{}",
+            status.text
+        );
+        assert!(
+            h.query_by_label_contains("could not save").is_some(),
+            "on screen"
+        );
+        assert_eq!(h.state().material, material);
+        assert_eq!(h.state().history.len(), history);
+        assert_eq!(
+            std::fs::read(&good).unwrap(),
+            old,
+            "the saved file is unchanged"
+        );
+        // Nothing new beside it: no temporary, no partial file.
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(
+            names,
+            vec![std::ffi::OsString::from("saved.json")],
+            "{}",
+            target.display()
+        );
+    }
+}
+
 #[test]
 fn a_bad_file_shows_the_error_and_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
