@@ -75,13 +75,19 @@ fn batch(n: usize, reflection_only: bool) -> Vec<(Vec3, Vec3)> {
         .collect()
 }
 
-/// Mevals/s of `run` over `n` pairs, best of 3 runs.
+/// Mevals/s of `run` over `n` pairs: the best run of at least 3 and at least 0.3 s.
 fn time(n: usize, mut run: impl FnMut()) -> f64 {
+    // At least 3 runs and at least 0.3 s in all (at most 200 runs): a 1M-pair batch of the
+    // fastest kernels takes ~1 ms, and best-of-3 of such runs reported thread wake-up and cache
+    // warm-up (the 2-thread plastic figure 1.3× the 1-thread one at 1M pairs, 2.0× at 8M).
     let mut best = f64::INFINITY;
-    for _ in 0..3 {
+    let start = Instant::now();
+    let mut runs = 0;
+    while runs < 3 || (runs < 200 && start.elapsed().as_secs_f64() < 0.3) {
         let t = Instant::now();
         run();
         best = best.min(t.elapsed().as_secs_f64());
+        runs += 1;
     }
     n as f64 / best / 1e6
 }
