@@ -39,7 +39,7 @@ pub struct RenderArgs {
     /// glTF scene (.gltf/.glb); default: the bundled assets/showcase.gltf.
     pub scene: Option<PathBuf>,
     /// Samples per pixel [default: 64: the showcase renders clean enough to look at in
-    /// ≈ 11 s of sampling on 2 cores with lavapipe (docs/PERFORMANCE-render.md)].
+    /// 4–11 s of sampling on 2 cores with lavapipe (docs/PERFORMANCE-render.md)].
     #[arg(long, conflicts_with = "time")]
     pub spp: Option<u32>,
     /// Render for this many seconds instead of a fixed spp (whole sample passes).
