@@ -373,11 +373,10 @@ impl LaneNdf for BeckmannNdf {
 ///
 /// (Walter et al. 2007 eqs. 14 and 20; Heitz 2018 eq. 3 for the visible-normal pdf, where the
 /// |wo·m| of D_wo cancels the Jacobian 1/(4 wo·m)). Returns (valid, D/Vd, pdf, cos): `valid`
-/// is "both directions on one side", by the signs ([`same_side`]: the product c_o c_i
-/// underflows at cosines of 1e-30), and the pair representable: |h|² a normal f32 and Vd > 0.
-/// Those two fail only when both cosines are below ≈ 1e-19 (|h|² ≥ h_z² = (c_o + c_i)²; Vd
-/// holds the product c_o c_i for Beckmann), where D(h, |h|²) and D/Vd would be 0/0: the pair
-/// then has f = pdf = 0, never NaN. The pdf is also 0 where the facet is back-facing
+/// is "both directions on one side", by the signs and off the horizon ([`same_side`]:
+/// |cos| ≥ `frame::COS_HORIZON`), and the pair representable: |h|² a normal f32 and Vd > 0
+/// (a guard: off the horizon |h|² ≥ (c_o + c_i)² ≥ 4e-18 and Vd ∝ c_o c_i ≥ 1e-18, where
+/// D(h, |h|²) and D/Vd would otherwise be 0/0): f = pdf = 0 there, never NaN. The pdf is also 0 where the facet is back-facing
 /// (wo·h ≤ 0; it is 1 + wo·wi ≥ 0 for unit vectors). The caller multiplies D/Vd by its
 /// Fresnel term at `cos` and selects on `valid`.
 #[inline(always)]
