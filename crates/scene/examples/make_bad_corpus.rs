@@ -264,6 +264,18 @@ pub fn write_corpus(dir: &Path) {
     write(&dir, "not_an_image.hdr", b"this is not an HDR image at all");
     write(&dir, "truncated.exr", &truncated_exr());
     write(&dir, "huge_header.exr", &huge_exr());
+    // A whole, valid EXR with one NaN texel: radiance must be finite (never clamped away).
+    write(
+        &dir,
+        "nan_sky.exr",
+        &exr_with(|x, y| {
+            if (x, y) == (3, 2) {
+                (f32::NAN, 0.5, 0.5)
+            } else {
+                (1.0, 1.0, 1.0)
+            }
+        }),
+    );
     write(&dir, "sky.png", b"\x89PNG\r\n\x1a\n");
 }
 
@@ -491,9 +503,14 @@ fn huge_exr() -> Vec<u8> {
 }
 
 fn small_exr() -> Vec<u8> {
+    exr_with(|x, y| (x as f32, y as f32, 1.0))
+}
+
+/// A valid 16 × 8 RGB float EXR with texel (x, y) = `f(x, y)`.
+fn exr_with(f: impl Fn(usize, usize) -> (f32, f32, f32) + Sync) -> Vec<u8> {
     use exr::prelude::*;
     let tmp = std::env::temp_dir().join(format!("specula-corpus-{}.exr", std::process::id()));
-    write_rgb_file(&tmp, 16, 8, |x, y| (x as f32, y as f32, 1.0f32)).expect("write exr");
+    write_rgb_file(&tmp, 16, 8, |x, y| f(x, y)).expect("write exr");
     let bytes = std::fs::read(&tmp).expect("read exr");
     std::fs::remove_file(&tmp).ok();
     bytes

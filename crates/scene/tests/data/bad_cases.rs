@@ -168,6 +168,7 @@ pub const CASES: &[(&str, &[&str])] = &[
         "huge_header.exr",
         &["environment map", "OpenEXR", "data window"],
     ),
+    ("nan_sky.exr", &["texel (3, 2) is not finite", "NaN"]),
     (
         "rule_alpha_cutoff.gltf",
         &["materials[0].alphaCutoff", "VALUE_NOT_IN_RANGE"],
