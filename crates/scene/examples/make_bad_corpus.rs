@@ -510,7 +510,7 @@ fn small_exr() -> Vec<u8> {
 fn exr_with(f: impl Fn(usize, usize) -> (f32, f32, f32) + Sync) -> Vec<u8> {
     use exr::prelude::*;
     let tmp = std::env::temp_dir().join(format!("specula-corpus-{}.exr", std::process::id()));
-    write_rgb_file(&tmp, 16, 8, |x, y| f(x, y)).expect("write exr");
+    write_rgb_file(&tmp, 16, 8, f).expect("write exr");
     let bytes = std::fs::read(&tmp).expect("read exr");
     std::fs::remove_file(&tmp).ok();
     bytes
