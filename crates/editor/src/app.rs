@@ -734,10 +734,12 @@ impl EditorApp {
         self.simplify.shown(&self.material)
     }
 
-    /// The job of slot `slot` at `rect`'s size.
+    /// The job of pane `key` at `rect`'s size. Only the raster draws interactive frames: a
+    /// path-traced job that changed in `interactive` alone would restart its accumulation when
+    /// the hold ends.
     fn job(
         &self,
-        slot: Slot,
+        (mode, slot): PaneKey,
         rect: egui::Rect,
         ppp: f32,
         linear: bool,
@@ -758,7 +760,7 @@ impl EditorApp {
             background: self.background,
             max_spp: self.max_spp,
             linear,
-            interactive,
+            interactive: interactive && mode == ViewMode::Raster,
         }
     }
 
@@ -839,21 +841,12 @@ impl EditorApp {
         let mut wanted: Vec<(PaneKey, ViewJob)> = Vec::new();
         for key in [Some(left), right].into_iter().flatten() {
             let linear = want_error && key.1 == Slot::A;
-            // Only the raster draws interactive frames; a path-traced job that changed in
-            // `interactive` alone would restart its accumulation when the hold ends.
-            let interactive = interactive && key.0 == ViewMode::Raster;
-            wanted.push((key, self.job(key.1, rect, ppp, linear, interactive)));
+            wanted.push((key, self.job(key, rect, ppp, linear, interactive)));
         }
         if want_error {
             for mode in [ViewMode::Raster, ViewMode::PathTraced] {
                 if !wanted.iter().any(|(k, _)| *k == (mode, Slot::A)) {
-                    let job = self.job(
-                        Slot::A,
-                        rect,
-                        ppp,
-                        true,
-                        interactive && mode == ViewMode::Raster,
-                    );
+                    let job = self.job((mode, Slot::A), rect, ppp, true, interactive);
                     wanted.push(((mode, Slot::A), job));
                 }
             }

@@ -374,9 +374,9 @@ fn frame(
             .filter(|(j, _)| j.same_view(job))
             .map(|(_, d)| d.clone())
     };
-    let (frame_time, pixels, linear) = match &mut s.moving {
-        _ if reused.is_some() => reused.unwrap_or_default(),
-        Moving::Ready(m) if interactive => {
+    let (frame_time, pixels, linear) = match (reused, &mut s.moving) {
+        (Some(d), _) => d,
+        (None, Moving::Ready(m)) if interactive => {
             let (dev, v) = m.as_mut();
             let drawn = draw(&dev.ctx, v, &s.edited, job, true);
             if let Some(e) = dev.lost().or_else(|| drawn.as_ref().err().cloned()) {
@@ -387,7 +387,7 @@ fn frame(
                 drawn?
             }
         }
-        _ => still_frame(ctx, s, job)?,
+        (None, _) => still_frame(ctx, s, job)?,
     };
     if matches!(s.moving, Moving::None) {
         // After the first still frame: start the interactive rasterizer's compile.

@@ -2,6 +2,8 @@
 //! what a driver reset does), reports the loss and renders the next job on a new device.
 //! GPU test: runs when `CI` is set (`SPECULA_REQUIRE_GPU=1`: a missing adapter fails).
 
+mod common;
+
 use specula_editor::path_view::PathTracedViewport;
 use specula_editor::raster_view::RasterViewport;
 use specula_editor::viewport::{EnvChoice, ViewImage, ViewJob, Viewport, WorkerViewport};
@@ -33,17 +35,8 @@ fn wait_image(v: &mut WorkerViewport, job: u64, notices: &mut Vec<String>) -> Vi
 
 #[test]
 fn renderers_report_a_lost_device_and_recover() {
-    if std::env::var_os("CI").is_none() {
-        eprintln!("skipped: GPU test (set CI=true)");
+    let Some(adapter) = common::gpu_adapter() else {
         return;
-    }
-    let adapter = match specula_gpu::GpuContext::new() {
-        Ok(c) => c.adapter,
-        Err(e) if std::env::var_os("SPECULA_REQUIRE_GPU").is_none() => {
-            eprintln!("skipped: {e}");
-            return;
-        }
-        Err(e) => panic!("{e}"),
     };
     let job = ViewJob {
         env: EnvChoice::White,

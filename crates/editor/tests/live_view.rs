@@ -8,6 +8,8 @@
 //! assertion; the 300 s limit only turns a hang into a failure).
 //! GPU test: runs when `CI` is set (`SPECULA_REQUIRE_GPU=1`: a missing adapter fails).
 
+mod common;
+
 use specula_brdf::MaterialDesc;
 use specula_editor::path_view::PathTracedViewport;
 use specula_editor::viewport::{EnvChoice, Pipeline, ViewImage, ViewJob, Viewport, WorkerViewport};
@@ -48,17 +50,8 @@ fn mean_level(img: &ViewImage) -> f64 {
 
 #[test]
 fn preview_first_then_the_specialised_kernel() {
-    if std::env::var_os("CI").is_none() {
-        eprintln!("skipped: GPU test (set CI=true)");
+    let Some(adapter) = common::gpu_adapter() else {
         return;
-    }
-    let adapter = match specula_gpu::GpuContext::new() {
-        Ok(c) => c.adapter,
-        Err(e) if std::env::var_os("SPECULA_REQUIRE_GPU").is_none() => {
-            eprintln!("skipped: {e}");
-            return;
-        }
-        Err(e) => panic!("{e}"),
     };
     // The gate: the compile thread waits for one message (or for the sender to go).
     let (open, gate) = channel::<()>();
