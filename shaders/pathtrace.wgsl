@@ -54,6 +54,7 @@
 #import brdf/bsdf
 #import material/surface
 #import scene/bindings
+#import scene/material_load
 #import scene/geometry
 #import scene/bvh
 #import scene/environment
@@ -120,39 +121,6 @@ fn sides_agree(wo: vec3<f32>, wi: vec3<f32>, ng: vec3<f32>, wo_l: vec3<f32>, wi_
     let geo_reflect = dot(wo, ng) * dot(wi, ng) > 0.0;
     let shade_reflect = wo_l.z * wi_l.z > 0.0;
     return geo_reflect == shade_reflect;
-}
-
-// The material record of a hit, loading only the fields its model reads (the 272-byte record
-// holds a 128-byte energy table that only plastics and compensated conductors use, and
-// conductor constants); the others stay zero. Equal, for every field the BSDF reads, to
-// `materials[index]`, so images do not change.
-fn load_material(index: u32) -> GpuMaterial {
-    var m: GpuMaterial;
-    m.kind = materials[index].kind;
-    m.distribution = materials[index].distribution;
-    m.masking = materials[index].masking;
-    m.fresnel = materials[index].fresnel;
-    m.lambda_mode = materials[index].lambda_mode;
-    m.sampling = materials[index].sampling;
-    m.multiscatter = materials[index].multiscatter;
-    m.alpha_x = materials[index].alpha_x;
-    m.alpha_y = materials[index].alpha_y;
-    m.eta = materials[index].eta;
-    m.sigma = materials[index].sigma;
-    m.reflectance = materials[index].reflectance;
-    m.e_avg = materials[index].e_avg;
-    m.scale = materials[index].scale;
-    let conductor = has_kind(KIND_CONDUCTOR) && m.kind == KIND_CONDUCTOR;
-    if conductor {
-        m.cond_eta = materials[index].cond_eta;
-        m.cond_k = materials[index].cond_k;
-        m.f0 = materials[index].f0;
-        m.fms = materials[index].fms;
-    }
-    if (has_kind(KIND_PLASTIC) && m.kind == KIND_PLASTIC) || (conductor && m.multiscatter != 0u) {
-        m.energy = materials[index].energy;
-    }
-    return m;
 }
 
 // The state of one path between two iterations of the kernel's loop (path regeneration: a lane

@@ -47,6 +47,7 @@
 #import raster/ltc
 #import material/surface
 #import scene/textures
+#import scene/material_load
 
 struct RasterLight {
     position: vec3<f32>,
@@ -413,7 +414,7 @@ struct FragmentOut {
 
 @fragment
 fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
-    var mat = materials[in.material];
+    var mat = load_material(in.material);
     let p = in.world;
     let wo = normalize(frame.cam_pos - p);
     // Geometric normal toward the viewer from the screen-space derivatives of the position.

@@ -26,30 +26,32 @@ fn ltc_to_cosine(minv: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(minv.x * v.x + minv.y * v.z, v.y, minv.z * v.x + minv.w * v.z);
 }
 
-// θ ĉ of the edge u → w (unit vectors), θ = atan2(|u × w|, u · w) (accurate for short edges,
-// where acos(u · w) is not).
+// θ ĉ of the edge u → w (unit vectors): (u × w) θ / sin θ, θ = acos(u · w), with θ / sin θ
+// from Hill & Heitz's rational fit in x = u · w ("Real-Time Area Lighting: a Journey from
+// Research to Production", SIGGRAPH 2016 course; the LTC sample code's IntegrateEdgeVec):
+//   θ / (2π sin θ) ≈ (0.8543985 + 0.4965155 y + 0.0145206 y²) / (3.4175940 + 4.1616724 y + y²),
+//   y = |x|, and 1 / (2 sin θ) − that for x < 0 (θ(x) = π − θ(−x)),
+// relative error ≤ 1.5·10⁻⁶ over x ∈ (−1, 1) (checked in f64 on 2·10⁶ points), so no atan2 and
+// no length of u × w (−2 ms of 37 per 1280×720 frame, docs/PERFORMANCE.md). Near θ = π it
+// inherits f32's error in 1 − x² (10⁻³ at θ = π − 0.01: a point almost in the light's plane).
 fn ltc_edge_vector(u: vec3<f32>, w: vec3<f32>) -> vec3<f32> {
-    let c = cross(u, w);
-    let s = length(c);
-    if s <= 0.0 {
-        return vec3<f32>(0.0);
-    }
-    return c * (atan2(s, dot(u, w)) / s);
+    let x = dot(u, w);
+    let y = abs(x);
+    let v = (0.8543985 + (0.4965155 + 0.0145206 * y) * y) / (3.4175940 + (4.1616724 + y) * y);
+    let theta_over_sin = 2.0 * PI * select(0.5 * inverseSqrt(max(1.0 - x * x, 1e-7)) - v, v, x > 0.0);
+    return cross(u, w) * theta_over_sin;
 }
 
-// The edge vector of the segment (p, q) seen from the origin (0 when p = q).
-fn ltc_segment_vector(p: vec3<f32>, q: vec3<f32>) -> vec3<f32> {
-    let lp = dot(p, p);
-    let lq = dot(q, q);
-    if lp <= 0.0 || lq <= 0.0 {
-        return vec3<f32>(0.0);
-    }
-    return ltc_edge_vector(p * inverseSqrt(lp), q * inverseSqrt(lq));
+// v / |v| (not finite when v = 0: the callers' vertices are never at the shading point, and
+// their final finiteness check catches the rest).
+fn ltc_unit(v: vec3<f32>) -> vec3<f32> {
+    return v * inverseSqrt(dot(v, v));
 }
 
-// The part of the edge a → b on or above the horizon z = 0, as the segment (p, q) (p = q:
-// none), and the point x where the edge crosses the horizon, leaving (a above, b below) or
-// entering (a below, b above).
+// The part of the edge a → b on or above the horizon z = 0, as the unit segment (p, q) (p = q:
+// none), and the unit direction x of the point where the edge crosses the horizon, leaving
+// (a above, b below) or entering (a below, b above). `au`, `bu`: a and b normalised (each
+// vertex is normalised once for its two edges).
 struct LtcClippedEdge {
     p: vec3<f32>,
     q: vec3<f32>,
@@ -58,16 +60,18 @@ struct LtcClippedEdge {
     enters: bool,
 }
 
-fn ltc_clip_edge(a: vec3<f32>, b: vec3<f32>) -> LtcClippedEdge {
+fn ltc_clip_edge(a: vec3<f32>, b: vec3<f32>, au: vec3<f32>, bu: vec3<f32>) -> LtcClippedEdge {
     let da = a.z;
     let db = b.z;
     let a_up = da >= 0.0;
     let b_up = db >= 0.0;
     let denom = da - db;
-    let t = select(0.0, clamp(da / denom, 0.0, 1.0), a_up != b_up && denom != 0.0);
-    let x = a + t * (b - a);
-    let p = select(x, a, a_up);
-    let q = select(select(p, x, a_up), b, b_up);
+    let crosses = a_up != b_up && denom != 0.0;
+    let t = select(0.0, clamp(da / denom, 0.0, 1.0), crosses);
+    // Off the crossing x is a itself, whose unit is known (and x could be 0 there).
+    let x = select(au, ltc_unit(a + t * (b - a)), crosses);
+    let p = select(x, au, a_up);
+    let q = select(select(p, x, a_up), bu, b_up);
     return LtcClippedEdge(p, q, x, a_up && !b_up, !a_up && b_up);
 }
 
@@ -76,14 +80,17 @@ fn ltc_clip_edge(a: vec3<f32>, b: vec3<f32>) -> LtcClippedEdge {
 // horizon, the horizon segment from where it leaves to where it re-enters (a plane cuts a
 // triangle's boundary at most twice). Either winding: the caller takes |F_z| and orients F.
 fn ltc_triangle_vector(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> vec3<f32> {
-    let ab = ltc_clip_edge(a, b);
-    let bc = ltc_clip_edge(b, c);
-    let ca = ltc_clip_edge(c, a);
-    var sum = ltc_segment_vector(ab.p, ab.q) + ltc_segment_vector(bc.p, bc.q) + ltc_segment_vector(ca.p, ca.q);
+    let au = ltc_unit(a);
+    let bu = ltc_unit(b);
+    let cu = ltc_unit(c);
+    let ab = ltc_clip_edge(a, b, au, bu);
+    let bc = ltc_clip_edge(b, c, bu, cu);
+    let ca = ltc_clip_edge(c, a, cu, au);
+    var sum = ltc_edge_vector(ab.p, ab.q) + ltc_edge_vector(bc.p, bc.q) + ltc_edge_vector(ca.p, ca.q);
     let exit = select(select(ca.x, bc.x, bc.leaves), ab.x, ab.leaves);
     let entry = select(select(ca.x, bc.x, bc.enters), ab.x, ab.enters);
     if (ab.leaves || bc.leaves || ca.leaves) && (ab.enters || bc.enters || ca.enters) {
-        sum += ltc_segment_vector(exit, entry);
+        sum += ltc_edge_vector(exit, entry);
     }
     let f = 0.5 * sum;
     if !is_finite_vec3(f) {
