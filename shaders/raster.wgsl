@@ -2,16 +2,18 @@
 // BSDF dispatch (bsdf_eval of shaders/brdf/bsdf.wgsl) for every analytic light, plus
 // image-based lighting (shaders/raster/ibl.wgsl) and the filtered background. Composed with its
 // imports by crates/gpu/build.rs and driven by crates/gpu/src/raster/; the host structs are in
-// crates/gpu/src/raster/gpu_raster.rs (keep RasterFrame, RasterLight, AreaTriangle in sync;
+// crates/gpu/src/raster/gpu_raster.rs (keep RasterFrame, RasterLight, AreaPolygon in sync;
 // the Rust tests pin their sizes).
 //
 // Lights (KHR_lights_punctual, crates/scene light.rs units: W/sr, or W/m² for directional):
 //   L += bsdf_eval(wo, wi) |cos θi| · radiance / d² · spot(θ) · shadow
 // with spot(θ) the glTF smoothstep between the outer and inner cone cosines and shadow the
 // 3 × 3 PCF of the light's shadow map (point lights: six 90° faces).
-// Emissive triangles (area lights), one-sided like the path tracer's emitters, unshadowed, by
+// Emissive triangles (area lights; two coplanar triangles of one emission that form a convex
+// quad are one polygon, crates/gpu/src/raster/area_lights.rs), one-sided like the path tracer's
+// emitters, unshadowed, by
 // linearly transformed cosines (Heitz et al. 2016; shaders/raster/ltc.wgsl, tables fitted by
-// crates/lighting/src/ltc.rs from crates/brdf). Per triangle T of emission Le, in the LTC
+// crates/lighting/src/ltc.rs from crates/brdf). Per polygon T of emission Le, in the LTC
 // frame of the fragment (n, wo in the (t, n) plane), Ω⊥ = the exact projected solid angle of T
 // clipped to the horizon and ωc = the direction of its vector form factor:
 // - Lambert, Oren–Nayar:  L += f(wo, ωc) · Le · Ω⊥ (exact for Lambert: f is constant; for
@@ -62,15 +64,19 @@ struct RasterLight {
     depth_bias: f32,
 }
 
-struct AreaTriangle {
+// A convex emissive polygon: p0, p0 + e1, p0 + e2, p0 + e3 in boundary order (a triangle has
+// e3 = e2); it emits toward −(e1 × e2).
+struct AreaPolygon {
     p0: vec3<f32>,
     area: f32,
     e1: vec3<f32>,
     pad0: f32,
     e2: vec3<f32>,
     pad1: f32,
-    emission: vec3<f32>,
+    e3: vec3<f32>,
     pad2: f32,
+    emission: vec3<f32>,
+    pad3: f32,
 }
 
 const LIGHT_POINT: u32 = 0u;
@@ -81,7 +87,7 @@ const NO_SHADOW: u32 = 0xffffffffu;
 @group(0) @binding(0) var<uniform> frame: RasterFrame;
 @group(0) @binding(1) var<storage, read> materials: array<GpuMaterial>;
 @group(0) @binding(2) var<storage, read> lights: array<RasterLight>;
-@group(0) @binding(3) var<storage, read> area_lights: array<AreaTriangle>;
+@group(0) @binding(3) var<storage, read> area_lights: array<AreaPolygon>;
 @group(0) @binding(4) var<storage, read> shadow_mats: array<mat4x4<f32>>;
 @group(0) @binding(5) var prefiltered: texture_2d_array<f32>;
 @group(0) @binding(6) var dfg_lut: texture_2d_array<f32>;
@@ -369,17 +375,17 @@ fn area_shading(mat: GpuMaterial, index: u32, ns: vec3<f32>, wo: vec3<f32>) -> A
     return s;
 }
 
-// One emissive triangle seen from p: the LTC integral I_LTC, Ω⊥ and ωc (world) (formulas at
-// the top; zero when the triangle faces away from p).
+// One emissive polygon seen from p: the LTC integral I_LTC, Ω⊥ and ωc (world) (formulas at
+// the top; zero when the polygon faces away from p).
 struct AreaTerms {
     ltc: f32,
     omega: f32,
     wi: vec3<f32>,
-    // The direction the glossy lobe receives this triangle's light from (world).
+    // The direction the glossy lobe receives this polygon's light from (world).
     lobe_wi: vec3<f32>,
 }
 
-fn area_terms(tri: AreaTriangle, p: vec3<f32>, s: AreaShading) -> AreaTerms {
+fn area_terms(tri: AreaPolygon, p: vec3<f32>, s: AreaShading) -> AreaTerms {
     var t = AreaTerms(0.0, 0.0, s.lf.n, s.lf.n);
     // One-sided emitter: it emits toward −(e1 × e2); strictly in front, so no vertex or edge
     // point coincides with p.
@@ -390,15 +396,16 @@ fn area_terms(tri: AreaTriangle, p: vec3<f32>, s: AreaShading) -> AreaTerms {
     let al = frame_to_local(s.lf, a);
     let bl = frame_to_local(s.lf, a + tri.e1);
     let cl = frame_to_local(s.lf, a + tri.e2);
+    let dl = frame_to_local(s.lf, a + tri.e3);
     if s.fresnel_per_light {
-        let lobe = ltc_triangle_lobe(s.minv, al, bl, cl);
+        let lobe = ltc_polygon_lobe(s.minv, al, bl, cl, dl);
         t.ltc = lobe.w;
         t.lobe_wi = frame_to_world(s.lf, lobe.xyz);
     } else if s.glossy {
-        t.ltc = ltc_triangle_integral(s.minv, al, bl, cl);
+        t.ltc = ltc_polygon_integral(s.minv, al, bl, cl, dl);
     }
     if s.diffuse {
-        let f = ltc_triangle_vector(al, bl, cl);
+        let f = ltc_polygon_vector(al, bl, cl, dl);
         let fl = length(f);
         if fl > 0.0 {
             t.omega = abs(f.z);
@@ -475,7 +482,7 @@ fn raster_fs(in: VertexOut, @builtin(front_facing) front: bool) -> FragmentOut {
         l += le;
     }
     // One loop, one bsdf_eval call site (lavapipe inlines the dispatch per call site): the
-    // punctual lights first, then every emissive triangle (formulas at the top).
+    // punctual lights first, then every emissive polygon (formulas at the top).
     let area = area_shading(mat, in.material, ns, wo);
     let through_bsdf = mat.kind == KIND_DIFFUSE || mat.kind == KIND_OREN_NAYAR;
     let count = frame.light_count + frame.area_count;

@@ -75,21 +75,24 @@ fn ltc_clip_edge(a: vec3<f32>, b: vec3<f32>, au: vec3<f32>, bu: vec3<f32>) -> Lt
     return LtcClippedEdge(p, q, x, a_up && !b_up, !a_up && b_up);
 }
 
-// F = ½ Σ θ_e ĉ_e of the triangle (a, b, c) (vertices relative to the shading point, in the
-// cosine space) clipped to z ≥ 0: the clipped triangle edges plus, when it crosses the
-// horizon, the horizon segment from where it leaves to where it re-enters (a plane cuts a
-// triangle's boundary at most twice). Either winding: the caller takes |F_z| and orients F.
-fn ltc_triangle_vector(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> vec3<f32> {
+// F = ½ Σ θ_e ĉ_e of the convex polygon (a, b, c, d) (vertices relative to the shading point,
+// in the cosine space, in boundary order; a triangle repeats c as d, a zero-length edge that
+// adds 0) clipped to z ≥ 0: the clipped edges plus, when it crosses the horizon, the horizon
+// segment from where it leaves to where it re-enters (a plane cuts a convex polygon's boundary
+// at most twice). Either winding: the caller takes |F_z| and orients F.
+fn ltc_polygon_vector(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
     let au = ltc_unit(a);
     let bu = ltc_unit(b);
     let cu = ltc_unit(c);
+    let du = ltc_unit(d);
     let ab = ltc_clip_edge(a, b, au, bu);
     let bc = ltc_clip_edge(b, c, bu, cu);
-    let ca = ltc_clip_edge(c, a, cu, au);
-    var sum = ltc_edge_vector(ab.p, ab.q) + ltc_edge_vector(bc.p, bc.q) + ltc_edge_vector(ca.p, ca.q);
-    let exit = select(select(ca.x, bc.x, bc.leaves), ab.x, ab.leaves);
-    let entry = select(select(ca.x, bc.x, bc.enters), ab.x, ab.enters);
-    if (ab.leaves || bc.leaves || ca.leaves) && (ab.enters || bc.enters || ca.enters) {
+    let cd = ltc_clip_edge(c, d, cu, du);
+    let da = ltc_clip_edge(d, a, du, au);
+    var sum = ltc_edge_vector(ab.p, ab.q) + ltc_edge_vector(bc.p, bc.q) + ltc_edge_vector(cd.p, cd.q) + ltc_edge_vector(da.p, da.q);
+    let exit = select(select(select(da.x, cd.x, cd.leaves), bc.x, bc.leaves), ab.x, ab.leaves);
+    let entry = select(select(select(da.x, cd.x, cd.enters), bc.x, bc.enters), ab.x, ab.enters);
+    if (ab.leaves || bc.leaves || cd.leaves || da.leaves) && (ab.enters || bc.enters || cd.enters || da.enters) {
         sum += ltc_edge_vector(exit, entry);
     }
     let f = 0.5 * sum;
@@ -99,9 +102,14 @@ fn ltc_triangle_vector(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> vec3<f32> {
     return f;
 }
 
-// ∫ D dω of the LTC M⁻¹ over the triangle (a, b, c) in the LTC frame: |F_z(M⁻¹ a, M⁻¹ b, M⁻¹ c)| / π.
-fn ltc_triangle_integral(minv: vec4<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> f32 {
-    let f = ltc_triangle_vector(ltc_to_cosine(minv, a), ltc_to_cosine(minv, b), ltc_to_cosine(minv, c));
+// The polygon mapped into the cosine space by M⁻¹.
+fn ltc_polygon_cosine(minv: vec4<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
+    return ltc_polygon_vector(ltc_to_cosine(minv, a), ltc_to_cosine(minv, b), ltc_to_cosine(minv, c), ltc_to_cosine(minv, d));
+}
+
+// ∫ D dω of the LTC M⁻¹ over the polygon (a, b, c, d) in the LTC frame: |F_z(M⁻¹ P)| / π.
+fn ltc_polygon_integral(minv: vec4<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, d: vec3<f32>) -> f32 {
+    let f = ltc_polygon_cosine(minv, a, b, c, d);
     return min(abs(f.z) * FRAC_1_PI, 1.0);
 }
 
@@ -111,11 +119,11 @@ fn ltc_from_cosine(minv: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(minv.w * v.x - minv.y * v.z, v.y * det, -minv.z * v.x + minv.x * v.z) / det;
 }
 
-// The LTC integral over the triangle (w) and the direction (xyz, LTC frame) the lobe receives
-// the triangle's light from: the clipped polygon's vector form factor in the cosine space (the
+// The LTC integral over the polygon (w) and the direction (xyz, LTC frame) the lobe receives
+// the polygon's light from: the clipped polygon's vector form factor in the cosine space (the
 // clamped cosine's centroid direction over M⁻¹P) mapped back by M. (0, 0, 1, 0) when none.
-fn ltc_triangle_lobe(minv: vec4<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> vec4<f32> {
-    let f = ltc_triangle_vector(ltc_to_cosine(minv, a), ltc_to_cosine(minv, b), ltc_to_cosine(minv, c));
+fn ltc_polygon_lobe(minv: vec4<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>, d: vec3<f32>) -> vec4<f32> {
+    let f = ltc_polygon_cosine(minv, a, b, c, d);
     let w = ltc_from_cosine(minv, f * sign(f.z));
     let l2 = dot(w, w);
     if !(l2 > 0.0) || !is_finite_f32(l2) {

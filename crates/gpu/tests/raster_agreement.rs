@@ -455,12 +455,14 @@ fn ibl_split_sum_error_is_bounded() {
 /// docs/raster-accuracy.md §3: Lambertian receivers are integrated exactly, so their error is
 /// the pixel-centre shading against the path tracer's pixel footprint (+0.8 % on the sphere at
 /// this resolution, +0.1 % at 3× it); the glossy lobes add the LTC fit's error integrated over
-/// the light, measured worst −3.8 % (dielectric GGX α 0.3 sphere; −3.4 % conductor GGX α 0.3
-/// sphere, −3.1 % Beckmann α 0.3 plane). The bound is that worst case rounded up, 0.04; the
+/// the light, measured worst −4.5 % (dielectric GGX α 0.3 sphere, whose Fresnel is taken at one
+/// half vector per light polygon: −3.8 % when the quad was two triangles, each with its own;
+/// −3.4 % conductor GGX α 0.3 sphere, −3.1 % Beckmann α 0.3 plane). The bound is that worst
+/// case rounded up, 0.05; the
 /// path tracer's noise is allowed separately (4.5 SE). (The former midpoint quadrature needed
 /// 0.15 below α 0.2: −17.8 % on the α 0.1 sphere; the dielectric with the lobe-average Fresnel
 /// E_R(μo) instead of F at the light's half vector was +19 % on the plane.)
-const AREA_BOUND: f64 = 0.04;
+const AREA_BOUND: f64 = 0.05;
 
 #[test]
 fn area_light_error_is_bounded() {

@@ -3,8 +3,8 @@
 //!
 //! An absurd scene (gigabytes of triangles) would cost the test machine that memory, so the
 //! device is made small instead: the same adapter, its own limits except
-//! `max_storage_buffer_binding_size` = 64 KiB, and a scene with 1 250 emissive triangles
-//! (`AreaTriangle` is 64 bytes: 80 000 bytes of area lights). Everything else in the scene fits
+//! `max_storage_buffer_binding_size` = 64 KiB, and a scene with 2 048 emissive triangles
+//! (32 × 32 quads: at least 1 024 area polygons of 80 bytes, ≥ 81 920 bytes). Everything else in the scene fits
 //! (3 materials, no punctual light; the LTC table is 32 KiB), so the error must name the area
 //! lights, and the same scene must render on the same small device once the emitter is smaller.
 
@@ -12,6 +12,7 @@ mod render_common;
 
 use render_common::{context, emitter_grid_scene as scene, small_device};
 use specula_gpu::GpuError;
+use specula_gpu::raster::area_lights::{AreaPolygon, pack_area_lights};
 use specula_gpu::raster::{RasterSettings, Rasterizer};
 
 const LIMIT: u64 = 64 << 10;
@@ -25,14 +26,17 @@ fn oversized_upload_is_a_typed_error() {
         height: 24,
         ..RasterSettings::default()
     };
-    match Rasterizer::new(&small, &scene(25), settings) {
+    let big = scene(32);
+    let bytes = (pack_area_lights(&big).len() * size_of::<AreaPolygon>()) as u64;
+    assert!(bytes > LIMIT, "{bytes} bytes of area lights");
+    match Rasterizer::new(&small, &big, settings) {
         Err(GpuError::TooLarge {
             what,
             needed,
             limit,
         }) => {
             assert_eq!(what, "raster area lights");
-            assert_eq!(needed, 2 * 25 * 25 * 64);
+            assert_eq!(needed, bytes);
             assert_eq!(limit, LIMIT);
             let msg = GpuError::TooLarge {
                 what,
@@ -46,7 +50,7 @@ fn oversized_upload_is_a_typed_error() {
             );
         }
         Err(e) => panic!("expected TooLarge for the area lights, got {e}"),
-        Ok(_) => panic!("80 000 bytes of area lights passed a 64 KiB limit"),
+        Ok(_) => panic!("{bytes} bytes of area lights passed a 64 KiB limit"),
     }
     // The device is intact: a scene within the limit renders on it.
     let mut r = Rasterizer::new(&small, &scene(4), settings).expect("a scene within the limit");

@@ -71,20 +71,6 @@ pub struct RasterLight {
     pub depth_bias: f32,
 }
 
-/// One emissive triangle (`struct AreaTriangle`, 64 bytes): p0, edges, emission, area.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct AreaTriangle {
-    pub p0: [f32; 3],
-    pub area: f32,
-    pub e1: [f32; 3],
-    pub pad0: f32,
-    pub e2: [f32; 3],
-    pub pad1: f32,
-    pub emission: [f32; 3],
-    pub pad2: f32,
-}
-
 /// One vertex of the draw (28 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -214,32 +200,6 @@ pub fn sort_front_to_back(runs: &mut [DrawRun], eye: Vec3) {
         );
         da.total_cmp(&db)
     });
-}
-
-/// The scene's emissive triangles as area lights (emission of the material; emissive
-/// textures are not applied).
-pub fn pack_area_lights(scene: &Scene) -> Vec<AreaTriangle> {
-    scene
-        .emitters
-        .emitters
-        .iter()
-        .filter_map(|e| {
-            let t = e.triangle as usize;
-            let tri = scene.indices.get(t)?;
-            let m = scene.materials.get(*scene.material_ids.get(t)? as usize)?;
-            let [a, b, c] = tri.map(|i| Vec3::from_array(scene.positions[i as usize]));
-            let (e1, e2) = (b - a, c - a);
-            let area = 0.5 * e1.cross(e2).length();
-            (area > 0.0).then_some(AreaTriangle {
-                p0: a.to_array(),
-                area,
-                e1: e1.to_array(),
-                e2: e2.to_array(),
-                emission: m.emission,
-                ..Default::default()
-            })
-        })
-        .collect()
 }
 
 /// Per-material emission (RGB, pad), the colour emissive surfaces show.
@@ -428,8 +388,6 @@ mod tests {
         assert_eq!(size_of::<RasterLight>(), 64);
         assert_eq!(offset_of!(RasterLight, radiance), 32);
         assert_eq!(offset_of!(RasterLight, cos_inner), 48);
-        assert_eq!(size_of::<AreaTriangle>(), 64);
-        assert_eq!(offset_of!(AreaTriangle, emission), 48);
         assert_eq!(size_of::<RasterVertex>(), 28);
     }
 }

@@ -2,8 +2,9 @@
 //! BSDF dispatch (`bsdf_eval` of `shaders/brdf/bsdf.wgsl`) as the path tracer, for the
 //! editor's live viewport and the "speed" end of the speed–accuracy chart.
 //!
-//! - [`gpu_raster`]: the GPU records (frame uniform, lights, area triangles, vertices) and
-//!   their packing from a scene, with the shadow-map matrices.
+//! - [`gpu_raster`]: the GPU records (frame uniform, lights, vertices) and their packing from
+//!   a scene, with the shadow-map matrices.
+//! - [`area_lights`]: the emissive triangles as area-light polygons (quads merged).
 //! - [`textures`]: the lighting tables of `specula-lighting` (prefiltered environment, DFG,
 //!   background, SH9) on the device.
 //! - [`bindings`]: the bind-group layouts (one declaration per shader group) and bind groups.
@@ -31,6 +32,7 @@
 //! # Ok::<(), specula_gpu::GpuError>(())
 //! ```
 
+pub mod area_lights;
 pub mod bindings;
 pub mod gpu_raster;
 pub mod pipelines;

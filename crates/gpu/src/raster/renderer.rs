@@ -35,12 +35,13 @@
 //! Pipelines are compiled with the scene's `DISTRIBUTION`, `MASKING` and `FRESNEL_MODE`
 //! (the path tracer's [`KernelSpec`]); `set_material` recompiles only when that changes.
 
+use super::area_lights::{self, AreaPolygon};
 use super::bindings::{
     MainResources, bind_group, display_layout, fxaa_layout, main_bind_group, main_layout,
 };
 use super::gpu_raster::{
-    self, AreaTriangle, DrawRun, FLAG_BACKGROUND, FLAG_EMISSION, FLAG_IBL, FLAG_IBL_TRANSMISSION,
-    FLAG_SHADOWS, RasterFrame, RasterLight,
+    self, DrawRun, FLAG_BACKGROUND, FLAG_EMISSION, FLAG_IBL, FLAG_IBL_TRANSMISSION, FLAG_SHADOWS,
+    RasterFrame, RasterLight,
 };
 use super::pipelines::{Pipelines, build_pipelines, display_pipeline, fxaa_pipeline};
 use super::readback::read_hdr;
@@ -439,7 +440,7 @@ impl Rasterizer {
         let surface = RasterSurface::new(ctx, scene, &sources)?;
         let shadows = settings.shadow_size > 0;
         let (lights, mats_l) = gpu_raster::pack_lights(scene, shadows, settings.shadow_size);
-        let area = gpu_raster::pack_area_lights(scene);
+        let area = area_lights::pack_area_lights(scene);
         let vertices = guarded_buffer(ctx, "raster vertices", byte_len(&verts), false, || {
             ctx.device
                 .create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -493,7 +494,7 @@ impl Rasterizer {
             byte_len(&lights1),
             bytemuck::cast_slice(&lights1),
         )?;
-        let area1 = at_least_one::<AreaTriangle>(area.clone());
+        let area1 = at_least_one::<AreaPolygon>(area.clone());
         let area_buf = storage(
             "raster area lights",
             byte_len(&area1),

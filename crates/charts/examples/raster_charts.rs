@@ -3,14 +3,16 @@
 //!
 //! ```sh
 //! SPECULA_RASTER_REPORT=docs CI=true cargo test --release -p specula-gpu --test raster_agreement -- --nocapture
-//! cargo run --release -p specula-gpu --example raster_charts -- docs
+//! target/release/examples/raster_charts docs   # built by the workspace build
 //! ```
 //!
 //! writes `docs/raster-ibl.svg` (x: α, y: relative error of the sphere's mean radiance, one
 //! curve per model and distribution) and `docs/raster-area.svg` (the same for the area light on
-//! a plane and on a sphere).
+//! a plane and on a sphere). It lives in `specula-charts` for the charts' font ([`register_font`]:
+//! the workspace builds plotters with `ab_glyph`, which measures text only with a registered font).
 
 use plotters::prelude::*;
+use specula_charts::figure::register_font;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -48,7 +50,7 @@ fn chart(curves: &Curves, out: &Path, title: &str) -> Result<(), String> {
         .fold(0.02f64, f64::max)
         * 1.1;
     let mut c = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
+        .caption(title, (specula_charts::figure::FONT, 18))
         .margin(12)
         .x_label_area_size(36)
         .y_label_area_size(56)
@@ -76,13 +78,14 @@ fn chart(curves: &Curves, out: &Path, title: &str) -> Result<(), String> {
     c.configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .label_font(("sans-serif", 11))
+        .label_font((specula_charts::figure::FONT, 11))
         .draw()
         .map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))
 }
 
 fn main() -> Result<(), String> {
+    register_font();
     let dir = std::env::args().nth(1).unwrap_or_else(|| "docs".into());
     let dir = Path::new(&dir);
     let ibl = read(&dir.join("raster-ibl.csv"), &[0], 1, 2)?;
