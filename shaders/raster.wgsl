@@ -25,10 +25,12 @@
 //   in the cosine space mapped back by M): the light's own Fresnel, which at grazing views
 //   differs from the lobe average E_R(μo)/E(μo) by up to +19 % on a plane (reflection only; a
 //   light behind the surface, seen through it, is not drawn);
-// - plastic:     L += Le · [E_coat(μo) · I_LTC(T) + f_diff(wo, ωc) · Ω⊥];
+// - plastic:     L += Le · [E(μo) F(wo · h_T) · I_LTC(T) + f_diff(wo, ωc) · Ω⊥], the coat's
+//   F = 1 albedo and its Fresnel at the light's half vector, as the dielectric's (a smooth
+//   coat: F(μo));
 // with I_LTC(T) = ∫_T D_LTC dω the LTC integral at (√(αx αy), μo) of the material's
-// distribution (Blinn–Phong reads Beckmann's), and the albedos the same as the split-sum IBL's
-// (shaders/raster/ibl.wgsl): the DFG table, the dielectric's own E_R, the plastic's E_coat.
+// distribution (Blinn–Phong reads Beckmann's), and the albedos from the split-sum IBL's tables
+// (shaders/raster/ibl.wgsl): the DFG table's F = 1 albedo A + B, the conductor's E_R.
 // The error against the path tracer is measured in crates/gpu/tests/raster_agreement.rs and
 // docs/raster-accuracy.md.
 //
@@ -335,8 +337,8 @@ struct AreaShading {
     glossy: bool,
     // Ω⊥ and ωc are needed (a diffuse or compensation lobe).
     diffuse: bool,
-    // The dielectric: spec is its F = 1 albedo, times F at the light's half vector per
-    // triangle (formulas at the top).
+    // The dielectric and a rough plastic's coat: spec is the F = 1 albedo, times F at the
+    // light's half vector per polygon (formulas at the top).
     fresnel_per_light: bool,
 }
 
@@ -364,7 +366,10 @@ fn area_shading(mat: GpuMaterial, index: u32, ns: vec3<f32>, wo: vec3<f32>) -> A
             if max(mat.alpha_x, mat.alpha_y) < SMOOTH_ALPHA {
                 s.spec = vec3<f32>(fresnel_dielectric_mode(material_fresnel(mat), mu, mat.eta));
             } else {
-                s.spec = vec3<f32>(material_curve_eval(index, mu));
+                // The coat's Fresnel per light, as the dielectric's (formulas at the top).
+                let ab = dfg_lookup(mu, alpha, specialized(mat.distribution, DISTRIBUTION), material_masking(mat));
+                s.spec = vec3<f32>(ab.x + ab.y);
+                s.fresnel_per_light = true;
             }
         }
         default: {
