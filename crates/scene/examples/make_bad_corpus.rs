@@ -277,6 +277,10 @@ pub fn write_corpus(dir: &Path) {
         }),
     );
     write(&dir, "sky.png", b"\x89PNG\r\n\x1a\n");
+    // Zero-byte files of every loader's format.
+    for name in ["empty.gltf", "empty.glb", "empty.hdr", "empty.exr"] {
+        write(&dir, name, b"");
+    }
 }
 
 /// TEXCOORD_0 (accessor 2, reading the first 24 bytes of the positions as UVs) on the

@@ -190,6 +190,10 @@ impl Environment {
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase)
             .unwrap_or_default();
+        // A zero-byte file would otherwise read as a decoder's "missing bytes".
+        if std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.len() == 0) {
+            return Err(SceneError::env(path, "the file is empty (0 bytes)"));
+        }
         let (width, height, texels) = match ext.as_str() {
             "exr" => read_exr(path)?,
             "hdr" => read_hdr(path)?,

@@ -86,6 +86,9 @@ fn load(path: &Path) -> Result<Scene, SceneError> {
         path: path.to_path_buf(),
         source: e,
     })?;
+    if bytes.is_empty() {
+        return Err(SceneError::gltf(path, "the file is empty (0 bytes)"));
+    }
     let (json, blob) = if bytes.starts_with(b"glTF") {
         split_glb(path, &bytes)?
     } else {
