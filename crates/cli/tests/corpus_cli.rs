@@ -1,5 +1,6 @@
 //! Every file of the malformed-input corpus (`crates/scene/tests/data/bad/`) run through
-//! `specula render` (scenes as the SCENE argument, environment maps as `--env`): exit code 1,
+//! `specula render` and `specula raster` (scenes as the SCENE argument, environment maps as
+//! `--env`): exit code 1,
 //! one `specula: error:` line naming the file, the item and the rule (the substrings
 //! `bad_cases.rs` lists), no panic, and no file left in the output directory. Then the faults:
 //! a path that is a directory, no read permission, an output in a missing or read-only
@@ -23,25 +24,32 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// Runs `specula render ARGS`; returns (exit code, stderr).
-fn render(args: &[&std::ffi::OsStr]) -> (Option<i32>, String) {
-    run(Command::new(env!("CARGO_BIN_EXE_specula")), args)
+/// The subcommands that load a scene and write an image (one loader, two renderers).
+const SUBCOMMANDS: [&str; 2] = ["render", "raster"];
+
+/// Runs `specula SUB ARGS`; returns (exit code, stderr).
+fn specula(sub: &str, args: &[&std::ffi::OsStr]) -> (Option<i32>, String) {
+    run(Command::new(env!("CARGO_BIN_EXE_specula")), sub, args)
 }
 
-fn run(mut cmd: Command, args: &[&std::ffi::OsStr]) -> (Option<i32>, String) {
-    let o = cmd.arg("render").args(args).output().expect("run specula");
+fn run(mut cmd: Command, sub: &str, args: &[&std::ffi::OsStr]) -> (Option<i32>, String) {
+    let o = cmd.arg(sub).args(args).output().expect("run specula");
     (
         o.status.code(),
         String::from_utf8_lossy(&o.stderr).into_owned(),
     )
 }
 
-/// `specula render ARGS` as a user whose permission bits are enforced: this process itself if
+/// `specula SUB ARGS` as a user whose permission bits are enforced: this process itself if
 /// it is not root, else `setpriv` to uid/gid 65534 (nobody) when it is installed. `None`:
 /// neither is possible (the caller says the case is skipped).
-fn render_unprivileged(dir: &Path, args: &[&std::ffi::OsStr]) -> Option<(Option<i32>, String)> {
+fn specula_unprivileged(
+    sub: &str,
+    dir: &Path,
+    args: &[&std::ffi::OsStr],
+) -> Option<(Option<i32>, String)> {
     if permissions_enforced(dir) {
-        return Some(render(args));
+        return Some(specula(sub, args));
     }
     let mut cmd = Command::new("setpriv");
     cmd.args(["--reuid=65534", "--regid=65534", "--clear-groups"])
@@ -50,7 +58,7 @@ fn render_unprivileged(dir: &Path, args: &[&std::ffi::OsStr]) -> Option<(Option<
         .args(["--reuid=65534", "--regid=65534", "--clear-groups", "true"])
         .status()
         .is_ok_and(|s| s.success());
-    ok.then(|| run(cmd, args))
+    ok.then(|| run(cmd, sub, args))
 }
 
 fn files_in(dir: &Path) -> Vec<String> {
@@ -91,28 +99,36 @@ fn every_corpus_file_fails_cleanly_through_the_cli() {
     let out_dir = scratch("corpus");
     let out = out_dir.join("out.exr");
     let mut problems = Vec::new();
-    for (file, needles) in bad_cases::CASES {
+    for (sub, (file, needles)) in SUBCOMMANDS
+        .iter()
+        .flat_map(|s| bad_cases::CASES.iter().map(move |c| (*s, c)))
+    {
         let path = corpus().join(file);
         let scene = matches!(
             path.extension().and_then(|e| e.to_str()),
             Some("gltf" | "glb")
         );
         let (code, err) = if scene {
-            render(&[path.as_os_str(), "--out".as_ref(), out.as_os_str()])
+            specula(sub, &[path.as_os_str(), "--out".as_ref(), out.as_os_str()])
         } else {
-            render(&[
-                "--env".as_ref(),
-                path.as_os_str(),
-                "--out".as_ref(),
-                out.as_os_str(),
-            ])
+            specula(
+                sub,
+                &[
+                    "--env".as_ref(),
+                    path.as_os_str(),
+                    "--out".as_ref(),
+                    out.as_os_str(),
+                ],
+            )
         };
         let mut needles = needles.to_vec();
         needles.push(file);
-        problems.extend(assert_fails(file, code, &err, &needles));
+        problems.extend(assert_fails(&format!("{sub} {file}"), code, &err, &needles));
         let left = files_in(&out_dir);
         if !left.is_empty() {
-            problems.push(format!("{file}: left {left:?} in the output directory"));
+            problems.push(format!(
+                "{sub} {file}: left {left:?} in the output directory"
+            ));
         }
     }
     assert!(problems.is_empty(), "\n{}", problems.join("\n"));
@@ -132,8 +148,14 @@ fn permissions_enforced(dir: &Path) -> bool {
 
 #[test]
 fn faults_name_the_path_and_leave_nothing() {
+    for sub in SUBCOMMANDS {
+        faults_of(sub);
+    }
+}
+
+fn faults_of(sub: &str) {
     use std::os::unix::fs::PermissionsExt;
-    let dir = scratch("faults");
+    let dir = scratch(&format!("faults-{sub}"));
     let out_dir = dir.join("out");
     std::fs::create_dir_all(&out_dir).unwrap();
     // Writable by the unprivileged user of the permission cases below.
@@ -144,35 +166,43 @@ fn faults_name_the_path_and_leave_nothing() {
     // The scene or the environment path is a directory.
     let a_dir = dir.join("a_directory.gltf");
     std::fs::create_dir_all(&a_dir).unwrap();
-    let (code, err) = render(&[a_dir.as_os_str(), "--out".as_ref(), out.as_os_str()]);
+    let (code, err) = specula(sub, &[a_dir.as_os_str(), "--out".as_ref(), out.as_os_str()]);
     problems.extend(assert_fails(
-        "scene is a directory",
+        &format!("{sub}: scene is a directory"),
         code,
         &err,
         &["a_directory.gltf", "cannot read", "directory"],
     ));
     let env_dir = dir.join("sky.hdr");
     std::fs::create_dir_all(&env_dir).unwrap();
-    let (code, err) = render(&[
-        "--env".as_ref(),
-        env_dir.as_os_str(),
-        "--out".as_ref(),
-        out.as_os_str(),
-    ]);
-    problems.extend(assert_fails("env is a directory", code, &err, &["sky.hdr"]));
+    let (code, err) = specula(
+        sub,
+        &[
+            "--env".as_ref(),
+            env_dir.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ],
+    );
+    problems.extend(assert_fails(
+        &format!("{sub}: env is a directory"),
+        code,
+        &err,
+        &["sky.hdr"],
+    ));
 
     // The output is in a missing directory, or is a directory.
     let missing = dir.join("no/such/dir/image.png");
-    let (code, err) = render(&["--out".as_ref(), missing.as_os_str()]);
+    let (code, err) = specula(sub, &["--out".as_ref(), missing.as_os_str()]);
     problems.extend(assert_fails(
-        "output in a missing directory",
+        &format!("{sub}: output in a missing directory"),
         code,
         &err,
         &["no/such/dir/image.png", "cannot write"],
     ));
-    let (code, err) = render(&["--out".as_ref(), out_dir.as_os_str()]);
+    let (code, err) = specula(sub, &["--out".as_ref(), out_dir.as_os_str()]);
     problems.extend(assert_fails(
-        "output is a directory",
+        &format!("{sub}: output is a directory"),
         code,
         &err,
         &[out_dir.to_str().unwrap()],
@@ -205,20 +235,28 @@ fn faults_name_the_path_and_leave_nothing() {
         ),
     ];
     for (what, args, needles) in cases {
-        match render_unprivileged(&dir, &args) {
-            Some((code, err)) => problems.extend(assert_fails(what, code, &err, &needles)),
+        match specula_unprivileged(sub, &dir, &args) {
+            Some((code, err)) => problems.extend(assert_fails(
+                &format!("{sub}: {what}"),
+                code,
+                &err,
+                &needles,
+            )),
             None => eprintln!(
-                "SKIPPED: {what}: permission bits are not enforced for this process (root) and setpriv is unavailable"
+                "SKIPPED: {sub}: {what}: permission bits are not enforced for this process (root) and setpriv is unavailable"
             ),
         }
     }
     if !files_in(&ro).is_empty() {
-        problems.push(format!("read-only directory got {:?}", files_in(&ro)));
+        problems.push(format!(
+            "{sub}: read-only directory got {:?}",
+            files_in(&ro)
+        ));
     }
     std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o755)).unwrap();
     let left = files_in(&out_dir);
     if !left.is_empty() {
-        problems.push(format!("left {left:?} in the output directory"));
+        problems.push(format!("{sub}: left {left:?} in the output directory"));
     }
     assert!(problems.is_empty(), "\n{}", problems.join("\n"));
     std::fs::remove_dir_all(dir).ok();

@@ -164,10 +164,22 @@ pub const CASES: &[(&str, &[&str])] = &[
         &["environment map", "not a valid Radiance .hdr"],
     ),
     ("truncated.exr", &["environment map", "OpenEXR"]),
-    ("empty.gltf", &["invalid glTF", "the file is empty (0 bytes)"]),
-    ("empty.glb", &["invalid glTF", "the file is empty (0 bytes)"]),
-    ("empty.hdr", &["environment map", "the file is empty (0 bytes)"]),
-    ("empty.exr", &["environment map", "the file is empty (0 bytes)"]),
+    (
+        "empty.gltf",
+        &["invalid glTF", "the file is empty (0 bytes)"],
+    ),
+    (
+        "empty.glb",
+        &["invalid glTF", "the file is empty (0 bytes)"],
+    ),
+    (
+        "empty.hdr",
+        &["environment map", "the file is empty (0 bytes)"],
+    ),
+    (
+        "empty.exr",
+        &["environment map", "the file is empty (0 bytes)"],
+    ),
     (
         "huge_header.exr",
         &["environment map", "OpenEXR", "data window"],
