@@ -100,24 +100,32 @@ impl<'a> Dirs<'a> {
         )
     }
 
-    /// LANES directions from `j` (j + LANES ≤ len).
+    /// N directions from `j` (j + N ≤ len).
     #[inline(always)]
-    fn lanes(&self, j: usize) -> V3<F32s> {
+    fn lanes<const N: usize>(&self, j: usize) -> V3<F32s<N>> {
         V3::new(load(self.x, j), load(self.y, j), load(self.z, j))
     }
 
-    /// The directions from `j` to the end (fewer than LANES), padded with +z.
+    /// The directions from `j` to the end (fewer than N), padded with +z.
     #[inline(always)]
-    fn lanes_tail(&self, j: usize) -> V3<F32s> {
-        let pad = |s: &[f32], v: f32| F32s(std::array::from_fn(|i| s.get(j + i).map_or(v, |x| *x)));
+    fn lanes_tail<const N: usize>(&self, j: usize) -> V3<F32s<N>> {
+        let pad = |s: &[f32], v: f32| {
+            let mut a = [v; N];
+            for (i, x) in a.iter_mut().enumerate() {
+                if let Some(y) = s.get(j + i) {
+                    *x = *y;
+                }
+            }
+            F32s(a)
+        };
         V3::new(pad(self.x, 0.0), pad(self.y, 0.0), pad(self.z, 1.0))
     }
 }
 
-/// `s[j..j + LANES]` as one lane value (one bounds check, one vector load).
+/// `s[j..j + N]` as one lane value (one bounds check, one vector load).
 #[inline(always)]
-fn load(s: &[f32], j: usize) -> F32s {
-    let a: &[f32; LANES] = s[j..j + LANES].try_into().expect("LANES elements");
+fn load<const N: usize>(s: &[f32], j: usize) -> F32s<N> {
+    let a: &[f32; N] = s[j..j + N].try_into().expect("N elements");
     F32s(*a)
 }
 
@@ -210,18 +218,18 @@ impl<'a> EvalPdfOut<'a> {
         )
     }
 
-    /// Stores LANES results at `j` (j + LANES ≤ len): fixed-size copies, so vector stores.
+    /// Stores N results at `j` (j + N ≤ len): fixed-size copies, so vector stores.
     #[inline(always)]
-    fn store(&mut self, j: usize, f: V3<F32s>, pdf: F32s) {
-        self.f[0][j..j + LANES].copy_from_slice(&f.x.0);
-        self.f[1][j..j + LANES].copy_from_slice(&f.y.0);
-        self.f[2][j..j + LANES].copy_from_slice(&f.z.0);
-        self.pdf[j..j + LANES].copy_from_slice(&pdf.0);
+    fn store<const N: usize>(&mut self, j: usize, f: V3<F32s<N>>, pdf: F32s<N>) {
+        self.f[0][j..j + N].copy_from_slice(&f.x.0);
+        self.f[1][j..j + N].copy_from_slice(&f.y.0);
+        self.f[2][j..j + N].copy_from_slice(&f.z.0);
+        self.pdf[j..j + N].copy_from_slice(&pdf.0);
     }
 
-    /// Stores the first `len − j` (< LANES) results at `j`.
+    /// Stores the first `len − j` (< N) results at `j`.
     #[inline(always)]
-    fn store_tail(&mut self, j: usize, f: V3<F32s>, pdf: F32s) {
+    fn store_tail<const N: usize>(&mut self, j: usize, f: V3<F32s<N>>, pdf: F32s<N>) {
         let m = self.pdf.len() - j;
         self.f[0][j..].copy_from_slice(&f.x.0[..m]);
         self.f[1][j..].copy_from_slice(&f.y.0[..m]);
@@ -280,36 +288,55 @@ impl EvalPdfBuf {
 }
 
 /// One multiversioned batch function per lane kernel (AVX-512, AVX2 + FMA, baseline): full
-/// groups of LANES first (fixed-size loads and stores), then one padded group for the
-/// remainder. The kernel expression is written into the loop itself, not passed as a closure:
-/// a closure is a function of its own, compiled without the clone's target features (it ran
-/// SSE2 code under the AVX-512 clone), while the `#[inline(always)]` kernels inlined here are
-/// compiled for the clone's instruction set.
+/// groups of N lanes first (fixed-size loads and stores), then one padded group for the
+/// remainder. N is [`WIDE_LANES`] in the AVX-512 clone (one 512-bit register per value) and
+/// [`LANES`] in the others (one 256-bit register; 16 there would only double the register
+/// pressure), chosen at compile time per clone (`selected_target!`). The kernel expression is
+/// written into the loop itself, not passed as a closure: a closure is a function of its own,
+/// compiled without the clone's target features (it ran SSE2 code under the AVX-512 clone),
+/// while the `#[inline(always)]` kernels inlined here are compiled for the clone's instruction
+/// set.
 macro_rules! batch_fn {
     ($name:ident, $k:ty, |$kk:ident, $a:ident, $b:ident| $body:expr) => {
         #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
         fn $name($kk: &$k, wo: Dirs, wi: Dirs, out: &mut EvalPdfOut) {
-            let n = wo.len();
-            let full = n - n % LANES;
-            let mut j = 0;
-            while j < full {
-                let ($a, $b) = (wo.lanes(j), wi.lanes(j));
-                let (f, p) = $body;
-                out.store(j, f, p);
-                j += LANES;
+            macro_rules! lanes_loop {
+                ($n:expr) => {{
+                    const N: usize = $n;
+                    let n = wo.len();
+                    let full = n - n % N;
+                    let mut j = 0;
+                    while j < full {
+                        let ($a, $b) = (wo.lanes::<N>(j), wi.lanes::<N>(j));
+                        let (f, p) = $body;
+                        out.store(j, f, p);
+                        j += N;
+                    }
+                    if j < n {
+                        let ($a, $b) = (wo.lanes_tail::<N>(j), wi.lanes_tail::<N>(j));
+                        let (f, p) = $body;
+                        out.store_tail(j, f, p);
+                    }
+                }};
             }
-            if j < n {
-                let ($a, $b) = (wo.lanes_tail(j), wi.lanes_tail(j));
-                let (f, p) = $body;
-                out.store_tail(j, f, p);
+            if multiversion::target::selected_target!().supports_feature_str("avx512f") {
+                lanes_loop!(WIDE_LANES)
+            } else {
+                lanes_loop!(LANES)
             }
         }
     };
 }
 
+/// Lanes per value in the AVX-512 clone of the batch kernels (16 × f32 = one zmm register).
+/// Measured on a 2-core Zen 5 (full-width AVX-512), one thread: the GGX conductor 257 → 473–515
+/// Mevals/s against 8 lanes, the GGX dielectric 332 → 585–597, Beckmann +40 %
+/// (docs/PERFORMANCE.md).
+pub const WIDE_LANES: usize = 16;
+
 /// A scalar f as an RGB triple.
 #[inline(always)]
-fn grey((f, p): (F32s, F32s)) -> (V3<F32s>, F32s) {
+fn grey<const N: usize>((f, p): (F32s<N>, F32s<N>)) -> (V3<F32s<N>>, F32s<N>) {
     (V3::new(f, f, f), p)
 }
 
@@ -434,8 +461,9 @@ pub fn eval_pdf_batch_par(
             eval_pdf_unchecked(bsdf, wo, wi, &mut out);
             return;
         }
-        // Split on a multiple of LANES so that only the last block has a padded tail.
-        let mid = (n / 2).div_ceil(LANES) * LANES;
+        // Split on a multiple of every lane width so that only the last block has a padded
+        // tail.
+        let mid = (n / 2).div_ceil(WIDE_LANES) * WIDE_LANES;
         let (wo0, wo1) = wo.split_at(mid);
         let (wi0, wi1) = wi.split_at(mid);
         let (o0, o1) = out.split_at(mid);

@@ -152,23 +152,39 @@ fn pow2i_one(n: f32) -> f32 {
     f32::from_bits((c + 12_583_039.0).to_bits() << 23)
 }
 
-/// [`LANES`] f32 values (structure of arrays).
+/// `N` f32 values (structure of arrays); `N` = [`LANES`] unless a kernel picks its own width
+/// (`batch`: 16 under AVX-512, 8 otherwise).
+///
+/// Every operation is a plain `for` loop over the array, not `std::array::from_fn` or
+/// `map`: at 16 lanes those were compiled as out-of-line calls (`core::array::try_from_fn`),
+/// outside the target features of the caller's clone, and the kernels ran several times
+/// slower; a loop is inlined and vectorized in place.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(transparent)]
-pub struct F32s(pub [f32; LANES]);
+pub struct F32s<const N: usize = LANES>(pub [f32; N]);
 
-/// [`LANES`] comparison flags, each all ones (true) or all zeros.
+/// `N` comparison flags, each all ones (true) or all zeros.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(transparent)]
-pub struct Mask32(pub [u32; LANES]);
+pub struct Mask32<const N: usize = LANES>(pub [u32; N]);
+
+/// `[f(0), …, f(N − 1)]` by a loop (see [`F32s`]).
+#[inline(always)]
+fn each<T: Copy + Default, const N: usize>(mut f: impl FnMut(usize) -> T) -> [T; N] {
+    let mut r = [T::default(); N];
+    for (i, x) in r.iter_mut().enumerate() {
+        *x = f(i);
+    }
+    r
+}
 
 macro_rules! lanewise {
     ($t:ident, $tr:ident, $f:ident, $op:tt) => {
-        impl $tr for $t {
-            type Output = $t;
+        impl<const N: usize> $tr for $t<N> {
+            type Output = $t<N>;
             #[inline(always)]
-            fn $f(self, o: $t) -> $t {
-                $t(std::array::from_fn(|i| self.0[i] $op o.0[i]))
+            fn $f(self, o: $t<N>) -> $t<N> {
+                $t(each(|i| self.0[i] $op o.0[i]))
             }
         }
     };
@@ -180,19 +196,19 @@ lanewise!(F32s, Div, div, /);
 lanewise!(Mask32, BitAnd, bitand, &);
 lanewise!(Mask32, BitOr, bitor, |);
 
-impl Neg for F32s {
-    type Output = F32s;
+impl<const N: usize> Neg for F32s<N> {
+    type Output = F32s<N>;
     #[inline(always)]
-    fn neg(self) -> F32s {
-        F32s(self.0.map(|x| -x))
+    fn neg(self) -> F32s<N> {
+        F32s(each(|i| -self.0[i]))
     }
 }
 
-impl Not for Mask32 {
-    type Output = Mask32;
+impl<const N: usize> Not for Mask32<N> {
+    type Output = Mask32<N>;
     #[inline(always)]
-    fn not(self) -> Mask32 {
-        Mask32(self.0.map(|x| !x))
+    fn not(self) -> Mask32<N> {
+        Mask32(each(|i| !self.0[i]))
     }
 }
 
@@ -201,23 +217,23 @@ fn flag(b: bool) -> u32 {
     if b { u32::MAX } else { 0 }
 }
 
-impl Lane for F32s {
-    type Mask = Mask32;
+impl<const N: usize> Lane for F32s<N> {
+    type Mask = Mask32<N>;
     #[inline(always)]
     fn splat(x: f32) -> Self {
-        F32s([x; LANES])
+        F32s([x; N])
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        F32s(self.0.map(f32::sqrt))
+        F32s(each(|i| self.0[i].sqrt()))
     }
     #[inline(always)]
     fn abs(self) -> Self {
-        F32s(self.0.map(|x| f32::from_bits(x.to_bits() & 0x7fff_ffff)))
+        F32s(each(|i| f32::from_bits(self.0[i].to_bits() & 0x7fff_ffff)))
     }
     #[inline(always)]
     fn min(self, o: Self) -> Self {
-        F32s(std::array::from_fn(|i| {
+        F32s(each(|i| {
             if self.0[i] < o.0[i] {
                 self.0[i]
             } else {
@@ -227,7 +243,7 @@ impl Lane for F32s {
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {
-        F32s(std::array::from_fn(|i| {
+        F32s(each(|i| {
             if self.0[i] > o.0[i] {
                 self.0[i]
             } else {
@@ -236,36 +252,36 @@ impl Lane for F32s {
         }))
     }
     #[inline(always)]
-    fn lt(self, o: Self) -> Mask32 {
-        Mask32(std::array::from_fn(|i| flag(self.0[i] < o.0[i])))
+    fn lt(self, o: Self) -> Mask32<N> {
+        Mask32(each(|i| flag(self.0[i] < o.0[i])))
     }
     #[inline(always)]
-    fn le(self, o: Self) -> Mask32 {
-        Mask32(std::array::from_fn(|i| flag(self.0[i] <= o.0[i])))
+    fn le(self, o: Self) -> Mask32<N> {
+        Mask32(each(|i| flag(self.0[i] <= o.0[i])))
     }
     #[inline(always)]
-    fn gt(self, o: Self) -> Mask32 {
-        Mask32(std::array::from_fn(|i| flag(self.0[i] > o.0[i])))
+    fn gt(self, o: Self) -> Mask32<N> {
+        Mask32(each(|i| flag(self.0[i] > o.0[i])))
     }
     #[inline(always)]
-    fn ge(self, o: Self) -> Mask32 {
-        Mask32(std::array::from_fn(|i| flag(self.0[i] >= o.0[i])))
+    fn ge(self, o: Self) -> Mask32<N> {
+        Mask32(each(|i| flag(self.0[i] >= o.0[i])))
     }
     #[inline(always)]
-    fn ne(self, o: Self) -> Mask32 {
-        Mask32(std::array::from_fn(|i| flag(self.0[i] != o.0[i])))
+    fn ne(self, o: Self) -> Mask32<N> {
+        Mask32(each(|i| flag(self.0[i] != o.0[i])))
     }
     #[inline(always)]
     fn pow2i(self) -> Self {
-        F32s(self.0.map(pow2i_one))
+        F32s(each(|i| pow2i_one(self.0[i])))
     }
     #[inline(always)]
-    fn lookup<const N: usize>(self, t: &[f32; N]) -> Self {
-        F32s(self.0.map(|i| lookup_one(i, t)))
+    fn lookup<const M: usize>(self, t: &[f32; M]) -> Self {
+        F32s(each(|i| lookup_one(self.0[i], t)))
     }
     #[inline(always)]
-    fn select(m: Mask32, a: Self, b: Self) -> Self {
-        F32s(std::array::from_fn(|i| {
+    fn select(m: Mask32<N>, a: Self, b: Self) -> Self {
+        F32s(each(|i| {
             f32::from_bits((m.0[i] & a.0[i].to_bits()) | (!m.0[i] & b.0[i].to_bits()))
         }))
     }
@@ -319,9 +335,9 @@ mod tests {
 
     #[test]
     fn select_and_compare_agree_with_scalar() {
-        let a = F32s(std::array::from_fn(|i| i as f32 - 3.5));
-        let b = F32s::splat(0.25);
-        let s = F32s::select(a.lt(b), a, b);
+        let a: F32s = F32s(std::array::from_fn(|i| i as f32 - 3.5));
+        let b = <F32s>::splat(0.25);
+        let s = <F32s>::select(a.lt(b), a, b);
         for i in 0..LANES {
             let want = f32::select(a.0[i].lt(b.0[i]), a.0[i], b.0[i]);
             assert_eq!(s.0[i], want);
@@ -346,10 +362,10 @@ mod tests {
             8_388_607.5,
         ] {
             assert_eq!(floor_nonneg(x), x.floor(), "x {x}");
-            assert_eq!(floor_nonneg(F32s::splat(x)).0[5], x.floor(), "x {x}");
+            assert_eq!(floor_nonneg(<F32s>::splat(x)).0[5], x.floor(), "x {x}");
         }
         let t: [f32; 4] = [10.0, 11.0, 12.0, 13.0];
-        let i = F32s([-1.0, 0.0, 1.0, 2.0, 3.0, 4.0, f32::NAN, 2.0]);
+        let i: F32s = F32s([-1.0, 0.0, 1.0, 2.0, 3.0, 4.0, f32::NAN, 2.0]);
         let want = [10.0, 10.0, 11.0, 12.0, 13.0, 13.0, 10.0, 12.0];
         assert_eq!(i.lookup(&t).0, want);
         for (k, w) in want.iter().enumerate() {

@@ -299,7 +299,7 @@ mod tests {
             let got = exp(x) as f64;
             worst = worst.max(((got - exact) / exact).abs());
             // The lanes compute the same bits.
-            let l = exp(crate::lane::F32s::splat(x));
+            let l = exp(<crate::lane::F32s>::splat(x));
             assert_eq!(l.0[3].to_bits(), exp(x).to_bits());
         }
         assert!(worst < 1.2e-7, "worst relative error {worst}");
@@ -361,7 +361,7 @@ mod tests {
             let want = 1.0 - std::f64::consts::PI.sqrt() * x * (x * x).exp() * erfc64(x);
             let got = f64::from(erfcx_deficit(a));
             worst = worst.max((got / want - 1.0).abs());
-            let l = erfcx_deficit(crate::lane::F32s::splat(a));
+            let l = erfcx_deficit(<crate::lane::F32s>::splat(a));
             assert_eq!(l.0[2].to_bits(), erfcx_deficit(a).to_bits());
         }
         assert!(worst < 6e-7, "worst relative error {worst}");

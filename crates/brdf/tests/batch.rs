@@ -1,6 +1,7 @@
 //! The batch API computes the scalar functions' values.
 //!
-//! Tolerance: 0 ulp. The lane kernels are the scalar kernels instantiated on 8 lanes, every
+//! Tolerance: 0 ulp. The lane kernels are the scalar kernels instantiated on 16 lanes (the
+//! AVX-512 clone) or 8 (the others; 1 003 pairs leave a padded tail for both), every
 //! lane operation is one correctly rounded IEEE-754 operation in the same order (no FMA
 //! contraction, min/max/select with the same rule on both types), whatever instruction set
 //! multiversion picked; a scalar-loop model calls the very same function. So each f channel
