@@ -4,8 +4,9 @@
 //! - [`eval_pdf_batch`] computes `Bxdf::eval_pdf` for every pair (wo[j], wi[j]). Models with a
 //!   lane kernel (Lambert; the rough GGX and Beckmann conductor, dielectric and plastic with
 //!   Smith correlated masking, visible-normal sampling, exact Fresnel where the model has a
-//!   choice and no energy compensation) run it [`LANES`] pairs at a time: the kernel is the
-//!   same generic function the scalar path calls with one `f32` lane, so there is one
+//!   choice and no energy compensation) run it [`WIDE_LANES`] (AVX-512) or [`LANES`] pairs at
+//!   a time: the kernel is the same generic function the scalar path calls with one `f32`
+//!   lane, so there is one
 //!   definition of each formula, and since every lane operation is one correctly rounded IEEE
 //!   operation with nothing fused, the batch results are bit-identical to the scalar ones (the
 //!   tests assert 0 ulp). The loop is compiled several times (`multiversion`): AVX-512

@@ -1,7 +1,8 @@
 //! The lane abstraction that lets one definition of a formula run on one value (`f32`) or on
-//! [`LANES`] values at once ([`F32s`]). CPU only (no WGSL twin: the GPU is SIMT already).
+//! N values at once ([`F32s<N>`]: [`LANES`] by default, 16 in the batch path's AVX-512 clone).
+//! CPU only (no WGSL twin: the GPU is SIMT already).
 //!
-//! [`F32s`] is a plain `[f32; LANES]` with element-wise operators, written so that LLVM turns
+//! [`F32s`] is a plain `[f32; N]` with element-wise operators, written so that LLVM turns
 //! each operation into one vector instruction once the caller is inlined into a kernel compiled
 //! for a wide target (see `batch`): compares produce all-ones/all-zeros `u32` masks and `select`
 //! is a bit blend, so there is no per-lane branch. Every operation is a single IEEE-754
@@ -12,8 +13,8 @@
 
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
-/// Lanes per SIMD value: 8 × f32 fills an AVX2 register (and half an AVX-512 one; two
-/// independent chains per AVX-512 kernel iteration come from the loop unrolling).
+/// Lanes per SIMD value by default: 8 × f32 fills an AVX2 register (the batch path's AVX-512
+/// clone uses 16, `batch::WIDE_LANES`).
 pub const LANES: usize = 8;
 
 /// A value that is one or several f32 lanes.
