@@ -319,15 +319,6 @@ fn ltc_lookup(alpha: f32, mu: f32, distribution: u32) -> vec4<f32> {
     return mix(lo, hi, tx);
 }
 
-// E(μ) of material `index`'s own energy curve (energy_curve_eval on the storage record,
-// without copying it to a local array).
-fn material_curve_eval(index: u32, mu: f32) -> f32 {
-    let x = sqrt(clamp(mu, 0.0, 1.0)) * f32(ENERGY_NODES - 1u);
-    let i = min(u32(x), ENERGY_NODES - 2u);
-    let t = x - f32(i);
-    return materials[index].energy[i] * (1.0 - t) + materials[index].energy[i + 1u] * t;
-}
-
 // What a fragment needs to shade area lights (formulas at the top), set once per fragment.
 struct AreaShading {
     lf: Frame,
@@ -353,29 +344,22 @@ fn area_shading(mat: GpuMaterial, index: u32, ns: vec3<f32>, wo: vec3<f32>) -> A
         return s;
     }
     let alpha = sqrt(mat.alpha_x * mat.alpha_y);
-    s.minv = ltc_lookup(alpha, mu, specialized(mat.distribution, DISTRIBUTION));
+    let distribution = specialized(mat.distribution, DISTRIBUTION);
+    s.minv = ltc_lookup(alpha, mu, distribution);
     s.glossy = true;
-    switch mat.kind {
-        case KIND_DIELECTRIC: {
-            let ab = dfg_lookup(mu, alpha, specialized(mat.distribution, DISTRIBUTION), material_masking(mat));
-            s.spec = vec3<f32>(ab.x + ab.y);
-            s.diffuse = false;
-            s.fresnel_per_light = true;
-        }
-        case KIND_PLASTIC: {
-            if max(mat.alpha_x, mat.alpha_y) < SMOOTH_ALPHA {
-                s.spec = vec3<f32>(fresnel_dielectric_mode(material_fresnel(mat), mu, mat.eta));
-            } else {
-                // The coat's Fresnel per light, as the dielectric's (formulas at the top).
-                let ab = dfg_lookup(mu, alpha, specialized(mat.distribution, DISTRIBUTION), material_masking(mat));
-                s.spec = vec3<f32>(ab.x + ab.y);
-                s.fresnel_per_light = true;
-            }
-        }
-        default: {
-            s.spec = conductor_albedo(mat, index, mu, alpha, specialized(mat.distribution, DISTRIBUTION));
-            s.diffuse = mat.multiscatter != 0u;
-        }
+    let rough_coat = mat.kind == KIND_PLASTIC && max(mat.alpha_x, mat.alpha_y) >= SMOOTH_ALPHA;
+    if mat.kind == KIND_DIELECTRIC || rough_coat {
+        // The lobe's F = 1 albedo A + B, times F at each light's half vector (formulas at the
+        // top); the dielectric has no diffuse lobe.
+        let ab = dfg_lookup(mu, alpha, distribution, material_masking(mat));
+        s.spec = vec3<f32>(ab.x + ab.y);
+        s.fresnel_per_light = true;
+        s.diffuse = rough_coat;
+    } else if mat.kind == KIND_PLASTIC {
+        s.spec = vec3<f32>(fresnel_dielectric_mode(material_fresnel(mat), mu, mat.eta));
+    } else {
+        s.spec = conductor_albedo(mat, index, mu, alpha, distribution);
+        s.diffuse = mat.multiscatter != 0u;
     }
     return s;
 }

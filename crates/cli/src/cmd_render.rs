@@ -256,7 +256,6 @@ pub fn nonfinite_warning(nf: &NonFinite, names: &[String], samples: u64) -> Opti
     ))
 }
 
-/// Width and height from the arguments and the camera's aspect ratio.
 /// `--exposure` of `render` and `raster`: a finite number of stops (NaN or ±∞ would make every
 /// PNG pixel NaN before the tonemap).
 pub fn check_exposure(ev: f32) -> anyhow::Result<()> {
@@ -266,6 +265,7 @@ pub fn check_exposure(ev: f32) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Width and height from the arguments and the camera's aspect ratio.
 pub fn resolution(width: Option<u32>, height: Option<u32>, aspect: Option<f32>) -> (u32, u32) {
     let aspect = aspect.filter(|a| a.is_finite() && *a > 0.0);
     match (width, height) {
