@@ -22,6 +22,8 @@ use crate::conductor::{ConductorLanes, RoughConductor};
 use crate::dielectric::{DielectricLanes, RoughDielectric};
 use crate::lambert::Lambert;
 use crate::lane::{F32s, LANES, V3};
+#[cfg(target_arch = "x86_64")]
+use crate::zmm::Zmm;
 use crate::microfacet::{BeckmannNdf, GgxNdf};
 use crate::plastic::{PlasticLanes, RoughPlastic};
 use glam::{Vec2, Vec3};
@@ -301,30 +303,35 @@ macro_rules! batch_fn {
     ($name:ident, $k:ty, |$kk:ident, $a:ident, $b:ident| $body:expr) => {
         #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
         fn $name($kk: &$k, wo: Dirs, wi: Dirs, out: &mut EvalPdfOut) {
+            // `$n` lanes per step; `$to` turns the loaded `F32s<$n>` into the kernel's lane
+            // type and `$from` back (the identity for `F32s`, `Zmm` in the AVX-512 clone).
             macro_rules! lanes_loop {
-                ($n:expr) => {{
+                ($n:expr, $to:expr, $from:expr) => {{
                     const N: usize = $n;
                     let n = wo.len();
                     let full = n - n % N;
                     let mut j = 0;
                     while j < full {
-                        let ($a, $b) = (wo.lanes::<N>(j), wi.lanes::<N>(j));
+                        let ($a, $b) = (wo.lanes::<N>(j).map($to), wi.lanes::<N>(j).map($to));
                         let (f, p) = $body;
-                        out.store(j, f, p);
+                        out.store(j, f.map($from), $from(p));
                         j += N;
                     }
                     if j < n {
-                        let ($a, $b) = (wo.lanes_tail::<N>(j), wi.lanes_tail::<N>(j));
+                        let ($a, $b) = (
+                            wo.lanes_tail::<N>(j).map($to),
+                            wi.lanes_tail::<N>(j).map($to),
+                        );
                         let (f, p) = $body;
-                        out.store_tail(j, f, p);
+                        out.store_tail(j, f.map($from), $from(p));
                     }
                 }};
             }
+            #[cfg(target_arch = "x86_64")]
             if multiversion::target::selected_target!().supports_feature_str("avx512f") {
-                lanes_loop!(WIDE_LANES)
-            } else {
-                lanes_loop!(LANES)
+                return lanes_loop!(WIDE_LANES, Zmm::from_lanes, Zmm::to_lanes);
             }
+            lanes_loop!(LANES, std::convert::identity, std::convert::identity)
         }
     };
 }
@@ -337,7 +344,7 @@ pub const WIDE_LANES: usize = 16;
 
 /// A scalar f as an RGB triple.
 #[inline(always)]
-fn grey<const N: usize>((f, p): (F32s<N>, F32s<N>)) -> (V3<F32s<N>>, F32s<N>) {
+fn grey<L: crate::lane::Lane>((f, p): (L, L)) -> (V3<L>, L) {
     (V3::new(f, f, f), p)
 }
 

@@ -137,7 +137,7 @@ pub fn conductor_fresnel_consts(eta: f32, k: f32) -> (f32, f32) {
 /// Rp = Rs (c²(a²+b²) + s⁴ − 2ac s²) / (c²(a²+b²) + s⁴ + 2ac s²),   F = (Rs + Rp)/2
 /// ```
 ///
-/// 2 square roots and 2 divisions per channel (the complex form needed 3 complex divisions
+/// 2 square roots and 1 division per channel (F = ns (dp + np)/(2 ds dp) for Rs = ns/ds, Rp = Rs np/dp) (the complex form needed 3 complex divisions
 /// and a complex square root). A ratio whose denominator is 0 (the ideal reflector 0 + 0i at
 /// normal incidence, η = 1 + 0i at grazing) is the reflectance 1 of its limit. The cosine is
 /// clamped to [0, 1] and F to [0, 1].
@@ -154,12 +154,22 @@ pub fn fresnel_conductor_real<L: Lane>(cos_i: L, a_re: f32, b4: f32) -> L {
     let t1 = a2b2 + c2;
     let t2 = L::splat(2.0) * c * a;
     let den_s = t1 + t2;
-    let rs = L::select(den_s.gt(zero), (t1 - t2) / den_s, one);
     let t3 = a2b2 * c2 + s2 * s2;
     let t4 = t2 * s2;
     let den_p = t3 + t4;
-    let rp = rs * L::select(den_p.gt(zero), (t3 - t4) / den_p, one);
-    (L::splat(0.5) * (rs + rp)).clamp(0.0, 1.0)
+    // Rs = ns/ds and Rp/Rs = np/dp, each ratio 1 where its denominator is 0; then
+    // F = (Rs + Rp)/2 = ns (dp + np)/(2 ds dp): one division instead of two.
+    let ok_s = den_s.gt(zero);
+    let ok_p = den_p.gt(zero);
+    let ns = L::select(ok_s, t1 - t2, one);
+    let ds = L::select(ok_s, den_s, one);
+    let np = L::select(ok_p, t3 - t4, one);
+    let dp = L::select(ok_p, den_p, one);
+    let den = L::splat(2.0) * ds * dp;
+    // den underflows only where both ratios are 0/0-like (an IOR within 1e-19 of 0 + 0i):
+    // their limit, 1.
+    let f = L::select(den.gt(zero), ns * (dp + np) / den, one);
+    f.clamp(0.0, 1.0)
 }
 
 /// Exact conductor reflectance for one channel: relative complex IOR `eta + i k`, incidence

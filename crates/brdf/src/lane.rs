@@ -309,6 +309,15 @@ impl<L: Lane> V3<L> {
     pub fn dot(self, o: Self) -> L {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
+    /// `f` applied to each coordinate.
+    #[inline(always)]
+    pub fn map<M>(self, f: impl Fn(L) -> M) -> V3<M> {
+        V3 {
+            x: f(self.x),
+            y: f(self.y),
+            z: f(self.z),
+        }
+    }
     #[inline(always)]
     pub fn select(m: L::Mask, a: Self, b: Self) -> Self {
         Self::new(

@@ -1,0 +1,246 @@
+//! [`Zmm`]: the [`Lane`] type of the batch path's AVX-512 clone, 16 f32 in one `__m512`
+//! register, each operation one AVX-512F intrinsic (x86-64 only; CPU only).
+//!
+//! Why not [`F32s<16>`](crate::lane::F32s): that type is an array whose operations are loops,
+//! and LLVM's SLP vectorizer has to rebuild vectors from the unrolled scalar code. For the
+//! larger kernels it did not (measured on the Beckmann conductor, 2026-12-24: of the 789
+//! instructions of the hot loop, 150 were scalar `…ss` and 182 128/256-bit — the two Smith Λ
+//! chains of wo and wi were regrouped across lanes into 8 + 4 + 1 + … pieces). Here every value
+//! *is* a vector in the IR, so there is nothing to rebuild.
+//!
+//! Every operation is the same correctly rounded IEEE-754 operation as on `f32` (add, sub,
+//! mul, div, sqrt; `vminps`/`vmaxps` are exactly `if a < b { a } else { b }` and
+//! `if a > b { a } else { b }`, NaN rule included; ordered compares, unordered `!=`), so a
+//! kernel gives the same bits on `Zmm` as on `f32` (asserted by `tests/batch.rs`, 0 ulp).
+//!
+//! Safety: the intrinsics need AVX-512F at run time. The type is crate-private and is only
+//! constructed inside the AVX-512 clone of the batch kernels (`batch::batch_fn!`), which
+//! `multiversion` calls only after detecting `avx512f` (and `avx512vl`, `avx2`, `fma`). The
+//! intrinsics are inlined into that clone (its target features), as the disassembly shows.
+
+#![expect(
+    unsafe_code,
+    reason = "AVX-512 intrinsics: sound only inside the AVX-512 clone, see the module doc"
+)]
+
+use crate::lane::{F32s, Lane};
+use std::arch::x86_64::*;
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+/// 16 f32 lanes in one AVX-512 register.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Zmm(__m512);
+
+/// 16 comparison flags, one bit each (an AVX-512 mask register).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Mask16(__mmask16);
+
+impl Zmm {
+    #[inline(always)]
+    pub(crate) fn from_lanes(a: F32s<16>) -> Self {
+        // SAFETY: AVX-512F is present (module doc); the pointer reads 16 f32 of `a`.
+        Zmm(unsafe { _mm512_loadu_ps(a.0.as_ptr()) })
+    }
+
+    #[inline(always)]
+    pub(crate) fn to_lanes(self) -> F32s<16> {
+        let mut a = [0.0_f32; 16];
+        // SAFETY: as above; the pointer writes the 16 f32 of `a`.
+        unsafe { _mm512_storeu_ps(a.as_mut_ptr(), self.0) };
+        F32s(a)
+    }
+}
+
+/// One AVX-512 intrinsic per operator.
+macro_rules! binop {
+    ($tr:ident, $f:ident, $intr:ident) => {
+        impl $tr for Zmm {
+            type Output = Zmm;
+            #[inline(always)]
+            fn $f(self, o: Zmm) -> Zmm {
+                // SAFETY: AVX-512F is present (module doc).
+                Zmm(unsafe { $intr(self.0, o.0) })
+            }
+        }
+    };
+}
+binop!(Add, add, _mm512_add_ps);
+binop!(Sub, sub, _mm512_sub_ps);
+binop!(Mul, mul, _mm512_mul_ps);
+binop!(Div, div, _mm512_div_ps);
+
+impl Neg for Zmm {
+    type Output = Zmm;
+    #[inline(always)]
+    fn neg(self) -> Zmm {
+        // The sign bit flipped, as f32's `-x` (not 0 − x, which differs at ±0). SAFETY: as above.
+        Zmm(unsafe {
+            _mm512_castsi512_ps(_mm512_xor_si512(
+                _mm512_castps_si512(self.0),
+                _mm512_set1_epi32(i32::MIN),
+            ))
+        })
+    }
+}
+
+impl BitAnd for Mask16 {
+    type Output = Mask16;
+    #[inline(always)]
+    fn bitand(self, o: Mask16) -> Mask16 {
+        Mask16(self.0 & o.0)
+    }
+}
+
+impl BitOr for Mask16 {
+    type Output = Mask16;
+    #[inline(always)]
+    fn bitor(self, o: Mask16) -> Mask16 {
+        Mask16(self.0 | o.0)
+    }
+}
+
+impl Not for Mask16 {
+    type Output = Mask16;
+    #[inline(always)]
+    fn not(self) -> Mask16 {
+        Mask16(!self.0)
+    }
+}
+
+/// An ordered (or, for `_CMP_NEQ_UQ`, unordered) compare into a mask.
+macro_rules! cmp {
+    ($f:ident, $pred:ident) => {
+        #[inline(always)]
+        fn $f(self, o: Self) -> Mask16 {
+            // SAFETY: AVX-512F is present (module doc).
+            Mask16(unsafe { _mm512_cmp_ps_mask::<$pred>(self.0, o.0) })
+        }
+    };
+}
+
+impl Lane for Zmm {
+    type Mask = Mask16;
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        // SAFETY: AVX-512F is present (module doc).
+        Zmm(unsafe { _mm512_set1_ps(x) })
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        // SAFETY: as above.
+        Zmm(unsafe { _mm512_sqrt_ps(self.0) })
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        // SAFETY: as above (the sign bit cleared, as f32::abs).
+        Zmm(unsafe { _mm512_abs_ps(self.0) })
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        // vminps(a, b) = if a < b { a } else { b } per lane, NaN rule included. SAFETY: as above.
+        Zmm(unsafe { _mm512_min_ps(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        // vmaxps(a, b) = if a > b { a } else { b } per lane. SAFETY: as above.
+        Zmm(unsafe { _mm512_max_ps(self.0, o.0) })
+    }
+    cmp!(lt, _CMP_LT_OQ);
+    cmp!(le, _CMP_LE_OQ);
+    cmp!(gt, _CMP_GT_OQ);
+    cmp!(ge, _CMP_GE_OQ);
+    cmp!(ne, _CMP_NEQ_UQ);
+    #[inline(always)]
+    fn pow2i(self) -> Self {
+        // The steps of `lane::pow2i_one`: clamp (NaN → −126), the exact sum 1.5·2²³ + n + 127,
+        // its low bits shifted into the exponent field.
+        let c = self.max(Self::splat(-126.0)).min(Self::splat(127.0));
+        let s = c + Self::splat(12_583_039.0);
+        // SAFETY: as above.
+        Zmm(unsafe { _mm512_castsi512_ps(_mm512_slli_epi32::<23>(_mm512_castps_si512(s.0))) })
+    }
+    #[inline(always)]
+    fn select(m: Mask16, a: Self, b: Self) -> Self {
+        // blend(k, x, y) takes y where k is set. SAFETY: as above.
+        Zmm(unsafe { _mm512_mask_blend_ps(m.0, b.0, a.0) })
+    }
+    #[inline(always)]
+    fn lookup<const N: usize>(self, t: &[f32; N]) -> Self {
+        const { assert!(N > 0 && N < i32::MAX as usize) };
+        // The steps of `lane::lookup_one` (clamp, NaN → 0, index from the mantissa of
+        // c + 2²³), then one gather; the integer clamp keeps every index inside `t`.
+        let c = self.max(Self::splat(0.0)).min(Self::splat((N - 1) as f32));
+        let s = c + Self::splat(8_388_608.0);
+        // SAFETY: AVX-512F is present; every index is in [0, N − 1], so the gather reads
+        // inside `t` (scale 4 = size of f32).
+        Zmm(unsafe {
+            let k = _mm512_and_si512(_mm512_castps_si512(s.0), _mm512_set1_epi32(0x007f_ffff));
+            let k = _mm512_min_epi32(k, _mm512_set1_epi32((N - 1) as i32));
+            _mm512_i32gather_ps::<4>(k, t.as_ptr())
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every operation against the f32 one, bit for bit, on values that include ±0, NaN, ±∞,
+    /// subnormals and the clamping edges of `pow2i` and `lookup` (skipped without AVX-512).
+    #[test]
+    fn every_operation_matches_f32_bit_for_bit() {
+        if !(std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl"))
+        {
+            eprintln!("skipped: no AVX-512 on this CPU");
+            return;
+        }
+        let v: [f32; 16] = [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1e-40,
+            3.999_999_8,
+            -130.0,
+            130.0,
+            7.0,
+            0.5,
+            126.6,
+            -1.0e30,
+            2.0,
+        ];
+        let mut w = v;
+        w.rotate_left(5);
+        let (a, b) = (Zmm::from_lanes(F32s(v)), Zmm::from_lanes(F32s(w)));
+        let t: [f32; 5] = [10.0, 11.0, 12.0, 13.0, 14.0];
+        let bits = |x: Zmm| x.to_lanes().0.map(f32::to_bits);
+        let mask = |m: Mask16| std::array::from_fn::<bool, 16, _>(|i| m.0 >> i & 1 == 1);
+        for i in 0..16 {
+            let (x, y) = (v[i], w[i]);
+            let same = |got: Zmm, want: f32, op: &str| {
+                assert_eq!(bits(got)[i], want.to_bits(), "{op}({x}, {y})");
+            };
+            same(a + b, x + y, "add");
+            same(a - b, x - y, "sub");
+            same(a * b, x * y, "mul");
+            same(a / b, x / y, "div");
+            same(-a, -x, "neg");
+            same(a.sqrt(), x.sqrt(), "sqrt");
+            same(a.abs(), Lane::abs(x), "abs");
+            same(a.min(b), Lane::min(x, y), "min");
+            same(a.max(b), Lane::max(x, y), "max");
+            same(a.pow2i(), Lane::pow2i(x), "pow2i");
+            same(a.lookup(&t), Lane::lookup(x, &t), "lookup");
+            same(Zmm::select(a.lt(b), a, b), f32::select(x < y, x, y), "select");
+            assert_eq!(mask(a.lt(b))[i], x < y);
+            assert_eq!(mask(a.le(b))[i], x <= y);
+            assert_eq!(mask(a.gt(b))[i], x > y);
+            assert_eq!(mask(a.ge(b))[i], x >= y);
+            assert_eq!(mask(a.ne(b))[i], x != y);
+            assert_eq!(mask(!(a.lt(b)) & a.ne(b) | a.ge(b))[i], !(x < y) && x != y || x >= y);
+        }
+    }
+}
