@@ -126,12 +126,12 @@ fn fresnel_conductor_real(cos_i: f32, a_re: f32, b4: f32) -> f32 {
     let t1 = a2b2 + c2;
     let t2 = 2.0 * c * a;
     let den_s = t1 + t2;
-    let rs = select(1.0, (t1 - t2) / den_s, den_s > 0.0);
     let t3 = a2b2 * c2 + s2 * s2;
-    let t4 = t2 * s2;
-    let den_p = t3 + t4;
-    let rp = rs * select(1.0, (t3 - t4) / den_p, den_p > 0.0);
-    return clamp(0.5 * (rs + rp), 0.0, 1.0);
+    let den_p = t3 + t2 * s2;
+    // F = (Rs + Rp)/2 = Rs t3/dp = (t1 − t2) t3/(ds dp); ds = 0 or dp = 0 only where the
+    // limit is F = 1 (grazing; the ideal reflector at normal incidence).
+    let den = den_s * den_p;
+    return clamp(select(1.0, (t1 - t2) * t3 / den, den > 0.0), 0.0, 1.0);
 }
 
 // Exact conductor reflectance for one channel (fresnel_conductor_real); 0 + 0i is the ideal

@@ -135,10 +135,11 @@ pub fn conductor_fresnel_consts(eta: f32, k: f32) -> (f32, f32) {
 /// t  = η² − k² − s²,   a²+b² = √(t² + 4η²k²),   a = √((a²+b² + t)/2)
 /// Rs = (a²+b² + c² − 2ac) / (a²+b² + c² + 2ac)
 /// Rp = Rs (c²(a²+b²) + s⁴ − 2ac s²) / (c²(a²+b²) + s⁴ + 2ac s²),   F = (Rs + Rp)/2
+/// F  = Rs (c²(a²+b²) + s⁴) / (c²(a²+b²) + s⁴ + 2ac s²)   (the same, summed)
 /// ```
 ///
-/// 2 square roots and 1 division per channel (F = ns (dp + np)/(2 ds dp) for Rs = ns/ds, Rp = Rs np/dp) (the complex form needed 3 complex divisions
-/// and a complex square root). A ratio whose denominator is 0 (the ideal reflector 0 + 0i at
+/// 2 square roots and 1 division per channel (the complex form needed 3 complex divisions
+/// and a complex square root; Mitsuba's form 2 divisions). A ratio whose denominator is 0 (the ideal reflector 0 + 0i at
 /// normal incidence, η = 1 + 0i at grazing) is the reflectance 1 of its limit. The cosine is
 /// clamped to [0, 1] and F to [0, 1].
 #[inline(always)]
@@ -155,20 +156,15 @@ pub fn fresnel_conductor_real<L: Lane>(cos_i: L, a_re: f32, b4: f32) -> L {
     let t2 = L::splat(2.0) * c * a;
     let den_s = t1 + t2;
     let t3 = a2b2 * c2 + s2 * s2;
-    let t4 = t2 * s2;
-    let den_p = t3 + t4;
-    // Rs = ns/ds and Rp/Rs = np/dp, each ratio 1 where its denominator is 0; then
-    // F = (Rs + Rp)/2 = ns (dp + np)/(2 ds dp): one division instead of two.
-    let ok_s = den_s.gt(zero);
-    let ok_p = den_p.gt(zero);
-    let ns = L::select(ok_s, t1 - t2, one);
-    let ds = L::select(ok_s, den_s, one);
-    let np = L::select(ok_p, t3 - t4, one);
-    let dp = L::select(ok_p, den_p, one);
-    let den = L::splat(2.0) * ds * dp;
-    // den underflows only where both ratios are 0/0-like (an IOR within 1e-19 of 0 + 0i):
-    // their limit, 1.
-    let f = L::select(den.gt(zero), ns * (dp + np) / den, one);
+    let den_p = t3 + t2 * s2;
+    // Rs = (t1 − t2)/ds and Rp = Rs (t3 − t4)/dp with dp = t3 + t4, so
+    // F = (Rs + Rp)/2 = Rs t3/dp = (t1 − t2) t3/(ds dp): one division instead of two, and
+    // no t3 − t4. Every term of ds and dp is ≥ 0, so ds = 0 needs c = 0 (grazing, where
+    // s² = 1 and Rp/Rs = 1) and dp = 0 needs c = 1 and a²+b² = 0 (the ideal reflector at
+    // normal incidence, where Rs = 1): in both the limit is F = 1, so one guard on the product
+    // covers them (and its underflow, an IOR within 1e-19 of 0 + 0i).
+    let den = den_s * den_p;
+    let f = L::select(den.gt(zero), (t1 - t2) * t3 / den, one);
     f.clamp(0.0, 1.0)
 }
 
