@@ -118,18 +118,22 @@ fn conductor_fresnel_consts(eta: f32, k: f32) -> vec2<f32> {
 // A ratio with a zero denominator (0 + 0i at normal incidence, 1 + 0i at grazing) is 1.
 fn fresnel_conductor_real(cos_i: f32, a_re: f32, b4: f32) -> f32 {
     let c = clamp(cos_i, 0.0, 1.0);
-    let c2 = c * c;
+    return fresnel_conductor_real_c2(c * c, a_re, b4);
+}
+
+// fresnel_conductor_real from c² = cos²θi (clamped to [0, 1]): c enters only as
+// 2ac = √(2c²(a²+b² + t)). F = (Rs + Rp)/2 = Rs t3/dp = (t1 − t2) t3/(ds dp); ds = 0 or
+// dp = 0 only where the limit is F = 1 (grazing; the ideal reflector at normal incidence).
+fn fresnel_conductor_real_c2(c2_in: f32, a_re: f32, b4: f32) -> f32 {
+    let c2 = clamp(c2_in, 0.0, 1.0);
     let s2 = 1.0 - c2;
     let t = a_re - s2;
     let a2b2 = sqrt(t * t + b4);
-    let a = sqrt(max(0.5 * (a2b2 + t), 0.0));
     let t1 = a2b2 + c2;
-    let t2 = 2.0 * c * a;
+    let t2 = sqrt(2.0 * c2 * max(a2b2 + t, 0.0));
     let den_s = t1 + t2;
     let t3 = a2b2 * c2 + s2 * s2;
     let den_p = t3 + t2 * s2;
-    // F = (Rs + Rp)/2 = Rs t3/dp = (t1 − t2) t3/(ds dp); ds = 0 or dp = 0 only where the
-    // limit is F = 1 (grazing; the ideal reflector at normal incidence).
     let den = den_s * den_p;
     return clamp(select(1.0, (t1 - t2) * t3 / den, den > 0.0), 0.0, 1.0);
 }

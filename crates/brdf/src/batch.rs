@@ -22,10 +22,10 @@ use crate::conductor::{ConductorLanes, RoughConductor};
 use crate::dielectric::{DielectricLanes, RoughDielectric};
 use crate::lambert::Lambert;
 use crate::lane::{F32s, LANES, V3};
-#[cfg(target_arch = "x86_64")]
-use crate::zmm::Zmm;
 use crate::microfacet::{BeckmannNdf, GgxNdf};
 use crate::plastic::{PlasticLanes, RoughPlastic};
+#[cfg(target_arch = "x86_64")]
+use crate::zmm::Zmm;
 use glam::{Vec2, Vec3};
 use multiversion::multiversion;
 

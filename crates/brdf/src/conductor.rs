@@ -15,8 +15,8 @@
 
 use crate::bsdf::{FLAG_DELTA, FLAG_REFLECTION, Sample, UpperBxdf};
 use crate::fresnel::{
-    FresnelMode, conductor_fresnel_consts, f0_conductor, fresnel_conductor, fresnel_conductor_real,
-    fresnel_schlick,
+    FresnelMode, conductor_fresnel_consts, f0_conductor, fresnel_conductor,
+    fresnel_conductor_real_c2, fresnel_schlick,
 };
 use crate::lane::{Lane, V3};
 use crate::masking::Masking;
@@ -158,17 +158,18 @@ impl FresnelConsts {
         }
     }
 
-    /// F at incidence cosine `c` (lanes).
+    /// F at the squared incidence cosine `c2` = max(cos θ, 0)² (lanes): the exact form needs
+    /// only c² ([`fresnel_conductor_real_c2`]), Schlick takes the root.
     #[inline(always)]
-    pub fn eval<L: Lane>(&self, c: L) -> V3<L> {
+    pub fn eval_cos2<L: Lane>(&self, c2: L) -> V3<L> {
         match *self {
             FresnelConsts::Exact { a_re, b4 } => V3::new(
-                fresnel_conductor_real(c, a_re[0], b4[0]),
-                fresnel_conductor_real(c, a_re[1], b4[1]),
-                fresnel_conductor_real(c, a_re[2], b4[2]),
+                fresnel_conductor_real_c2(c2, a_re[0], b4[0]),
+                fresnel_conductor_real_c2(c2, a_re[1], b4[1]),
+                fresnel_conductor_real_c2(c2, a_re[2], b4[2]),
             ),
             FresnelConsts::Schlick { f0 } => {
-                let m = (L::splat(1.0) - c.abs()).clamp(0.0, 1.0);
+                let m = (L::splat(1.0) - c2.clamp(0.0, 1.0).sqrt()).clamp(0.0, 1.0);
                 let m2 = m * m;
                 let w = m2 * m2 * m;
                 let ch = |f: f32| L::splat(f) + L::splat(1.0 - f) * w;
@@ -208,7 +209,7 @@ impl<N: LaneNdf> RoughConductor<N> {
     #[inline(always)]
     pub fn eval_pdf<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (V3<L>, L) {
         let (valid, dv, pdf, cos) = reflection_lanes(&self.ndf, wo, wi);
-        let fr = self.fresnel.eval(cos);
+        let fr = self.fresnel.eval_cos2(cos.cos2_front());
         let f = V3::new(fr.x * dv, fr.y * dv, fr.z * dv);
         (V3::select(valid, f, V3::splat([0.0; 3])), pdf)
     }

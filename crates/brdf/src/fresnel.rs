@@ -138,22 +138,29 @@ pub fn conductor_fresnel_consts(eta: f32, k: f32) -> (f32, f32) {
 /// F  = Rs (c²(a²+b²) + s⁴) / (c²(a²+b²) + s⁴ + 2ac s²)   (the same, summed)
 /// ```
 ///
-/// 2 square roots and 1 division per channel (the complex form needed 3 complex divisions
+/// 2 square roots and 1 division per channel, the cosine entering only as c² (the complex form needed 3 complex divisions
 /// and a complex square root; Mitsuba's form 2 divisions). A ratio whose denominator is 0 (the ideal reflector 0 + 0i at
 /// normal incidence, η = 1 + 0i at grazing) is the reflectance 1 of its limit. The cosine is
 /// clamped to [0, 1] and F to [0, 1].
 #[inline(always)]
 pub fn fresnel_conductor_real<L: Lane>(cos_i: L, a_re: f32, b4: f32) -> L {
+    let c = cos_i.clamp(0.0, 1.0);
+    fresnel_conductor_real_c2(c * c, a_re, b4)
+}
+
+/// [`fresnel_conductor_real`] from c² = cos²θi (clamped to [0, 1]): the form needs c only in
+/// 2ac = √(2c²(a²+b² + t)), one square root for both c and a, so a caller holding
+/// c² = (wo·h)²/|h|² takes none for the cosine.
+#[inline(always)]
+pub fn fresnel_conductor_real_c2<L: Lane>(c2: L, a_re: f32, b4: f32) -> L {
     let one = L::splat(1.0);
     let zero = L::splat(0.0);
-    let c = cos_i.clamp(0.0, 1.0);
-    let c2 = c * c;
+    let c2 = c2.clamp(0.0, 1.0);
     let s2 = one - c2;
     let t = L::splat(a_re) - s2;
     let a2b2 = (t * t + L::splat(b4)).sqrt();
-    let a = (L::splat(0.5) * (a2b2 + t)).max(zero).sqrt();
     let t1 = a2b2 + c2;
-    let t2 = L::splat(2.0) * c * a;
+    let t2 = (L::splat(2.0) * c2 * (a2b2 + t).max(zero)).sqrt();
     let den_s = t1 + t2;
     let t3 = a2b2 * c2 + s2 * s2;
     let den_p = t3 + t2 * s2;
@@ -270,6 +277,44 @@ mod tests {
         // the ideal reflector
         assert_eq!(fresnel_complex(0.3, 0.0, 0.0), 1.0);
         assert!((fresnel_complex(0.3, 0.0, 1.0) - 1.0).abs() < 1e-6);
+    }
+
+    /// The real form (F = Rs t3/dp from c²) against the textbook complex form in f64:
+    /// rs = (c − u)/(c + u), rp = (n² c − u)/(n² c + u), u = √(n² − s²), n = η + ik
+    /// (Born & Wolf §14.2), on a grid of cosines and IORs from a weak to a strong conductor and
+    /// a near-dielectric. Tolerance: F ∈ [0, 1] is built from ~25 f32 operations (2 square
+    /// roots, 1 division), each ≤ ½ ulp, with cancellation only in t1 − t2 = |c − u|²-like terms
+    /// (≤ ~8 ulp of F where F ≪ 1), so 4e-6 absolute plus 1e-5 relative.
+    #[test]
+    fn real_form_matches_complex_form_in_f64() {
+        fn f64_ref(c: f64, eta: f64, k: f64) -> f64 {
+            let (s2, n2) = (1.0 - c * c, (eta * eta - k * k, 2.0 * eta * k));
+            let d = (n2.0 - s2, n2.1);
+            // principal complex square root of d
+            let m = (d.0 * d.0 + d.1 * d.1).sqrt();
+            let u = (
+                ((m + d.0) / 2.0).sqrt(),
+                d.1.signum() * ((m - d.0) / 2.0).max(0.0).sqrt(),
+            );
+            let abs2 = |x: (f64, f64)| x.0 * x.0 + x.1 * x.1;
+            let rs = abs2((c - u.0, -u.1)) / abs2((c + u.0, u.1));
+            let n2c = (n2.0 * c, n2.1 * c);
+            let rp = abs2((n2c.0 - u.0, n2c.1 - u.1)) / abs2((n2c.0 + u.0, n2c.1 + u.1));
+            (rs + rp) / 2.0
+        }
+        for (eta, k) in [(0.2, 3.9), (1.1, 2.1), (1.5, 0.01), (2.5, 0.5), (0.05, 0.5)] {
+            let (a_re, b4) = conductor_fresnel_consts(eta as f32, k as f32);
+            for i in 0..=200 {
+                let c = i as f64 / 200.0;
+                let want = f64_ref(c, f64::from(eta as f32), f64::from(k as f32));
+                let got = f64::from(fresnel_conductor_real(c as f32, a_re, b4));
+                let tol = 4e-6 + 1e-5 * want;
+                assert!(
+                    (got - want).abs() < tol,
+                    "eta {eta} k {k} c {c}: {got} vs {want}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -378,9 +378,13 @@ impl LaneNdf for BeckmannNdf {
 /// (a guard: off the horizon |h|² ≥ (c_o + c_i)² ≥ 4e-18 and Vd ∝ c_o c_i ≥ 1e-18, where
 /// D(h, |h|²) and D/Vd would otherwise be 0/0): f = pdf = 0 there, never NaN. The pdf is also 0 where the facet is back-facing
 /// (wo·h ≤ 0; it is 1 + wo·wi ≥ 0 for unit vectors). The caller multiplies D/Vd by its
-/// Fresnel term at `cos` and selects on `valid`.
+/// Fresnel term at the [`HalfCos`] and selects on `valid`.
 #[inline(always)]
-pub fn reflection_lanes<L: Lane, N: LaneNdf>(ndf: &N, wo: V3<L>, wi: V3<L>) -> (L::Mask, L, L, L) {
+pub fn reflection_lanes<L: Lane, N: LaneNdf>(
+    ndf: &N,
+    wo: V3<L>,
+    wi: V3<L>,
+) -> (L::Mask, L, L, HalfCos<L>) {
     let zero = L::splat(0.0);
     let co = wo.z.abs();
     let ci = wi.z.abs();
@@ -393,7 +397,38 @@ pub fn reflection_lanes<L: Lane, N: LaneNdf>(ndf: &N, wo: V3<L>, wi: V3<L>) -> (
     let valid_pdf = valid & oh.gt(zero);
     let dv = d / vd;
     let pdf = d / pd;
-    (valid, dv, L::select(valid_pdf, pdf, zero), oh / len2.sqrt())
+    (
+        valid,
+        dv,
+        L::select(valid_pdf, pdf, zero),
+        HalfCos { oh, len2 },
+    )
+}
+
+/// wo·m for m = h/|h|, kept as wo·h and |h|² so that a caller who needs only its square
+/// (the conductor's Fresnel) takes no square root.
+#[derive(Clone, Copy, Debug)]
+pub struct HalfCos<L> {
+    pub oh: L,
+    pub len2: L,
+}
+
+impl<L: Lane> HalfCos<L> {
+    /// wo·m = wo·h/|h|.
+    #[inline(always)]
+    pub fn cos(self) -> L {
+        self.oh / self.len2.sqrt()
+    }
+
+    /// max(wo·m, 0)² = (wo·h)²/|h|² where wo·h > 0, else 0.
+    #[inline(always)]
+    pub fn cos2_front(self) -> L {
+        L::select(
+            self.oh.gt(L::splat(0.0)),
+            self.oh * self.oh / self.len2,
+            L::splat(0.0),
+        )
+    }
 }
 
 /// The lane form of a distribution, when it has one.

@@ -99,7 +99,7 @@ impl<N: LaneNdf> RoughPlastic<N> {
         let zero = L::splat(0.0);
         let one = L::splat(1.0);
         let (valid, dv, pdf_spec, cos) = reflection_lanes(&self.ndf, wo, wi);
-        let spec = fresnel_dielectric(cos, self.eta) * dv;
+        let spec = fresnel_dielectric(cos.cos(), self.eta) * dv;
         let (co, ci) = (wo.z.abs(), wi.z.abs());
         let eo = self.curve.eval_lanes(co);
         let k = (one - eo) * (one - self.curve.eval_lanes(ci));

@@ -252,13 +252,20 @@ mod tests {
             same(a.pow2i(), Lane::pow2i(x), "pow2i");
             same(a.lookup(&t), Lane::lookup(x, &t), "lookup");
             same(a.lookup(&t40), Lane::lookup(x, &t40), "lookup (gather)");
-            same(Zmm::select(a.lt(b), a, b), f32::select(x < y, x, y), "select");
+            same(
+                Zmm::select(a.lt(b), a, b),
+                f32::select(x < y, x, y),
+                "select",
+            );
             assert_eq!(mask(a.lt(b))[i], x < y);
             assert_eq!(mask(a.le(b))[i], x <= y);
             assert_eq!(mask(a.gt(b))[i], x > y);
             assert_eq!(mask(a.ge(b))[i], x >= y);
             assert_eq!(mask(a.ne(b))[i], x != y);
-            assert_eq!(mask(!(a.lt(b)) & a.ne(b) | a.ge(b))[i], !(x < y) && x != y || x >= y);
+            assert_eq!(
+                mask(!(a.lt(b)) & a.ne(b) | a.ge(b))[i],
+                !(x < y) && x != y || x >= y
+            );
         }
     }
 }
