@@ -22,6 +22,12 @@ Models compared (Specula bench name -> Mitsuba plugin):
   dielectric_beckmann -> roughdielectric beckmann alpha 0.3 int_ior 1.5
   plastic_ggx         -> roughplastic ggx alpha 0.3 diffuse 0.5 int_ior 1.5 (nonlinear false)
 
+Mitsuba's Beckmann masking is Walter et al.'s rational G1 (2007, eq. 27) taken separably,
+G1(wo) G1(wi); Specula's default is the exact Smith Λ, height-correlated. The rows
+*_beckmann_walter compare Specula with `"lambda": "walter"` (Walter's Λ, still
+height-correlated: the cost of one rational Λ per direction, as Mitsuba's) against the same
+Mitsuba figures as the exact rows above them.
+
 Usage:
     pip install mitsuba                      # Dr.Jit's LLVM backend needs libLLVM >= 15
     apt-get install libllvm19                # LLVM 19 is known to work here
@@ -72,6 +78,12 @@ MODELS = {
         "int_ior": 1.5,
         "diffuse_reflectance": {"type": "rgb", "value": [0.5, 0.5, 0.5]},
     },
+}
+
+# Specula rows measured against the Mitsuba figures of another row (see the module doc).
+WALTER_ROWS = {
+    "conductor_beckmann_walter": "conductor_beckmann",
+    "dielectric_beckmann_walter": "dielectric_beckmann",
 }
 
 
@@ -157,10 +169,8 @@ def main():
     stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     mit, mit_threads, mit_version = mitsuba_rates(args.pairs, args.single)
     spec = specula_rates(args.specula, args.pairs)
-    rows = []
-    for name, m in mit.items():
-        s = spec["models"][name]
-        row = {
+    def row(name, s, m):
+        r = {
             "model": name,
             "mitsuba_nt": round(m["nt"], 2),
             "specula_scalar": s["scalar"],
@@ -169,9 +179,16 @@ def main():
             "ratio_nt": round(s["batch_nt"] / m["nt"], 3),
         }
         if "1t" in m:
-            row["mitsuba_1t"] = round(m["1t"], 2)
-            row["ratio_1t"] = round(s["batch_1t"] / m["1t"], 3)
-        rows.append(row)
+            r["mitsuba_1t"] = round(m["1t"], 2)
+            r["ratio_1t"] = round(s["batch_1t"] / m["1t"], 3)
+        return r
+
+    rows = [row(name, spec["models"][name], m) for name, m in mit.items()]
+    rows += [
+        row(name, spec["models"][name], mit[base])
+        for name, base in WALTER_ROWS.items()
+        if base in mit and name in spec["models"]
+    ]
     meta = {
         "date": stamp,
         "pairs": args.pairs,

@@ -17,6 +17,10 @@ pub const MODELS: &[(&str, &str)] = &[
         r#"{"bsdf":"conductor","distribution":"beckmann","alpha":0.3,"metal":"Au"}"#,
     ),
     (
+        "conductor_beckmann_walter",
+        r#"{"bsdf":"conductor","distribution":"beckmann","alpha":0.3,"metal":"Au","lambda":"walter"}"#,
+    ),
+    (
         "conductor_blinn",
         r#"{"bsdf":"conductor","distribution":"blinn","alpha":0.3,"metal":"Au"}"#,
     ),
@@ -39,6 +43,10 @@ pub const MODELS: &[(&str, &str)] = &[
     (
         "dielectric_beckmann",
         r#"{"bsdf":"dielectric","distribution":"beckmann","alpha":0.3,"int_ior":1.5}"#,
+    ),
+    (
+        "dielectric_beckmann_walter",
+        r#"{"bsdf":"dielectric","distribution":"beckmann","alpha":0.3,"int_ior":1.5,"lambda":"walter"}"#,
     ),
     (
         "plastic_ggx",

@@ -342,10 +342,12 @@ impl LaneNdf for GgxNdf {
     }
 }
 
-/// Beckmann with the exact Λ ([`beckmann_lambda`]): Vd = 4 c_o c_i (1 + Λo + Λi),
-/// Pd = 4 c_o (1 + Λo).
+/// Beckmann with the exact Λ ([`beckmann_lambda`]) or Walter's rational one
+/// ([`walter_lambda`], the material's `"lambda": "walter"`, what Mitsuba 3 and pbrt-v3 use):
+/// Vd = 4 c_o c_i (1 + Λo + Λi), Pd = 4 c_o (1 + Λo). The mode is one per material, so its
+/// branch is the same for every lane.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BeckmannNdf(pub AlphaConsts);
+pub struct BeckmannNdf(pub AlphaConsts, pub LambdaMode);
 
 impl LaneNdf for BeckmannNdf {
     #[inline(always)]
@@ -355,8 +357,10 @@ impl LaneNdf for BeckmannNdf {
     #[inline(always)]
     fn vis_pdf_den<L: Lane>(&self, wo: V3<L>, wi: V3<L>) -> (L, L) {
         let s2 = |w: V3<L>| L::splat(self.0.ax2) * w.x * w.x + L::splat(self.0.ay2) * w.y * w.y;
-        let lo = beckmann_lambda(wo.z, s2(wo));
-        let li = beckmann_lambda(wi.z, s2(wi));
+        let (lo, li) = match self.1 {
+            LambdaMode::Exact => (beckmann_lambda(wo.z, s2(wo)), beckmann_lambda(wi.z, s2(wi))),
+            LambdaMode::Walter => (walter_lambda(wo.z, s2(wo)), walter_lambda(wi.z, s2(wi))),
+        };
         let one = L::splat(1.0);
         let four_co = L::splat(4.0) * wo.z;
         (four_co * wi.z * (one + lo + li), four_co * (one + lo))
@@ -439,8 +443,8 @@ pub enum NdfLanes {
 }
 
 impl Microfacet {
-    /// The lane form for a rough lobe that samples visible normals (GGX; Beckmann with the
-    /// exact Λ); the caller checks that the masking is Smith height-correlated.
+    /// The lane form for a rough lobe that samples visible normals (GGX; Beckmann with either
+    /// Λ); the caller checks that the masking is Smith height-correlated.
     pub fn lanes(&self) -> Option<NdfLanes> {
         if self.sampling != SamplingMode::Visible || self.effectively_smooth() {
             return None;
@@ -448,9 +452,7 @@ impl Microfacet {
         let a = AlphaConsts::new(self.alpha_x, self.alpha_y);
         match (self.kind, self.lambda_mode) {
             (DistributionKind::Ggx, _) => Some(NdfLanes::Ggx(GgxNdf(a))),
-            (DistributionKind::Beckmann, LambdaMode::Exact) => {
-                Some(NdfLanes::Beckmann(BeckmannNdf(a)))
-            }
+            (DistributionKind::Beckmann, mode) => Some(NdfLanes::Beckmann(BeckmannNdf(a, mode))),
             _ => None,
         }
     }
@@ -491,16 +493,18 @@ pub fn beckmann_lambda<L: Lane>(c: L, s2: L) -> L {
     L::select(live, l, zero)
 }
 
-/// Walter et al. 2007 eq. 27 as a Λ (pbrt-v3 `BeckmannDistribution::Lambda`).
-fn walter_lambda(c: f32, s2: f32) -> f32 {
-    if s2 == 0.0 {
-        return 0.0;
-    }
+/// Walter et al. 2007 eq. 27 as a Λ (pbrt-v3 `BeckmannDistribution::Lambda`) for |cos θ| = `c`
+/// and s2 = αx²ωx² + αy²ωy², a = c/√s2: Λ = (1 − 1.259a + 0.396a²)/(3.535a + 2.181a²) for
+/// a < 1.6, else 0 (also where s2 = 0, the normal); +∞ at a = 0 (the horizon). On lanes.
+#[inline(always)]
+pub fn walter_lambda<L: Lane>(c: L, s2: L) -> L {
+    let zero = L::splat(0.0);
     let a = c / s2.sqrt();
-    if a >= 1.6 {
-        return 0.0;
-    }
-    (1.0 - 1.259 * a + 0.396 * a * a) / (3.535 * a + 2.181 * a * a)
+    let live = s2.gt(zero) & a.lt(L::splat(1.6));
+    let a = L::select(live, a, L::splat(1.0));
+    let l = (L::splat(1.0) - L::splat(1.259) * a + L::splat(0.396) * a * a)
+        / (L::splat(3.535) * a + L::splat(2.181) * a * a);
+    L::select(live, l, zero)
 }
 
 /// Exact Smith Λ of the (isotropic) Blinn–Phong distribution with exponent `n`, for
