@@ -262,10 +262,9 @@ mod tests {
             assert_eq!(mask(a.gt(b))[i], x > y);
             assert_eq!(mask(a.ge(b))[i], x >= y);
             assert_eq!(mask(a.ne(b))[i], x != y);
-            assert_eq!(
-                mask(!(a.lt(b)) & a.ne(b) | a.ge(b))[i],
-                !(x < y) && x != y || x >= y
-            );
+            // the mask algebra: ¬(x < y) ∧ (x ≠ y) ∨ (x ≥ y), with the flags of f32
+            let (lt, ne, ge) = (x < y, x != y, x >= y);
+            assert_eq!(mask(!(a.lt(b)) & a.ne(b) | a.ge(b))[i], !lt && ne || ge);
         }
     }
 }
