@@ -1,11 +1,11 @@
 //! Structure-of-arrays batch evaluation and sampling (CPU only; no WGSL twin — a GPU batch is
 //! one invocation per element of the same dispatch).
 //!
-//! - [`eval_pdf_batch`] computes `Bxdf::eval_pdf` for every pair (wo[j], wi[j]). Models with a
+//! - [`eval_pdf_batch`] computes `Bxdf::eval_pdf` for every pair `(wo[j], wi[j])`. Models with a
 //!   lane kernel (Lambert; the rough GGX and Beckmann conductor, dielectric and plastic with
 //!   Smith correlated masking, visible-normal sampling, exact Fresnel where the model has a
-//!   choice and no energy compensation) run it [`WIDE_LANES`] (AVX-512) or [`LANES`] pairs at
-//!   a time: the kernel is the same generic function the scalar path calls with one `f32`
+//!   choice and no energy compensation) run it [`WIDE_LANES`] (AVX-512, on `zmm::Zmm`) or
+//!   [`LANES`] pairs at a time: the kernel is the same generic function the scalar path calls with one `f32`
 //!   lane, so there is one
 //!   definition of each formula, and since every lane operation is one correctly rounded IEEE
 //!   operation with nothing fused, the batch results are bit-identical to the scalar ones (the
@@ -65,7 +65,7 @@ pub struct Dirs<'a> {
 }
 
 impl<'a> Dirs<'a> {
-    /// Number of directions (the length of `x`; see [`Dirs::check`]).
+    /// Number of directions (the length of `x`; checked by `Dirs::check`).
     pub fn len(&self) -> usize {
         self.x.len()
     }
@@ -292,9 +292,11 @@ impl EvalPdfBuf {
 
 /// One multiversioned batch function per lane kernel (AVX-512, AVX2 + FMA, baseline): full
 /// groups of N lanes first (fixed-size loads and stores), then one padded group for the
-/// remainder. N is [`WIDE_LANES`] in the AVX-512 clone (one 512-bit register per value) and
-/// [`LANES`] in the others (one 256-bit register; 16 there would only double the register
-/// pressure), chosen at compile time per clone (`selected_target!`). The kernel expression is
+/// remainder. N is [`WIDE_LANES`] in the AVX-512 clone, where the kernel runs on
+/// `zmm::Zmm` (one 512-bit register per value, AVX-512F intrinsics: the SLP vectorizer did not
+/// rebuild 16-wide vectors from `F32s<16>`'s loops in the larger kernels), and [`LANES`] of
+/// `F32s` in the others (one 256-bit register; 16 there would only double the register
+/// pressure), chosen per clone (`selected_target!`). The kernel expression is
 /// written into the loop itself, not passed as a closure: a closure is a function of its own,
 /// compiled without the clone's target features (it ran SSE2 code under the AVX-512 clone),
 /// while the `#[inline(always)]` kernels inlined here are compiled for the clone's instruction
@@ -336,10 +338,10 @@ macro_rules! batch_fn {
     };
 }
 
-/// Lanes per value in the AVX-512 clone of the batch kernels (16 × f32 = one zmm register).
-/// Measured on a 2-core Zen 5 (full-width AVX-512), one thread: the GGX conductor 257 → 473–515
-/// Mevals/s against 8 lanes, the GGX dielectric 332 → 585–597, Beckmann +40 %
-/// (docs/PERFORMANCE.md).
+/// Lanes per value in the AVX-512 clone of the batch kernels (16 × f32 = one zmm register,
+/// `zmm::Zmm`). Measured on a 2-core Zen 5 (full-width AVX-512), one thread: 16 lanes against
+/// 8 took the GGX conductor 257 → 473–515 Mevals/s and the GGX dielectric 332 → 585–597;
+/// `Zmm` instead of `F32s<16>` the Beckmann conductor 193 → 299 (docs/PERFORMANCE.md).
 pub const WIDE_LANES: usize = 16;
 
 /// A scalar f as an RGB triple.

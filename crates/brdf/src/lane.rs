@@ -1,6 +1,7 @@
 //! The lane abstraction that lets one definition of a formula run on one value (`f32`) or on
-//! N values at once ([`F32s<N>`]: [`LANES`] by default, 16 in the batch path's AVX-512 clone).
-//! CPU only (no WGSL twin: the GPU is SIMT already).
+//! N values at once ([`F32s<N>`], [`LANES`] by default; the batch path's AVX-512 clone uses
+//! `zmm::Zmm`, 16 lanes in one register, with the same bit-for-bit semantics). CPU only (no WGSL
+//! twin: the GPU is SIMT already).
 //!
 //! [`F32s`] is a plain `[f32; N]` with element-wise operators, written so that LLVM turns
 //! each operation into one vector instruction once the caller is inlined into a kernel compiled
