@@ -25,6 +25,8 @@ use crate::lane::{F32s, LANES, V3};
 use crate::microfacet::{BeckmannNdf, GgxNdf};
 use crate::plastic::{PlasticLanes, RoughPlastic};
 #[cfg(target_arch = "x86_64")]
+use crate::ymm::Ymm;
+#[cfg(target_arch = "x86_64")]
 use crate::zmm::Zmm;
 use glam::{Vec2, Vec3};
 use multiversion::multiversion;
@@ -294,8 +296,9 @@ impl EvalPdfBuf {
 /// groups of N lanes first (fixed-size loads and stores), then one padded group for the
 /// remainder. N is [`WIDE_LANES`] in the AVX-512 clone, where the kernel runs on
 /// `zmm::Zmm` (one 512-bit register per value, AVX-512F intrinsics: the SLP vectorizer did not
-/// rebuild 16-wide vectors from `F32s<16>`'s loops in the larger kernels), and [`LANES`] of
-/// `F32s` in the others (one 256-bit register; 16 there would only double the register
+/// rebuild 16-wide vectors from `F32s<16>`'s loops in the larger kernels), and [`LANES`] in
+/// the others: `ymm::Ymm` in the AVX2 clone (its table look-ups are permutes, 1.4× on the
+/// plastic), `F32s` in the baseline one (16 lanes there would only double the register
 /// pressure), chosen per clone (`selected_target!`). The kernel expression is
 /// written into the loop itself, not passed as a closure: a closure is a function of its own,
 /// compiled without the clone's target features (it ran SSE2 code under the AVX-512 clone),
@@ -332,6 +335,10 @@ macro_rules! batch_fn {
             #[cfg(target_arch = "x86_64")]
             if multiversion::target::selected_target!().supports_feature_str("avx512f") {
                 return lanes_loop!(WIDE_LANES, Zmm::from_lanes, Zmm::to_lanes);
+            }
+            #[cfg(target_arch = "x86_64")]
+            if multiversion::target::selected_target!().supports_feature_str("avx2") {
+                return lanes_loop!(LANES, Ymm::from_lanes, Ymm::to_lanes);
             }
             lanes_loop!(LANES, std::convert::identity, std::convert::identity)
         }

@@ -42,6 +42,8 @@ pub mod sampling;
 pub mod simplify;
 pub mod special;
 #[cfg(target_arch = "x86_64")]
+mod ymm;
+#[cfg(target_arch = "x86_64")]
 mod zmm;
 
 pub use bsdf::{Bsdf, Bxdf, FLAG_DELTA, FLAG_REFLECTION, FLAG_TRANSMISSION, Sample};
