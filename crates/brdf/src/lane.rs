@@ -123,14 +123,15 @@ const TWO23: f32 = 8_388_608.0;
 /// `t[i]` for an integer-valued `i`, clamped to [0, N − 1] (NaN maps to 0, see [`Lane::clamp`]).
 #[inline(always)]
 fn lookup_one<const N: usize>(i: f32, t: &[f32; N]) -> f32 {
-    let c = if i > 0.0 { i } else { 0.0 };
-    let c = if c < (N - 1) as f32 {
-        c
-    } else {
-        (N - 1) as f32
-    };
-    let k = ((c + TWO23).to_bits() & 0x007f_ffff) as usize;
+    let k = (lookup_sum::<f32, N>(i).to_bits() & 0x007f_ffff) as usize;
     t[k.min(N - 1)]
+}
+
+/// c + 2²³ for c = `i` clamped to [0, N − 1] (NaN → 0): an exact sum whose low 23 bits are the
+/// index c (the f32 spacing in [2²³, 2²⁴) is 1). Shared by every lane type's `lookup`.
+#[inline(always)]
+pub(crate) fn lookup_sum<L: Lane, const N: usize>(i: L) -> L {
+    i.max(L::splat(0.0)).min(L::splat((N - 1) as f32)) + L::splat(TWO23)
 }
 
 /// ⌊x⌋ for 0 ≤ x < 2²³, exact: x + 2²³ − 2²³ rounds x to the nearest integer r (the spacing
@@ -149,9 +150,14 @@ pub fn floor_nonneg<L: Lane>(x: L) -> L {
 /// conversion, which does not vectorize with Rust's saturating `as`.
 #[inline(always)]
 fn pow2i_one(n: f32) -> f32 {
-    let c = if n > -126.0 { n } else { -126.0 };
-    let c = if c < 127.0 { c } else { 127.0 };
-    f32::from_bits((c + 12_583_039.0).to_bits() << 23)
+    f32::from_bits(pow2i_sum(n).to_bits() << 23)
+}
+
+/// 1.5·2²³ + c + 127 for c = `n` clamped to [−126, 127] (NaN → −126): the exact sum whose bits,
+/// shifted left by 23, are 2ᶜ ([`pow2i_one`]). Shared by every lane type's `pow2i`.
+#[inline(always)]
+pub(crate) fn pow2i_sum<L: Lane>(n: L) -> L {
+    n.max(L::splat(-126.0)).min(L::splat(127.0)) + L::splat(12_583_039.0)
 }
 
 /// `N` f32 values (structure of arrays); `N` = [`LANES`] unless a kernel picks its own width
@@ -340,9 +346,100 @@ impl V3<f32> {
     }
 }
 
+/// A test of every [`Lane`] operation of a lane type against `f32`'s, bit for bit, shared by
+/// the lane types' unit tests.
+#[cfg(test)]
+pub(crate) mod check {
+    use super::Lane;
+
+    /// ±0, NaN, ±∞, a subnormal, and the clamping edges of `pow2i` and `lookup`.
+    pub(crate) const VALUES: [f32; 16] = [
+        0.0,
+        -0.0,
+        1.0,
+        -2.5,
+        f32::NAN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        1e-40,
+        3.999_999_8,
+        -130.0,
+        130.0,
+        7.0,
+        0.5,
+        126.6,
+        -1.0e30,
+        25.0,
+    ];
+
+    /// [`VALUES`] from `start` (cyclically), `K` of them.
+    pub(crate) fn values<const K: usize>(start: usize) -> [f32; K] {
+        std::array::from_fn(|i| VALUES[(start + i) % VALUES.len()])
+    }
+
+    /// Every operation on the lanes `x`, `y` (loaded by `load`, read back by `store`, masks
+    /// read by `flags`) equals the `f32` operation on each lane, bit for bit; `lookup` on a
+    /// 30-entry table (the permute path of the SIMD types) and a 40-entry one (the gather).
+    pub(crate) fn every_op<L: Lane, const K: usize>(
+        x: [f32; K],
+        y: [f32; K],
+        load: impl Fn([f32; K]) -> L,
+        store: impl Fn(L) -> [f32; K],
+        flags: impl Fn(L::Mask) -> [bool; K],
+    ) {
+        let (a, b) = (load(x), load(y));
+        let t30: [f32; 30] = std::array::from_fn(|i| i as f32 * 0.25 + 1.0);
+        let t40: [f32; 40] = std::array::from_fn(|i| i as f32 * 0.5 - 3.0);
+        let bits = |v: L| store(v).map(f32::to_bits);
+        for i in 0..K {
+            let (xi, yi) = (x[i], y[i]);
+            let same = |got: L, want: f32, op: &str| {
+                assert_eq!(bits(got)[i], want.to_bits(), "{op}({xi}, {yi})");
+            };
+            same(a + b, xi + yi, "add");
+            same(a - b, xi - yi, "sub");
+            same(a * b, xi * yi, "mul");
+            same(a / b, xi / yi, "div");
+            same(-a, -xi, "neg");
+            same(a.sqrt(), xi.sqrt(), "sqrt");
+            same(a.abs(), Lane::abs(xi), "abs");
+            same(a.min(b), Lane::min(xi, yi), "min");
+            same(a.max(b), Lane::max(xi, yi), "max");
+            same(a.pow2i(), Lane::pow2i(xi), "pow2i");
+            same(a.lookup(&t30), Lane::lookup(xi, &t30), "lookup");
+            same(a.lookup(&t40), Lane::lookup(xi, &t40), "lookup (40)");
+            same(
+                L::select(a.lt(b), a, b),
+                f32::select(xi < yi, xi, yi),
+                "select",
+            );
+            assert_eq!(flags(a.lt(b))[i], xi < yi);
+            assert_eq!(flags(a.le(b))[i], xi <= yi);
+            assert_eq!(flags(a.gt(b))[i], xi > yi);
+            assert_eq!(flags(a.ge(b))[i], xi >= yi);
+            assert_eq!(flags(a.ne(b))[i], xi != yi);
+            let (lt, ne, ge) = (xi < yi, xi != yi, xi >= yi);
+            assert_eq!(flags(!(a.lt(b)) & a.ne(b) | a.ge(b))[i], !lt && ne || ge);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_operation_of_f32s_matches_f32() {
+        for start in [0, 8] {
+            check::every_op(
+                check::values::<8>(start),
+                check::values::<8>(start + 5),
+                F32s,
+                |v| v.0,
+                |m: Mask32<8>| m.0.map(|b| b == u32::MAX),
+            );
+        }
+    }
 
     #[test]
     fn select_and_compare_agree_with_scalar() {

@@ -16,7 +16,7 @@
     reason = "AVX2 intrinsics: sound only inside the AVX2 clone, see the module doc"
 )]
 
-use crate::lane::{F32s, Lane};
+use crate::lane::{F32s, Lane, lookup_sum, pow2i_sum};
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -151,9 +151,7 @@ impl Lane for Ymm {
     cmp!(ne, _CMP_NEQ_UQ);
     #[inline(always)]
     fn pow2i(self) -> Self {
-        // The steps of `lane::pow2i_one` (see `Zmm::pow2i`).
-        let c = self.max(Self::splat(-126.0)).min(Self::splat(127.0));
-        let s = c + Self::splat(12_583_039.0);
+        let s = pow2i_sum(self);
         // SAFETY: as above.
         Ymm(unsafe { _mm256_castsi256_ps(_mm256_slli_epi32::<23>(_mm256_castps_si256(s.0))) })
     }
@@ -166,9 +164,7 @@ impl Lane for Ymm {
     #[inline(always)]
     fn lookup<const N: usize>(self, t: &[f32; N]) -> Self {
         const { assert!(N > 0 && N < i32::MAX as usize) };
-        // The steps of `lane::lookup_one` (see `Zmm::lookup`).
-        let c = self.max(Self::splat(0.0)).min(Self::splat((N - 1) as f32));
-        let s = c + Self::splat(8_388_608.0);
+        let s = lookup_sum::<Self, N>(self);
         // SAFETY: AVX2 is present (module doc).
         let k = unsafe {
             let k = _mm256_and_si256(_mm256_castps_si256(s.0), _mm256_set1_epi32(0x007f_ffff));
@@ -204,71 +200,23 @@ impl Lane for Ymm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lane::check;
 
-    /// Every operation against the f32 one, bit for bit (the values of `zmm`'s test: ±0, NaN,
-    /// ±∞, subnormals, the clamp edges of `pow2i` and `lookup`, both look-up paths).
+    /// Every operation against the f32 one, bit for bit (`lane::check`; skipped without AVX2).
     #[test]
     fn every_operation_matches_f32_bit_for_bit() {
         if !(std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")) {
             eprintln!("skipped: no AVX2 on this CPU");
             return;
         }
-        let v: [f32; 16] = [
-            0.0,
-            -0.0,
-            1.0,
-            -2.5,
-            f32::NAN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            1e-40,
-            3.999_999_8,
-            -130.0,
-            130.0,
-            7.0,
-            0.5,
-            126.6,
-            -1.0e30,
-            25.0,
-        ];
-        let t: [f32; 30] = std::array::from_fn(|i| i as f32 * 0.25 + 1.0);
-        let t40: [f32; 40] = std::array::from_fn(|i| i as f32 * 0.5 - 3.0);
-        for half in 0..2 {
-            let x8: [f32; 8] = std::array::from_fn(|i| v[8 * half + i]);
-            let y8: [f32; 8] = std::array::from_fn(|i| v[(8 * half + i + 5) % 16]);
-            let (a, b) = (Ymm::from_lanes(F32s(x8)), Ymm::from_lanes(F32s(y8)));
-            let bits = |x: Ymm| x.to_lanes().0.map(f32::to_bits);
-            let mask = |m: Mask8| Ymm(m.0).to_lanes().0.map(|f| f.to_bits() == u32::MAX);
-            for i in 0..8 {
-                let (x, y) = (x8[i], y8[i]);
-                let same = |got: Ymm, want: f32, op: &str| {
-                    assert_eq!(bits(got)[i], want.to_bits(), "{op}({x}, {y})");
-                };
-                same(a + b, x + y, "add");
-                same(a - b, x - y, "sub");
-                same(a * b, x * y, "mul");
-                same(a / b, x / y, "div");
-                same(-a, -x, "neg");
-                same(a.sqrt(), x.sqrt(), "sqrt");
-                same(a.abs(), Lane::abs(x), "abs");
-                same(a.min(b), Lane::min(x, y), "min");
-                same(a.max(b), Lane::max(x, y), "max");
-                same(a.pow2i(), Lane::pow2i(x), "pow2i");
-                same(a.lookup(&t), Lane::lookup(x, &t), "lookup");
-                same(a.lookup(&t40), Lane::lookup(x, &t40), "lookup (gather)");
-                same(
-                    Ymm::select(a.lt(b), a, b),
-                    f32::select(x < y, x, y),
-                    "select",
-                );
-                assert_eq!(mask(a.lt(b))[i], x < y);
-                assert_eq!(mask(a.le(b))[i], x <= y);
-                assert_eq!(mask(a.gt(b))[i], x > y);
-                assert_eq!(mask(a.ge(b))[i], x >= y);
-                assert_eq!(mask(a.ne(b))[i], x != y);
-                let (lt, ne, ge) = (x < y, x != y, x >= y);
-                assert_eq!(mask(!(a.lt(b)) & a.ne(b) | a.ge(b))[i], !lt && ne || ge);
-            }
+        for start in [0, 8] {
+            check::every_op(
+                check::values::<8>(start),
+                check::values::<8>(start + 5),
+                |a| Ymm::from_lanes(F32s(a)),
+                |y| y.to_lanes().0,
+                |m: Mask8| Ymm(m.0).to_lanes().0.map(|f| f.to_bits() == u32::MAX),
+            );
         }
     }
 }

@@ -23,7 +23,7 @@
     reason = "AVX-512 intrinsics: sound only inside the AVX-512 clone, see the module doc"
 )]
 
-use crate::lane::{F32s, Lane};
+use crate::lane::{F32s, Lane, lookup_sum, pow2i_sum};
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -152,10 +152,7 @@ impl Lane for Zmm {
     cmp!(ne, _CMP_NEQ_UQ);
     #[inline(always)]
     fn pow2i(self) -> Self {
-        // The steps of `lane::pow2i_one`: clamp (NaN → −126), the exact sum 1.5·2²³ + n + 127,
-        // its low bits shifted into the exponent field.
-        let c = self.max(Self::splat(-126.0)).min(Self::splat(127.0));
-        let s = c + Self::splat(12_583_039.0);
+        let s = pow2i_sum(self);
         // SAFETY: as above.
         Zmm(unsafe { _mm512_castsi512_ps(_mm512_slli_epi32::<23>(_mm512_castps_si512(s.0))) })
     }
@@ -167,10 +164,7 @@ impl Lane for Zmm {
     #[inline(always)]
     fn lookup<const N: usize>(self, t: &[f32; N]) -> Self {
         const { assert!(N > 0 && N < i32::MAX as usize) };
-        // The steps of `lane::lookup_one` (clamp, NaN → 0, index from the mantissa of
-        // c + 2²³); the integer clamp keeps every index inside `t`.
-        let c = self.max(Self::splat(0.0)).min(Self::splat((N - 1) as f32));
-        let s = c + Self::splat(8_388_608.0);
+        let s = lookup_sum::<Self, N>(self);
         // SAFETY: AVX-512F is present (module doc).
         let k = unsafe {
             let k = _mm512_and_si512(_mm512_castps_si512(s.0), _mm512_set1_epi32(0x007f_ffff));
@@ -200,9 +194,10 @@ impl Lane for Zmm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lane::check;
 
-    /// Every operation against the f32 one, bit for bit, on values that include ±0, NaN, ±∞,
-    /// subnormals and the clamping edges of `pow2i` and `lookup` (skipped without AVX-512).
+    /// Every operation against the f32 one, bit for bit (`lane::check`; skipped without
+    /// AVX-512).
     #[test]
     fn every_operation_matches_f32_bit_for_bit() {
         if !(std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512vl"))
@@ -210,61 +205,12 @@ mod tests {
             eprintln!("skipped: no AVX-512 on this CPU");
             return;
         }
-        let v: [f32; 16] = [
-            0.0,
-            -0.0,
-            1.0,
-            -2.5,
-            f32::NAN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            1e-40,
-            3.999_999_8,
-            -130.0,
-            130.0,
-            7.0,
-            0.5,
-            126.6,
-            -1.0e30,
-            2.0,
-        ];
-        let mut w = v;
-        w.rotate_left(5);
-        let (a, b) = (Zmm::from_lanes(F32s(v)), Zmm::from_lanes(F32s(w)));
-        let t: [f32; 5] = [10.0, 11.0, 12.0, 13.0, 14.0];
-        let t40: [f32; 40] = std::array::from_fn(|i| i as f32 * 0.5 - 3.0);
-        let bits = |x: Zmm| x.to_lanes().0.map(f32::to_bits);
-        let mask = |m: Mask16| std::array::from_fn::<bool, 16, _>(|i| m.0 >> i & 1 == 1);
-        for i in 0..16 {
-            let (x, y) = (v[i], w[i]);
-            let same = |got: Zmm, want: f32, op: &str| {
-                assert_eq!(bits(got)[i], want.to_bits(), "{op}({x}, {y})");
-            };
-            same(a + b, x + y, "add");
-            same(a - b, x - y, "sub");
-            same(a * b, x * y, "mul");
-            same(a / b, x / y, "div");
-            same(-a, -x, "neg");
-            same(a.sqrt(), x.sqrt(), "sqrt");
-            same(a.abs(), Lane::abs(x), "abs");
-            same(a.min(b), Lane::min(x, y), "min");
-            same(a.max(b), Lane::max(x, y), "max");
-            same(a.pow2i(), Lane::pow2i(x), "pow2i");
-            same(a.lookup(&t), Lane::lookup(x, &t), "lookup");
-            same(a.lookup(&t40), Lane::lookup(x, &t40), "lookup (gather)");
-            same(
-                Zmm::select(a.lt(b), a, b),
-                f32::select(x < y, x, y),
-                "select",
-            );
-            assert_eq!(mask(a.lt(b))[i], x < y);
-            assert_eq!(mask(a.le(b))[i], x <= y);
-            assert_eq!(mask(a.gt(b))[i], x > y);
-            assert_eq!(mask(a.ge(b))[i], x >= y);
-            assert_eq!(mask(a.ne(b))[i], x != y);
-            // the mask algebra: ¬(x < y) ∧ (x ≠ y) ∨ (x ≥ y), with the flags of f32
-            let (lt, ne, ge) = (x < y, x != y, x >= y);
-            assert_eq!(mask(!(a.lt(b)) & a.ne(b) | a.ge(b))[i], !lt && ne || ge);
-        }
+        check::every_op(
+            check::values::<16>(0),
+            check::values::<16>(5),
+            |a| Zmm::from_lanes(F32s(a)),
+            |z| z.to_lanes().0,
+            |m: Mask16| std::array::from_fn(|i| m.0 >> i & 1 == 1),
+        );
     }
 }
