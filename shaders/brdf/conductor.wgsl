@@ -60,22 +60,23 @@ fn conductor_ms_prob(b: Conductor, mu_o: f32) -> f32 {
     return 0.0;
 }
 
-// F at cosine c in the fused kernel's form (Rust `FresnelConsts::eval`): the exact F in real
-// arithmetic (fresnel_conductor_real), Schlick, or 1.
-fn conductor_fresnel_fused(cf: ConductorFresnel, c: f32) -> vec3<f32> {
+// F at the squared cosine c2 = max(cos θ, 0)² in the fused kernel's form (Rust
+// `FresnelConsts::eval_cos2`): the exact F in real arithmetic from c²
+// (fresnel_conductor_real_c2), Schlick (from √c2), or 1.
+fn conductor_fresnel_fused(cf: ConductorFresnel, c2: f32) -> vec3<f32> {
     switch cf.mode {
         case FRESNEL_EXACT: {
             let r = conductor_fresnel_consts(cf.eta.x, cf.k.x);
             let g = conductor_fresnel_consts(cf.eta.y, cf.k.y);
             let b = conductor_fresnel_consts(cf.eta.z, cf.k.z);
             return vec3<f32>(
-                fresnel_conductor_real(c, r.x, r.y),
-                fresnel_conductor_real(c, g.x, g.y),
-                fresnel_conductor_real(c, b.x, b.y),
+                fresnel_conductor_real_c2(c2, r.x, r.y),
+                fresnel_conductor_real_c2(c2, g.x, g.y),
+                fresnel_conductor_real_c2(c2, b.x, b.y),
             );
         }
         case FRESNEL_SCHLICK: {
-            let m = clamp(1.0 - abs(c), 0.0, 1.0);
+            let m = clamp(1.0 - sqrt(clamp(c2, 0.0, 1.0)), 0.0, 1.0);
             let m2 = m * m;
             let w = m2 * m2 * m;
             return cf.f0 + (vec3<f32>(1.0) - cf.f0) * w;
@@ -100,7 +101,7 @@ fn conductor_spec_eval_pdf(b: Conductor, wo: vec3<f32>, wi: vec3<f32>) -> vec4<f
         if !r.valid {
             return vec4<f32>(0.0);
         }
-        return vec4<f32>(conductor_fresnel_fused(b.fresnel, r.cos_om) * r.dv, r.pdf);
+        return vec4<f32>(conductor_fresnel_fused(b.fresnel, reflection_cos2_front(r)) * r.dv, r.pdf);
     }
     let r = reflection_dg(b.mf, b.masking, wo, wi);
     if !r.valid {

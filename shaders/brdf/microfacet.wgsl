@@ -96,7 +96,7 @@ fn microfacet_has_fused(mf: Microfacet) -> bool {
     if mf.sampling != SAMPLING_VISIBLE || microfacet_effectively_smooth(mf) {
         return false;
     }
-    return mf.kind == DIST_GGX || (mf.kind == DIST_BECKMANN && mf.lambda_mode == LAMBDA_EXACT);
+    return mf.kind == DIST_GGX || mf.kind == DIST_BECKMANN;
 }
 
 // D(h/|h|) from h and |h|² for a distribution with the fused form (Rust `LaneNdf::d`).
@@ -113,7 +113,7 @@ fn microfacet_d_h(mf: Microfacet, h: vec3<f32>, len2: f32) -> f32 {
 // (Vd, Pd) with 1/Vd = G2(wo, wi)/(4 c_o c_i) and 1/Pd = G1(wo)/(4 c_o), for wo, wi with
 // z = c_o, c_i ≥ 0 (Rust `LaneNdf::vis_pdf_den`; Heitz 2014 eqs. 98–99): GGX
 // Vd = 2(ℓo c_i + ℓi c_o), Pd = 2(c_o + ℓo); Beckmann Vd = 4 c_o c_i (1 + Λo + Λi),
-// Pd = 4 c_o (1 + Λo).
+// Pd = 4 c_o (1 + Λo), Λ exact or Walter's by the material's mode.
 fn microfacet_vis_pdf_den(mf: Microfacet, wo: vec3<f32>, wi: vec3<f32>) -> vec2<f32> {
     let ax2 = mf.alpha_x * mf.alpha_x;
     let ay2 = mf.alpha_y * mf.alpha_y;
@@ -122,8 +122,14 @@ fn microfacet_vis_pdf_den(mf: Microfacet, wo: vec3<f32>, wi: vec3<f32>) -> vec2<
         let li = ggx_lambda_len(ax2, ay2, wi);
         return vec2<f32>(2.0 * (lo * wi.z + li * wo.z), 2.0 * (wo.z + lo));
     }
-    let lo = beckmann_lambda(wo.z, ax2 * wo.x * wo.x + ay2 * wo.y * wo.y);
-    let li = beckmann_lambda(wi.z, ax2 * wi.x * wi.x + ay2 * wi.y * wi.y);
+    let so = ax2 * wo.x * wo.x + ay2 * wo.y * wo.y;
+    let si = ax2 * wi.x * wi.x + ay2 * wi.y * wi.y;
+    var lo = beckmann_lambda(wo.z, so);
+    var li = beckmann_lambda(wi.z, si);
+    if mf.lambda_mode == LAMBDA_WALTER {
+        lo = walter_lambda(wo.z, so);
+        li = walter_lambda(wi.z, si);
+    }
     let four_co = 4.0 * wo.z;
     return vec2<f32>(four_co * wi.z * (1.0 + lo + li), four_co * (1.0 + lo));
 }
@@ -136,8 +142,20 @@ struct ReflectionFused {
     dv: f32,
     // D/Pd = D G1(wo)/(4 c_o), already 0 unless valid and wo·h > 0.
     pdf: f32,
-    // wo·m, m = h/|h|: the Fresnel cosine.
-    cos_om: f32,
+    // wo·h and |h|², from which the Fresnel cosine wo·m = wo·h/|h| (reflection_cos) or its
+    // square (reflection_cos2_front) is taken (Rust `HalfCos`).
+    oh: f32,
+    len2: f32,
+}
+
+// wo·m = wo·h/|h| (Rust `HalfCos::cos`).
+fn reflection_cos(r: ReflectionFused) -> f32 {
+    return r.oh / sqrt(r.len2);
+}
+
+// max(wo·m, 0)² = (wo·h)²/|h|² where wo·h > 0, else 0 (Rust `HalfCos::cos2_front`).
+fn reflection_cos2_front(r: ReflectionFused) -> f32 {
+    return select(0.0, r.oh * r.oh / r.len2, r.oh > 0.0);
 }
 
 // For a pair mirrored to the upper hemisphere, h = wo + wi unnormalised (Walter et al. 2007
@@ -151,15 +169,15 @@ fn reflection_fused(mf: Microfacet, wo: vec3<f32>, wi: vec3<f32>) -> ReflectionF
     // One side by the signs; |h|² a normal f32 and Vd > 0 (both fail only when both cosines
     // are below ~1e-19: then f = pdf = 0, not 0/0). Twin of Rust reflection_lanes.
     if !same_side(wo.z, wi.z) || len2 < F32_MIN_POSITIVE {
-        return ReflectionFused(false, 0.0, 0.0, 0.0);
+        return ReflectionFused(false, 0.0, 0.0, 0.0, 1.0);
     }
     let d = microfacet_d_h(mf, h, len2);
     let den = microfacet_vis_pdf_den(mf, vec3<f32>(wo.x, wo.y, co), vec3<f32>(wi.x, wi.y, ci));
     if !(den.x > 0.0) {
-        return ReflectionFused(false, 0.0, 0.0, 0.0);
+        return ReflectionFused(false, 0.0, 0.0, 0.0, 1.0);
     }
     let pdf = select(0.0, d / den.y, oh > 0.0);
-    return ReflectionFused(true, d / den.x, pdf, oh / sqrt(len2));
+    return ReflectionFused(true, d / den.x, pdf, oh, len2);
 }
 
 // The normal distribution D(m), even in mz.

@@ -158,7 +158,7 @@ fn plastic_eval_pdf_upper(b: Plastic, wo: vec3<f32>, wi: vec3<f32>) -> vec4<f32>
     if !r.valid {
         return vec4<f32>(0.0);
     }
-    let spec = fresnel_dielectric(r.cos_om, b.eta) * r.dv;
+    let spec = fresnel_dielectric(reflection_cos(r), b.eta) * r.dv;
     let eo = energy_curve_eval(b.curve, wo.z);
     let f = vec3<f32>(spec) + plastic_diffuse_at(b, eo, energy_curve_eval(b.curve, wi.z));
     let ps = plastic_spec_prob_at(b, eo);
