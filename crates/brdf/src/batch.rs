@@ -5,8 +5,8 @@
 //!   lane kernel (Lambert; the rough GGX and Beckmann conductor, dielectric and plastic with
 //!   Smith correlated masking, visible-normal sampling, exact Fresnel where the model has a
 //!   choice and no energy compensation) run it [`WIDE_LANES`] (AVX-512, on `zmm::Zmm`) or
-//!   [`LANES`] pairs at a time: the kernel is the same generic function the scalar path calls with one `f32`
-//!   lane, so there is one
+//!   [`LANES`] (AVX2 on `ymm::Ymm`, baseline on `F32s`) pairs at a time: the kernel is the
+//!   same generic function the scalar path calls with one `f32` lane, so there is one
 //!   definition of each formula, and since every lane operation is one correctly rounded IEEE
 //!   operation with nothing fused, the batch results are bit-identical to the scalar ones (the
 //!   tests assert 0 ulp). The loop is compiled several times (`multiversion`): AVX-512
@@ -309,7 +309,8 @@ macro_rules! batch_fn {
         #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
         fn $name($kk: &$k, wo: Dirs, wi: Dirs, out: &mut EvalPdfOut) {
             // `$n` lanes per step; `$to` turns the loaded `F32s<$n>` into the kernel's lane
-            // type and `$from` back (the identity for `F32s`, `Zmm` in the AVX-512 clone).
+            // type and `$from` back (`Zmm` in the AVX-512 clone, `Ymm` in the AVX2 one, the
+            // identity for `F32s` in the baseline one).
             macro_rules! lanes_loop {
                 ($n:expr, $to:expr, $from:expr) => {{
                     const N: usize = $n;

@@ -1,6 +1,7 @@
 //! The lane abstraction that lets one definition of a formula run on one value (`f32`) or on
-//! N values at once ([`F32s<N>`], [`LANES`] by default; the batch path's AVX-512 clone uses
-//! `zmm::Zmm`, 16 lanes in one register, with the same bit-for-bit semantics). CPU only (no WGSL
+//! N values at once ([`F32s<N>`], [`LANES`] by default; the batch path's AVX-512 and AVX2
+//! clones use `zmm::Zmm` and `ymm::Ymm`, one register of intrinsics, with the same bit-for-bit
+//! semantics). CPU only (no WGSL
 //! twin: the GPU is SIMT already).
 //!
 //! [`F32s`] is a plain `[f32; N]` with element-wise operators, written so that LLVM turns

@@ -39,6 +39,8 @@ pub mod plastic;
 pub mod reflection;
 pub mod sample;
 pub mod sampling;
+#[cfg(target_arch = "x86_64")]
+mod simd_ops;
 pub mod simplify;
 pub mod special;
 #[cfg(target_arch = "x86_64")]

@@ -17,6 +17,7 @@
 )]
 
 use crate::lane::{F32s, Lane, lookup_sum, pow2i_sum};
+use crate::simd_ops::{simd_binops, simd_lane_common};
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -44,25 +45,13 @@ impl Ymm {
     }
 }
 
-/// One intrinsic per binary operator of `$t` (a `Ymm` or a `Mask8`).
-macro_rules! binop {
-    ($t:ident, $tr:ident, $f:ident, $intr:ident) => {
-        impl $tr for $t {
-            type Output = $t;
-            #[inline(always)]
-            fn $f(self, o: $t) -> $t {
-                // SAFETY: AVX2 is present (module doc).
-                $t(unsafe { $intr(self.0, o.0) })
-            }
-        }
-    };
-}
-binop!(Ymm, Add, add, _mm256_add_ps);
-binop!(Ymm, Sub, sub, _mm256_sub_ps);
-binop!(Ymm, Mul, mul, _mm256_mul_ps);
-binop!(Ymm, Div, div, _mm256_div_ps);
-binop!(Mask8, BitAnd, bitand, _mm256_and_ps);
-binop!(Mask8, BitOr, bitor, _mm256_or_ps);
+simd_binops!(Ymm:
+    (Add, add, _mm256_add_ps),
+    (Sub, sub, _mm256_sub_ps),
+    (Mul, mul, _mm256_mul_ps),
+    (Div, div, _mm256_div_ps),
+);
+simd_binops!(Mask8: (BitAnd, bitand, _mm256_and_ps), (BitOr, bitor, _mm256_or_ps));
 
 /// All 32 bits of every lane set.
 #[inline(always)]
@@ -89,17 +78,6 @@ impl Not for Mask8 {
     }
 }
 
-/// A compare into an all-ones/all-zeros lane mask.
-macro_rules! cmp {
-    ($f:ident, $pred:ident) => {
-        #[inline(always)]
-        fn $f(self, o: Self) -> Mask8 {
-            // SAFETY: AVX2 is present (module doc).
-            Mask8(unsafe { _mm256_cmp_ps::<$pred>(self.0, o.0) })
-        }
-    };
-}
-
 /// A table of `N` ≤ 32 entries as four registers (zero-padded).
 #[inline(always)]
 fn table32<const N: usize>(t: &[f32; N]) -> [__m256; 4] {
@@ -119,36 +97,20 @@ fn table32<const N: usize>(t: &[f32; N]) -> [__m256; 4] {
 
 impl Lane for Ymm {
     type Mask = Mask8;
-    #[inline(always)]
-    fn splat(x: f32) -> Self {
-        // SAFETY: AVX2 is present (module doc).
-        Ymm(unsafe { _mm256_set1_ps(x) })
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        // SAFETY: as above.
-        Ymm(unsafe { _mm256_sqrt_ps(self.0) })
-    }
+    simd_lane_common!(
+        Ymm,
+        Mask8,
+        _mm256_set1_ps,
+        _mm256_sqrt_ps,
+        _mm256_min_ps,
+        _mm256_max_ps,
+        _mm256_cmp_ps
+    );
     #[inline(always)]
     fn abs(self) -> Self {
-        // The sign bit cleared, as f32::abs. SAFETY: as above.
+        // SAFETY: AVX2 is present (module doc); the sign bit cleared, as f32::abs.
         Ymm(unsafe { _mm256_andnot_ps(_mm256_set1_ps(-0.0), self.0) })
     }
-    #[inline(always)]
-    fn min(self, o: Self) -> Self {
-        // vminps(a, b) = if a < b { a } else { b } per lane. SAFETY: as above.
-        Ymm(unsafe { _mm256_min_ps(self.0, o.0) })
-    }
-    #[inline(always)]
-    fn max(self, o: Self) -> Self {
-        // vmaxps(a, b) = if a > b { a } else { b } per lane. SAFETY: as above.
-        Ymm(unsafe { _mm256_max_ps(self.0, o.0) })
-    }
-    cmp!(lt, _CMP_LT_OQ);
-    cmp!(le, _CMP_LE_OQ);
-    cmp!(gt, _CMP_GT_OQ);
-    cmp!(ge, _CMP_GE_OQ);
-    cmp!(ne, _CMP_NEQ_UQ);
     #[inline(always)]
     fn pow2i(self) -> Self {
         let s = pow2i_sum(self);

@@ -24,6 +24,7 @@
 )]
 
 use crate::lane::{F32s, Lane, lookup_sum, pow2i_sum};
+use crate::simd_ops::{simd_binops, simd_lane_common};
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -51,23 +52,12 @@ impl Zmm {
     }
 }
 
-/// One AVX-512 intrinsic per operator.
-macro_rules! binop {
-    ($tr:ident, $f:ident, $intr:ident) => {
-        impl $tr for Zmm {
-            type Output = Zmm;
-            #[inline(always)]
-            fn $f(self, o: Zmm) -> Zmm {
-                // SAFETY: AVX-512F is present (module doc).
-                Zmm(unsafe { $intr(self.0, o.0) })
-            }
-        }
-    };
-}
-binop!(Add, add, _mm512_add_ps);
-binop!(Sub, sub, _mm512_sub_ps);
-binop!(Mul, mul, _mm512_mul_ps);
-binop!(Div, div, _mm512_div_ps);
+simd_binops!(Zmm:
+    (Add, add, _mm512_add_ps),
+    (Sub, sub, _mm512_sub_ps),
+    (Mul, mul, _mm512_mul_ps),
+    (Div, div, _mm512_div_ps),
+);
 
 impl Neg for Zmm {
     type Output = Zmm;
@@ -107,49 +97,22 @@ impl Not for Mask16 {
     }
 }
 
-/// An ordered (or, for `_CMP_NEQ_UQ`, unordered) compare into a mask.
-macro_rules! cmp {
-    ($f:ident, $pred:ident) => {
-        #[inline(always)]
-        fn $f(self, o: Self) -> Mask16 {
-            // SAFETY: AVX-512F is present (module doc).
-            Mask16(unsafe { _mm512_cmp_ps_mask::<$pred>(self.0, o.0) })
-        }
-    };
-}
-
 impl Lane for Zmm {
     type Mask = Mask16;
-    #[inline(always)]
-    fn splat(x: f32) -> Self {
-        // SAFETY: AVX-512F is present (module doc).
-        Zmm(unsafe { _mm512_set1_ps(x) })
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        // SAFETY: as above.
-        Zmm(unsafe { _mm512_sqrt_ps(self.0) })
-    }
+    simd_lane_common!(
+        Zmm,
+        Mask16,
+        _mm512_set1_ps,
+        _mm512_sqrt_ps,
+        _mm512_min_ps,
+        _mm512_max_ps,
+        _mm512_cmp_ps_mask
+    );
     #[inline(always)]
     fn abs(self) -> Self {
-        // SAFETY: as above (the sign bit cleared, as f32::abs).
+        // SAFETY: AVX-512F is present (module doc); the sign bit cleared, as f32::abs.
         Zmm(unsafe { _mm512_abs_ps(self.0) })
     }
-    #[inline(always)]
-    fn min(self, o: Self) -> Self {
-        // vminps(a, b) = if a < b { a } else { b } per lane, NaN rule included. SAFETY: as above.
-        Zmm(unsafe { _mm512_min_ps(self.0, o.0) })
-    }
-    #[inline(always)]
-    fn max(self, o: Self) -> Self {
-        // vmaxps(a, b) = if a > b { a } else { b } per lane. SAFETY: as above.
-        Zmm(unsafe { _mm512_max_ps(self.0, o.0) })
-    }
-    cmp!(lt, _CMP_LT_OQ);
-    cmp!(le, _CMP_LE_OQ);
-    cmp!(gt, _CMP_GT_OQ);
-    cmp!(ge, _CMP_GE_OQ);
-    cmp!(ne, _CMP_NEQ_UQ);
     #[inline(always)]
     fn pow2i(self) -> Self {
         let s = pow2i_sum(self);
