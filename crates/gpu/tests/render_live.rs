@@ -9,8 +9,9 @@ mod render_common;
 use render_common::*;
 use specula_brdf::MaterialDesc;
 use specula_brdf::gpu_layout::{GpuMaterial, KIND_DIFFUSE, KIND_PLASTIC};
+use specula_gpu::GpuContext;
 use specula_gpu::pathtrace::{GpuScene, LiveRender};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
 const W: u32 = 40;
@@ -75,11 +76,25 @@ fn preview_first_then_specialised_and_edits_never_recompile_for_parameters() {
     let Some(ctx) = context() else { return };
     let Some(ref_ctx) = context() else { return };
     let scene = lit_scene();
-    let mut live = LiveRender::new(ctx, Arc::new(scene.clone()), &settings(W, H, 1, 4, 3))
-        .expect("live render");
+    // The full device is made only once the test opens the gate: the first frame is then the
+    // preview's by construction. (Timing alone does not ensure it: with Mesa's shader cache
+    // warm from earlier tests, the specialised compile can finish before the preview's.)
+    let (open_gate, gate) = mpsc::channel::<()>();
+    let gate = Mutex::new(gate);
+    let factory = Arc::new(move || {
+        // A closed channel (the test ended) opens the gate too.
+        let _ = gate.lock().map(|g| g.recv());
+        GpuContext::new()
+    });
+    let mut live = LiveRender::with_device_factory(
+        ctx,
+        Arc::new(scene.clone()),
+        &settings(W, H, 1, 4, 3),
+        factory,
+    )
+    .expect("live render");
 
-    // The first frame is the preview's (the specialised compile takes seconds on lavapipe and
-    // has just started), and it accumulates finite samples.
+    // The first frame is the preview's and it accumulates finite samples.
     let f = live.advance(Duration::from_millis(4)).expect("first frame");
     assert!(f.preview && f.compiling, "{f:?}");
     assert_eq!(live.nonfinite().expect("counter").count, 0);
@@ -87,6 +102,9 @@ fn preview_first_then_specialised_and_edits_never_recompile_for_parameters() {
     assert!(preview.sum.iter().flatten().all(|x| x.is_finite()));
     assert!(preview.sum.iter().any(|p| p[0] > 0.0), "the preview is lit");
 
+    open_gate
+        .send(())
+        .expect("the compile thread waits at the gate");
     wait_for_swap(&mut live);
     assert_eq!(live.compiles(), 1);
     let reference = Renderer::new(ref_ctx, &scene);
