@@ -51,9 +51,19 @@ pub trait Lane:
     fn pow2i(self) -> Self;
     /// Per lane: `a` where `m` is set, else `b`.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// Per lane `t[min(b, N − 1)]`, b the low 23 bits of `self`: for `self` = i + 2²³ with an
+    /// integer i ∈ [0, N − 1] (the exact sum [`lookup_sum`] forms, or one the caller forms
+    /// when its index is in range by construction), `t[i]`. [`Self::lookup`] without the clamp
+    /// (three operations shorter on the dependency chain); any other input still reads inside
+    /// `t`.
+    fn lookup_biased<const N: usize>(self, t: &[f32; N]) -> Self;
+
     /// Per lane `t[i]` for an integer-valued `self` = i (clamped to [0, N − 1] first, NaN to 0;
     /// the index is read from the exponent-free bits of i + 2²³, so no float → int conversion).
-    fn lookup<const N: usize>(self, t: &[f32; N]) -> Self;
+    #[inline(always)]
+    fn lookup<const N: usize>(self, t: &[f32; N]) -> Self {
+        lookup_sum::<Self, N>(self).lookup_biased(t)
+    }
 
     /// Clamped to [lo, hi] (`max` first, so NaN maps to `lo`).
     #[inline(always)]
@@ -113,18 +123,18 @@ impl Lane for f32 {
         if m { a } else { b }
     }
     #[inline(always)]
-    fn lookup<const N: usize>(self, t: &[f32; N]) -> Self {
-        lookup_one(self, t)
+    fn lookup_biased<const N: usize>(self, t: &[f32; N]) -> Self {
+        lookup_biased_one(self, t)
     }
 }
 
 /// 2²³: for 0 ≤ x < 2²³, x + 2²³ lies in [2²³, 2²⁴) where the f32 spacing is 1.
-const TWO23: f32 = 8_388_608.0;
+pub const TWO23: f32 = 8_388_608.0;
 
-/// `t[i]` for an integer-valued `i`, clamped to [0, N − 1] (NaN maps to 0, see [`Lane::clamp`]).
+/// `t[min(b, N − 1)]`, b the low 23 bits of `s` ([`Lane::lookup_biased`]).
 #[inline(always)]
-fn lookup_one<const N: usize>(i: f32, t: &[f32; N]) -> f32 {
-    let k = (lookup_sum::<f32, N>(i).to_bits() & 0x007f_ffff) as usize;
+fn lookup_biased_one<const N: usize>(s: f32, t: &[f32; N]) -> f32 {
+    let k = (s.to_bits() & 0x007f_ffff) as usize;
     t[k.min(N - 1)]
 }
 
@@ -285,8 +295,8 @@ impl<const N: usize> Lane for F32s<N> {
         F32s(each(|i| pow2i_one(self.0[i])))
     }
     #[inline(always)]
-    fn lookup<const M: usize>(self, t: &[f32; M]) -> Self {
-        F32s(each(|i| lookup_one(self.0[i], t)))
+    fn lookup_biased<const M: usize>(self, t: &[f32; M]) -> Self {
+        F32s(each(|i| lookup_biased_one(self.0[i], t)))
     }
     #[inline(always)]
     fn select(m: Mask32<N>, a: Self, b: Self) -> Self {
@@ -409,6 +419,16 @@ pub(crate) mod check {
             same(a.pow2i(), Lane::pow2i(xi), "pow2i");
             same(a.lookup(&t30), Lane::lookup(xi, &t30), "lookup");
             same(a.lookup(&t40), Lane::lookup(xi, &t40), "lookup (40)");
+            same(
+                a.lookup_biased(&t30),
+                Lane::lookup_biased(xi, &t30),
+                "lookup_biased",
+            );
+            same(
+                a.lookup_biased(&t40),
+                Lane::lookup_biased(xi, &t40),
+                "lookup_biased (40)",
+            );
             same(
                 L::select(a.lt(b), a, b),
                 f32::select(xi < yi, xi, yi),

@@ -9,8 +9,8 @@
 //!   x / (2(1 + √(1 + x))) with x = (αx²ωx² + αy²ωy²)/ωz² so it stays exact for small x.
 //! - Beckmann: Walter et al. 2007, eq. 25: D(m) = exp(−((mx/αx)² + (my/αy)²)/mz²)/(π αx αy mz⁴);
 //!   Λ = (erf(a) − 1)/2 + exp(−a²)/(2a√π), a = 1/(α tanθ) (Heitz 2014, eq. 80), evaluated as
-//!   exp(−a²) h(a)/(2√π a) with h(a) = 1 − √π a erfcx(a) a rational fit (`special`), so one
-//!   exponential and no cancelling difference. Walter's rational fit (eq. 27)
+//!   L(a)/a with L = a Λ, which is smooth and bounded, a piecewise quintic (`special::beckmann_al`):
+//!   no exponential and no cancelling difference. Walter's rational fit (eq. 27)
 //!   is available as the named option [`LambdaMode::Walter`].
 //! - Blinn–Phong: Blinn 1977 with the normalisation of Walter et al. 2007, eq. 30:
 //!   D(m) = (n + 2)/(2π) cosⁿθm, n = 2/α² − 2 (clamped at 0 for α > 1), isotropic only.
@@ -31,9 +31,7 @@
 
 use crate::frame::{cos_theta, same_side, sin2_theta};
 use crate::lane::{Lane, V3};
-use crate::special::{
-    GL16_LN_X, GL16_W, erf_inv, erf_inv_1p, erfc, erfcx_deficit, exp, exp_in_range, expm1,
-};
+use crate::special::{GL16_LN_X, GL16_W, beckmann_al, erf_inv, erf_inv_1p, erfc, exp, expm1};
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
@@ -475,22 +473,18 @@ pub fn beckmann_d_h<L: Lane>(inv_ax: f32, inv_ay: f32, d_norm: f32, h: V3<L>, le
 }
 
 /// Exact Beckmann Λ for |cos θ| = `c` and s2 = αx²ωx² + αy²ωy² (so a = c/√s2), on lanes:
-/// Λ = (exp(−a²)/(a√π) − erfc(a))/2 (Heitz 2014, eq. 80), evaluated as
-/// exp(−a²) h(a)/(2√π a) with h(a) = 1 − √π a erfcx(a) ([`erfcx_deficit`], relative error
-/// < 6·10⁻⁷): one exponential, two divisions, and no difference of nearly equal terms (the
-/// difference form had 2 exponentials, 3 divisions, and lost ≈ log₂(2a²) bits for large a).
-/// Relative error ≲ 1·10⁻⁶ + 1.2·10⁻⁷ a² (the rounding of a² in the exponent); 0 where s2 = 0
-/// (the normal) or a > 9 (Λ < 1e-37 there), +∞ at a = 0 (the horizon).
+/// Λ = (exp(−a²)/(a√π) − erfc(a))/2 (Heitz 2014, eq. 80), evaluated as L(a)/a with
+/// L = a Λ the piecewise quintic [`beckmann_al`] (no exponential; two divisions, one square
+/// root): the error of 1 + Λ (what G1 and G2 see) < 2·10⁻⁷, of Λ itself < 7·10⁻⁷ relative
+/// where Λ > 10⁻⁴. 0 where s2 = 0 (the normal) or a ≥ 4 (Λ < 2.3·10⁻¹⁰ there, 1 + Λ = 1 in
+/// f32), +∞ at a = 0 (the horizon).
 #[inline(always)]
 pub fn beckmann_lambda<L: Lane>(c: L, s2: L) -> L {
     let zero = L::splat(0.0);
     let a = c / s2.sqrt();
-    let live = s2.gt(zero) & a.le(L::splat(9.0));
+    let live = s2.gt(zero) & a.lt(L::splat(4.0));
     let a = L::select(live, a, L::splat(1.0));
-    // a ∈ [0, 9] here (NaN and the dead lanes were replaced by 1), so −a² ∈ [−81, 0] lies in
-    // the range of the unchecked exponential; every factor is positive (h > 0).
-    let l = exp_in_range(-a * a) * erfcx_deficit(a) / (a * L::splat(2.0 * PI.sqrt()));
-    L::select(live, l, zero)
+    L::select(live, beckmann_al(a) / a, zero)
 }
 
 /// Walter et al. 2007 eq. 27 as a Λ (pbrt-v3 `BeckmannDistribution::Lambda`) for |cos θ| = `c`

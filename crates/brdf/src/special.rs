@@ -1,13 +1,14 @@
 //! Special functions with stated accuracy, shared by the models. Twin: `shaders/brdf/special.wgsl`.
 //!
 //! - `exp`: Cephes `expf` on lanes (≤ 1 ulp), the one exponential of the lane kernels.
-//!   `exp_in_range` is the same operations without the range checks, for arguments bounded by
-//!   construction (CPU lanes only: the WGSL twin uses the builtin `exp`).
+//!   `exp_in_range` is the same operations without the range checks (the core of `exp`), for
+//!   arguments bounded by construction (CPU lanes only: the WGSL twin uses the builtin `exp`).
 //! - `erfc`: Chebyshev fit of Press et al., *Numerical Recipes* (2nd ed., §6.2, `erfcc`),
 //!   fractional error < 1.2·10⁻⁷ everywhere. `erf = 1 − erfc`.
-//! - `erfcx_deficit`: h(a) = 1 − √π a erfcx(a) (erfcx(a) = exp(a²) erfc(a), the scaled
-//!   complementary error function) on [0, 9], a rational fit P₄/Q₆ made for Beckmann's Λ
-//!   (`tests/reference/fit_erfcx_deficit.py`), relative error < 6·10⁻⁷ in f32.
+//! - `beckmann_al`: L(a) = a Λ(a) for Beckmann's exact Smith Λ, piecewise quintic on [0, 4)
+//!   (16 intervals, coefficients looked up per lane), made for this crate
+//!   (`tests/reference/fit_beckmann_lambda.py`): error of 1 + Λ < 2·10⁻⁷ in f32. It replaced a
+//!   rational fit of 1 − √π a erfcx(a) that took an exponential and a P₄/Q₆ per direction.
 //! - `erf_inv`: Giles 2010, "Approximating the erfinv function" (GPU Computing Gems Jade,
 //!   ch. 10), single-precision branch, relative error ≈ 4·10⁻⁷ on (−1, 1) except within 10⁻⁶ of ±1.
 //!   `erf_inv_1p(β)` = erf⁻¹(β − 1) takes 1 + x directly (same series), for arguments near −1.
@@ -20,7 +21,7 @@
 //! Published coefficients are written as the shortest decimal that rounds to the same f32
 //! (clippy's `excessive_precision`); the values, and those of the WGSL twin, are unchanged.
 
-use crate::lane::Lane;
+use crate::lane::{Lane, TWO23};
 
 /// 16-point Gauss–Legendre nodes on [0, 1].
 pub const GL16_X: [f32; 16] = [
@@ -109,8 +110,8 @@ pub const EXP_HI: f32 = 88.3;
 
 /// [`exp`] for an argument the caller knows to lie in [[`EXP_LO`], [`EXP_HI`]] (not NaN): the
 /// same operations without the range clamp and the three selects, so the same bits there
-/// (outside that range the result is meaningless). For the lane kernels whose arguments are
-/// bounded by construction (Beckmann's Λ: −a² for a ∈ [0, 9]).
+/// (outside that range the result is meaningless). For lane kernels whose arguments are
+/// bounded by construction (Beckmann's Λ used it for −a², a ∈ [0, 9], until `beckmann_al`).
 #[inline(always)]
 pub fn exp_in_range<L: Lane>(xc: L) -> L {
     const SHIFT: f32 = 12_582_912.0; // 1.5·2²³: adding it rounds to an integer.
@@ -149,31 +150,148 @@ pub fn erfc<L: Lane>(x: L) -> L {
     L::select(x.ge(L::splat(0.0)), ans, L::splat(2.0) - ans)
 }
 
-/// h(a) = 1 − √π a erfcx(a) for a ∈ [0, 9], erfcx(a) = exp(a²) erfc(a): the bracket of
-/// Beckmann's exact Smith Λ = (exp(−a²)/(a√π) − erfc(a))/2 = exp(−a²) h(a)/(2√π a) (Heitz 2014,
-/// eq. 80), so that Λ takes one exponential and no difference of nearly equal terms (erfc(a) ≈
-/// exp(−a²)/(a√π)·(1 − 1/(2a²)) for large a: the difference form loses ≈ log₂(2a²) bits).
-///
-/// A rational fit P₄(a)/Q₆(a), Q(0) = 1, all coefficients positive (so Horner's sums have no
-/// cancellation), made for this crate by `tests/reference/fit_erfcx_deficit.py` (linearised
-/// least squares with Lawson's weights against f64 `erfc`): h(0) = 1 and h(a) → 1/(2a²) like
-/// the function. Relative error of the fit 3.5·10⁻⁹ on [0, 9]; in f32 (coefficients rounded,
-/// ten Horner steps of ≤ ½ ulp each and the division) < 6·10⁻⁷, tested against an f64
-/// reference in `erfcx_deficit_relative_error`. Positive and finite on [0, 9]. Twin:
-/// `erfcx_deficit` in `shaders/brdf/special.wgsl`.
+/// L(a) = a Λ(a) for Beckmann's exact Smith Λ = (exp(−a²)/(a√π) − erfc(a))/2 (Heitz 2014,
+/// eq. 80), a ≥ 0, so that Λ = L(a)/a. L = (a (erf a − 1) + exp(−a²)/√π)/2 is entire and bounded
+/// (L(0) = 1/(2√π), L' = −erfc(a)/2, L'' = exp(−a²)/√π) where Λ has its pole, so it is taken
+/// piecewise: on [0, 4) in 16 intervals of width ¼, a quintic in t = 4a − i ∈ [0, 1) whose six
+/// coefficients are [`BECKMANN_AL`]`[k][i]`, looked up per lane ([`Lane::lookup`]: a register
+/// permute on the SIMD lanes). No exponential, no division. Fitted by
+/// `tests/reference/fit_beckmann_lambda.py` for the error of 1 + Λ (what G1 = 1/(1 + Λ) and
+/// G2 = 1/(1 + Λo + Λi) see), evaluated by Estrin's scheme: |δ(1 + Λ)|/(1 + Λ) < 2·10⁻⁷ in f32
+/// on [0, 4] (tested in `beckmann_al_error`), relative error of Λ < 7·10⁻⁷ where Λ > 10⁻⁴. For a ≥ 4 (Λ < 2.3·10⁻¹⁰, below half an ulp of 1 + Λ) the
+/// last interval's polynomial is extrapolated: callers take Λ = 0 there. Twin:
+/// `beckmann_al` in `shaders/brdf/special.wgsl`.
 #[inline(always)]
-pub fn erfcx_deficit<L: Lane>(a: L) -> L {
-    let c = |v: f32| L::splat(v);
-    let p = c(1.0)
-        + a * (c(0.952_122_33)
-            + a * (c(0.464_835_64) + a * (c(0.124_854_85) + a * c(0.016_019_808))));
-    let q = c(1.0)
-        + a * (c(2.724_575_8)
-            + a * (c(3.294_028)
-                + a * (c(2.286_611_6)
-                    + a * (c(0.976_968_05) + a * (c(0.249_753_45) + a * c(0.032_038_51))))));
-    p / q
+pub fn beckmann_al<L: Lane>(a: L) -> L {
+    let x = a * L::splat(4.0);
+    // i = round(max(x − ½, 0)) + 2²³, exact (x − ½ is exact for x ≥ ¼; the max keeps the sum
+    // ≥ 2²³, where the f32 spacing is 1): ⌊x⌋, except at an integer x, where a tie to even
+    // can give x − 1 and t = 1, the end of the interval below (inside the fit's closed
+    // interval). For a ∈ [0, 4) (the callers' range), i ∈ [0, 15]: the lookups need no clamp.
+    let biased = (x - L::splat(0.5)).max(L::splat(0.0)) + L::splat(TWO23);
+    let t = x - (biased - L::splat(TWO23));
+    let k = &BECKMANN_AL;
+    // Estrin's scheme: three independent pairs, then two steps in t² (a shorter dependency
+    // chain than Horner's five steps: the lane kernels are latency-bound here).
+    let t2 = t * t;
+    let p01 = biased.lookup_biased(&k[0]) + biased.lookup_biased(&k[1]) * t;
+    let p23 = biased.lookup_biased(&k[2]) + biased.lookup_biased(&k[3]) * t;
+    let p45 = biased.lookup_biased(&k[4]) + biased.lookup_biased(&k[5]) * t;
+    p01 + (p23 + p45 * t2) * t2
 }
+
+/// The coefficients of [`beckmann_al`]: `BECKMANN_AL[k][i]` multiplies tᵏ on interval i
+/// (generated by `tests/reference/fit_beckmann_lambda.py`; do not edit by hand).
+pub const BECKMANN_AL: [[f32; 16]; 6] = [
+    [
+        0.28209478,
+        0.17454433,
+        0.099820614,
+        0.05241613,
+        0.025127271,
+        0.010942861,
+        0.004311432,
+        0.0015314611,
+        0.00048901123,
+        0.00014002352,
+        3.5880996e-05,
+        8.214152e-06,
+        1.677512e-06,
+        3.0523816e-07,
+        4.9434163e-08,
+        7.119363e-09,
+    ],
+    [
+        -0.12499993,
+        -0.090459175,
+        -0.059937533,
+        -0.036105588,
+        -0.019662442,
+        -0.009637505,
+        -0.0042368583,
+        -0.0016660334,
+        -0.0005847083,
+        -0.00018283377,
+        -5.086604e-05,
+        -1.2576526e-05,
+        -2.7608999e-06,
+        -5.377294e-07,
+        -9.2858535e-08,
+        -1.4209894e-08,
+    ],
+    [
+        0.01763013,
+        0.016562346,
+        0.013731167,
+        0.010046317,
+        0.006486547,
+        0.0036958992,
+        0.0018583125,
+        0.00082452,
+        0.00032281983,
+        0.000111529116,
+        3.399996e-05,
+        9.145855e-06,
+        2.1708017e-06,
+        4.5463278e-07,
+        8.401205e-08,
+        1.36980445e-08,
+    ],
+    [
+        3.535945e-06,
+        -0.0006883841,
+        -0.0011449938,
+        -0.0012579586,
+        -0.0010831713,
+        -0.0007710773,
+        -0.00046471437,
+        -0.00024013536,
+        -0.00010719927,
+        -4.154406e-05,
+        -1.4023445e-05,
+        -4.132985e-06,
+        -1.0653756e-06,
+        -2.4052264e-07,
+        -4.7608054e-08,
+        -8.268756e-09,
+    ],
+    [
+        -0.00019074163,
+        -0.00015461935,
+        -7.028102e-05,
+        1.7378921e-05,
+        7.18562e-05,
+        8.416776e-05,
+        6.811046e-05,
+        4.33199e-05,
+        2.2682174e-05,
+        9.998175e-06,
+        3.757672e-06,
+        1.2138224e-06,
+        3.3882696e-07,
+        8.204615e-08,
+        1.7283568e-08,
+        3.1742975e-09,
+    ],
+    [
+        6.5492145e-06,
+        1.611123e-05,
+        1.7155973e-05,
+        1.0993426e-05,
+        2.7999927e-06,
+        -2.91318e-06,
+        -4.820903e-06,
+        -4.1211133e-06,
+        -2.5822205e-06,
+        -1.2920342e-06,
+        -5.350173e-07,
+        -1.8681885e-07,
+        -5.5631624e-08,
+        -1.4232249e-08,
+        -3.1441834e-09,
+        -6.020737e-10,
+    ],
+];
 
 /// Error function, 1 − erfc(x) (absolute error < 1.2e-7).
 #[inline]
@@ -350,21 +468,31 @@ mod tests {
     }
 
     #[test]
-    fn erfcx_deficit_relative_error() {
-        // The doc's bound: fit 3.5e-9 plus the f32 evaluation (ten Horner steps and one
-        // division, ≤ ½ ulp = 6e-8 each, and the rounding of the coefficients): < 6e-7,
-        // against 1 − √π a exp(a²) erfc(a) in f64 (which loses ≤ 3 of 16 digits at a = 9).
-        let mut worst = 0.0_f64;
-        for i in 0..=90_000 {
-            let a = i as f32 / 10_000.0;
+    fn beckmann_al_error() {
+        // The doc's bounds, against L(a) = (exp(−a²)/√π − a erfc(a))/2 in f64 (the difference
+        // loses ≤ log₁₀(2a²) ≈ 1.5 of 16 digits at a = 4): |δΛ|/(1 + Λ) < 2e-7 on (0, 4) (the
+        // fit's 1e-8 plus the f32 rounding of a, t, Estrin's five steps and L/a, each ≤ ½ ulp),
+        // and relative error of Λ < 7e-7 where Λ > 1e-4 (the fit was weighted for 1 + Λ; below
+        // 1e-4 the absolute error of L dominates, which 1 + Λ does not see). 1 + Λ at Λ(4) is 1
+        // to f32: the kernels' cut to Λ = 0 beyond 4 costs nothing.
+        let (mut worst, mut worst_rel) = (0.0_f64, 0.0_f64);
+        for i in 1..400_000 {
+            let a = i as f32 / 100_000.0;
             let x = f64::from(a);
-            let want = 1.0 - std::f64::consts::PI.sqrt() * x * (x * x).exp() * erfc64(x);
-            let got = f64::from(erfcx_deficit(a));
-            worst = worst.max((got / want - 1.0).abs());
-            let l = erfcx_deficit(<crate::lane::F32s>::splat(a));
-            assert_eq!(l.0[2].to_bits(), erfcx_deficit(a).to_bits());
+            let l64 = ((-x * x).exp() / std::f64::consts::PI.sqrt() - x * erfc64(x)) / 2.0;
+            let (want, got) = (l64 / x, f64::from(beckmann_al(a)) / x);
+            worst = worst.max((got - want).abs() / (1.0 + want));
+            if want > 1e-4 {
+                worst_rel = worst_rel.max((got / want - 1.0).abs());
+            }
+            let l = beckmann_al(<crate::lane::F32s>::splat(a));
+            assert_eq!(l.0[2].to_bits(), beckmann_al(a).to_bits());
         }
-        assert!(worst < 6e-7, "worst relative error {worst}");
+        assert!(worst < 2e-7, "worst error of 1 + Λ {worst}");
+        assert!(worst_rel < 7e-7, "worst relative error of Λ {worst_rel}");
+        let at4 =
+            (((-16.0_f64).exp() / std::f64::consts::PI.sqrt() - 4.0 * erfc64(4.0)) / 8.0) as f32;
+        assert!(at4 > 0.0 && 1.0 + at4 == 1.0, "Λ(4) = {at4}");
     }
 
     #[test]

@@ -16,7 +16,7 @@
     reason = "AVX2 intrinsics: sound only inside the AVX2 clone, see the module doc"
 )]
 
-use crate::lane::{F32s, Lane, lookup_sum, pow2i_sum};
+use crate::lane::{F32s, Lane, pow2i_sum};
 use crate::simd_ops::{simd_binops, simd_lane_common};
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
@@ -124,9 +124,9 @@ impl Lane for Ymm {
         Ymm(unsafe { _mm256_blendv_ps(b.0, a.0, m.0) })
     }
     #[inline(always)]
-    fn lookup<const N: usize>(self, t: &[f32; N]) -> Self {
+    fn lookup_biased<const N: usize>(self, t: &[f32; N]) -> Self {
         const { assert!(N > 0 && N < i32::MAX as usize) };
-        let s = lookup_sum::<Self, N>(self);
+        let s = self;
         // SAFETY: AVX2 is present (module doc).
         let k = unsafe {
             let k = _mm256_and_si256(_mm256_castps_si256(s.0), _mm256_set1_epi32(0x007f_ffff));

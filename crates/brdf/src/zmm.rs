@@ -23,7 +23,7 @@
     reason = "AVX-512 intrinsics: sound only inside the AVX-512 clone, see the module doc"
 )]
 
-use crate::lane::{F32s, Lane, lookup_sum, pow2i_sum};
+use crate::lane::{F32s, Lane, pow2i_sum};
 use crate::simd_ops::{simd_binops, simd_lane_common};
 use std::arch::x86_64::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
@@ -125,9 +125,9 @@ impl Lane for Zmm {
         Zmm(unsafe { _mm512_mask_blend_ps(m.0, b.0, a.0) })
     }
     #[inline(always)]
-    fn lookup<const N: usize>(self, t: &[f32; N]) -> Self {
+    fn lookup_biased<const N: usize>(self, t: &[f32; N]) -> Self {
         const { assert!(N > 0 && N < i32::MAX as usize) };
-        let s = lookup_sum::<Self, N>(self);
+        let s = self;
         // SAFETY: AVX-512F is present (module doc).
         let k = unsafe {
             let k = _mm512_and_si512(_mm512_castps_si512(s.0), _mm512_set1_epi32(0x007f_ffff));
