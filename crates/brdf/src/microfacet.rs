@@ -31,7 +31,9 @@
 
 use crate::frame::{cos_theta, same_side, sin2_theta};
 use crate::lane::{Lane, V3};
-use crate::special::{GL16_LN_X, GL16_W, beckmann_al, erf_inv, erf_inv_1p, erfc, exp, expm1};
+use crate::special::{
+    GL16_LN_X, GL16_W, beckmann_al, erf_inv, erf_inv_1p, erfc, exp_nonpositive, expm1,
+};
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
@@ -459,7 +461,7 @@ impl Microfacet {
 /// Beckmann D(m) for m = h/|h| from the unnormalised h and `len2` = |h|² (Walter et al. 2007,
 /// eq. 25, written in h): with e = ((hx/αx)² + (hy/αy)²)/hz² and r = |h|²/hz² = 1/mz²,
 /// D = d_norm exp(−e) r², `d_norm` = 1/(π αx αy). 0 where hz = 0 or r overflows (there
-/// exp(−e) = 0: e ≥ r − 1 for α ≤ 1). The exponential is [`exp`] (≤ 1 ulp).
+/// exp(−e) = 0: e ≥ r − 1 for α ≤ 1). The exponential is [`exp_nonpositive`] (≤ 1 ulp).
 #[inline(always)]
 pub fn beckmann_d_h<L: Lane>(inv_ax: f32, inv_ay: f32, d_norm: f32, h: V3<L>, len2: L) -> L {
     let sx = h.x * L::splat(inv_ax);
@@ -467,7 +469,7 @@ pub fn beckmann_d_h<L: Lane>(inv_ax: f32, inv_ay: f32, d_norm: f32, h: V3<L>, le
     let z2 = h.z * h.z;
     let e = (sx * sx + sy * sy) / z2;
     let r = len2 / z2;
-    let d = L::splat(d_norm) * (exp(-e) * r) * r;
+    let d = L::splat(d_norm) * (exp_nonpositive(-e) * r) * r;
     let ok = z2.gt(L::splat(0.0)) & r.lt(L::splat(f32::INFINITY));
     L::select(ok, d, L::splat(0.0))
 }

@@ -103,6 +103,15 @@ pub fn exp<L: Lane>(x: L) -> L {
     L::select(x.ne(x), x, e)
 }
 
+/// [`exp`] for x ≤ 0 (the Beckmann D's exp(−e), e ≥ 0): only the lower end is checked (one
+/// max and one select instead of two clamps and three selects), the same bits as [`exp`] on
+/// x ≤ 0 (tested); meaningless but finite for x > 0 or NaN (the callers mask those lanes).
+#[inline(always)]
+pub fn exp_nonpositive<L: Lane>(x: L) -> L {
+    let e = exp_in_range(x.max(L::splat(EXP_LO)));
+    L::select(x.lt(L::splat(EXP_LO)), L::splat(0.0), e)
+}
+
 /// Lower end of the range of [`exp_in_range`].
 pub const EXP_LO: f32 = -87.3;
 /// Upper end of the range of [`exp_in_range`].
@@ -435,6 +444,11 @@ mod tests {
             let x = EXP_LO + (EXP_HI - EXP_LO) * i as f32 / 20_000.0;
             assert_eq!(exp_in_range(x).to_bits(), exp(x).to_bits(), "x {x}");
         }
+        for i in 0..=20_000 {
+            let x = -100.0 * i as f32 / 20_000.0;
+            assert_eq!(exp_nonpositive(x).to_bits(), exp(x).to_bits(), "x {x}");
+        }
+        assert_eq!(exp_nonpositive(f32::NEG_INFINITY), 0.0);
     }
 
     /// erfc(x) in f64 with full relative precision: the Maclaurin series of erf below 2
