@@ -470,8 +470,8 @@ pub fn beckmann_d_h<L: Lane>(inv_ax: f32, inv_ay: f32, d_norm: f32, h: V3<L>, le
     let e = (sx * sx + sy * sy) / z2;
     let r = len2 / z2;
     let d = L::splat(d_norm) * (exp_nonpositive(-e) * r) * r;
-    let ok = z2.gt(L::splat(0.0)) & r.lt(L::splat(f32::INFINITY));
-    L::select(ok, d, L::splat(0.0))
+    // hz = 0 gives r = ∞ (or NaN for h = 0), as does a NaN: one test masks them all.
+    L::select(r.lt(L::splat(f32::INFINITY)), d, L::splat(0.0))
 }
 
 /// Exact Beckmann Λ for |cos θ| = `c` and s2 = αx²ωx² + αy²ωy² (so a = c/√s2), on lanes:
@@ -482,11 +482,12 @@ pub fn beckmann_d_h<L: Lane>(inv_ax: f32, inv_ay: f32, d_norm: f32, h: V3<L>, le
 /// f32), +∞ at a = 0 (the horizon).
 #[inline(always)]
 pub fn beckmann_lambda<L: Lane>(c: L, s2: L) -> L {
-    let zero = L::splat(0.0);
     let a = c / s2.sqrt();
-    let live = s2.gt(zero) & a.lt(L::splat(4.0));
-    let a = L::select(live, a, L::splat(1.0));
-    L::select(live, beckmann_al(a) / a, zero)
+    // s2 = 0 gives a = ∞ (or NaN at c = 0), NaN gives NaN: neither is < 4, so this one test
+    // is the whole mask. The dead lanes' polynomial is garbage (its lookups stay inside the
+    // table) and is dropped by the select.
+    let live = a.lt(L::splat(4.0));
+    L::select(live, beckmann_al(a) / a, L::splat(0.0))
 }
 
 /// Walter et al. 2007 eq. 27 as a Λ (pbrt-v3 `BeckmannDistribution::Lambda`) for |cos θ| = `c`
@@ -494,13 +495,12 @@ pub fn beckmann_lambda<L: Lane>(c: L, s2: L) -> L {
 /// a < 1.6, else 0 (also where s2 = 0, the normal); +∞ at a = 0 (the horizon). On lanes.
 #[inline(always)]
 pub fn walter_lambda<L: Lane>(c: L, s2: L) -> L {
-    let zero = L::splat(0.0);
     let a = c / s2.sqrt();
-    let live = s2.gt(zero) & a.lt(L::splat(1.6));
-    let a = L::select(live, a, L::splat(1.0));
+    // As in [`beckmann_lambda`]: s2 = 0 or NaN fails this one test.
+    let live = a.lt(L::splat(1.6));
     let l = (L::splat(1.0) - L::splat(1.259) * a + L::splat(0.396) * a * a)
         / (L::splat(3.535) * a + L::splat(2.181) * a * a);
-    L::select(live, l, zero)
+    L::select(live, l, L::splat(0.0))
 }
 
 /// Exact Smith Λ of the (isotropic) Blinn–Phong distribution with exponent `n`, for
