@@ -7,7 +7,7 @@
 //   D(m) = 1 / (π αx αy ((mx/αx)² + (my/αy)² + mz²)²); Λ = x / (2(1 + √(1 + x))),
 //   x = (αx²ωx² + αy²ωy²)/ωz² (Heitz 2014 eq. 86 without cancellation).
 // - Beckmann: Walter et al. 2007 eq. 25; exact Λ = (exp(−a²)/(a√π) − erfc(a))/2 (Heitz 2014
-//   eq. 80) = L(a)/a, L = a Λ a piecewise quintic (beckmann_al); Walter's rational fit (eq. 27) as LAMBDA_WALTER.
+//   eq. 80) = exp(−a²) h(a)/(2√π a), h = 1 − √π a erfcx(a) (erfcx_deficit); Walter's rational fit (eq. 27) as LAMBDA_WALTER.
 // - Blinn–Phong: Walter et al. 2007 eq. 30, n = 2/α² − 2; exact Smith Λ by the projected-area
 //   identity (Heitz 2014 eq. 17) with a 16-point Gauss–Legendre rule in u = cos^{n+1} θm,
 //   integrating Λ's excess over ω·m directly (no subtraction).
@@ -124,11 +124,14 @@ fn microfacet_vis_pdf_den(mf: Microfacet, wo: vec3<f32>, wi: vec3<f32>) -> vec2<
     }
     let so = ax2 * wo.x * wo.x + ay2 * wo.y * wo.y;
     let si = ax2 * wi.x * wi.x + ay2 * wi.y * wi.y;
-    var lo = beckmann_lambda(wo.z, so);
-    var li = beckmann_lambda(wi.z, si);
+    var lo: f32;
+    var li: f32;
     if mf.lambda_mode == LAMBDA_WALTER {
         lo = walter_lambda(wo.z, so);
         li = walter_lambda(wi.z, si);
+    } else {
+        lo = beckmann_lambda(wo.z, so);
+        li = beckmann_lambda(wi.z, si);
     }
     let four_co = 4.0 * wo.z;
     return vec2<f32>(four_co * wi.z * (1.0 + lo + li), four_co * (1.0 + lo));
@@ -316,17 +319,21 @@ fn microfacet_sample_visible(mf: Microfacet, w: vec3<f32>, u: vec2<f32>) -> vec3
 }
 
 // Exact Beckmann Λ for |cos θ| = c and s2 = αx²ωx² + αy²ωy²: (exp(−a²)/(a√π) − erfc(a))/2
-// = L(a)/a, a = c/√s2, L = a Λ the piecewise quintic beckmann_al (no exponential); 0 for a ≥ 4
-// (Λ < 2.3e-10, 1 + Λ = 1 in f32).
+// = exp(−a²) h(a)/(2√π a), a = c/√s2, h = erfcx_deficit (one exponential, no cancellation).
+// Not the CPU twin's form: Rust takes L(a)/a with L = aΛ a piecewise quintic whose
+// coefficients each lane looks up by a register permute; here a dynamically indexed table
+// lives in per-invocation memory, and on lavapipe that form ran the fused Beckmann conductor at
+// 56–85 Mevals/s against 130 for this one (docs/PERFORMANCE.md, session 8). Both are exact to
+// ~1e-6 (Rust's `gpu_form_of_beckmann_lambda_agrees`; GPU = CPU in `conformance`).
 fn beckmann_lambda(c: f32, s2: f32) -> f32 {
     if s2 == 0.0 {
         return 0.0;
     }
     let a = c / sqrt(s2);
-    if !(a < 4.0) {
+    if a > 9.0 {
         return 0.0;
     }
-    return beckmann_al(a) / a;
+    return exp(-a * a) * erfcx_deficit(a) / (a * (2.0 * sqrt(PI)));
 }
 
 // Walter et al. 2007 eq. 27 as a Λ (pbrt-v3 BeckmannDistribution::Lambda).

@@ -64,30 +64,17 @@ fn erfc(x: f32) -> f32 {
     return 2.0 - ans;
 }
 
-// L(a) = a Λ(a) for Beckmann's exact Smith Λ (Heitz 2014, eq. 80), a ∈ [0, 4): a quintic per
-// interval of width 1/4 in t = 4a − i, by Estrin's scheme; BECKMANN_ALk holds the coefficients of
-// tᵏ (tests/reference/fit_beckmann_lambda.py; `beckmann_al_table_is_the_rust_one` checks them
-// against Rust's BECKMANN_AL bit for bit). Error of 1 + Λ < 2e-7 in f32. Twin of Rust
-// `beckmann_al` (the callers take Λ = 0 for a ≥ 4).
-const BECKMANN_AL0 = array<f32, 16>(0.28209478, 0.17454433, 0.099820614, 0.05241613, 0.025127271, 0.010942861, 0.004311432, 0.0015314611, 0.00048901123, 0.00014002352, 3.5880996e-05, 8.214152e-06, 1.677512e-06, 3.0523816e-07, 4.9434163e-08, 7.119363e-09);
-const BECKMANN_AL1 = array<f32, 16>(-0.12499993, -0.090459175, -0.059937533, -0.036105588, -0.019662442, -0.009637505, -0.0042368583, -0.0016660334, -0.0005847083, -0.00018283377, -5.086604e-05, -1.2576526e-05, -2.7608999e-06, -5.377294e-07, -9.2858535e-08, -1.4209894e-08);
-const BECKMANN_AL2 = array<f32, 16>(0.01763013, 0.016562346, 0.013731167, 0.010046317, 0.006486547, 0.0036958992, 0.0018583125, 0.00082452, 0.00032281983, 0.000111529116, 3.399996e-05, 9.145855e-06, 2.1708017e-06, 4.5463278e-07, 8.401205e-08, 1.36980445e-08);
-const BECKMANN_AL3 = array<f32, 16>(3.535945e-06, -0.0006883841, -0.0011449938, -0.0012579586, -0.0010831713, -0.0007710773, -0.00046471437, -0.00024013536, -0.00010719927, -4.154406e-05, -1.4023445e-05, -4.132985e-06, -1.0653756e-06, -2.4052264e-07, -4.7608054e-08, -8.268756e-09);
-const BECKMANN_AL4 = array<f32, 16>(-0.00019074163, -0.00015461935, -7.028102e-05, 1.7378921e-05, 7.18562e-05, 8.416776e-05, 6.811046e-05, 4.33199e-05, 2.2682174e-05, 9.998175e-06, 3.757672e-06, 1.2138224e-06, 3.3882696e-07, 8.204615e-08, 1.7283568e-08, 3.1742975e-09);
-const BECKMANN_AL5 = array<f32, 16>(6.5492145e-06, 1.611123e-05, 1.7155973e-05, 1.0993426e-05, 2.7999927e-06, -2.91318e-06, -4.820903e-06, -4.1211133e-06, -2.5822205e-06, -1.2920342e-06, -5.350173e-07, -1.8681885e-07, -5.5631624e-08, -1.4232249e-08, -3.1441834e-09, -6.020737e-10);
-
-fn beckmann_al(a: f32) -> f32 {
-    let x = a * 4.0;
-    // round(max(x − ½, 0)) (ties to even, as the twin's +2²³ rounding): ⌊x⌋, or x − 1 with
-    // t = 1 at an integer x. The clamps only guard the index; a ∈ [0, 4) needs none.
-    let fi = round(max(x - 0.5, 0.0));
-    let t = x - fi;
-    let i = min(u32(max(fi, 0.0)), 15u);
-    let t2 = t * t;
-    let p01 = BECKMANN_AL0[i] + BECKMANN_AL1[i] * t;
-    let p23 = BECKMANN_AL2[i] + BECKMANN_AL3[i] * t;
-    let p45 = BECKMANN_AL4[i] + BECKMANN_AL5[i] * t;
-    return p01 + (p23 + p45 * t2) * t2;
+// h(a) = 1 − √π a erfcx(a), erfcx(a) = exp(a²) erfc(a), for a ∈ [0, 9]: the bracket of
+// Beckmann's exact Λ = exp(−a²) h(a)/(2√π a). Rational fit P₄(a)/Q₆(a) with positive
+// coefficients (tests/reference/fit_erfcx_deficit.py), relative error < 6e-7 in f32. Twin of
+// Rust `erfcx_deficit`.
+fn erfcx_deficit(a: f32) -> f32 {
+    let p = 1.0 + a * (0.95212233 + a * (0.46483564 + a * (0.12485485 + a * 0.016019808)));
+    let q = 1.0
+        + a * (2.7245758
+            + a * (3.294028
+                + a * (2.2866116 + a * (0.97696805 + a * (0.24975345 + a * 0.03203851)))));
+    return p / q;
 }
 
 // Error function, 1 − erfc(x).

@@ -7,8 +7,12 @@
 //!   fractional error < 1.2·10⁻⁷ everywhere. `erf = 1 − erfc`.
 //! - `beckmann_al`: L(a) = a Λ(a) for Beckmann's exact Smith Λ, piecewise quintic on [0, 4)
 //!   (16 intervals, coefficients looked up per lane), made for this crate
-//!   (`tests/reference/fit_beckmann_lambda.py`): error of 1 + Λ < 2·10⁻⁷ in f32. It replaced a
-//!   rational fit of 1 − √π a erfcx(a) that took an exponential and a P₄/Q₆ per direction.
+//!   (`tests/reference/fit_beckmann_lambda.py`): error of 1 + Λ < 2·10⁻⁷ in f32; the lane
+//!   kernels' Λ.
+//! - `erfcx_deficit`: h(a) = 1 − √π a erfcx(a) (erfcx(a) = exp(a²) erfc(a), the scaled
+//!   complementary error function) on [0, 9], a rational fit P₄/Q₆ made for Beckmann's Λ
+//!   (`tests/reference/fit_erfcx_deficit.py`), relative error < 6·10⁻⁷ in f32: the GPU twin's
+//!   Λ = exp(−a²) h(a)/(2√π a), one exponential and no table.
 //! - `erf_inv`: Giles 2010, "Approximating the erfinv function" (GPU Computing Gems Jade,
 //!   ch. 10), single-precision branch, relative error ≈ 4·10⁻⁷ on (−1, 1) except within 10⁻⁶ of ±1.
 //!   `erf_inv_1p(β)` = erf⁻¹(β − 1) takes 1 + x directly (same series), for arguments near −1.
@@ -168,8 +172,8 @@ pub fn erfc<L: Lane>(x: L) -> L {
 /// `tests/reference/fit_beckmann_lambda.py` for the error of 1 + Λ (what G1 = 1/(1 + Λ) and
 /// G2 = 1/(1 + Λo + Λi) see), evaluated by Estrin's scheme: |δ(1 + Λ)|/(1 + Λ) < 2·10⁻⁷ in f32
 /// on [0, 4] (tested in `beckmann_al_error`), relative error of Λ < 7·10⁻⁷ where Λ > 10⁻⁴. For a ≥ 4 (Λ < 2.3·10⁻¹⁰, below half an ulp of 1 + Λ) the
-/// last interval's polynomial is extrapolated: callers take Λ = 0 there. Twin:
-/// `beckmann_al` in `shaders/brdf/special.wgsl`.
+/// last interval's polynomial is extrapolated: callers take Λ = 0 there. CPU only: the WGSL
+/// twin of Beckmann's Λ takes [`erfcx_deficit`] (a table is per-invocation memory on a GPU).
 #[inline(always)]
 pub fn beckmann_al<L: Lane>(a: L) -> L {
     let x = a * L::splat(4.0);
@@ -301,6 +305,36 @@ pub const BECKMANN_AL: [[f32; 16]; 6] = [
         -6.020737e-10,
     ],
 ];
+
+/// h(a) = 1 − √π a erfcx(a) for a ∈ [0, 9], erfcx(a) = exp(a²) erfc(a): the bracket of
+/// Beckmann's exact Smith Λ = (exp(−a²)/(a√π) − erfc(a))/2 = exp(−a²) h(a)/(2√π a) (Heitz 2014,
+/// eq. 80), so that Λ takes one exponential and no difference of nearly equal terms (erfc(a) ≈
+/// exp(−a²)/(a√π)·(1 − 1/(2a²)) for large a: the difference form loses ≈ log₂(2a²) bits).
+///
+/// A rational fit P₄(a)/Q₆(a), Q(0) = 1, all coefficients positive (so Horner's sums have no
+/// cancellation), made for this crate by `tests/reference/fit_erfcx_deficit.py` (linearised
+/// least squares with Lawson's weights against f64 `erfc`): h(0) = 1 and h(a) → 1/(2a²) like
+/// the function. Relative error of the fit 3.5·10⁻⁹ on [0, 9]; in f32 (coefficients rounded,
+/// ten Horner steps of ≤ ½ ulp each and the division) < 6·10⁻⁷, tested against an f64
+/// reference in `erfcx_deficit_relative_error`. Positive and finite on [0, 9]. The GPU's form
+/// of Beckmann's Λ (`beckmann_lambda` in `shaders/brdf/microfacet.wgsl`, with the builtin exp;
+/// its twin `erfcx_deficit` in `shaders/brdf/special.wgsl`): the lane kernels take
+/// [`beckmann_al`] instead, a table look-up that costs a register permute on CPU lanes but
+/// per-invocation memory on a GPU. `gpu_form_of_beckmann_lambda_agrees` checks the two forms
+/// against each other.
+#[inline(always)]
+pub fn erfcx_deficit<L: Lane>(a: L) -> L {
+    let c = |v: f32| L::splat(v);
+    let p = c(1.0)
+        + a * (c(0.952_122_33)
+            + a * (c(0.464_835_64) + a * (c(0.124_854_85) + a * c(0.016_019_808))));
+    let q = c(1.0)
+        + a * (c(2.724_575_8)
+            + a * (c(3.294_028)
+                + a * (c(2.286_611_6)
+                    + a * (c(0.976_968_05) + a * (c(0.249_753_45) + a * c(0.032_038_51))))));
+    p / q
+}
 
 /// Error function, 1 − erfc(x) (absolute error < 1.2e-7).
 #[inline]
@@ -479,6 +513,46 @@ mod tests {
         let (lo, hi) = (erfc64(2.0 - 1e-12), erfc64(2.0));
         assert!(((lo - hi) / hi).abs() < 1e-11, "{lo} vs {hi}");
         assert!((erfc64(1.0) - 0.157_299_207_050_285).abs() < 1e-14);
+    }
+
+    #[test]
+    fn erfcx_deficit_relative_error() {
+        // The doc's bound: fit 3.5e-9 plus the f32 evaluation (ten Horner steps and one
+        // division, ≤ ½ ulp = 6e-8 each, and the rounding of the coefficients): < 6e-7,
+        // against 1 − √π a exp(a²) erfc(a) in f64 (which loses ≤ 3 of 16 digits at a = 9).
+        let mut worst = 0.0_f64;
+        for i in 0..=90_000 {
+            let a = i as f32 / 10_000.0;
+            let x = f64::from(a);
+            let want = 1.0 - std::f64::consts::PI.sqrt() * x * (x * x).exp() * erfc64(x);
+            let got = f64::from(erfcx_deficit(a));
+            worst = worst.max((got / want - 1.0).abs());
+            let l = erfcx_deficit(<crate::lane::F32s>::splat(a));
+            assert_eq!(l.0[2].to_bits(), erfcx_deficit(a).to_bits());
+        }
+        assert!(worst < 6e-7, "worst relative error {worst}");
+    }
+
+    #[test]
+    fn gpu_form_of_beckmann_lambda_agrees() {
+        // The GPU's Λ = exp(−a²) h(a)/(2√π a) (h = erfcx_deficit, relative error < 6e-7, and
+        // exp ≤ 1 ulp) against the lane kernels' L(a)/a (beckmann_al: < 7e-7 relative where
+        // Λ > 1e-4, < 2e-7 of 1 + Λ): relative difference < 1.5e-6 where Λ > 1e-4 (the sum of
+        // the two bounds, the exponent's rounding 1.2e-7 a² and the final operations), and
+        // < 3e-7 of 1 + Λ everywhere on (0, 4).
+        let (mut worst, mut worst_rel) = (0.0_f64, 0.0_f64);
+        for i in 1..400_000 {
+            let a = i as f32 / 100_000.0;
+            let gpu =
+                f64::from(exp(-a * a) * erfcx_deficit(a) / (a * 2.0 * std::f32::consts::PI.sqrt()));
+            let cpu = f64::from(beckmann_al(a) / a);
+            worst = worst.max((gpu - cpu).abs() / (1.0 + cpu));
+            if cpu > 1e-4 {
+                worst_rel = worst_rel.max((gpu / cpu - 1.0).abs());
+            }
+        }
+        assert!(worst < 3e-7, "difference of 1 + Λ {worst}");
+        assert!(worst_rel < 1.5e-6, "relative difference of Λ {worst_rel}");
     }
 
     #[test]

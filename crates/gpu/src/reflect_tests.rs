@@ -371,32 +371,3 @@ fn records_match_naga_layout() {
         assert_eq!(members, rust_fields, "{name}: (field, offset) WGSL vs Rust");
     }
 }
-
-/// The WGSL table of Beckmann's exact Λ (`BECKMANN_AL0`…`BECKMANN_AL5` in
-/// shaders/brdf/special.wgsl) is Rust's `special::BECKMANN_AL`, bit for bit, as naga parses it.
-#[test]
-fn beckmann_al_table_is_the_rust_one() {
-    use specula_brdf::special::BECKMANN_AL;
-    let module = validate(&CONFORMANCE).expect("conformance shader");
-    for (k, want) in BECKMANN_AL.iter().enumerate() {
-        let name = format!("BECKMANN_AL{k}");
-        let (_, c) = module
-            .constants
-            .iter()
-            .find(|(_, c)| c.name.as_deref() == Some(name.as_str()))
-            .unwrap_or_else(|| panic!("{name} is not a constant of the shader"));
-        let naga::Expression::Compose { ref components, .. } = module.global_expressions[c.init]
-        else {
-            panic!("{name} is not an array literal");
-        };
-        let got: Vec<u32> = components
-            .iter()
-            .map(|&e| match module.global_expressions[e] {
-                naga::Expression::Literal(naga::Literal::F32(v)) => v.to_bits(),
-                ref other => panic!("{name}: {other:?} is not an f32 literal"),
-            })
-            .collect();
-        let want: Vec<u32> = want.iter().map(|v| v.to_bits()).collect();
-        assert_eq!(got, want, "{name}");
-    }
-}
