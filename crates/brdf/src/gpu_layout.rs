@@ -17,7 +17,7 @@
 //! |     96 | f0.rgb (Schlick conductor), pad                    |
 //! |    112 | fms.rgb, pad                                       |
 //! |    128 | scale.rgb (Oren–Nayar energy scale), pad           |
-//! |    144 | energy[32] (E(μ) at μ = (j/31)²)                   |
+//! |    144 | energy\[32\] (E(μ) at μ = (j/31)²)                   |
 //! |    272 | (size)                                             |
 
 use crate::bsdf::Bsdf;

@@ -52,7 +52,7 @@ pub trait Lane:
     /// Per lane: `a` where `m` is set, else `b`.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
     /// Per lane `t[min(b, N − 1)]`, b the low 23 bits of `self`: for `self` = i + 2²³ with an
-    /// integer i ∈ [0, N − 1] (the exact sum [`lookup_sum`] forms, or one the caller forms
+    /// integer i ∈ [0, N − 1] (the exact sum `lookup_sum` forms, or one the caller forms
     /// when its index is in range by construction), `t[i]`. [`Self::lookup`] without the clamp
     /// (three operations shorter on the dependency chain); any other input still reads inside
     /// `t`.
@@ -139,7 +139,7 @@ fn lookup_biased_one<const N: usize>(s: f32, t: &[f32; N]) -> f32 {
 }
 
 /// c + 2²³ for c = `i` clamped to [0, N − 1] (NaN → 0): an exact sum whose low 23 bits are the
-/// index c (the f32 spacing in [2²³, 2²⁴) is 1). Shared by every lane type's `lookup`.
+/// index c (the f32 spacing in [2²³, 2²⁴) is 1). [`Lane::lookup`] is it followed by [`Lane::lookup_biased`].
 #[inline(always)]
 pub(crate) fn lookup_sum<L: Lane, const N: usize>(i: L) -> L {
     i.max(L::splat(0.0)).min(L::splat((N - 1) as f32)) + L::splat(TWO23)

@@ -74,7 +74,7 @@ impl EnergyCurve {
     }
 
     /// [`Self::eval`] on lanes (the one definition): x = √μ · (N − 1), i = min(⌊x⌋, N − 2),
-    /// E = e[i] (1 − t) + e[i + 1] t with t = x − i.
+    /// E = e\[i\] (1 − t) + e\[i + 1\] t with t = x − i.
     #[inline(always)]
     pub fn eval_lanes<L: Lane>(&self, mu: L) -> L {
         let x = mu.clamp(0.0, 1.0).sqrt() * L::splat((ENERGY_NODES - 1) as f32);

@@ -126,10 +126,9 @@ impl Lane for Ymm {
     #[inline(always)]
     fn lookup_biased<const N: usize>(self, t: &[f32; N]) -> Self {
         const { assert!(N > 0 && N < i32::MAX as usize) };
-        let s = self;
         // SAFETY: AVX2 is present (module doc).
         let k = unsafe {
-            let k = _mm256_and_si256(_mm256_castps_si256(s.0), _mm256_set1_epi32(0x007f_ffff));
+            let k = _mm256_and_si256(_mm256_castps_si256(self.0), _mm256_set1_epi32(0x007f_ffff));
             _mm256_min_epi32(k, _mm256_set1_epi32((N - 1) as i32))
         };
         if N <= 32 {

@@ -127,10 +127,9 @@ impl Lane for Zmm {
     #[inline(always)]
     fn lookup_biased<const N: usize>(self, t: &[f32; N]) -> Self {
         const { assert!(N > 0 && N < i32::MAX as usize) };
-        let s = self;
         // SAFETY: AVX-512F is present (module doc).
         let k = unsafe {
-            let k = _mm512_and_si512(_mm512_castps_si512(s.0), _mm512_set1_epi32(0x007f_ffff));
+            let k = _mm512_and_si512(_mm512_castps_si512(self.0), _mm512_set1_epi32(0x007f_ffff));
             _mm512_min_epi32(k, _mm512_set1_epi32((N - 1) as i32))
         };
         if N <= 32 {
