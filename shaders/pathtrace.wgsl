@@ -234,7 +234,7 @@ fn path_step(p: ptr<function, PathState>) -> bool {
         return true;
     }
     let cr = triangle_cross(h.triangle);
-    let tri = triangles[h.triangle];
+    let tri = triangle_record(h.triangle);
     (*p).cur_mat = tri.w;
     let tc = triangle_tex_coords(tri, h.b1, h.b2);
     // One-sided emitter: it emits on the side of its winding normal.

@@ -11,7 +11,8 @@
 // Positions (3 floats per vertex), normals (3 floats per vertex, from 3 · vertex_count), then
 // with textures UVs (2 floats, from 6 · vertex_count) and tangents (4 floats, from 8 · vertex_count).
 @group(0) @binding(3) var<storage, read> vertices: array<f32>;
-// (i0, i1, i2, material id) per triangle, in BVH leaf order.
+// Per triangle, in BVH leaf order: (i0, i1, i2, material id), then its three corner positions
+// (xyz as f32 bits, w = 0); read through triangle_record / triangle_corner (scene/geometry).
 @group(0) @binding(4) var<storage, read> triangles: array<vec4<u32>>;
 @group(0) @binding(5) var<storage, read> nodes: array<BvhNode>;
 @group(0) @binding(6) var<storage, read> lights: array<LightRecord>;

@@ -57,8 +57,7 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
         let node = nodes[stack[sp]];
         if node.count > 0u {
             for (var t = node.left_or_first; t < node.left_or_first + node.count; t += 1u) {
-                let tri = triangles[t];
-                let r = intersect_triangle(o, d, vertex_position(tri.x), vertex_position(tri.y), vertex_position(tri.z), hit.t);
+                let r = intersect_triangle(o, d, triangle_corner(t, 0u), triangle_corner(t, 1u), triangle_corner(t, 2u), hit.t);
                 if r.x > 0.0 {
                     hit = Hit(r.x, t, r.y, r.z, true);
                     if any_hit {

@@ -67,7 +67,7 @@ fn emitter_sample(u: vec3<f32>, p: vec3<f32>, p_select: f32) -> LightSample {
         k = lights[slot].alias_index;
     }
     let rec = lights[k];
-    let ltri = triangles[rec.triangle];
+    let ltri = triangle_record(rec.triangle);
     let q0 = vertex_position(ltri.x);
     let q1 = vertex_position(ltri.y);
     let q2 = vertex_position(ltri.z);

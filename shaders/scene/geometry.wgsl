@@ -75,9 +75,19 @@ fn triangle_color(tri: vec4<u32>, b1: f32, b2: f32) -> vec4<f32> {
 }
 
 
+// Triangle t's record (i0, i1, i2, material id); its three corner positions follow it in
+// `triangles` (xyz as f32 bits), for the traversal's three vector loads.
+fn triangle_record(t: u32) -> vec4<u32> {
+    return triangles[4u * t];
+}
+
+fn triangle_corner(t: u32, k: u32) -> vec3<f32> {
+    return bitcast<vec3<f32>>(triangles[4u * t + 1u + k].xyz);
+}
+
 // Winding normal (unnormalized; length = 2 · area) of triangle t.
 fn triangle_cross(t: u32) -> vec3<f32> {
-    let tri = triangles[t];
+    let tri = triangle_record(t);
     let p0 = vertex_position(tri.x);
     return cross(vertex_position(tri.y) - p0, vertex_position(tri.z) - p0);
 }
@@ -133,7 +143,7 @@ struct Vertex {
 
 // The shading point at barycentrics (b1, b2) of triangle t.
 fn surface_point(t: u32, b1: f32, b2: f32) -> Vertex {
-    let tri = triangles[t];
+    let tri = triangle_record(t);
     let p0 = vertex_position(tri.x);
     let p1 = vertex_position(tri.y);
     let p2 = vertex_position(tri.z);

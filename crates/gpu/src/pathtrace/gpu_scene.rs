@@ -8,7 +8,7 @@
 //! | 1       | materials     | [`GpuMaterial`] per scene material (272 B)                     |
 //! | 2       | material_ext  | [`GpuMaterialTextures`] per scene material (64 B: emission)    |
 //! | 3       | vertices      | positions (3 f32 per vertex), then normals (3 f32 per vertex)  |
-//! | 4       | triangles     | `[i0, i1, i2, material]` u32 per triangle (16 B, leaf order)   |
+//! | 4       | triangles     | per triangle `[i0, i1, i2, material]` u32, then its 3 corners (64 B, leaf order) |
 //! | 5       | nodes         | the scene's [`specula_scene::BvhNode`]s unchanged (32 B)       |
 //! | 6       | lights        | [`LightRecord`] per emissive triangle (16 B)                   |
 //! | 7       | env_data      | texels (3 f32), then the `Distribution2D` tables               |
@@ -17,8 +17,11 @@
 //! The textures are bind group 2, shared with the rasterizer ([`crate::textures`]).
 //!
 //! Positions and normals are tightly packed f32 (an `array<vec3<f32>>` would pad to 16 B);
-//! indices and material id share one 16-byte record, the same 16 B per triangle as the scene's
-//! separate arrays. Empty arrays upload one zeroed element (a binding cannot be empty) and the
+//! indices and material id share one 16-byte record, followed by the triangle's three corner
+//! positions as 16-byte records (f32 bits, w = 0): the traversal's triangle test then makes
+//! three vector loads instead of an index load and nine scalar ones (Cornell box −5 %,
+//! showcase −6 % in time, images bit-identical; docs/PERFORMANCE-render.md, session 8), for
+//! 48 B more per triangle. Empty arrays upload one zeroed element (a binding cannot be empty) and the
 //! counts in [`SceneInfo`] keep the kernel from reading them.
 //!
 //! ## Textures
@@ -449,11 +452,24 @@ impl GpuScene {
                 eprintln!("specula-gpu: warning: {w}");
             }
         }
+        // Per triangle: (i0, i1, i2, material), then its three corner positions (f32 bits,
+        // w = 0), so the traversal reads a triangle with three vector loads.
+        let corner = |i: u32| {
+            let p = scene.positions.get(i as usize).copied().unwrap_or_default();
+            [p[0].to_bits(), p[1].to_bits(), p[2].to_bits(), 0]
+        };
         let triangles: Vec<[u32; 4]> = scene
             .indices
             .iter()
             .zip(&scene.material_ids)
-            .map(|(t, &m)| [t[0], t[1], t[2], m])
+            .flat_map(|(t, &m)| {
+                [
+                    [t[0], t[1], t[2], m],
+                    corner(t[0]),
+                    corner(t[1]),
+                    corner(t[2]),
+                ]
+            })
             .collect();
         let lights: Vec<LightRecord> = scene
             .emitters
