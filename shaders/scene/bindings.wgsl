@@ -8,8 +8,8 @@
 @group(0) @binding(0) var<uniform> scene_info: SceneInfo;
 @group(0) @binding(1) var<storage, read> materials: array<GpuMaterial>;
 @group(0) @binding(2) var<storage, read> material_ext: array<GpuMaterialTextures>;
-// Positions (3 floats per vertex), normals (3 floats per vertex, from 3 · vertex_count), then
-// with textures UVs (2 floats, from 6 · vertex_count) and tangents (4 floats, from 8 · vertex_count).
+// Normals (3 floats per vertex), then with textures UVs (2 floats, from 3 · vertex_count) and
+// tangents (4 floats, from 5 · vertex_count). Positions are in `triangles`.
 @group(0) @binding(3) var<storage, read> vertices: array<f32>;
 // Per triangle, in BVH leaf order: (i0, i1, i2, material id), then its three corner positions
 // (xyz as f32 bits, w = 0); read through triangle_record / triangle_corner (scene/geometry).

@@ -68,9 +68,9 @@ fn emitter_sample(u: vec3<f32>, p: vec3<f32>, p_select: f32) -> LightSample {
     }
     let rec = lights[k];
     let ltri = triangle_record(rec.triangle);
-    let q0 = vertex_position(ltri.x);
-    let q1 = vertex_position(ltri.y);
-    let q2 = vertex_position(ltri.z);
+    let q0 = triangle_corner(rec.triangle, 0u);
+    let q1 = triangle_corner(rec.triangle, 1u);
+    let q2 = triangle_corner(rec.triangle, 2u);
     let su = sqrt(u.y);
     let c0 = 1.0 - su;
     let c1 = u.z * su;

@@ -9,22 +9,19 @@
 // "No limit" for a ray's t_max.
 const PT_INF: f32 = 3.0e38;
 
-fn vertex_position(i: u32) -> vec3<f32> {
-    return vec3<f32>(vertices[3u * i], vertices[3u * i + 1u], vertices[3u * i + 2u]);
-}
-
+// Positions are not in `vertices`: each triangle's corners follow its record (triangle_corner).
 fn vertex_normal(i: u32) -> vec3<f32> {
-    let b = 3u * scene_info.vertex_count + 3u * i;
+    let b = 3u * i;
     return vec3<f32>(vertices[b], vertices[b + 1u], vertices[b + 2u]);
 }
 
 fn vertex_uv(i: u32) -> vec2<f32> {
-    let b = 6u * scene_info.vertex_count + 2u * i;
+    let b = 3u * scene_info.vertex_count + 2u * i;
     return vec2<f32>(vertices[b], vertices[b + 1u]);
 }
 
 fn vertex_tangent(i: u32) -> vec4<f32> {
-    let b = 8u * scene_info.vertex_count + 4u * i;
+    let b = 5u * scene_info.vertex_count + 4u * i;
     return vec4<f32>(vertices[b], vertices[b + 1u], vertices[b + 2u], vertices[b + 3u]);
 }
 
@@ -76,7 +73,8 @@ fn triangle_color(tri: vec4<u32>, b1: f32, b2: f32) -> vec4<f32> {
 
 
 // Triangle t's record (i0, i1, i2, material id); its three corner positions follow it in
-// `triangles` (xyz as f32 bits), for the traversal's three vector loads.
+// `triangles` (xyz as f32 bits): the one copy of the positions on the GPU, read with three
+// vector loads.
 fn triangle_record(t: u32) -> vec4<u32> {
     return triangles[4u * t];
 }
@@ -87,9 +85,8 @@ fn triangle_corner(t: u32, k: u32) -> vec3<f32> {
 
 // Winding normal (unnormalized; length = 2 · area) of triangle t.
 fn triangle_cross(t: u32) -> vec3<f32> {
-    let tri = triangle_record(t);
-    let p0 = vertex_position(tri.x);
-    return cross(vertex_position(tri.y) - p0, vertex_position(tri.z) - p0);
+    let p0 = triangle_corner(t, 0u);
+    return cross(triangle_corner(t, 1u) - p0, triangle_corner(t, 2u) - p0);
 }
 
 // Interpolated tangent (xyz, handedness w) at barycentrics (b1, b2) of triangle tri.
@@ -144,9 +141,9 @@ struct Vertex {
 // The shading point at barycentrics (b1, b2) of triangle t.
 fn surface_point(t: u32, b1: f32, b2: f32) -> Vertex {
     let tri = triangle_record(t);
-    let p0 = vertex_position(tri.x);
-    let p1 = vertex_position(tri.y);
-    let p2 = vertex_position(tri.z);
+    let p0 = triangle_corner(t, 0u);
+    let p1 = triangle_corner(t, 1u);
+    let p2 = triangle_corner(t, 2u);
     let b0 = 1.0 - b1 - b2;
     let p = b0 * p0 + b1 * p1 + b2 * p2;
     var ng = normalize(cross(p1 - p0, p2 - p0));

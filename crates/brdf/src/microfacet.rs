@@ -9,10 +9,10 @@
 //!   x / (2(1 + √(1 + x))) with x = (αx²ωx² + αy²ωy²)/ωz² so it stays exact for small x.
 //! - Beckmann: Walter et al. 2007, eq. 25: D(m) = exp(−((mx/αx)² + (my/αy)²)/mz²)/(π αx αy mz⁴);
 //!   Λ = (erf(a) − 1)/2 + exp(−a²)/(2a√π), a = 1/(α tanθ) (Heitz 2014, eq. 80), evaluated as
-//!   L(a)/a with L = a Λ, which is smooth and bounded, a piecewise quintic (`special::beckmann_al`):
-//!   no exponential and no cancelling difference (the WGSL twin keeps exp(−a²) h(a)/(2√π a),
-//!   `special::erfcx_deficit`: a table look-up is cheap on CPU lanes only). Walter's rational fit (eq. 27)
-//!   is available as the named option [`LambdaMode::Walter`].
+//!   L(a)/a with L = a Λ, smooth and bounded, a piecewise quintic (`special::beckmann_al`): no
+//!   exponential and no cancelling difference (the WGSL twin keeps exp(−a²) h(a)/(2√π a),
+//!   `special::erfcx_deficit`: a table look-up is cheap on CPU lanes only). Walter's rational
+//!   fit (eq. 27) is available as the named option [`LambdaMode::Walter`].
 //! - Blinn–Phong: Blinn 1977 with the normalisation of Walter et al. 2007, eq. 30:
 //!   D(m) = (n + 2)/(2π) cosⁿθm, n = 2/α² − 2 (clamped at 0 for α > 1), isotropic only.
 //!   Its exact Smith Λ has no closed form: from the projected-area identity (Heitz 2014, eq. 17)

@@ -123,8 +123,8 @@ pub const EXP_HI: f32 = 88.3;
 
 /// [`exp`] for an argument the caller knows to lie in [[`EXP_LO`], [`EXP_HI`]] (not NaN): the
 /// same operations without the range clamp and the three selects, so the same bits there
-/// (outside that range the result is meaningless). For lane kernels whose arguments are
-/// bounded by construction (Beckmann's Λ used it for −a², a ∈ [0, 9], until `beckmann_al`).
+/// (outside that range the result is meaningless): the core of [`exp`] and
+/// [`exp_nonpositive`], and for lane kernels whose arguments are bounded by construction.
 #[inline(always)]
 pub fn exp_in_range<L: Lane>(xc: L) -> L {
     const SHIFT: f32 = 12_582_912.0; // 1.5·2²³: adding it rounds to an integer.
@@ -167,12 +167,13 @@ pub fn erfc<L: Lane>(x: L) -> L {
 /// eq. 80), a ≥ 0, so that Λ = L(a)/a. L = (a (erf a − 1) + exp(−a²)/√π)/2 is entire and bounded
 /// (L(0) = 1/(2√π), L' = −erfc(a)/2, L'' = exp(−a²)/√π) where Λ has its pole, so it is taken
 /// piecewise: on [0, 4) in 16 intervals of width ¼, a quintic in t = 4a − i ∈ [0, 1) whose six
-/// coefficients are [`BECKMANN_AL`]`[k][i]`, looked up per lane ([`Lane::lookup`]: a register
-/// permute on the SIMD lanes). No exponential, no division. Fitted by
+/// coefficients are [`BECKMANN_AL`]`[k][i]`, looked up per lane ([`Lane::lookup_biased`]: a
+/// register permute on the SIMD lanes). No exponential, no division. Fitted by
 /// `tests/reference/fit_beckmann_lambda.py` for the error of 1 + Λ (what G1 = 1/(1 + Λ) and
 /// G2 = 1/(1 + Λo + Λi) see), evaluated by Estrin's scheme: |δ(1 + Λ)|/(1 + Λ) < 2·10⁻⁷ in f32
-/// on [0, 4] (tested in `beckmann_al_error`), relative error of Λ < 7·10⁻⁷ where Λ > 10⁻⁴. For a ≥ 4 (Λ < 2.3·10⁻¹⁰, below half an ulp of 1 + Λ) the
-/// last interval's polynomial is extrapolated: callers take Λ = 0 there. CPU only: the WGSL
+/// on [0, 4] (tested in `beckmann_al_error`), relative error of Λ < 7·10⁻⁷ where Λ > 10⁻⁴.
+/// For a ≥ 4 (Λ < 2.3·10⁻¹⁰, below half an ulp of 1 + Λ) the result is meaningless: callers
+/// take Λ = 0 there. CPU only: the WGSL
 /// twin of Beckmann's Λ takes [`erfcx_deficit`] (a table is per-invocation memory on a GPU).
 #[inline(always)]
 pub fn beckmann_al<L: Lane>(a: L) -> L {

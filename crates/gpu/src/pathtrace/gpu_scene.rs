@@ -7,7 +7,7 @@
 //! | 0       | scene_info    | [`SceneInfo`] (80 B: counts, environment tables, flags)        |
 //! | 1       | materials     | [`GpuMaterial`] per scene material (272 B)                     |
 //! | 2       | material_ext  | [`GpuMaterialTextures`] per scene material (64 B: emission)    |
-//! | 3       | vertices      | positions (3 f32 per vertex), then normals (3 f32 per vertex)  |
+//! | 3       | vertices      | normals (3 f32 per vertex); positions are in `triangles`      |
 //! | 4       | triangles     | per triangle `[i0, i1, i2, material]` u32, then its 3 corners (64 B, leaf order) |
 //! | 5       | nodes         | the scene's [`specula_scene::BvhNode`]s unchanged (32 B)       |
 //! | 6       | lights        | [`LightRecord`] per emissive triangle (16 B)                   |
@@ -16,18 +16,18 @@
 //!
 //! The textures are bind group 2, shared with the rasterizer ([`crate::textures`]).
 //!
-//! Positions and normals are tightly packed f32 (an `array<vec3<f32>>` would pad to 16 B);
-//! indices and material id share one 16-byte record, followed by the triangle's three corner
-//! positions as 16-byte records (f32 bits, w = 0): the traversal's triangle test then makes
-//! three vector loads instead of an index load and nine scalar ones (Cornell box −5 %,
-//! showcase −6 % in time, images bit-identical; docs/PERFORMANCE-render.md, session 8), for
-//! 48 B more per triangle. Empty arrays upload one zeroed element (a binding cannot be empty) and the
+//! Normals are tightly packed f32 (an `array<vec3<f32>>` would pad to 16 B); indices and
+//! material id share one 16-byte record, followed by the triangle's three corner positions as
+//! 16-byte records (f32 bits, w = 0), the only copy of the positions on the GPU: the
+//! traversal's triangle test makes three vector loads instead of an index load and nine
+//! scalar ones (Cornell box −5 %, showcase −6 % in time, images bit-identical;
+//! docs/PERFORMANCE-render.md, session 8), for 48 B more per triangle and 12 B less per vertex. Empty arrays upload one zeroed element (a binding cannot be empty) and the
 //! counts in [`SceneInfo`] keep the kernel from reading them.
 //!
 //! ## Textures
 //! When a material references a texture, the vertex buffer continues with TEXCOORD_0 (2 f32 per
-//! vertex, from 6 · vertex_count) and, when the scene has tangents, the tangents (4 f32 per
-//! vertex, from 8 · vertex_count); [`FLAG_TEXTURES`] / [`FLAG_TANGENTS`] in `SceneInfo::flags`
+//! vertex, from 3 · vertex_count) and, when the scene has tangents, the tangents (4 f32 per
+//! vertex, from 5 · vertex_count); [`FLAG_TEXTURES`] / [`FLAG_TANGENTS`] in `SceneInfo::flags`
 //! say so. `vertex_extra` holds COLOR_0 when the scene has it for every vertex ([`FLAG_COLORS`])
 //! and TEXCOORD_1 when some texture slot reads it ([`FLAG_UV1`]). Every texture goes into one
 //! `array<u32>`: a [`TextureHeader`] per texture, then its
@@ -411,8 +411,8 @@ impl GpuScene {
         if preview {
             mats = mats.iter().map(super::preview::preview_material).collect();
         }
-        let mut vertices: Vec<f32> = Vec::with_capacity(6 * scene.positions.len());
-        vertices.extend(scene.positions.iter().flatten());
+        // Normals first: the positions go into the triangle records below.
+        let mut vertices: Vec<f32> = Vec::with_capacity(3 * scene.positions.len());
         vertices.extend(scene.normals.iter().flatten());
         let nv = scene.positions.len();
         let textures = crate::textures::SceneTextures::new(ctx, scene)?;
