@@ -11,10 +11,8 @@
 // Normals (3 floats per vertex), then with textures UVs (2 floats, from 3 · vertex_count) and
 // tangents (4 floats, from 5 · vertex_count). Positions are in `triangles`.
 @group(0) @binding(3) var<storage, read> vertices: array<f32>;
-// Per triangle, in BVH leaf order: (i0, i1, i2, material id), then its three corner positions
-// (xyz as f32 bits, w = 0); read through triangle_record / triangle_corner (scene/geometry).
-@group(0) @binding(4) var<storage, read> triangles: array<vec4<u32>>;
-@group(0) @binding(5) var<storage, read> nodes: array<BvhNode>;
+// Bindings 4 (triangles) and 5 (nodes) are declared by scene/fetch.wgsl, which reads them with
+// 64-bit words where the device has them (scene/fetch_narrow.wgsl otherwise).
 @group(0) @binding(6) var<storage, read> lights: array<LightRecord>;
 // Environment texels (3 floats each) then its sampling tables at the scene_info offsets.
 @group(0) @binding(7) var<storage, read> env_data: array<f32>;

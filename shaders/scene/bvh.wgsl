@@ -1,9 +1,11 @@
 // BVH traversal of the packed scene (crates/scene/src/bvh.rs builds the binned-SAH tree and
-// flattens it depth first; BvhNode is in scene/records.wgsl).
+// flattens it depth first; crates/gpu/src/pathtrace/bvh_pack.rs packs GpuBvhNode, in
+// scene/records.wgsl).
 
 #import scene/bindings
 #import scene/records
 #import scene/geometry
+#import scene/fetch
 
 // Traversal stack entries (the host refuses BVHs deeper than PT_STACK − 2: MAX_BVH_DEPTH).
 const PT_STACK: u32 = 64u;
@@ -17,10 +19,11 @@ struct Hit {
     found: bool,
 }
 
-// Entry distance of the slab test, or −1 when the box is missed within (0, t_max).
-fn slab(n: BvhNode, o: vec3<f32>, inv: vec3<f32>, t_max: f32) -> f32 {
-    let t0 = (n.min - o) * inv;
-    let t1 = (n.max - o) * inv;
+// Entry distance of the slab test of the box (c + q_lo · step, c + q_hi · step) in ray space
+// (c = bvh_lo − o), or −1 when it is missed within (0, t_max).
+fn slab(c: vec3<f32>, step: vec3<f32>, q_lo: vec3<f32>, q_hi: vec3<f32>, inv: vec3<f32>, t_max: f32) -> f32 {
+    let t0 = (c + q_lo * step) * inv;
+    let t1 = (c + q_hi * step) * inv;
     let lo = min(t0, t1);
     let hi = max(t0, t1);
     let tn = max(max(max(lo.x, lo.y), lo.z), 0.0);
@@ -28,36 +31,61 @@ fn slab(n: BvhNode, o: vec3<f32>, inv: vec3<f32>, t_max: f32) -> f32 {
     return select(-1.0, tn, tn <= tf);
 }
 
+// The low and high 16 bits of three words, as f32: (w0.lo, w0.hi, w1.lo) and (w1.hi, w2.lo,
+// w2.hi) are a child box's quantised min and max (GpuBvhNode).
+fn box_min(w0: u32, w1: u32) -> vec3<f32> {
+    return vec3<f32>(f32(w0 & 0xffffu), f32(w0 >> 16u), f32(w1 & 0xffffu));
+}
+
+fn box_max(w1: u32, w2: u32) -> vec3<f32> {
+    return vec3<f32>(f32(w1 >> 16u), f32(w2 & 0xffffu), f32(w2 >> 16u));
+}
+
 // Stack traversal, nearer child first. `any_hit` stops at the first hit (shadow rays).
-// Each stack entry keeps the entry distance its slab test gave when it was pushed: a popped
-// entry farther than the nearest hit so far is dropped without loading its node (the same
-// test as re-running the slab with the shortened t_max: tn ≤ min(tf, t) ⇔ tn ≤ t, as tn ≤ tf
-// held at the push), so each node is loaded and slab-tested once, by its parent.
+// A node holds its two children's boxes (16-bit coordinates in the scene's frame, rounded
+// outwards; crates/gpu/src/pathtrace/bvh_pack.rs), so an interior node tests both children from
+// its own 32 bytes. The nearer child hit is visited next without a stack round trip; the farther
+// one is pushed with the entry distance its slab test gave, and a popped entry farther than the
+// nearest hit so far is dropped without loading its node (the same test as re-running the slab
+// with the shortened t_max: tn ≤ min(tf, t) ⇔ tn ≤ t, as tn ≤ tf held at the push).
+// The push is written unconditionally (slot sp, sp advanced only when both children are hit):
+// on a device that predicates divergent branches (lavapipe) each stack access of each branch
+// costs one masked scalar access per lane, so the traversal keeps one store site per array.
 fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
     var hit = Hit(t_max_in, 0u, 0.0, 0.0, false);
     if scene_info.triangle_count == 0u {
         return hit;
     }
     let inv = 1.0 / d;
+    let c = scene_info.bvh_lo - o;
+    let step = scene_info.bvh_step;
+    if slab(c, step, vec3<f32>(0.0), vec3<f32>(65535.0), inv, hit.t) < 0.0 {
+        return hit;
+    }
     var stack: array<u32, PT_STACK>;
     var stack_t: array<f32, PT_STACK>;
     var sp = 0u;
-    let t_root = slab(nodes[0], o, inv, hit.t);
-    if t_root < 0.0 {
-        return hit;
-    }
-    stack[0] = 0u;
-    stack_t[0] = t_root;
-    sp = 1u;
-    while sp > 0u {
-        sp -= 1u;
-        if stack_t[sp] > hit.t {
-            continue;
+    // The node to visit next, when `have_node` (the root first).
+    var node = 0u;
+    var have_node = true;
+    loop {
+        if !have_node {
+            if sp == 0u {
+                break;
+            }
+            sp -= 1u;
+            if stack_t[sp] > hit.t {
+                continue;
+            }
+            node = stack[sp];
         }
-        let node = nodes[stack[sp]];
-        if node.count > 0u {
-            for (var t = node.left_or_first; t < node.left_or_first + node.count; t += 1u) {
-                let r = intersect_triangle(o, d, triangle_corner(t, 0u), triangle_corner(t, 1u), triangle_corner(t, 2u), hit.t);
+        have_node = false;
+        let n = bvh_node(node);
+        let head = n.head;
+        if head.y > 0u {
+            for (var t = head.x; t < head.x + head.y; t += 1u) {
+                let c = triangle_corners(t);
+                let r = intersect_triangle(o, d, c.p0, c.p1, c.p2, hit.t);
                 if r.x > 0.0 {
                     hit = Hit(r.x, t, r.y, r.z, true);
                     if any_hit {
@@ -66,32 +94,21 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
                 }
             }
         } else {
-            let l = node.left_or_first;
-            let tl = slab(nodes[l], o, inv, hit.t);
-            let tr = slab(nodes[l + 1u], o, inv, hit.t);
-            // The stack cannot overflow: the host refuses BVHs deeper than PT_STACK − 2.
-            if tl >= 0.0 && tr >= 0.0 {
-                if tl <= tr {
-                    stack[sp] = l + 1u;
-                    stack_t[sp] = tr;
-                    stack[sp + 1u] = l;
-                    stack_t[sp + 1u] = tl;
-                } else {
-                    stack[sp] = l;
-                    stack_t[sp] = tl;
-                    stack[sp + 1u] = l + 1u;
-                    stack_t[sp + 1u] = tr;
-                }
-                sp += 2u;
-            } else if tl >= 0.0 {
-                stack[sp] = l;
-                stack_t[sp] = tl;
-                sp += 1u;
-            } else if tr >= 0.0 {
-                stack[sp] = l + 1u;
-                stack_t[sp] = tr;
-                sp += 1u;
-            }
+            let tail = n.tail;
+            let l = head.x;
+            let tl = slab(c, step, box_min(head.z, head.w), box_max(head.w, tail.x), inv, hit.t);
+            let tr = slab(c, step, box_min(tail.y, tail.z), box_max(tail.z, tail.w), inv, hit.t);
+            let hit_l = tl >= 0.0;
+            let hit_r = tr >= 0.0;
+            // Left is the nearer when it is hit and the right is missed or not nearer.
+            let left_near = hit_l && (!hit_r || tl <= tr);
+            node = select(l + 1u, l, left_near);
+            have_node = hit_l || hit_r;
+            // The farther child (meaningful when both are hit); the stack cannot overflow: the
+            // host refuses BVHs deeper than PT_STACK − 2.
+            stack[sp] = select(l, l + 1u, left_near);
+            stack_t[sp] = select(tl, tr, left_near);
+            sp += select(0u, 1u, hit_l && hit_r);
         }
     }
     return hit;

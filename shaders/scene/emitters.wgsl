@@ -68,9 +68,10 @@ fn emitter_sample(u: vec3<f32>, p: vec3<f32>, p_select: f32) -> LightSample {
     }
     let rec = lights[k];
     let ltri = triangle_record(rec.triangle);
-    let q0 = triangle_corner(rec.triangle, 0u);
-    let q1 = triangle_corner(rec.triangle, 1u);
-    let q2 = triangle_corner(rec.triangle, 2u);
+    let corners = triangle_corners(rec.triangle);
+    let q0 = corners.p0;
+    let q1 = corners.p1;
+    let q2 = corners.p2;
     let su = sqrt(u.y);
     let c0 = 1.0 - su;
     let c1 = u.z * su;

@@ -4,12 +4,13 @@
 
 #import common/math
 #import scene/bindings
+#import scene/fetch
 #import scene/textures
 
 // "No limit" for a ray's t_max.
 const PT_INF: f32 = 3.0e38;
 
-// Positions are not in `vertices`: each triangle's corners follow its record (triangle_corner).
+// Positions are not in `vertices`: they are in the triangle records (triangle_corners).
 fn vertex_normal(i: u32) -> vec3<f32> {
     let b = 3u * i;
     return vec3<f32>(vertices[b], vertices[b + 1u], vertices[b + 2u]);
@@ -72,21 +73,10 @@ fn triangle_color(tri: vec4<u32>, b1: f32, b2: f32) -> vec4<f32> {
 }
 
 
-// Triangle t's record (i0, i1, i2, material id); its three corner positions follow it in
-// `triangles` (xyz as f32 bits): the one copy of the positions on the GPU, read with three
-// vector loads.
-fn triangle_record(t: u32) -> vec4<u32> {
-    return triangles[4u * t];
-}
-
-fn triangle_corner(t: u32, k: u32) -> vec3<f32> {
-    return bitcast<vec3<f32>>(triangles[4u * t + 1u + k].xyz);
-}
-
 // Winding normal (unnormalized; length = 2 · area) of triangle t.
 fn triangle_cross(t: u32) -> vec3<f32> {
-    let p0 = triangle_corner(t, 0u);
-    return cross(triangle_corner(t, 1u) - p0, triangle_corner(t, 2u) - p0);
+    let c = triangle_corners(t);
+    return cross(c.p1 - c.p0, c.p2 - c.p0);
 }
 
 // Interpolated tangent (xyz, handedness w) at barycentrics (b1, b2) of triangle tri.
@@ -141,9 +131,10 @@ struct Vertex {
 // The shading point at barycentrics (b1, b2) of triangle t.
 fn surface_point(t: u32, b1: f32, b2: f32) -> Vertex {
     let tri = triangle_record(t);
-    let p0 = triangle_corner(t, 0u);
-    let p1 = triangle_corner(t, 1u);
-    let p2 = triangle_corner(t, 2u);
+    let c = triangle_corners(t);
+    let p0 = c.p0;
+    let p1 = c.p1;
+    let p2 = c.p2;
     let b0 = 1.0 - b1 - b2;
     let p = b0 * p0 + b1 * p1 + b2 * p2;
     var ng = normalize(cross(p1 - p0, p2 - p0));

@@ -22,6 +22,12 @@ struct SceneInfo {
     pad0: u32,
     pad1: u32,
     pad2: u32,
+    // The BVH's quantisation frame: a child coordinate q of GpuBvhNode decodes as
+    // bvh_lo + f32(q) * bvh_step; the root box is q = 0 … 65535.
+    bvh_lo: vec3<f32>,
+    pad3: u32,
+    bvh_step: vec3<f32>,
+    pad4: u32,
 }
 
 // SceneInfo.flags: the vertex buffer carries UVs and the textures are bound.
@@ -33,13 +39,14 @@ const SCENE_COLORS: u32 = 8u;
 // SceneInfo.flags: vertex_extra carries TEXCOORD_1 (2 floats per vertex, after the colours).
 const SCENE_UV1: u32 = 16u;
 
-// crates/scene BvhNode (32 bytes): count == 0 marks an interior node whose children are
-// left_or_first and left_or_first + 1; a leaf holds triangles left_or_first .. + count.
-struct BvhNode {
-    min: vec3<f32>,
-    left_or_first: u32,
-    max: vec3<f32>,
-    count: u32,
+// crates/gpu bvh_pack GpuBvhNode (32 bytes, the node order of crates/scene Bvh):
+// head = (left_or_first, count, A0, A1), tail = (A2, B0, B1, B2). count == 0 marks an interior
+// node whose children are left_or_first and left_or_first + 1, with boxes A and B in three words
+// each: (min.x | min.y << 16, min.z | max.x << 16, max.y | max.z << 16), 16-bit coordinates in
+// the frame of SceneInfo (bvh_lo, bvh_step). A leaf holds triangles left_or_first .. + count.
+struct GpuBvhNode {
+    head: vec4<u32>,
+    tail: vec4<u32>,
 }
 
 // One emissive triangle with its alias slot (crates/scene Emitter + AliasSlot).
@@ -57,4 +64,11 @@ struct TextureHeader {
     width: u32,
     height: u32,
     flags: u32,
+}
+
+// A triangle's corner positions (scene/fetch.wgsl triangle_corners).
+struct Corners {
+    p0: vec3<f32>,
+    p1: vec3<f32>,
+    p2: vec3<f32>,
 }

@@ -140,6 +140,18 @@ pub fn compose(
     entry: &str,
     read: &mut dyn FnMut(&str) -> Option<String>,
 ) -> Result<Composed, ComposeError> {
+    compose_with(entry, read, &[])
+}
+
+/// [`compose`] with import aliases: every `#import a` of a pair `(a, b)` composes module `b`
+/// instead (a variant of an entry, e.g. the path tracer without 64-bit words, which imports
+/// `scene/fetch_narrow` for `scene/fetch`). The composed text and its line map name the
+/// module actually composed.
+pub fn compose_with(
+    entry: &str,
+    read: &mut dyn FnMut(&str) -> Option<String>,
+    aliases: &[(&str, &str)],
+) -> Result<Composed, ComposeError> {
     let mut order: Vec<(String, String)> = Vec::new();
     let mut done = HashSet::new();
     let mut stack = Vec::new();
@@ -148,7 +160,7 @@ pub fn compose(
         line: 0,
         module: entry.trim_end_matches(".wgsl").to_string(),
     })?;
-    visit(entry, src, read, &mut done, &mut stack, &mut order)?;
+    visit(entry, src, read, aliases, &mut done, &mut stack, &mut order)?;
     let mut text = String::new();
     let mut chunks = Vec::with_capacity(order.len());
     let mut line = 1;
@@ -184,12 +196,17 @@ fn visit(
     path: &str,
     src: String,
     read: &mut dyn FnMut(&str) -> Option<String>,
+    aliases: &[(&str, &str)],
     done: &mut HashSet<String>,
     stack: &mut Vec<String>,
     order: &mut Vec<(String, String)>,
 ) -> Result<(), ComposeError> {
     stack.push(path.to_string());
     for (line, module) in imports(path, &src)? {
+        let module = aliases
+            .iter()
+            .find(|(a, _)| *a == module)
+            .map_or(module.clone(), |(_, b)| (*b).to_string());
         let file = format!("{module}.wgsl");
         if done.contains(&file) {
             continue;
@@ -204,7 +221,7 @@ fn visit(
             line,
             module: module.clone(),
         })?;
-        visit(&file, dep, read, done, stack, order)?;
+        visit(&file, dep, read, aliases, done, stack, order)?;
     }
     stack.pop();
     done.insert(path.to_string());
@@ -271,5 +288,41 @@ mod tests {
             e.to_string().starts_with("shaders/e.wgsl:3: malformed"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn an_alias_composes_the_other_module_under_its_own_name() {
+        let mut read = files(&[
+            (
+                "e.wgsl",
+                "#import a/x
+#import a/w
+fn e() {}
+",
+            ),
+            (
+                "a/x.wgsl",
+                "#import a/w
+fn x() {}
+",
+            ),
+            (
+                "a/w.wgsl",
+                "fn w() { wide(); }
+",
+            ),
+            (
+                "a/n.wgsl",
+                "fn w() { narrow(); }
+",
+            ),
+        ]);
+        let c = compose_with("e.wgsl", &mut read, &[("a/w", "a/n")]).unwrap();
+        let paths: Vec<_> = c.chunks.iter().map(|c| c.path.as_str()).collect();
+        assert_eq!(paths, ["a/n.wgsl", "a/x.wgsl", "e.wgsl"]);
+        assert!(c.text.contains("narrow()") && !c.text.contains("wide()"));
+        assert!(c.text.contains("// ---- shaders/a/n.wgsl ----"));
+        let plain = compose("e.wgsl", &mut read).unwrap();
+        assert!(plain.text.contains("wide()") && !plain.text.contains("narrow()"));
     }
 }

@@ -107,11 +107,14 @@ impl GpuContext {
         };
         let info = chosen.get_info();
         let timestamps = chosen.features().contains(wgpu::Features::TIMESTAMP_QUERY);
-        let required_features = if timestamps {
+        let mut required_features = if timestamps {
             wgpu::Features::TIMESTAMP_QUERY
         } else {
             wgpu::Features::empty()
         };
+        // 64-bit integers where offered: the path tracer reads its records with 64-bit words
+        // then (pathtrace::RecordFetch).
+        required_features |= chosen.features() & wgpu::Features::SHADER_INT64;
         let (device, queue) = chosen
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("specula"),

@@ -262,7 +262,7 @@ impl ComputeKernel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shader::{CONFORMANCE, PATHTRACE, validate};
+    use crate::shader::{CONFORMANCE, PATHTRACE, PATHTRACE_NARROW, validate};
 
     /// Every binding naga reflects from `shader`, as declarations.
     fn reflected(shader: &ComposedShader) -> Vec<BindingDecl> {
@@ -303,10 +303,14 @@ mod tests {
 
     #[test]
     fn bindings_match_naga_reflection() {
-        assert_eq!(
-            declared(&crate::pathtrace::renderer::PATHTRACE_GROUPS),
-            reflected(&PATHTRACE)
-        );
+        for shader in [&PATHTRACE, &PATHTRACE_NARROW] {
+            assert_eq!(
+                declared(&crate::pathtrace::renderer::PATHTRACE_GROUPS),
+                reflected(shader),
+                "{}",
+                shader.name
+            );
+        }
         assert_eq!(
             declared(&crate::kernel::CONFORMANCE_GROUPS),
             reflected(&CONFORMANCE)

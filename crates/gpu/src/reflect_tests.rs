@@ -2,7 +2,7 @@
 //! enum tag and flag (defined once in Rust, `#[repr(u32)]`), and every GPU record's size and
 //! field offsets. A WGSL constant or struct field that drifts from its Rust owner fails here.
 
-use crate::shader::{CONFORMANCE, ComposedShader, PATHTRACE, validate};
+use crate::shader::{CONFORMANCE, ComposedShader, PATHTRACE, PATHTRACE_NARROW, validate};
 use specula_brdf::fresnel::FresnelMode;
 use specula_brdf::masking::Masking;
 use specula_brdf::material::BsdfKind;
@@ -158,13 +158,13 @@ fn enum_tags_match_wgsl_constants() {
         "MATERIAL_FLAG_",
     ];
     let mut checked = 0;
-    for shader in [PATHTRACE, CONFORMANCE] {
+    for shader in [PATHTRACE, PATHTRACE_NARROW, CONFORMANCE] {
         let consts = u32_constants(&module(&shader));
         for (name, value) in &expected {
             let Some(&wgsl) = consts.get(name) else {
                 // The conformance kernel does not import the scene modules.
                 assert!(
-                    shader.name != PATHTRACE.name,
+                    shader.name == CONFORMANCE.name,
                     "{}: no WGSL const {name}",
                     shader.name
                 );
@@ -203,9 +203,9 @@ type Layout = (u32, Vec<(String, u32)>);
 #[test]
 fn records_match_naga_layout() {
     use crate::kernel::{GpuResult, Params as ConformanceParams, Record};
+    use crate::pathtrace::bvh_pack::GpuBvhNode;
     use crate::pathtrace::gpu_scene::{LightRecord, Params, SceneInfo, TextureHeader};
     use specula_brdf::gpu_layout::{GpuMaterial, GpuMaterialTextures};
-    use specula_scene::BvhNode;
     let pt = module(&PATHTRACE);
     let cf = module(&CONFORMANCE);
     let cases: Vec<(&naga::Module, &str, Layout)> = vec![
@@ -286,7 +286,11 @@ fn records_match_naga_layout() {
                     flags,
                     pad0,
                     pad1,
-                    pad2
+                    pad2,
+                    bvh_lo,
+                    pad3,
+                    bvh_step,
+                    pad4
                 ]
             ),
         ),
@@ -338,11 +342,7 @@ fn records_match_naga_layout() {
             "TextureSlot",
             rust_layout!(crate::textures::TextureSlot, [row0, tex_coord, row1, pad]),
         ),
-        (
-            &pt,
-            "BvhNode",
-            rust_layout!(BvhNode, [min, left_or_first, max, count]),
-        ),
+        (&pt, "GpuBvhNode", rust_layout!(GpuBvhNode, [head, tail])),
         (
             &cf,
             "Record",

@@ -230,6 +230,7 @@ mod tests {
     fn every_entry_validates_and_has_its_entry_point_and_overrides() {
         for (shader, entry) in [
             (PATHTRACE, PATHTRACE_ENTRY),
+            (PATHTRACE_NARROW, PATHTRACE_ENTRY),
             (CONFORMANCE, CONFORMANCE_ENTRY),
             (BENCH_BRDF, crate::bench_brdf::BENCH_BRDF_ENTRY),
         ] {
@@ -266,7 +267,7 @@ mod tests {
                 );
             }
         }
-        assert_eq!(ENTRIES.len(), 7, "a new entry shader gets a line above");
+        assert_eq!(ENTRIES.len(), 8, "a new entry shader gets a line above");
     }
 
     #[test]

@@ -101,3 +101,39 @@ fn cornell_box_matches_stored_reference() {
         "a 10% darker image passes: the test has no power"
     );
 }
+
+/// The two record fetches (`shaders/scene/fetch.wgsl` with 64-bit words, `fetch_narrow.wgsl`
+/// with 32-bit ones) read the same bytes, so their images are bit-identical — on the Cornell
+/// box (meshes, an area light, conductor and dielectric) and the showcase (environment,
+/// textures). Skipped where the device has no 64-bit integers (only the narrow form runs).
+#[test]
+fn wide_and_narrow_record_fetch_render_the_same_bits() {
+    use specula_gpu::pathtrace::{GpuScene, PathTracer, RecordFetch};
+    let Some(ctx) = context() else { return };
+    if RecordFetch::for_device(&ctx) == RecordFetch::Narrow {
+        println!("no SHADER_INT64: only the narrow fetch exists here");
+        return;
+    }
+    for name in ["cornell.gltf", "showcase.gltf"] {
+        let path = format!("{}/../../assets/{name}", env!("CARGO_MANIFEST_DIR"));
+        let scene = specula_scene::Scene::load(&path).expect("scene");
+        let gpu = GpuScene::new(&ctx, &scene).expect("upload");
+        let render = |fetch| {
+            let tracer = PathTracer::for_scene_with(&ctx, &gpu, fetch).expect("pipeline");
+            let (img, stats) = tracer
+                .render(&ctx, &gpu, &settings(24, 16, 4, 8, 3), |_| {})
+                .expect("render");
+            assert_eq!(stats.nonfinite.count, 0, "{name} {fetch:?}");
+            img
+        };
+        let (wide, narrow) = (render(RecordFetch::Wide), render(RecordFetch::Narrow));
+        let bits = |img: &RenderImage| -> Vec<u32> {
+            img.sum.iter().flatten().map(|v| v.to_bits()).collect()
+        };
+        assert!(
+            wide.sum.iter().flatten().any(|&v| v > 0.0),
+            "{name}: a black image"
+        );
+        assert_eq!(bits(&wide), bits(&narrow), "{name}: the two fetches differ");
+    }
+}

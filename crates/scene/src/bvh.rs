@@ -1,14 +1,15 @@
 //! Bounding volume hierarchy over the scene's triangles: a top-down build with the binned
 //! surface area heuristic (Wald 2007, "On fast Construction of SAH-based Bounding Volume
 //! Hierarchies", §3: 16 bins per axis over the centroid bounds, all three axes evaluated),
-//! flattened into 32-byte nodes the GPU reads unchanged.
+//! flattened into 32-byte nodes. The GPU reads them repacked, each node with its children's
+//! bounds quantised to 16 bits (`crates/gpu/src/pathtrace/bvh_pack.rs`), in the same order.
 //!
-//! ## Node layout (keep in sync with the WGSL `BvhNode` in `shaders/`)
+//! ## Node layout
 //! ```text
 //! struct BvhNode { min: vec3<f32>, left_or_first: u32, max: vec3<f32>, count: u32 }  // 32 B
 //! ```
 //! - `count == 0`: interior node; its children are `left_or_first` and `left_or_first + 1`
-//!   (siblings are adjacent, so one fetch of 64 bytes reads both).
+//!   (siblings are adjacent).
 //! - `count > 0`: leaf holding triangles `left_or_first .. left_or_first + count` of the scene's
 //!   triangle arrays, which the build reorders into leaf order.
 //! - Node 0 is the root. A BVH over no triangles has no nodes: check the triangle count before

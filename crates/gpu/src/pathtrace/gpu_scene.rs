@@ -4,24 +4,23 @@
 //!
 //! | binding | buffer        | layout                                                        |
 //! |--------:|---------------|---------------------------------------------------------------|
-//! | 0       | scene_info    | [`SceneInfo`] (80 B: counts, environment tables, flags)        |
+//! | 0       | scene_info    | [`SceneInfo`] (112 B: counts, environment tables, flags, BVH frame) |
 //! | 1       | materials     | [`GpuMaterial`] per scene material (272 B)                     |
 //! | 2       | material_ext  | [`GpuMaterialTextures`] per scene material (64 B: emission)    |
 //! | 3       | vertices      | normals (3 f32 per vertex); positions are in `triangles`      |
-//! | 4       | triangles     | per triangle `[i0, i1, i2, material]` u32, then its 3 corners (64 B, leaf order) |
-//! | 5       | nodes         | the scene's [`specula_scene::BvhNode`]s unchanged (32 B)       |
+//! | 4       | triangles     | per triangle 64 B, leaf order: its 3 corners (9 f32), 0, `[i0, i1, i2, material]`, 0, 0 |
+//! | 5       | nodes         | [`super::bvh_pack::GpuBvhNode`] per BVH node (32 B: children's bounds, 16-bit) |
 //! | 6       | lights        | [`LightRecord`] per emissive triangle (16 B)                   |
 //! | 7       | env_data      | texels (3 f32), then the `Distribution2D` tables               |
 //! | 8       | vertex_extra  | COLOR_0 (4 f32 per vertex), then TEXCOORD_1 (2 f32 per vertex) |
 //!
 //! The textures are bind group 2, shared with the rasterizer ([`crate::textures`]).
 //!
-//! Normals are tightly packed f32 (an `array<vec3<f32>>` would pad to 16 B); indices and
-//! material id share one 16-byte record, followed by the triangle's three corner positions as
-//! 16-byte records (f32 bits, w = 0), the only copy of the positions on the GPU: the
-//! traversal's triangle test makes three vector loads instead of an index load and nine
-//! scalar ones (Cornell box −5 %, showcase −6 % in time, images bit-identical;
-//! docs/PERFORMANCE-render.md, session 8), for 48 B more per triangle and 12 B less per vertex. Empty arrays upload one zeroed element (a binding cannot be empty) and the
+//! Normals are tightly packed f32 (an `array<vec3<f32>>` would pad to 16 B). A triangle's
+//! 64 bytes hold its nine corner coordinates first, then its indices and material id: the
+//! traversal reads the corners with one 32-byte and one 8-byte load where the device has 64-bit
+//! integers (`shaders/scene/fetch.wgsl`; three 16-byte loads otherwise, `fetch_narrow.wgsl`).
+//! They are the only copy of the positions on the GPU. Empty arrays upload one zeroed element (a binding cannot be empty) and the
 //! counts in [`SceneInfo`] keep the kernel from reading them.
 //!
 //! ## Textures
@@ -46,7 +45,7 @@ use crate::shader::Specialization;
 use bytemuck::{Pod, Zeroable};
 use specula_brdf::gpu_layout::GpuMaterial;
 use specula_brdf::gpu_layout::GpuMaterialTextures;
-use specula_scene::{BvhNode, EnvironmentKind, Scene};
+use specula_scene::{EnvironmentKind, Scene};
 
 /// Deepest BVH the kernel's traversal stack (64 entries, `PT_STACK`) can hold: the
 /// nearer-child-first traversal keeps at most one pending sibling per level plus two.
@@ -132,6 +131,12 @@ pub struct SceneInfo {
     pub pad0: u32,
     pub pad1: u32,
     pub pad2: u32,
+    /// The BVH's quantisation frame ([`super::bvh_pack::BvhFrame`]): a node's child
+    /// coordinate q decodes as `bvh_lo + q · bvh_step`; the root box is q = 0 … 65535.
+    pub bvh_lo: [f32; 3],
+    pub pad3: u32,
+    pub bvh_step: [f32; 3],
+    pub pad4: u32,
 }
 
 /// The scene's bindings, group 0 (`shaders/scene/bindings.wgsl`).
@@ -452,22 +457,29 @@ impl GpuScene {
                 eprintln!("specula-gpu: warning: {w}");
             }
         }
-        // Per triangle: (i0, i1, i2, material), then its three corner positions (f32 bits,
-        // w = 0), so the traversal reads a triangle with three vector loads.
-        let corner = |i: u32| {
-            let p = scene.positions.get(i as usize).copied().unwrap_or_default();
-            [p[0].to_bits(), p[1].to_bits(), p[2].to_bits(), 0]
-        };
+        // Per triangle, 64 bytes (shaders/scene/fetch.wgsl): the nine corner coordinates
+        // (f32 bits), a zero, (i0, i1, i2, material) and two zeros, so the traversal reads a
+        // triangle's corners with one 32-byte and one 8-byte load where the device has 64-bit
+        // words (three 16-byte loads otherwise).
         let triangles: Vec<[u32; 4]> = scene
             .indices
             .iter()
             .zip(&scene.material_ids)
             .flat_map(|(t, &m)| {
+                let p = |k: usize| {
+                    let v = scene
+                        .positions
+                        .get(t[k] as usize)
+                        .copied()
+                        .unwrap_or_default();
+                    v.map(f32::to_bits)
+                };
+                let (p0, p1, p2) = (p(0), p(1), p(2));
                 [
-                    [t[0], t[1], t[2], m],
-                    corner(t[0]),
-                    corner(t[1]),
-                    corner(t[2]),
+                    [p0[0], p0[1], p0[2], p1[0]],
+                    [p1[1], p1[2], p2[0], p2[1]],
+                    [p2[2], 0, t[0], t[1]],
+                    [t[2], m, 0, 0],
                 ]
             })
             .collect();
@@ -490,14 +502,21 @@ impl GpuScene {
             (true, false) => 1.0,
             _ => 0.0,
         };
-        let nodes: &[BvhNode] = &scene.bvh.nodes;
+        let (nodes, frame) = super::bvh_pack::pack_bvh(&scene.bvh).ok_or_else(|| {
+            GpuError::InvalidInput(
+                "the scene's bounds exceed the BVH frame's f32 range (coordinates near ±3.4e38)"
+                    .into(),
+            )
+        })?;
+        base.bvh_lo = frame.lo;
+        base.bvh_step = frame.step;
         let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let s = Self {
             materials: checked(ctx, "materials", &mats)?,
             material_ext: checked(ctx, "material records", &ext)?,
             vertices: checked(ctx, "vertices", &vertices)?,
             triangles: checked(ctx, "triangles", &triangles)?,
-            nodes: checked(ctx, "BVH nodes", nodes)?,
+            nodes: checked(ctx, "BVH nodes", &nodes)?,
             lights: checked(ctx, "emitters", &lights)?,
             env_data: checked(ctx, "environment", &env)?,
             vertex_extra: checked(ctx, "vertex attributes", &extra)?,
@@ -651,7 +670,8 @@ mod tests {
     #[test]
     fn record_sizes() {
         assert_eq!(size_of::<Params>(), 96);
-        assert_eq!(size_of::<SceneInfo>(), 80);
+        assert_eq!(size_of::<SceneInfo>(), 112);
+        assert_eq!(size_of::<super::super::bvh_pack::GpuBvhNode>(), 32);
         assert_eq!(offset_of!(SceneInfo, env_kind), 16);
         assert_eq!(size_of::<LightRecord>(), 16);
         assert_eq!(size_of::<GpuMaterialTextures>(), 64);

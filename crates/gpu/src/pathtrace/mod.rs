@@ -1,6 +1,7 @@
 //! The GPU path tracer: a wgpu compute megakernel (`shaders/pathtrace.wgsl`, composed after
 //! the BSDF library) over the scene's flattened BVH.
 //!
+//! - [`bvh_pack`]: the GPU BVH nodes, each with its children's bounds quantised to 16 bits.
 //! - [`gpu_scene`]: packing a `specula_scene::Scene` into the kernel's buffers.
 //! - [`renderer`]: the pipeline and the progressive, tiled render loop.
 //! - [`progressive`]: the editor's viewport API — ≤ 30 ms slices per frame, restart on a
@@ -29,6 +30,7 @@
 //! # Ok::<(), specula_gpu::GpuError>(())
 //! ```
 
+pub mod bvh_pack;
 pub mod gpu_scene;
 pub mod image;
 pub mod live;
@@ -40,7 +42,9 @@ pub use gpu_scene::{GpuScene, KernelSpec};
 pub use image::{RenderImage, luminance};
 pub use live::{DeviceFactory, LiveFrame, LiveRender};
 pub use progressive::{FrameStats, ProgressiveRender};
-pub use renderer::{Budget, NonFinite, PathTracer, Progress, RenderSettings, RenderStats};
+pub use renderer::{
+    Budget, NonFinite, PathTracer, Progress, RecordFetch, RenderSettings, RenderStats,
+};
 
 use crate::device::GpuContext;
 use crate::error::GpuError;

@@ -20,7 +20,7 @@ use crate::buffer::{read_buffer, storage_buffer, uniform_buffer, zeroed_storage_
 use crate::device::GpuContext;
 use crate::error::GpuError;
 use crate::pipeline::{BindingDecl, ComputeKernel};
-use crate::shader::{PATHTRACE, PATHTRACE_ENTRY};
+use crate::shader::{ComposedShader, PATHTRACE, PATHTRACE_ENTRY, PATHTRACE_NARROW};
 use crate::textures::{TEXTURE_BINDINGS, TextureUsage};
 use std::time::{Duration, Instant};
 
@@ -182,6 +182,37 @@ pub(crate) struct Bound {
     pub(crate) groups: [wgpu::BindGroup; 3],
 }
 
+/// How the kernel reads its triangle and BVH records (`shaders/scene/fetch.wgsl`): the same
+/// bytes either way, so the images are bit-identical.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RecordFetch {
+    /// 64-bit words (needs [`wgpu::Features::SHADER_INT64`]): on lavapipe a divergent storage
+    /// load costs per component, and this halves the components (docs/PERFORMANCE-render.md,
+    /// session 9).
+    Wide,
+    /// 32-bit words (`scene/fetch_narrow.wgsl`, [`PATHTRACE_NARROW`]): every device.
+    Narrow,
+}
+
+impl RecordFetch {
+    /// [`Self::Wide`] when the device has 64-bit integers ([`GpuContext::new`] asks for them
+    /// wherever the adapter offers them), else [`Self::Narrow`].
+    pub fn for_device(ctx: &GpuContext) -> Self {
+        if ctx.device.features().contains(wgpu::Features::SHADER_INT64) {
+            Self::Wide
+        } else {
+            Self::Narrow
+        }
+    }
+
+    fn shader(self) -> &'static ComposedShader {
+        match self {
+            Self::Wide => &PATHTRACE,
+            Self::Narrow => &PATHTRACE_NARROW,
+        }
+    }
+}
+
 /// The compiled path-tracing pipeline (specialised to a [`KernelSpec`]).
 pub struct PathTracer {
     kernel: ComputeKernel,
@@ -212,12 +243,31 @@ impl PathTracer {
         spec: KernelSpec,
         usage: TextureUsage,
     ) -> Result<Self, GpuError> {
+        Self::compile_with(ctx, spec, usage, RecordFetch::for_device(ctx))
+    }
+
+    /// [`Self::for_scene`] with the record fetch chosen by the caller (to compare the two
+    /// forms; [`RecordFetch::Wide`] fails on a device without 64-bit integers).
+    pub fn for_scene_with(
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        fetch: RecordFetch,
+    ) -> Result<Self, GpuError> {
+        Self::compile_with(ctx, scene.spec, scene.textures.usage, fetch)
+    }
+
+    fn compile_with(
+        ctx: &GpuContext,
+        spec: KernelSpec,
+        usage: TextureUsage,
+        fetch: RecordFetch,
+    ) -> Result<Self, GpuError> {
         let mut constants = spec.constants();
         constants.extend(usage.constants());
         let kernel = ComputeKernel::new(
             ctx,
             "pathtrace",
-            &PATHTRACE,
+            fetch.shader(),
             PATHTRACE_ENTRY,
             &PATHTRACE_GROUPS,
             &constants,
