@@ -24,9 +24,20 @@ perf record -q -o "$out/perf.data" -F 4000 -p "$render" -- sleep 4 > /dev/null 2
 perf script -i "$out/perf.data" -F ip,dso 2>/dev/null | awk '/perf-[0-9]+\.map|\[unknown\]/ { print $1 }' | sort > "$out/ips"
 lo=$(head -1 "$out/ips")
 hi=$(tail -1 "$out/ips")
-base=$(( 0x$lo & ~0xffff ))
-end=$(( (0x$hi | 0xffff) + 1 ))
-gdb -p "$render" -batch -ex "dump binary memory $out/jit.bin $base $end" > /dev/null 2>&1
+# The executable mappings holding the lowest and the highest sampled address.
+read -r base end < <(python3 - "$render" "$lo" "$hi" <<'PY'
+import sys
+lo, hi = int(sys.argv[2], 16), int(sys.argv[3], 16)
+s = e = 0
+for line in open(f"/proc/{sys.argv[1]}/maps"):
+    a, b = (int(x, 16) for x in line.split()[0].split("-"))
+    if "x" in line.split()[1]:
+        s = a if a <= lo < b else s
+        e = b if a <= hi < b else e
+print(s, e)
+PY
+)
+gdb -p "$render" -batch -ex "dump binary memory $out/jit.bin $base $end" > "$out/gdb.log" 2>&1
 kill "$render" 2>/dev/null || true
 objdump -D -b binary -m i386:x86-64 --adjust-vma="$base" "$out/jit.bin" > "$out/jit.s"
 python3 - "$out" <<'PY'

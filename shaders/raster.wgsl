@@ -87,7 +87,8 @@ const LIGHT_DIRECTIONAL: u32 = 2u;
 const NO_SHADOW: u32 = 0xffffffffu;
 
 @group(0) @binding(0) var<uniform> frame: RasterFrame;
-@group(0) @binding(1) var<storage, read> materials: array<GpuMaterial>;
+// GpuMaterial records as 17 rows each (scene/material_load.wgsl load_material).
+@group(0) @binding(1) var<storage, read> materials: array<vec4<u32>>;
 @group(0) @binding(2) var<storage, read> lights: array<RasterLight>;
 @group(0) @binding(3) var<storage, read> area_lights: array<AreaPolygon>;
 @group(0) @binding(4) var<storage, read> shadow_mats: array<mat4x4<f32>>;

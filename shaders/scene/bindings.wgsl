@@ -6,7 +6,8 @@
 #import scene/records
 
 @group(0) @binding(0) var<uniform> scene_info: SceneInfo;
-@group(0) @binding(1) var<storage, read> materials: array<GpuMaterial>;
+// GpuMaterial records as 17 rows each (scene/material_load.wgsl load_material).
+@group(0) @binding(1) var<storage, read> materials: array<vec4<u32>>;
 @group(0) @binding(2) var<storage, read> material_ext: array<GpuMaterialTextures>;
 // Normals (3 floats per vertex), then with textures UVs (2 floats, from 3 · vertex_count) and
 // tangents (4 floats, from 5 · vertex_count). Positions are in `triangles`.

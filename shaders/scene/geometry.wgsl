@@ -85,32 +85,24 @@ fn triangle_tangent(tri: vec4<u32>, b1: f32, b2: f32) -> vec4<f32> {
     return b0 * vertex_tangent(tri.x) + b1 * vertex_tangent(tri.y) + b2 * vertex_tangent(tri.z);
 }
 
-// Möller–Trumbore, the same arithmetic as crates/scene bvh::intersect_triangle.
+// Möller–Trumbore, the same arithmetic as crates/scene bvh::intersect_triangle. Branch-free
+// (every test folded into one select): a device that predicates divergent branches (lavapipe)
+// runs all of it anyway, and each early return would add mask bookkeeping.
 fn intersect_triangle(o: vec3<f32>, d: vec3<f32>, p0: vec3<f32>, p1: vec3<f32>, p2: vec3<f32>, t_max: f32) -> vec3<f32> {
-    let miss = vec3<f32>(-1.0, 0.0, 0.0);
     let e1 = p1 - p0;
     let e2 = p2 - p0;
     let pv = cross(d, e2);
     let det = dot(e1, pv);
-    if det == 0.0 || !is_finite_f32(det) {
-        return miss;
-    }
     let inv = 1.0 / det;
     let tv = o - p0;
     let b1 = dot(tv, pv) * inv;
-    if b1 < 0.0 || b1 > 1.0 {
-        return miss;
-    }
     let qv = cross(tv, e1);
     let b2 = dot(d, qv) * inv;
-    if b2 < 0.0 || b1 + b2 > 1.0 {
-        return miss;
-    }
     let t = dot(e2, qv) * inv;
-    if t > 0.0 && t < t_max {
-        return vec3<f32>(t, b1, b2);
-    }
-    return miss;
+    // The Rust tests, NaN included: b1 ∈ [0, 1], and not (b2 < 0 or b1 + b2 > 1).
+    let inside = b1 >= 0.0 && b1 <= 1.0 && !(b2 < 0.0 || b1 + b2 > 1.0);
+    let hit = det != 0.0 && is_finite_f32(det) && inside && t > 0.0 && t < t_max;
+    return select(vec3<f32>(-1.0, 0.0, 0.0), vec3<f32>(t, b1, b2), hit);
 }
 
 

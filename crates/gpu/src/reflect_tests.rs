@@ -371,3 +371,48 @@ fn records_match_naga_layout() {
         assert_eq!(members, rust_fields, "{name}: (field, offset) WGSL vs Rust");
     }
 }
+
+/// `shaders/scene/material_load.wgsl` reads a GpuMaterial as 17 rows of four words; the row and
+/// word it takes each field from must be the field's offset in the record (the record's layout
+/// itself is checked against naga by `records_match_naga_layout`).
+#[test]
+fn material_rows_are_the_record_layout() {
+    use specula_brdf::gpu_layout::GpuMaterial;
+    use std::mem::{offset_of, size_of};
+    assert_eq!(size_of::<GpuMaterial>(), 17 * 16, "MATERIAL_ROWS = 17");
+    let at = |row: usize, word: usize| 16 * row + 4 * word;
+    assert_eq!(offset_of!(GpuMaterial, kind), at(0, 0));
+    assert_eq!(offset_of!(GpuMaterial, distribution), at(0, 1));
+    assert_eq!(offset_of!(GpuMaterial, masking), at(0, 2));
+    assert_eq!(offset_of!(GpuMaterial, fresnel), at(0, 3));
+    assert_eq!(offset_of!(GpuMaterial, lambda_mode), at(1, 0));
+    assert_eq!(offset_of!(GpuMaterial, sampling), at(1, 1));
+    assert_eq!(offset_of!(GpuMaterial, multiscatter), at(1, 2));
+    assert_eq!(offset_of!(GpuMaterial, alpha_x), at(2, 0));
+    assert_eq!(offset_of!(GpuMaterial, alpha_y), at(2, 1));
+    assert_eq!(offset_of!(GpuMaterial, eta), at(2, 2));
+    assert_eq!(offset_of!(GpuMaterial, sigma), at(2, 3));
+    assert_eq!(offset_of!(GpuMaterial, reflectance), at(3, 0));
+    assert_eq!(offset_of!(GpuMaterial, e_avg), at(3, 3));
+    assert_eq!(offset_of!(GpuMaterial, cond_eta), at(4, 0));
+    assert_eq!(offset_of!(GpuMaterial, cond_k), at(5, 0));
+    assert_eq!(offset_of!(GpuMaterial, f0), at(6, 0));
+    assert_eq!(offset_of!(GpuMaterial, fms), at(7, 0));
+    assert_eq!(offset_of!(GpuMaterial, scale), at(8, 0));
+    assert_eq!(offset_of!(GpuMaterial, energy), at(9, 0));
+    let text = crate::shader::PATHTRACE.text;
+    assert!(text.contains("const MATERIAL_ROWS: u32 = 17u;"));
+    for (row, field) in [
+        (4, "cond_eta"),
+        (5, "cond_k"),
+        (6, "f0"),
+        (7, "fms"),
+        (8, "scale"),
+    ] {
+        let line = format!("m.{field} = bitcast<vec3<f32>>(materials[base + {row}u].xyz);");
+        assert!(
+            text.contains(&line),
+            "material_load reads {field} from row {row}"
+        );
+    }
+}
