@@ -1,6 +1,6 @@
 // The scene's GPU records. Rust: crates/gpu/src/pathtrace/gpu_scene.rs (SceneInfo,
-// LightRecord), crates/scene/src/bvh.rs (BvhNode); the test `records_match_naga_layout` checks
-// every offset against this file.
+// LightRecord), crates/gpu/src/pathtrace/bvh_pack.rs (GpuBvhNode); the test
+// `records_match_naga_layout` checks every offset against this file.
 
 // Scene-wide constants, uploaded once per scene.
 struct SceneInfo {
