@@ -4,8 +4,6 @@
 //! Writes the composed texts and `shaders.rs` (one `ComposedShader` per entry, with the line
 //! map) to `OUT_DIR`; `src/shader.rs` includes them.
 
-// The build script composes through `compose_with` only.
-#[allow(dead_code)]
 #[path = "src/compose.rs"]
 mod compose;
 
@@ -50,8 +48,8 @@ fn main() {
     }
     for (entry, stem, name, aliases) in &jobs {
         let mut read = |p: &str| std::fs::read_to_string(shaders.join(p)).ok();
-        let composed = compose::compose_with(entry, &mut read, aliases)
-            .unwrap_or_else(|e| fail(&e.to_string()));
+        let composed =
+            compose::compose(entry, &mut read, aliases).unwrap_or_else(|e| fail(&e.to_string()));
         validate(name, &composed);
         let out_name = format!("{stem}.wgsl");
         let file = out.join(&out_name);

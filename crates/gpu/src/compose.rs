@@ -135,19 +135,11 @@ pub fn imports(path: &str, src: &str) -> Result<Vec<(usize, String)>, ComposeErr
 }
 
 /// Composes the entry `entry` (a path under `shaders/`, e.g. `pathtrace.wgsl`); `read` returns
-/// the text of a path under `shaders/`, `None` when it does not exist.
+/// the text of a path under `shaders/`, `None` when it does not exist. Every `#import a` of a
+/// pair `(a, b)` in `aliases` composes module `b` instead (a variant of an entry, e.g. the path
+/// tracer without 64-bit words, which imports `scene/fetch_narrow` for `scene/fetch`); the
+/// composed text and its line map name the module actually composed.
 pub fn compose(
-    entry: &str,
-    read: &mut dyn FnMut(&str) -> Option<String>,
-) -> Result<Composed, ComposeError> {
-    compose_with(entry, read, &[])
-}
-
-/// [`compose`] with import aliases: every `#import a` of a pair `(a, b)` composes module `b`
-/// instead (a variant of an entry, e.g. the path tracer without 64-bit words, which imports
-/// `scene/fetch_narrow` for `scene/fetch`). The composed text and its line map name the
-/// module actually composed.
-pub fn compose_with(
     entry: &str,
     read: &mut dyn FnMut(&str) -> Option<String>,
     aliases: &[(&str, &str)],
@@ -249,7 +241,7 @@ mod tests {
             ("a/x.wgsl", "#import a/y\nfn x() {}\n"),
             ("a/y.wgsl", "fn y() {}\n"),
         ]);
-        let c = compose("e.wgsl", &mut read).unwrap();
+        let c = compose("e.wgsl", &mut read, &[]).unwrap();
         let paths: Vec<_> = c.chunks.iter().map(|c| c.path.as_str()).collect();
         assert_eq!(paths, ["a/y.wgsl", "a/x.wgsl", "e.wgsl"]);
         assert_eq!(c.text.matches("fn y()").count(), 1);
@@ -270,7 +262,7 @@ mod tests {
     #[test]
     fn missing_cycle_and_syntax_are_reported_at_the_importer() {
         let mut read = files(&[("e.wgsl", "fn e() {}\n#import nope\n")]);
-        let e = compose("e.wgsl", &mut read).unwrap_err();
+        let e = compose("e.wgsl", &mut read, &[]).unwrap_err();
         assert_eq!(
             e.to_string(),
             "shaders/e.wgsl:2: `#import nope`: no file shaders/nope.wgsl"
@@ -280,10 +272,10 @@ mod tests {
             ("a.wgsl", "#import b\n"),
             ("b.wgsl", "#import a\n"),
         ]);
-        let e = compose("e.wgsl", &mut read).unwrap_err();
+        let e = compose("e.wgsl", &mut read, &[]).unwrap_err();
         assert_eq!(e.to_string(), "import cycle: a.wgsl -> b.wgsl -> a.wgsl");
         let mut read = files(&[("e.wgsl", "\n\n#import a b;\n")]);
-        let e = compose("e.wgsl", &mut read).unwrap_err();
+        let e = compose("e.wgsl", &mut read, &[]).unwrap_err();
         assert!(
             e.to_string().starts_with("shaders/e.wgsl:3: malformed"),
             "{e}"
@@ -317,12 +309,12 @@ fn x() {}
 ",
             ),
         ]);
-        let c = compose_with("e.wgsl", &mut read, &[("a/w", "a/n")]).unwrap();
+        let c = compose("e.wgsl", &mut read, &[("a/w", "a/n")]).unwrap();
         let paths: Vec<_> = c.chunks.iter().map(|c| c.path.as_str()).collect();
         assert_eq!(paths, ["a/n.wgsl", "a/x.wgsl", "e.wgsl"]);
         assert!(c.text.contains("narrow()") && !c.text.contains("wide()"));
         assert!(c.text.contains("// ---- shaders/a/n.wgsl ----"));
-        let plain = compose("e.wgsl", &mut read).unwrap();
+        let plain = compose("e.wgsl", &mut read, &[]).unwrap();
         assert!(plain.text.contains("wide()") && !plain.text.contains("narrow()"));
     }
 }

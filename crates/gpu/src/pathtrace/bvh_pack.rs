@@ -107,19 +107,24 @@ impl BvhFrame {
 
     /// The box of three words, decoded: (min, max).
     pub fn decode_box(&self, w: [u32; 3]) -> ([f32; 3], [f32; 3]) {
-        let q = [
-            w[0] & 0xffff,
-            w[0] >> 16,
-            w[1] & 0xffff,
-            w[1] >> 16,
-            w[2] & 0xffff,
-            w[2] >> 16,
-        ];
+        let q = quantised(w);
         (
             std::array::from_fn(|k| self.decode(k, q[k])),
             std::array::from_fn(|k| self.decode(k, q[3 + k])),
         )
     }
+}
+
+/// The six 16-bit coordinates of a box's three words: min xyz, then max xyz.
+fn quantised(w: [u32; 3]) -> [u32; 6] {
+    [
+        w[0] & 0xffff,
+        w[0] >> 16,
+        w[1] & 0xffff,
+        w[1] >> 16,
+        w[2] & 0xffff,
+        w[2] >> 16,
+    ]
 }
 
 /// The GPU nodes and frame of `bvh`. A BVH without nodes gives one zeroed node (a binding
@@ -195,13 +200,12 @@ mod tests {
             ] {
                 assert!(contains(&frame, w, c), "child {l} box not contained");
                 let (lo, hi) = frame.decode_box(w);
+                let q = quantised(w);
                 for k in 0..3 {
                     let fused = |q: u32| {
                         (f64::from(frame.lo[k]) + f64::from(q) * f64::from(frame.step[k])) as f32
                     };
-                    let qlo = [w[0] & 0xffff, w[0] >> 16, w[1] & 0xffff][k];
-                    let qhi = [w[1] >> 16, w[2] & 0xffff, w[2] >> 16][k];
-                    assert!(fused(qlo) <= c.min[k] && fused(qhi) >= c.max[k]);
+                    assert!(fused(q[k]) <= c.min[k] && fused(q[3 + k]) >= c.max[k]);
                     let slack = 2.0 * frame.step[k] * (1.0 + 1e-5) + 1e-6 * frame.lo[k].abs();
                     assert!(c.min[k] - lo[k] <= slack && hi[k] - c.max[k] <= slack);
                 }

@@ -20,8 +20,9 @@
 //! 64 bytes hold its nine corner coordinates first, then its indices and material id: the
 //! traversal reads the corners with one 32-byte and one 8-byte load where the device has 64-bit
 //! integers (`shaders/scene/fetch.wgsl`; three 16-byte loads otherwise, `fetch_narrow.wgsl`).
-//! They are the only copy of the positions on the GPU. Empty arrays upload one zeroed element (a binding cannot be empty) and the
-//! counts in [`SceneInfo`] keep the kernel from reading them.
+//! They are the only copy of the positions on the GPU. Empty arrays upload one zeroed element
+//! (a binding cannot be empty) and the counts in [`SceneInfo`] keep the kernel from reading
+//! them.
 //!
 //! ## Textures
 //! When a material references a texture, the vertex buffer continues with TEXCOORD_0 (2 f32 per
@@ -48,7 +49,8 @@ use specula_brdf::gpu_layout::GpuMaterialTextures;
 use specula_scene::{EnvironmentKind, Scene};
 
 /// Deepest BVH the kernel's traversal stack (64 entries, `PT_STACK`) can hold: the
-/// nearer-child-first traversal keeps at most one pending sibling per level plus two.
+/// traversal keeps the nearer child in a register and at most one pending sibling per level,
+/// and writes slot sp (≤ depth) unconditionally, so depth + 1 ≤ 64 slots suffice; two spare.
 pub const MAX_BVH_DEPTH: usize = 62;
 
 /// `Params::flags` bit: no next-event estimation (BSDF sampling only). The `PT_FLAG_*` bits
