@@ -79,6 +79,9 @@ struct Params {
     flags: u32,
     cam_up: vec3<f32>,
     rr_depth: u32,
+    // Workgroup order (see `pathtrace_main`; Rust: gpu_scene.rs group_stride).
+    group_stride: vec2<u32>,
+    pad0: vec2<u32>,
 }
 
 // Params.flags: no next-event estimation (BSDF sampling only).
@@ -363,7 +366,12 @@ fn record_nonfinite(index: u32, material: u32) {
 }
 
 @compute @workgroup_size(8, 8)
-fn pathtrace_main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn pathtrace_main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>, @builtin(local_invocation_id) lid: vec3<u32>) {
+    // Workgroup (x, y) renders tile (x s.x mod groups.x, y s.y mod groups.y), s coprime to
+    // the counts: a permutation that spreads every contiguous block of workgroups (lavapipe
+    // gives each thread one) over the whole tile, so the threads' shares cost alike.
+    let tile = (wg.xy * params.group_stride) % groups.xy;
+    let gid = tile * 8u + lid.xy;
     let px = gid.x;
     let py = params.tile_y0 + gid.y;
     if px >= params.width || gid.y >= params.tile_rows || py >= params.height {

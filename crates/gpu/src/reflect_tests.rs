@@ -315,7 +315,9 @@ fn records_match_naga_layout() {
                     cam_right,
                     flags,
                     cam_up,
-                    rr_depth
+                    rr_depth,
+                    group_stride,
+                    pad0
                 ]
             ),
         ),

@@ -105,6 +105,32 @@ pub struct Params {
     pub flags: u32,
     pub cam_up: [f32; 3],
     pub rr_depth: u32,
+    /// Workgroup order of the dispatch: workgroup (x, y) renders the tile
+    /// ((x · s.x) mod groups x, (y · s.y) mod groups y), s coprime to each count (set by
+    /// `PathTracer::dispatch`, [`group_stride`]).
+    pub group_stride: [u32; 2],
+    pub pad0: [u32; 2],
+}
+
+/// The stride of the Weyl permutation i ↦ (i · s) mod n of n workgroups: the integer nearest
+/// n (√5 − 1)/2 that is coprime to n (0 for n = 1). Lavapipe hands each of its threads one
+/// contiguous block of a dispatch's workgroups (Mesa `lp_cs_tpool_queue_task`: num_iters /
+/// num_threads each); the permutation spreads every contiguous block evenly over the tile, so a
+/// cheap region (sky) and an expensive one (geometry) no longer fall to different threads, one
+/// idling while the other finishes. The pixels' samples are unchanged: the image is the same
+/// bit for bit. n ≤ 65535 (wgpu's largest dispatch dimension) keeps i · s within u32.
+pub fn group_stride(n: u32) -> u32 {
+    if n <= 1 {
+        return 0;
+    }
+    let gcd = |mut a: u32, mut b: u32| {
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    };
+    let golden = (f64::from(n) * 0.5 * (5f64.sqrt() - 1.0)).round() as u32;
+    (golden.max(1)..n).find(|&s| gcd(s, n) == 1).unwrap_or(1)
 }
 
 /// The scene-wide uniform (`struct SceneInfo` of `shaders/scene/records.wgsl`), uploaded once
@@ -669,9 +695,43 @@ mod tests {
         assert_eq!(env_probability(&scene(1e-6)), 0.05, "clamped");
     }
 
+    /// The workgroup order is a permutation of every grid size wgpu allows (no tile rendered
+    /// twice or skipped, no u32 overflow in i · s), and it spreads a contiguous half of the
+    /// workgroups over the whole range: each quarter of the tiles gets 1/8 of them within
+    /// 2/√n (loose: a golden-ratio Weyl sequence's discrepancy is O(log n / n); the identity
+    /// order gives the first quarter all n/4 and the last none).
+    #[test]
+    fn group_stride_is_a_spreading_permutation() {
+        for n in (1..=3000).chain([4095, 4096, 65534, 65535]) {
+            let s = group_stride(n);
+            assert!(s < n.max(1), "n {n}: stride {s}");
+            assert!(u64::from(n - 1) * u64::from(s) <= u64::from(u32::MAX));
+            let mut seen = vec![false; n as usize];
+            for i in 0..n {
+                let t = (u64::from(i) * u64::from(s) % u64::from(n)) as usize;
+                assert!(!seen[t], "n {n}: tile {t} twice");
+                seen[t] = true;
+            }
+            if n >= 64 {
+                let mut quarters = [0u32; 4];
+                for i in 0..n / 2 {
+                    let t = u64::from(i) * u64::from(s) % u64::from(n);
+                    quarters[(4 * t / u64::from(n)) as usize] += 1;
+                }
+                for q in quarters {
+                    let share = f64::from(q) / f64::from(n);
+                    assert!(
+                        (share - 0.125).abs() <= 2.0 / f64::from(n).sqrt(),
+                        "n {n}: {quarters:?}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn record_sizes() {
-        assert_eq!(size_of::<Params>(), 96);
+        assert_eq!(size_of::<Params>(), 112);
         assert_eq!(size_of::<SceneInfo>(), 112);
         assert_eq!(size_of::<super::super::bvh_pack::GpuBvhNode>(), 32);
         assert_eq!(offset_of!(SceneInfo, env_kind), 16);

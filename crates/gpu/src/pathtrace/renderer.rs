@@ -13,7 +13,7 @@
 
 use super::gpu_scene::{
     GpuScene, KernelSpec, PT_FLAG_INDEPENDENT, PT_FLAG_LIGHT_ONLY, PT_FLAG_NO_NEE, Params,
-    SCENE_BINDINGS,
+    SCENE_BINDINGS, group_stride,
 };
 use super::image::RenderImage;
 use crate::buffer::{read_buffer, storage_buffer, uniform_buffer, zeroed_storage_buffer};
@@ -439,19 +439,17 @@ impl PathTracer {
         params: &Params,
         rows: u32,
     ) -> Result<Duration, GpuError> {
+        let grid = [params.width.div_ceil(WORKGROUP), rows.div_ceil(WORKGROUP)];
+        let params = Params {
+            group_stride: grid.map(group_stride),
+            ..*params
+        };
         ctx.queue
-            .write_buffer(&bound.uniform, 0, bytemuck::bytes_of(params));
+            .write_buffer(&bound.uniform, 0, bytemuck::bytes_of(&params));
         let groups = [&bound.groups[0], &bound.groups[1], &bound.groups[2]];
-        let (dt, _) = self.kernel.dispatch(
-            ctx,
-            &groups,
-            [
-                params.width.div_ceil(WORKGROUP),
-                rows.div_ceil(WORKGROUP),
-                1,
-            ],
-            false,
-        )?;
+        let (dt, _) = self
+            .kernel
+            .dispatch(ctx, &groups, [grid[0], grid[1], 1], false)?;
         Ok(dt)
     }
 
