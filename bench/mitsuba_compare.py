@@ -5,7 +5,8 @@ from bench/mitsuba_showcase.py) and the Cornell box (assets/cornell.gltf, whose 
 all in world space -- are read from the glTF buffer and handed to Mitsuba as PLY meshes, so
 both renderers see the very same geometry).
 
-Per scene and renderer it prints Msamples/s, the error per sample (luminance sigma: RMSE x
+Per scene and renderer it prints Msamples/s (the median of --rounds interleaved timing renders
+of about 1-3 s each; the rate of the longest error level in brackets), the error per sample (luminance sigma: RMSE x
 sqrt(spp) against the renderer's own high-spp reference, noise-corrected for the reference's
 own variance), the equal-time RMSE ratio Specula / Mitsuba and the efficiency ratio
 1 / (MSE x seconds), Specula's over Mitsuba's, and it writes an RMSE-against-time chart
@@ -132,6 +133,10 @@ SCENES = {
 }
 
 
+# Samples per pixel of the timing renders (Specula, Mitsuba): about 1–3 s each on 2 cores.
+TIMING_SPP = {"showcase": (64, 512), "cornell": (32, 256)}
+
+
 def render_mitsuba(builder, workdir, spp, seed, w, h):
     return ms.render_mitsuba(spp, seed, w, h, make=lambda w, h, n, s: builder(workdir, w, h, n, s))
 
@@ -187,6 +192,22 @@ def bench_scene(a, name):
 
     r["specula"] = summarise(s_pts, a.specula_ref_spp)
     r["mitsuba"] = summarise(m_pts, a.mitsuba_ref_spp)
+    # Steady-state rates: `rounds` interleaved renders of each (Specula, Mitsuba, Specula, …),
+    # each about a second or more, median Msamples/s. The levels above are short (Specula's
+    # 16-spp level lasts a few tenths of a second, part of it in the first, 16 K-path
+    # dispatch that measures the rate) and this VM's speed drifts by tens of per cent within
+    # minutes, so one timing of each, minutes apart, can skew the ratio either way.
+    s_spp, m_spp = TIMING_SPP[name]
+    s_rates, m_rates = [], []
+    for k in range(a.rounds):
+        secs, _ = run_specula(a.specula, gltf, s_spp, 100 + k, os.path.join(wd, "specula_timing.exr"), w, h)
+        s_rates.append(w * h * s_spp / secs / 1e6)
+        _, secs = render_mitsuba(builder, wd, m_spp, 100 + k, w, h)
+        m_rates.append(w * h * m_spp / secs / 1e6)
+    for k, rates in (("specula", s_rates), ("mitsuba", m_rates)):
+        r[k]["msamples_s_last_level"] = r[k]["msamples_s"]
+        r[k]["msamples_s_rounds"] = rates
+        r[k]["msamples_s"] = float(np.median(rates))
     # RMSE(T) = sigma / sqrt(T * rate): equal-time ratio and efficiency 1 / (MSE T).
     s, m = r["specula"], r["mitsuba"]
     ratio = (s["sigma_per_sample"] / m["sigma_per_sample"]) * math.sqrt(m["msamples_s"] / s["msamples_s"])
@@ -247,18 +268,19 @@ def main():
     ap.add_argument("--specula-levels", default="2,4,8,16")
     ap.add_argument("--mitsuba-ref-spp", type=int, default=2048)
     ap.add_argument("--mitsuba-levels", default="16,64,256")
+    ap.add_argument("--rounds", type=int, default=3, help="interleaved timing renders per renderer")
     ap.add_argument("--chart", default=os.path.join(REPO, "docs", "render-rmse-time.svg"))
     a = ap.parse_args()
     a.specula_levels = [int(x) for x in a.specula_levels.split(",")]
     a.mitsuba_levels = [int(x) for x in a.mitsuba_levels.split(",")]
     results = {s: bench_scene(a, s) for s in a.scenes.split(",")}
     print(f"mitsuba {mi.__version__} {mi.variant()}; specula driver {next(iter(results.values()))['driver']}")
-    print(f"{'scene':9} {'renderer':8} {'Msamples/s':>10} {'sigma/sample':>12}  equal-time RMSE ratio S/M  efficiency S/M")
+    print(f"{'scene':9} {'renderer':8} {'Msamples/s':>10} {'(level)':>8} {'sigma/sample':>12}  equal-time RMSE ratio S/M  efficiency S/M")
     for s, r in results.items():
         for k in ("specula", "mitsuba"):
             tail = (f"  {r['equal_time_rmse_ratio_specula_over_mitsuba']:8.2f}  {r['efficiency_ratio_specula_over_mitsuba']:14.3f}"
                     if k == "specula" else "")
-            print(f"{s:9} {k:8} {r[k]['msamples_s']:10.3f} {r[k]['sigma_per_sample']:12.4f}{tail}")
+            print(f"{s:9} {k:8} {r[k]['msamples_s']:10.3f} {r[k]['msamples_s_last_level']:8.3f} {r[k]['sigma_per_sample']:12.4f}{tail}")
     with open(os.path.join(a.workdir, "results.json"), "w") as fh:
         json.dump(results, fh, indent=2)
     chart(results, a.chart)
