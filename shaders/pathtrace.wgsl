@@ -197,7 +197,12 @@ fn path_result(p: PathState) -> PathSample {
 // ended (no segment and no shadow ray left). The one `trace` call site (one inlined copy of the
 // traversal and its stack). The random numbers are drawn in the same order as with a shadow ray
 // traced on the spot, so the image does not depend on this schedule.
-fn path_step(p: ptr<function, PathState>) -> bool {
+fn path_step(p: ptr<function, PathState>, shadow_phase: bool) -> bool {
+    // Not this lane's phase: a pending shadow ray waits for a shadow phase, a path segment for
+    // an extension phase (see `pathtrace_main`).
+    if (*p).shadow != shadow_phase {
+        return false;
+    }
     let nee = (params.flags & PT_FLAG_NO_NEE) == 0u;
     let light_only = nee && (params.flags & PT_FLAG_LIGHT_ONLY) != 0u;
     let independent = (params.flags & PT_FLAG_INDEPENDENT) != 0u;
@@ -386,8 +391,15 @@ fn pathtrace_main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups)
     if params.samples > 0u {
         var s = 0u;
         var p = path_begin(px, py, params.sample0);
+        // Iterations alternate between extension phases (path segments, then shading) and
+        // shadow phases (the shadow rays NEE left pending), so a SIMD group's lanes shade in
+        // the same iterations rather than half of them idling through every shading pass
+        // (−2.4 % kernel instructions on the Cornell box, docs/PERFORMANCE-render.md).
+        var shadow_phase = false;
         loop {
-            if path_step(&p) {
+            let ended = path_step(&p, shadow_phase);
+            shadow_phase = !shadow_phase;
+            if ended {
                 let r = path_result(p);
                 var c = r.l;
                 // A non-finite sample (a numerical failure upstream) is dropped and counted.
