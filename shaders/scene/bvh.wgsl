@@ -44,7 +44,7 @@ fn box_max(w1: u32, w2: u32) -> vec3<f32> {
 // Stack traversal, nearer child first. `any_hit` stops at the first hit (shadow rays).
 // A node holds its two children's boxes (16-bit coordinates in the scene's frame, rounded
 // outwards; crates/gpu/src/pathtrace/bvh_pack.rs), so an interior node tests both children from
-// its own 32 bytes. The nearer child hit is visited next without a stack round trip; the farther
+// its own 32 bytes, and their references, so a leaf's triangles are known without a load. The nearer child hit is visited next without a stack round trip; the farther
 // one is pushed with the entry distance its slab test gave, and a popped entry farther than the
 // nearest hit so far is dropped without loading its node (the same test as re-running the slab
 // with the shortened t_max: tn ≤ min(tf, t) ⇔ tn ≤ t, as tn ≤ tf held at the push).
@@ -65,8 +65,8 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
     var stack: array<u32, PT_STACK>;
     var stack_t: array<f32, PT_STACK>;
     var sp = 0u;
-    // The node to visit next, when `have_node` (the root first).
-    var node = 0u;
+    // The reference of the node to visit next, when `have_node` (the root first).
+    var node = scene_info.bvh_root;
     var have_node = true;
     loop {
         if !have_node {
@@ -80,10 +80,11 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
             node = stack[sp];
         }
         have_node = false;
-        let n = bvh_node(node);
-        let head = n.head;
-        if head.y > 0u {
-            for (var t = head.x; t < head.x + head.y; t += 1u) {
+        if node >= PT_LEAF_REF {
+            // A leaf: its triangles are in the reference, no record to load.
+            let first = node & 0x0fffffffu;
+            let end = first + ((node >> 28u) & 7u) + 1u;
+            for (var t = first; t < end; t += 1u) {
                 let c = triangle_corners(t);
                 let r = intersect_triangle(o, d, c.p0, c.p1, c.p2, hit.t);
                 if r.x > 0.0 {
@@ -94,19 +95,20 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
                 }
             }
         } else {
+            let n = bvh_node(node);
+            let head = n.head;
             let tail = n.tail;
-            let l = head.x;
             let tl = slab(c, step, box_min(head.z, head.w), box_max(head.w, tail.x), inv, hit.t);
             let tr = slab(c, step, box_min(tail.y, tail.z), box_max(tail.z, tail.w), inv, hit.t);
             let hit_l = tl >= 0.0;
             let hit_r = tr >= 0.0;
             // Left is the nearer when it is hit and the right is missed or not nearer.
             let left_near = hit_l && (!hit_r || tl <= tr);
-            node = select(l + 1u, l, left_near);
+            node = select(head.y, head.x, left_near);
             have_node = hit_l || hit_r;
             // The farther child (meaningful when both are hit); the stack cannot overflow: the
             // host refuses BVHs deeper than PT_STACK − 2.
-            stack[sp] = select(l, l + 1u, left_near);
+            stack[sp] = select(head.x, head.y, left_near);
             stack_t[sp] = select(tl, tr, left_near);
             sp += select(0u, 1u, hit_l && hit_r);
         }

@@ -25,7 +25,8 @@ struct SceneInfo {
     // The BVH's quantisation frame: a child coordinate q of GpuBvhNode decodes as
     // bvh_lo + f32(q) * bvh_step; the root box is q = 0 … 65535.
     bvh_lo: vec3<f32>,
-    pad3: u32,
+    // The root's node reference (see GpuBvhNode).
+    bvh_root: u32,
     bvh_step: vec3<f32>,
     pad4: u32,
 }
@@ -39,11 +40,13 @@ const SCENE_COLORS: u32 = 8u;
 // SceneInfo.flags: vertex_extra carries TEXCOORD_1 (2 floats per vertex, after the colours).
 const SCENE_UV1: u32 = 16u;
 
-// crates/gpu bvh_pack GpuBvhNode (32 bytes, the node order of crates/scene Bvh):
-// head = (left_or_first, count, A0, A1), tail = (A2, B0, B1, B2). count == 0 marks an interior
-// node whose children are left_or_first and left_or_first + 1, with boxes A and B in three words
-// each: (min.x | min.y << 16, min.z | max.x << 16, max.y | max.z << 16), 16-bit coordinates in
-// the frame of SceneInfo (bvh_lo, bvh_step). A leaf holds triangles left_or_first .. + count.
+// crates/gpu bvh_pack GpuBvhNode (32 bytes per interior node, depth-first order):
+// head = (left ref, right ref, A0, A1), tail = (A2, B0, B1, B2), the children's boxes A and B in
+// three words each: (min.x | min.y << 16, min.z | max.x << 16, max.y | max.z << 16), 16-bit
+// coordinates in the frame of SceneInfo (bvh_lo, bvh_step). A reference is an interior node's
+// index, or a leaf's triangles: PT_LEAF_REF | (count − 1) << 28 | first (count 1 … 8).
+const PT_LEAF_REF: u32 = 0x80000000u;
+
 struct GpuBvhNode {
     head: vec4<u32>,
     tail: vec4<u32>,

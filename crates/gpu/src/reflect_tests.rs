@@ -288,7 +288,7 @@ fn records_match_naga_layout() {
                     pad1,
                     pad2,
                     bvh_lo,
-                    pad3,
+                    bvh_root,
                     bvh_step,
                     pad4
                 ]

@@ -1,8 +1,9 @@
 //! Bounding volume hierarchy over the scene's triangles: a top-down build with the binned
 //! surface area heuristic (Wald 2007, "On fast Construction of SAH-based Bounding Volume
 //! Hierarchies", §3: 16 bins per axis over the centroid bounds, all three axes evaluated),
-//! flattened into 32-byte nodes. The GPU reads them repacked, each node with its children's
-//! bounds quantised to 16 bits (`crates/gpu/src/pathtrace/bvh_pack.rs`), in the same order.
+//! flattened into 32-byte nodes. The GPU reads them repacked, each interior node with its
+//! children's bounds quantised to 16 bits and references that carry a leaf's triangle range
+//! (`crates/gpu/src/pathtrace/bvh_pack.rs`), in the same order without the leaves.
 //!
 //! ## Node layout
 //! ```text
@@ -26,7 +27,8 @@ use std::time::{Duration, Instant};
 
 /// Number of SAH bins per axis.
 pub const BINS: usize = 16;
-/// Largest leaf; nodes above this are always split.
+/// Largest leaf; nodes above this are always split. At most 8: the GPU's leaf references
+/// hold the count in 3 bits (`crates/gpu/src/pathtrace/bvh_pack.rs` asserts it).
 pub const MAX_LEAF_SIZE: usize = 8;
 /// Cost of one traversal step relative to one triangle test.
 pub const TRAVERSAL_COST: f32 = 1.0;

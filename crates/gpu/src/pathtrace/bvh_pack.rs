@@ -5,14 +5,18 @@
 //! `shaders/scene/bvh.wgsl` reads it; `records_match_naga_layout` checks [`GpuBvhNode`]'s
 //! offsets against `shaders/scene/records.wgsl`.
 //!
-//! ## Layout (32 B per node, the node order and indices of [`specula_scene::Bvh`])
+//! ## Layout (32 B per *interior* node, in the depth-first order of [`specula_scene::Bvh`])
 //! ```text
 //! struct GpuBvhNode { head: vec4<u32>, tail: vec4<u32> }
-//! head = (left_or_first, count, A[0], A[1]),  tail = (A[2], B[0], B[1], B[2])
+//! head = (left ref, right ref, A[0], A[1]),  tail = (A[2], B[0], B[1], B[2])
 //! A, B = left and right child box: [min.x | min.y << 16, min.z | max.x << 16, max.y | max.z << 16]
+//! ref  = interior node index (< 2³¹), or for a leaf
+//!        LEAF_REF | (count − 1) << 28 | first triangle   (count 1 … 8, first < 2²⁸)
 //! ```
-//! A leaf (count > 0) keeps only `left_or_first` and `count`; its box is in its parent, the
-//! root's is the frame itself.
+//! Leaves have no record: the reference in their parent says which triangles they hold, so
+//! visiting a leaf costs no node load (on lavapipe a divergent load is a loop over the
+//! invocations, about as costly as the leaf's triangle test). The root's reference is
+//! `SceneInfo::bvh_root`, its box the frame itself.
 //!
 //! ## Quantisation (conservative: a decoded box contains the exact one)
 //! A coordinate q ∈ [0, 65535] decodes as `lo + f32(q) · step` per axis (f32 multiply, then add;
@@ -127,42 +131,113 @@ fn quantised(w: [u32; 3]) -> [u32; 6] {
     ]
 }
 
-/// The GPU nodes and frame of `bvh`. A BVH without nodes gives one zeroed node (a binding
-/// cannot be empty; the kernel skips traversal when there are no triangles). `None` when the
-/// scene's bounds do not fit the frame's f32 arithmetic ([`BvhFrame::around`]).
-pub fn pack_bvh(bvh: &Bvh) -> Option<(Vec<GpuBvhNode>, BvhFrame)> {
+/// A leaf reference's flag bit (see the module docs).
+pub const LEAF_REF: u32 = 1 << 31;
+/// Bits of a leaf reference's first-triangle field.
+const FIRST_BITS: u32 = 28;
+/// Most triangles a leaf reference can hold (3 bits of count − 1).
+pub const MAX_LEAF_REF_COUNT: u32 = 8;
+// Every leaf the scene's builder makes fits a reference.
+const _: () = assert!(specula_scene::bvh::MAX_LEAF_SIZE as u32 <= MAX_LEAF_REF_COUNT);
+
+/// The packed BVH: interior nodes, quantisation frame, the root's reference.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PackedBvh {
+    pub nodes: Vec<GpuBvhNode>,
+    pub frame: BvhFrame,
+    pub root: u32,
+}
+
+/// Why a BVH does not fit the GPU layout.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PackError {
+    #[error("the scene's bounds exceed the BVH frame's f32 range (coordinates near ±3.4e38)")]
+    FrameRange,
+    #[error("a BVH leaf holds {count} triangles; the GPU layout allows 1 to {MAX_LEAF_REF_COUNT}")]
+    LeafSize { count: u32 },
+    #[error("triangle index {first} exceeds the GPU BVH layout's 2^28 triangles")]
+    TriangleIndex { first: u32 },
+    #[error("BVH node {node} refers to child {child}, past the {len} nodes")]
+    Child {
+        node: usize,
+        child: usize,
+        len: usize,
+    },
+}
+
+/// The reference to scene node `i`: its interior index, or its leaf encoding.
+fn node_ref(bvh: &Bvh, interior: &[u32], i: usize) -> Result<u32, PackError> {
+    let n = &bvh.nodes[i];
+    if !n.is_leaf() {
+        return Ok(interior[i]);
+    }
+    if n.count > MAX_LEAF_REF_COUNT {
+        return Err(PackError::LeafSize { count: n.count });
+    }
+    if n.left_or_first >= 1 << FIRST_BITS {
+        return Err(PackError::TriangleIndex {
+            first: n.left_or_first,
+        });
+    }
+    Ok(LEAF_REF | (n.count - 1) << FIRST_BITS | n.left_or_first)
+}
+
+/// The (first triangle, count) of a leaf reference, `None` for an interior one.
+pub fn leaf_of(r: u32) -> Option<(u32, u32)> {
+    (r & LEAF_REF != 0).then(|| (r & ((1 << FIRST_BITS) - 1), ((r >> FIRST_BITS) & 7) + 1))
+}
+
+/// The GPU form of `bvh`. A BVH without interior nodes gives one zeroed node (a binding
+/// cannot be empty); without any node, root 0 and an empty frame (the kernel skips traversal
+/// when there are no triangles).
+pub fn pack_bvh(bvh: &Bvh) -> Result<PackedBvh, PackError> {
     let Some(root) = bvh.nodes.first() else {
-        return Some((vec![GpuBvhNode::default()], BvhFrame::default()));
+        return Ok(PackedBvh {
+            nodes: vec![GpuBvhNode::default()],
+            ..PackedBvh::default()
+        });
     };
-    let frame = BvhFrame::around(root.min, root.max)?;
-    let nodes = bvh
-        .nodes
-        .iter()
-        .map(|n| {
-            if n.is_leaf() {
-                return GpuBvhNode {
-                    head: [n.left_or_first, n.count, 0, 0],
-                    tail: [0; 4],
-                };
+    let frame = BvhFrame::around(root.min, root.max).ok_or(PackError::FrameRange)?;
+    let len = bvh.nodes.len();
+    let mut interior = vec![0u32; len];
+    let mut count = 0u32;
+    for (i, n) in bvh.nodes.iter().enumerate() {
+        if !n.is_leaf() {
+            let child = n.left_or_first as usize;
+            if child + 1 >= len {
+                return Err(PackError::Child {
+                    node: i,
+                    child,
+                    len,
+                });
             }
-            let l = n.left_or_first as usize;
-            let a = bvh
-                .nodes
-                .get(l)
-                .map(|c| frame.encode_box(c))
-                .unwrap_or_default();
-            let b = bvh
-                .nodes
-                .get(l + 1)
-                .map(|c| frame.encode_box(c))
-                .unwrap_or_default();
-            GpuBvhNode {
-                head: [n.left_or_first, 0, a[0], a[1]],
-                tail: [a[2], b[0], b[1], b[2]],
-            }
-        })
-        .collect();
-    Some((nodes, frame))
+            interior[i] = count;
+            count += 1;
+        }
+    }
+    let mut nodes = Vec::with_capacity(count.max(1) as usize);
+    for n in bvh.nodes.iter().filter(|n| !n.is_leaf()) {
+        let l = n.left_or_first as usize;
+        let a = frame.encode_box(&bvh.nodes[l]);
+        let b = frame.encode_box(&bvh.nodes[l + 1]);
+        nodes.push(GpuBvhNode {
+            head: [
+                node_ref(bvh, &interior, l)?,
+                node_ref(bvh, &interior, l + 1)?,
+                a[0],
+                a[1],
+            ],
+            tail: [a[2], b[0], b[1], b[2]],
+        });
+    }
+    if nodes.is_empty() {
+        nodes.push(GpuBvhNode::default());
+    }
+    Ok(PackedBvh {
+        nodes,
+        frame,
+        root: node_ref(bvh, &interior, 0)?,
+    })
 }
 
 #[cfg(test)]
@@ -174,31 +249,46 @@ mod tests {
         (0..3).all(|k| lo[k] <= n.min[k] && hi[k] >= n.max[k])
     }
 
-    /// Every child box of a real build decodes to a box that contains it, also with the
-    /// decode's multiply-add fused (f64 product, one rounding), and stays within two steps
-    /// plus a rounding of the exact one (the bound of the module docs).
+    /// Walks the packed tree beside the scene's from the root: every leaf reference names the
+    /// scene leaf's triangles, and every child box of a real build decodes to a box that
+    /// contains it, also with the decode's multiply-add fused (f64 product, one rounding), and
+    /// stays within two steps plus a rounding of the exact one (the bound of the module docs).
     #[test]
-    fn decoded_child_boxes_contain_the_exact_ones() {
+    fn packed_tree_matches_the_scene_tree() {
         let scene = specula_scene::Scene::load(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/../../assets/cornell.gltf"
         ))
         .expect("cornell box");
-        let (nodes, frame) = pack_bvh(&scene.bvh).expect("finite frame");
-        assert_eq!(nodes.len(), scene.bvh.nodes.len());
-        let mut checked = 0;
-        for (g, n) in nodes.iter().zip(&scene.bvh.nodes) {
-            assert_eq!(g.head[0], n.left_or_first);
-            if n.is_leaf() {
-                assert_eq!(g.head[1], n.count);
+        let packed = pack_bvh(&scene.bvh).expect("packs");
+        let (nodes, frame) = (&packed.nodes, &packed.frame);
+        let interior = scene.bvh.nodes.iter().filter(|n| !n.is_leaf()).count();
+        assert_eq!(nodes.len(), interior);
+        let (mut boxes, mut leaves, mut triangles) = (0, 0, 0);
+        let mut todo = vec![(0usize, packed.root)];
+        while let Some((s, r)) = todo.pop() {
+            let n = &scene.bvh.nodes[s];
+            if let Some((first, count)) = leaf_of(r) {
+                assert!(
+                    n.is_leaf(),
+                    "scene node {s} is interior, its reference a leaf"
+                );
+                assert_eq!((first, count), (n.left_or_first, n.count));
+                leaves += 1;
+                triangles += count as usize;
                 continue;
             }
+            assert!(
+                !n.is_leaf(),
+                "scene node {s} is a leaf, its reference interior"
+            );
+            let g = nodes[r as usize];
             let l = n.left_or_first as usize;
             for (w, c) in [
                 ([g.head[2], g.head[3], g.tail[0]], &scene.bvh.nodes[l]),
                 ([g.tail[1], g.tail[2], g.tail[3]], &scene.bvh.nodes[l + 1]),
             ] {
-                assert!(contains(&frame, w, c), "child {l} box not contained");
+                assert!(contains(frame, w, c), "child {l} box not contained");
                 let (lo, hi) = frame.decode_box(w);
                 let q = quantised(w);
                 for k in 0..3 {
@@ -209,10 +299,58 @@ mod tests {
                     let slack = 2.0 * frame.step[k] * (1.0 + 1e-5) + 1e-6 * frame.lo[k].abs();
                     assert!(c.min[k] - lo[k] <= slack && hi[k] - c.max[k] <= slack);
                 }
-                checked += 1;
+                boxes += 1;
             }
+            todo.push((l, g.head[0]));
+            todo.push((l + 1, g.head[1]));
         }
-        assert!(checked > 100, "only {checked} boxes checked");
+        assert_eq!(boxes, 2 * interior, "every interior node reached once");
+        assert_eq!(
+            leaves,
+            interior + 1,
+            "a binary tree has one leaf more than interior nodes"
+        );
+        assert_eq!(triangles, scene.indices.len(), "every triangle in one leaf");
+    }
+
+    /// A leaf the layout cannot encode is a typed error, not a wrong tree; a root leaf is the
+    /// root's reference, with one zeroed node record.
+    #[test]
+    fn leaf_references_refuse_what_they_cannot_encode() {
+        let leaf = |first, count| BvhNode {
+            min: [0.0; 3],
+            max: [1.0; 3],
+            left_or_first: first,
+            count,
+        };
+        let tree = |l: BvhNode, r: BvhNode| Bvh {
+            nodes: vec![leaf(1, 0), l, r],
+            stats: Default::default(),
+        };
+        let ok = pack_bvh(&tree(leaf(0, 8), leaf(8, 1))).expect("packs");
+        assert_eq!(ok.root, 0);
+        assert_eq!(leaf_of(ok.nodes[0].head[0]), Some((0, 8)));
+        assert_eq!(leaf_of(ok.nodes[0].head[1]), Some((8, 1)));
+        assert_eq!(
+            pack_bvh(&tree(leaf(0, 9), leaf(9, 1))),
+            Err(PackError::LeafSize { count: 9 })
+        );
+        assert_eq!(
+            pack_bvh(&tree(leaf(0, 1), leaf(1 << 28, 1))),
+            Err(PackError::TriangleIndex { first: 1 << 28 })
+        );
+        let bad = Bvh {
+            nodes: vec![leaf(5, 0), leaf(0, 1)],
+            stats: Default::default(),
+        };
+        assert!(matches!(pack_bvh(&bad), Err(PackError::Child { .. })));
+        let single = Bvh {
+            nodes: vec![leaf(0, 3)],
+            stats: Default::default(),
+        };
+        let p = pack_bvh(&single).expect("packs");
+        assert_eq!(leaf_of(p.root), Some((0, 3)));
+        assert_eq!(p.nodes, vec![GpuBvhNode::default()]);
     }
 
     /// Degenerate and extreme frames: a flat box (zero extent on an axis), a point, huge

@@ -9,7 +9,7 @@
 //! | 2       | material_ext  | [`GpuMaterialTextures`] per scene material (64 B: emission)    |
 //! | 3       | vertices      | normals (3 f32 per vertex); positions are in `triangles`      |
 //! | 4       | triangles     | per triangle 64 B, leaf order: its 3 corners (9 f32), 0, `[i0, i1, i2, material]`, 0, 0 |
-//! | 5       | nodes         | [`super::bvh_pack::GpuBvhNode`] per BVH node (32 B: children's bounds, 16-bit) |
+//! | 5       | nodes         | [`super::bvh_pack::GpuBvhNode`] per interior BVH node (32 B: children's references and bounds, 16-bit) |
 //! | 6       | lights        | [`LightRecord`] per emissive triangle (16 B)                   |
 //! | 7       | env_data      | texels (3 f32), then the `Distribution2D` tables               |
 //! | 8       | vertex_extra  | COLOR_0 (4 f32 per vertex), then TEXCOORD_1 (2 f32 per vertex) |
@@ -162,7 +162,8 @@ pub struct SceneInfo {
     /// The BVH's quantisation frame ([`super::bvh_pack::BvhFrame`]): a node's child
     /// coordinate q decodes as `bvh_lo + q · bvh_step`; the root box is q = 0 … 65535.
     pub bvh_lo: [f32; 3],
-    pub pad3: u32,
+    /// The BVH root's node reference (bvh_pack: an interior index or a leaf encoding).
+    pub bvh_root: u32,
     pub bvh_step: [f32; 3],
     pub pad4: u32,
 }
@@ -530,14 +531,12 @@ impl GpuScene {
             (true, false) => 1.0,
             _ => 0.0,
         };
-        let (nodes, frame) = super::bvh_pack::pack_bvh(&scene.bvh).ok_or_else(|| {
-            GpuError::InvalidInput(
-                "the scene's bounds exceed the BVH frame's f32 range (coordinates near ±3.4e38)"
-                    .into(),
-            )
-        })?;
-        base.bvh_lo = frame.lo;
-        base.bvh_step = frame.step;
+        let packed = super::bvh_pack::pack_bvh(&scene.bvh)
+            .map_err(|e| GpuError::InvalidInput(e.to_string()))?;
+        let nodes = packed.nodes;
+        base.bvh_lo = packed.frame.lo;
+        base.bvh_root = packed.root;
+        base.bvh_step = packed.frame.step;
         let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let s = Self {
             materials: checked(ctx, "materials", &mats)?,
