@@ -44,10 +44,11 @@ fn box_max(w1: u32, w2: u32) -> vec3<f32> {
 // Stack traversal, nearer child first. `any_hit` stops at the first hit (shadow rays).
 // A node holds its two children's boxes (16-bit coordinates in the scene's frame, rounded
 // outwards; crates/gpu/src/pathtrace/bvh_pack.rs), so an interior node tests both children from
-// its own 32 bytes, and their references, so a leaf's triangles are known without a load. The nearer child hit is visited next without a stack round trip; the farther
-// one is pushed with the entry distance its slab test gave, and a popped entry farther than the
-// nearest hit so far is dropped without loading its node (the same test as re-running the slab
-// with the shortened t_max: tn ≤ min(tf, t) ⇔ tn ≤ t, as tn ≤ tf held at the push).
+// its own 32 bytes, and their references, so a leaf's triangles are known without a load.
+// The nearer child hit is visited next without a stack round trip; the farther one is pushed
+// with the entry distance its slab test gave, and a popped entry farther than the nearest hit
+// so far is dropped without loading its node (the same test as re-running the slab with the
+// shortened t_max: tn ≤ min(tf, t) ⇔ tn ≤ t, as tn ≤ tf held at the push).
 // The push is written unconditionally (slot sp, sp advanced only when both children are hit):
 // on a device that predicates divergent branches (lavapipe) each stack access of each branch
 // costs one masked scalar access per lane, so the traversal keeps one store site per array.
@@ -82,8 +83,8 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
         have_node = false;
         if node >= PT_LEAF_REF {
             // A leaf: its triangles are in the reference, no record to load.
-            let first = node & 0x0fffffffu;
-            let end = first + ((node >> 28u) & 7u) + 1u;
+            let first = node & ((1u << PT_LEAF_FIRST_BITS) - 1u);
+            let end = first + ((node >> PT_LEAF_FIRST_BITS) & 7u) + 1u;
             for (var t = first; t < end; t += 1u) {
                 let c = triangle_corners(t);
                 let r = intersect_triangle(o, d, c.p0, c.p1, c.p2, hit.t);

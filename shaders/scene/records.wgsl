@@ -44,8 +44,10 @@ const SCENE_UV1: u32 = 16u;
 // head = (left ref, right ref, A0, A1), tail = (A2, B0, B1, B2), the children's boxes A and B in
 // three words each: (min.x | min.y << 16, min.z | max.x << 16, max.y | max.z << 16), 16-bit
 // coordinates in the frame of SceneInfo (bvh_lo, bvh_step). A reference is an interior node's
-// index, or a leaf's triangles: PT_LEAF_REF | (count − 1) << 28 | first (count 1 … 8).
+// index, or a leaf's triangles: PT_LEAF_REF | (count − 1) << PT_LEAF_FIRST_BITS | first
+// (count 1 … 8).
 const PT_LEAF_REF: u32 = 0x80000000u;
+const PT_LEAF_FIRST_BITS: u32 = 28u;
 
 struct GpuBvhNode {
     head: vec4<u32>,

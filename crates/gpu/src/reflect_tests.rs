@@ -142,6 +142,8 @@ fn enum_tags_match_wgsl_constants() {
                 ("PT_FLAG_INDEPENDENT", g::PT_FLAG_INDEPENDENT),
                 ("PT_FLAG_LIGHT_ONLY", g::PT_FLAG_LIGHT_ONLY),
                 ("PT_STACK", g::MAX_BVH_DEPTH as u32 + 2),
+                ("PT_LEAF_REF", crate::pathtrace::bvh_pack::LEAF_REF),
+                ("PT_LEAF_FIRST_BITS", crate::pathtrace::bvh_pack::FIRST_BITS),
             ]
             .map(|(n, v)| (n.to_string(), v)),
         );

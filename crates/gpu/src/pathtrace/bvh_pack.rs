@@ -134,7 +134,7 @@ fn quantised(w: [u32; 3]) -> [u32; 6] {
 /// A leaf reference's flag bit (see the module docs).
 pub const LEAF_REF: u32 = 1 << 31;
 /// Bits of a leaf reference's first-triangle field.
-const FIRST_BITS: u32 = 28;
+pub const FIRST_BITS: u32 = 28;
 /// Most triangles a leaf reference can hold (3 bits of count − 1).
 pub const MAX_LEAF_REF_COUNT: u32 = 8;
 // Every leaf the scene's builder makes fits a reference.
