@@ -46,11 +46,15 @@ pub enum GpuError {
         needed: u64,
         limit: u64,
     },
-    /// The inputs of a run are inconsistent (e.g. a record names a missing material).
+    /// A pipeline compiled on the background device failed.
     #[error("background pipeline compile: {0}")]
     Background(String),
+    /// The inputs of a run are inconsistent (e.g. a record names a missing material).
     #[error("invalid input: {0}")]
     InvalidInput(String),
+    /// The scene's BVH does not fit the GPU node layout.
+    #[error("invalid input: {0}")]
+    Bvh(#[from] crate::pathtrace::bvh_pack::PackError),
     /// Writing a report failed.
     #[error("writing {path}: {message}")]
     Report { path: String, message: String },

@@ -531,8 +531,7 @@ impl GpuScene {
             (true, false) => 1.0,
             _ => 0.0,
         };
-        let packed = super::bvh_pack::pack_bvh(&scene.bvh)
-            .map_err(|e| GpuError::InvalidInput(e.to_string()))?;
+        let packed = super::bvh_pack::pack_bvh(&scene.bvh)?;
         let nodes = packed.nodes;
         base.bvh_lo = packed.frame.lo;
         base.bvh_root = packed.root;
