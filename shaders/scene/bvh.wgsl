@@ -49,9 +49,12 @@ fn box_max(w1: u32, w2: u32) -> vec3<f32> {
 // with the entry distance its slab test gave, and a popped entry farther than the nearest hit
 // so far is dropped without loading its node (the same test as re-running the slab with the
 // shortened t_max: tn ≤ min(tf, t) ⇔ tn ≤ t, as tn ≤ tf held at the push).
-// The push is written unconditionally (slot sp, sp advanced only when both children are hit):
-// on a device that predicates divergent branches (lavapipe) each stack access of each branch
-// costs one masked scalar access per lane, so the traversal keeps one store site per array.
+// The top entry of the stack lives in registers (`top`), only older entries in the arrays: on a
+// device that predicates divergent branches (lavapipe) each array access costs one masked
+// scalar access per lane, while a branch no lane takes is skipped, so a push reaches the
+// arrays only when the top is taken, and a pop only when it is not. One store site per array.
+// Measured with 1 to 6 register entries (docs/PERFORMANCE-render.md, session 11): one is the
+// cheapest, since every further entry adds a select per push and per pop on all lanes.
 fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
     var hit = Hit(t_max_in, 0u, 0.0, 0.0, false);
     if scene_info.triangle_count == 0u {
@@ -63,6 +66,11 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
     if slab(c, step, vec3<f32>(0.0), vec3<f32>(65535.0), inv, hit.t) < 0.0 {
         return hit;
     }
+    // The stack's top entry (reference, entry distance), when `have_top`.
+    var top = 0u;
+    var top_t = 0.0;
+    var have_top = false;
+    // The entries below the top (bottom first).
     var stack: array<u32, PT_STACK>;
     var stack_t: array<f32, PT_STACK>;
     var sp = 0u;
@@ -71,14 +79,22 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
     var have_node = true;
     loop {
         if !have_node {
-            if sp == 0u {
-                break;
+            var entry_t: f32;
+            if have_top {
+                node = top;
+                entry_t = top_t;
+                have_top = false;
+            } else {
+                if sp == 0u {
+                    break;
+                }
+                sp -= 1u;
+                entry_t = stack_t[sp];
+                node = stack[sp];
             }
-            sp -= 1u;
-            if stack_t[sp] > hit.t {
+            if entry_t > hit.t {
                 continue;
             }
-            node = stack[sp];
         }
         have_node = false;
         if node >= PT_LEAF_REF {
@@ -107,11 +123,18 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
             let left_near = hit_l && (!hit_r || tl <= tr);
             node = select(head.y, head.x, left_near);
             have_node = hit_l || hit_r;
-            // The farther child (meaningful when both are hit); the stack cannot overflow: the
-            // host refuses BVHs deeper than PT_STACK − 2.
-            stack[sp] = select(head.x, head.y, left_near);
-            stack_t[sp] = select(tl, tr, left_near);
-            sp += select(0u, 1u, hit_l && hit_r);
+            if hit_l && hit_r {
+                // The farther child becomes the top; the old top goes to the arrays, which
+                // cannot overflow: the host refuses BVHs deeper than PT_STACK − 2.
+                if have_top {
+                    stack[sp] = top;
+                    stack_t[sp] = top_t;
+                    sp += 1u;
+                }
+                top = select(head.x, head.y, left_near);
+                top_t = select(tl, tr, left_near);
+                have_top = true;
+            }
         }
     }
     return hit;
