@@ -8,8 +8,8 @@ both renderers see the very same geometry).
 Per scene and renderer it prints Msamples/s (the median of --rounds interleaved timing
 renders of about 1-3 s each; the rate of the longest error level in brackets), the error per
 sample (luminance sigma: RMSE x sqrt(spp) against the renderer's own high-spp reference,
-noise-corrected for the reference's own variance), the equal-time RMSE ratio Specula / Mitsuba and the efficiency ratio
-1 / (MSE x seconds), Specula's over Mitsuba's, and it writes an RMSE-against-time chart
+noise-corrected for the reference's own variance), the equal-time RMSE ratio Specula /
+Mitsuba and the efficiency ratio 1 / (MSE x seconds), Specula's over Mitsuba's, and it writes an RMSE-against-time chart
 (docs/render-rmse-time.svg) and the figures as JSON. The driver Specula ran on is named
 (Specula's summary line).
 

@@ -100,7 +100,7 @@ fn trace(o: vec3<f32>, d: vec3<f32>, t_max_in: f32, any_hit: bool) -> Hit {
         if node >= PT_LEAF_REF {
             // A leaf: its triangles are in the reference, no record to load.
             let first = node & ((1u << PT_LEAF_FIRST_BITS) - 1u);
-            let end = first + ((node >> PT_LEAF_FIRST_BITS) & 7u) + 1u;
+            let end = first + ((node >> PT_LEAF_FIRST_BITS) & PT_LEAF_COUNT_MASK) + 1u;
             for (var t = first; t < end; t += 1u) {
                 let c = triangle_corners(t);
                 let r = intersect_triangle(o, d, c.p0, c.p1, c.p2, hit.t);

@@ -48,6 +48,8 @@ const SCENE_UV1: u32 = 16u;
 // (count 1 … 8).
 const PT_LEAF_REF: u32 = 0x80000000u;
 const PT_LEAF_FIRST_BITS: u32 = 28u;
+// The count − 1 field of a leaf reference, after the shift by PT_LEAF_FIRST_BITS.
+const PT_LEAF_COUNT_MASK: u32 = 7u;
 
 struct GpuBvhNode {
     head: vec4<u32>,

@@ -144,6 +144,10 @@ fn enum_tags_match_wgsl_constants() {
                 ("PT_STACK", g::MAX_BVH_DEPTH as u32 + 2),
                 ("PT_LEAF_REF", crate::pathtrace::bvh_pack::LEAF_REF),
                 ("PT_LEAF_FIRST_BITS", crate::pathtrace::bvh_pack::FIRST_BITS),
+                (
+                    "PT_LEAF_COUNT_MASK",
+                    crate::pathtrace::bvh_pack::MAX_LEAF_REF_COUNT - 1,
+                ),
             ]
             .map(|(n, v)| (n.to_string(), v)),
         );

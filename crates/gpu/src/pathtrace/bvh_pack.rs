@@ -184,7 +184,8 @@ fn node_ref(bvh: &Bvh, interior: &[u32], i: usize) -> Result<u32, PackError> {
 
 /// The (first triangle, count) of a leaf reference, `None` for an interior one.
 pub fn leaf_of(r: u32) -> Option<(u32, u32)> {
-    (r & LEAF_REF != 0).then(|| (r & ((1 << FIRST_BITS) - 1), ((r >> FIRST_BITS) & 7) + 1))
+    let count = ((r >> FIRST_BITS) & (MAX_LEAF_REF_COUNT - 1)) + 1;
+    (r & LEAF_REF != 0).then_some((r & ((1 << FIRST_BITS) - 1), count))
 }
 
 /// The GPU form of `bvh`. A BVH without interior nodes gives one zeroed node (a binding
