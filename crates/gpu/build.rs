@@ -89,11 +89,18 @@ type Aliases = &'static [(&'static str, &'static str)];
 /// Variants of an entry: (entry, suffix of the variant's constant, import aliases). The path
 /// tracer without 64-bit integers (a device without SHADER_INT64) reads its records with 32-bit
 /// words: `PATHTRACE_NARROW`.
-const VARIANTS: &[(&str, &str, Aliases)] = &[(
-    "pathtrace.wgsl",
-    "narrow",
-    &[("scene/fetch", "scene/fetch_narrow")],
-)];
+const VARIANTS: &[(&str, &str, Aliases)] = &[
+    (
+        "pathtrace.wgsl",
+        "narrow",
+        &[("scene/fetch", "scene/fetch_narrow")],
+    ),
+    (
+        "pathtrace_wavefront.wgsl",
+        "narrow",
+        &[("scene/fetch", "scene/fetch_narrow")],
+    ),
+];
 
 fn fail(msg: &str) -> ! {
     eprintln!("error: {msg}");

@@ -17,6 +17,7 @@ use specula_gpu::estimate::{Level, time_to_error};
 use specula_gpu::output::{Display, Tonemap, check_output, write_image};
 use specula_gpu::pathtrace::{
     Budget, GpuScene, NonFinite, PathTracer, Progress, RenderImage, RenderSettings, RenderStats,
+    WavefrontTracer,
 };
 use specula_scene::{Environment, Scene};
 use std::path::{Path, PathBuf};
@@ -77,6 +78,20 @@ pub struct RenderArgs {
     /// Replace each material by the cheapest model within TOL (`specula simplify`).
     #[arg(long, value_name = "TOL", allow_negative_numbers = true)]
     pub simplify: Option<f64>,
+    /// Path-tracer variant: the megakernel, or the wavefront kernels (the same image bit for
+    /// bit; their speeds are compared in docs/PERFORMANCE-render.md).
+    #[arg(long, value_enum, default_value_t = KernelArg::Mega)]
+    pub kernel: KernelArg,
+}
+
+/// The `--kernel` values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum KernelArg {
+    /// One kernel per pixel tile, paths regenerated in place (`shaders/pathtrace.wgsl`).
+    #[default]
+    Mega,
+    /// Kernels over queues of paths (`shaders/pathtrace_wavefront.wgsl`).
+    Wavefront,
 }
 
 /// The `--tonemap` values (`specula_gpu::output::Tonemap`).
@@ -321,21 +336,27 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
     let gpu = GpuScene::new(&ctx, &scene)
         .with_context(|| format!("{}: uploading the scene to the GPU", path.display()))?;
     drop(scene);
-    let tracer = PathTracer::for_scene(&ctx, &gpu).context("compiling the path tracer")?;
     let bar = progress_bar(&settings);
     let mut first_sample = None;
-    let (image, stats) = tracer
-        .render(&ctx, &gpu, &settings, |p: &Progress| {
-            first_sample.get_or_insert_with(|| started.elapsed());
-            match settings.budget {
-                Budget::Samples(_) => bar.set_position(p.done),
-                Budget::Time(_) => {
-                    bar.set_position(p.elapsed.as_millis() as u64);
-                    bar.set_message(format!("{} spp", p.spp));
-                }
+    let on_progress = |p: &Progress| {
+        first_sample.get_or_insert_with(|| started.elapsed());
+        match settings.budget {
+            Budget::Samples(_) => bar.set_position(p.done),
+            Budget::Time(_) => {
+                bar.set_position(p.elapsed.as_millis() as u64);
+                bar.set_message(format!("{} spp", p.spp));
             }
-        })
-        .context("rendering")?;
+        }
+    };
+    let (image, stats) = match args.kernel {
+        KernelArg::Mega => PathTracer::for_scene(&ctx, &gpu)
+            .context("compiling the path tracer")?
+            .render(&ctx, &gpu, &settings, on_progress),
+        KernelArg::Wavefront => WavefrontTracer::for_scene(&ctx, &gpu)
+            .context("compiling the wavefront path tracer")?
+            .render(&ctx, &gpu, &settings, on_progress),
+    }
+    .context("rendering")?;
     bar.finish_and_clear();
     write_image(&image, &args.out, format, display)?;
     println!("wrote {}", args.out.display());

@@ -48,13 +48,26 @@ pub fn zeroed_storage_buffer(
     operation: &'static str,
     bytes: u64,
 ) -> Result<wgpu::Buffer, GpuError> {
+    zeroed_buffer_with(ctx, label, operation, bytes, wgpu::BufferUsages::empty())
+}
+
+/// [`zeroed_storage_buffer`] with the `extra` usages too (e.g. `INDIRECT` for dispatch
+/// arguments a kernel writes).
+pub fn zeroed_buffer_with(
+    ctx: &GpuContext,
+    label: &'static str,
+    operation: &'static str,
+    bytes: u64,
+    extra: wgpu::BufferUsages,
+) -> Result<wgpu::Buffer, GpuError> {
     let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
         size: bytes.max(16).next_multiple_of(4),
         usage: wgpu::BufferUsages::STORAGE
             | wgpu::BufferUsages::COPY_DST
-            | wgpu::BufferUsages::COPY_SRC,
+            | wgpu::BufferUsages::COPY_SRC
+            | extra,
         mapped_at_creation: false,
     });
     crate::pipeline::pop_scope(guard, operation)?;

@@ -101,10 +101,14 @@ pub fn pop_scope(guard: wgpu::ErrorScopeGuard, operation: &'static str) -> Resul
     }
 }
 
-/// A compiled compute pipeline with its bind-group layouts.
+/// A compiled compute pipeline with its bind-group layouts (or several entry points of one
+/// shader sharing them: [`Self::with_entries`]).
 pub struct ComputeKernel {
     label: &'static str,
-    pipeline: wgpu::ComputePipeline,
+    /// One pipeline per entry point, in the order given; [`Self::dispatch`] runs the first.
+    pipelines: Vec<wgpu::ComputePipeline>,
+    /// The bind groups each pipeline binds (0..n).
+    group_counts: Vec<usize>,
     /// One layout per group, groups 0, 1, … in order.
     layouts: Vec<wgpu::BindGroupLayout>,
     bindings: Vec<BindingDecl>,
@@ -118,6 +122,28 @@ impl ComputeKernel {
         label: &'static str,
         shader: &ComposedShader,
         entry: &str,
+        groups: &[&[BindingDecl]],
+        constants: &[(&str, f64)],
+    ) -> Result<Self, GpuError> {
+        Self::with_entries(
+            ctx,
+            label,
+            shader,
+            &[(entry, groups.len())],
+            groups,
+            constants,
+        )
+    }
+
+    /// [`Self::new`] for several entry points of `shader`, one pipeline each, sharing the
+    /// module, the bind-group layouts and so the bind groups ([`Self::encode`] picks one).
+    /// Entry (name, n) binds groups 0..n: a dispatch's usage scope holds only its pipeline's
+    /// groups, so a buffer one entry writes in group n can be another's indirect arguments.
+    pub fn with_entries(
+        ctx: &GpuContext,
+        label: &'static str,
+        shader: &ComposedShader,
+        entries: &[(&str, usize)],
         groups: &[&[BindingDecl]],
         constants: &[(&str, f64)],
     ) -> Result<Self, GpuError> {
@@ -140,30 +166,39 @@ impl ComputeKernel {
             })
             .collect();
         let layout_refs: Vec<Option<&wgpu::BindGroupLayout>> = layouts.iter().map(Some).collect();
-        let pipeline_layout = ctx
-            .device
-            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(label),
-                bind_group_layouts: &layout_refs,
-                immediate_size: 0,
-            });
-        let pipeline = ctx
-            .device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pipeline_layout),
-                module: &module,
-                entry_point: Some(entry),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants,
-                    ..Default::default()
-                },
-                cache: None,
-            });
+        let pipeline_layouts: Vec<wgpu::PipelineLayout> = (0..=layouts.len())
+            .map(|n| {
+                ctx.device
+                    .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                        label: Some(label),
+                        bind_group_layouts: &layout_refs[..n],
+                        immediate_size: 0,
+                    })
+            })
+            .collect();
+        let pipelines = entries
+            .iter()
+            .map(|&(entry, n)| {
+                let pipeline_layout = &pipeline_layouts[n.min(layouts.len())];
+                ctx.device
+                    .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some(label),
+                        layout: Some(pipeline_layout),
+                        module: &module,
+                        entry_point: Some(entry),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants,
+                            ..Default::default()
+                        },
+                        cache: None,
+                    })
+            })
+            .collect();
         pop_scope(guard, "creating a compute pipeline")?;
         Ok(Self {
             label,
-            pipeline,
+            pipelines,
+            group_counts: entries.iter().map(|e| e.1.min(layouts.len())).collect(),
             layouts,
             bindings: groups.iter().flat_map(|g| g.iter().copied()).collect(),
         })
@@ -213,6 +248,25 @@ impl ComputeKernel {
         Ok(bind)
     }
 
+    /// The label given at compile time.
+    pub fn label(&self) -> &'static str {
+        self.label
+    }
+
+    /// Sets the pipeline of entry point `entry` (its index in [`Self::with_entries`]'s list)
+    /// and the bind groups 0, 1, … (as many as it binds) on `pass`, ready for a dispatch.
+    pub fn encode(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        entry: usize,
+        groups: &[&wgpu::BindGroup],
+    ) {
+        pass.set_pipeline(&self.pipelines[entry]);
+        for (i, g) in groups.iter().take(self.group_counts[entry]).enumerate() {
+            pass.set_bind_group(i as u32, *g, &[]);
+        }
+    }
+
     /// Encodes one dispatch of `workgroups` with the bind groups 0, 1, … and waits for it.
     /// Returns its duration: GPU timestamps around the pass when `timestamps` is set and the
     /// device has them, else the host wall clock from submit to completion.
@@ -235,7 +289,7 @@ impl ComputeKernel {
                 label: Some(self.label),
                 timestamp_writes: timer.as_ref().and_then(PassTimer::writes),
             });
-            pass.set_pipeline(&self.pipeline);
+            pass.set_pipeline(&self.pipelines[0]);
             for (i, g) in groups.iter().enumerate() {
                 pass.set_bind_group(i as u32, *g, &[]);
             }
@@ -306,6 +360,17 @@ mod tests {
         for shader in [&PATHTRACE, &PATHTRACE_NARROW] {
             assert_eq!(
                 declared(&crate::pathtrace::renderer::PATHTRACE_GROUPS),
+                reflected(shader),
+                "{}",
+                shader.name
+            );
+        }
+        for shader in [
+            &crate::shader::PATHTRACE_WAVEFRONT,
+            &crate::shader::PATHTRACE_WAVEFRONT_NARROW,
+        ] {
+            assert_eq!(
+                declared(&crate::pathtrace::wavefront::WAVEFRONT_GROUPS),
                 reflected(shader),
                 "{}",
                 shader.name

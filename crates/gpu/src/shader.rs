@@ -233,6 +233,8 @@ mod tests {
             (PATHTRACE_NARROW, PATHTRACE_ENTRY),
             (CONFORMANCE, CONFORMANCE_ENTRY),
             (BENCH_BRDF, crate::bench_brdf::BENCH_BRDF_ENTRY),
+            (PATHTRACE_WAVEFRONT, "wf_shade"),
+            (PATHTRACE_WAVEFRONT_NARROW, "wf_shade"),
         ] {
             let module = validate(&shader).unwrap_or_else(|e| panic!("{e}"));
             assert!(module.entry_points.iter().any(|e| e.name == entry));
@@ -267,7 +269,11 @@ mod tests {
                 );
             }
         }
-        assert_eq!(ENTRIES.len(), 8, "a new entry shader gets a line above");
+        let module = validate(&PATHTRACE_WAVEFRONT).unwrap_or_else(|e| panic!("{e}"));
+        for (e, _) in crate::pathtrace::wavefront::WAVEFRONT_ENTRIES {
+            assert!(module.entry_points.iter().any(|p| p.name == e), "{e}");
+        }
+        assert_eq!(ENTRIES.len(), 10, "a new entry shader gets a line above");
     }
 
     #[test]
@@ -279,8 +285,8 @@ mod tests {
             .expect("power_heuristic")
             + 1;
         let (path, n) = PATHTRACE.source_line(line).expect("mapped");
-        assert_eq!(path, "pathtrace.wgsl");
-        let src = include_str!("../../../shaders/pathtrace.wgsl");
+        assert_eq!(path, "integrator/path.wgsl");
+        let src = include_str!("../../../shaders/integrator/path.wgsl");
         assert!(
             src.lines()
                 .nth(n - 1)

@@ -137,3 +137,43 @@ fn wide_and_narrow_record_fetch_render_the_same_bits() {
         assert_eq!(bits(&wide), bits(&narrow), "{name}: the two fetches differ");
     }
 }
+
+/// The wavefront kernels (`shaders/pathtrace_wavefront.wgsl`) run the megakernel's integrator
+/// on the same random numbers, adding each pixel's samples in the same order, so the two images
+/// are bit-identical: on the Cornell box (area light, conductor, dielectric) and the showcase
+/// (environment, textures), with a pool of 5 rows so the 16 rows render in 4 tiles (the last
+/// one partial), and with the whole image in one pool.
+#[test]
+fn wavefront_matches_megakernel() {
+    use specula_gpu::pathtrace::{GpuScene, PathTracer, WavefrontTracer};
+    let Some(ctx) = context() else { return };
+    let bits =
+        |img: &RenderImage| -> Vec<u32> { img.sum.iter().flatten().map(|v| v.to_bits()).collect() };
+    for name in ["cornell.gltf", "showcase.gltf"] {
+        let path = format!("{}/../../assets/{name}", env!("CARGO_MANIFEST_DIR"));
+        let scene = specula_scene::Scene::load(&path).expect("scene");
+        let gpu = GpuScene::new(&ctx, &scene).expect("upload");
+        let s = settings(24, 16, 4, 8, 3);
+        let (mega, _) = PathTracer::for_scene(&ctx, &gpu)
+            .expect("pipeline")
+            .render(&ctx, &gpu, &s, |_| {})
+            .expect("render");
+        assert!(
+            mega.sum.iter().flatten().any(|&v| v > 0.0),
+            "{name}: a black image"
+        );
+        let wave = WavefrontTracer::for_scene(&ctx, &gpu).expect("wavefront pipelines");
+        for pool in [24 * 5, 24 * 16] {
+            let (img, stats) = wave
+                .render_pooled(&ctx, &gpu, &s, pool, |_| {})
+                .expect("wavefront render");
+            assert_eq!(stats.nonfinite.count, 0, "{name}");
+            assert_eq!(img.spp, 4);
+            assert_eq!(
+                bits(&img),
+                bits(&mega),
+                "{name}, pool {pool}: wavefront ≠ megakernel"
+            );
+        }
+    }
+}

@@ -581,6 +581,21 @@ impl GpuScene {
 }
 
 impl GpuScene {
+    /// The buffers of bind group 0 by binding name ([`SCENE_BINDINGS`]).
+    pub(crate) fn bindings(&self) -> [(&'static str, &wgpu::Buffer); 9] {
+        [
+            ("scene_info", &self.scene_info),
+            ("materials", &self.materials),
+            ("material_ext", &self.material_ext),
+            ("vertices", &self.vertices),
+            ("triangles", &self.triangles),
+            ("nodes", &self.nodes),
+            ("lights", &self.lights),
+            ("env_data", &self.env_data),
+            ("vertex_extra", &self.vertex_extra),
+        ]
+    }
+
     /// True when the scene binds textures ([`FLAG_TEXTURES`]).
     pub fn uses_textures(&self) -> bool {
         self.info.flags & FLAG_TEXTURES != 0

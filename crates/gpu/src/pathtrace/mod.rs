@@ -9,6 +9,8 @@
 //! - [`live`]: [`LiveRender`], the viewport's cold start — the preview pipeline (every
 //!   material as its Lambert stand-in, [`preview`]) renders at once while the scene's own
 //!   pipeline compiles on a second device, then takes over.
+//! - [`wavefront`]: [`WavefrontTracer`], the same integrator as kernels over queues of paths
+//!   (the same image; which is faster per device is in docs/PERFORMANCE-render.md).
 //! - [`image`]: the accumulated image and its error measures.
 //!
 //! The estimator (unidirectional, NEE + MIS with the power heuristic for emissive triangles and
@@ -37,6 +39,7 @@ pub mod live;
 pub mod preview;
 pub mod progressive;
 pub mod renderer;
+pub mod wavefront;
 
 pub use gpu_scene::{GpuScene, KernelSpec};
 pub use image::{RenderImage, luminance};
@@ -45,6 +48,7 @@ pub use progressive::{FrameStats, ProgressiveRender};
 pub use renderer::{
     Budget, NonFinite, PathTracer, Progress, RecordFetch, RenderSettings, RenderStats,
 };
+pub use wavefront::WavefrontTracer;
 
 use crate::device::GpuContext;
 use crate::error::GpuError;

@@ -304,70 +304,7 @@ impl PathTracer {
         settings: &RenderSettings,
         cam: &specula_scene::Camera,
     ) -> Result<Params, GpuError> {
-        let (w, h) = (settings.width, settings.height);
-        if !self.spec.serves(&scene.spec) {
-            return Err(GpuError::InvalidInput(format!(
-                "pipeline specialised to {:?} cannot render a scene needing {:?}",
-                self.spec, scene.spec
-            )));
-        }
-        if !self.serves_scene(scene) {
-            return Err(GpuError::InvalidInput(format!(
-                "pipeline compiled with {:?} cannot render a scene needing {:?}",
-                self.usage, scene.textures.usage
-            )));
-        }
-        if w == 0 || h == 0 {
-            return Err(GpuError::InvalidInput(format!("image size {w}×{h}")));
-        }
-        if settings.max_depth == 0 {
-            return Err(GpuError::InvalidInput("max_depth must be ≥ 1".into()));
-        }
-        let pixels = u64::from(w) * u64::from(h);
-        let accum_bytes = pixels * 16;
-        let limits = ctx.device.limits();
-        let limit = limits
-            .max_storage_buffer_binding_size
-            .min(limits.max_buffer_size);
-        if accum_bytes > limit {
-            return Err(GpuError::TooLarge {
-                what: "the accumulation buffer",
-                needed: accum_bytes,
-                limit,
-            });
-        }
-        let max_groups = limits.max_compute_workgroups_per_dimension;
-        if w.div_ceil(WORKGROUP) > max_groups {
-            return Err(GpuError::InvalidInput(format!(
-                "image width {w} exceeds {} pixels",
-                max_groups * WORKGROUP
-            )));
-        }
-        Ok(Params {
-            width: w,
-            height: h,
-            seed: settings.seed,
-            max_depth: settings.max_depth,
-            rr_depth: settings.rr_depth.max(1),
-            cam_pos: cam.position.to_array(),
-            tan_half_fov: (0.5 * cam.yfov).tan(),
-            cam_forward: cam.forward.to_array(),
-            aspect: w as f32 / h as f32,
-            cam_right: cam.right().to_array(),
-            cam_up: cam.up.to_array(),
-            flags: if settings.nee { 0 } else { PT_FLAG_NO_NEE }
-                | if settings.independent {
-                    PT_FLAG_INDEPENDENT
-                } else {
-                    0
-                }
-                | if settings.light_only {
-                    PT_FLAG_LIGHT_ONLY
-                } else {
-                    0
-                },
-            ..Params::default()
-        })
+        frame_params(self.spec, self.usage, ctx, scene, settings, cam)
     }
 
     /// The zeroed accumulator, the uniform and both bind groups of a render, after an empty
@@ -390,21 +327,7 @@ impl PathTracer {
         )?;
         let uniform = uniform_buffer(ctx, "pathtrace params", params);
         let nonfinite = storage_buffer(ctx, "non-finite samples", &[0u32; 4], true);
-        let scene_group = self.kernel.bind_group(
-            ctx,
-            0,
-            &[
-                ("scene_info", &scene.scene_info),
-                ("materials", &scene.materials),
-                ("material_ext", &scene.material_ext),
-                ("vertices", &scene.vertices),
-                ("triangles", &scene.triangles),
-                ("nodes", &scene.nodes),
-                ("lights", &scene.lights),
-                ("env_data", &scene.env_data),
-                ("vertex_extra", &scene.vertex_extra),
-            ],
-        )?;
+        let scene_group = self.kernel.bind_group(ctx, 0, &scene.bindings())?;
         let texture_group = self.kernel.bind_group(ctx, 2, &scene.textures.entries())?;
         let own_group = self.kernel.bind_group(
             ctx,
@@ -549,6 +472,82 @@ impl PathTracer {
             },
         ))
     }
+}
+
+/// Checks that a pipeline compiled for `spec` and `usage` serves `scene` and that `settings`
+/// can be rendered, and builds the uniform for `cam` (dispatch fields zero).
+pub(crate) fn frame_params(
+    spec: KernelSpec,
+    usage: TextureUsage,
+    ctx: &GpuContext,
+    scene: &GpuScene,
+    settings: &RenderSettings,
+    cam: &specula_scene::Camera,
+) -> Result<Params, GpuError> {
+    let (w, h) = (settings.width, settings.height);
+    if !spec.serves(&scene.spec) {
+        return Err(GpuError::InvalidInput(format!(
+            "pipeline specialised to {:?} cannot render a scene needing {:?}",
+            spec, scene.spec
+        )));
+    }
+    if !usage.serves(&scene.textures.usage) {
+        return Err(GpuError::InvalidInput(format!(
+            "pipeline compiled with {:?} cannot render a scene needing {:?}",
+            usage, scene.textures.usage
+        )));
+    }
+    if w == 0 || h == 0 {
+        return Err(GpuError::InvalidInput(format!("image size {w}×{h}")));
+    }
+    if settings.max_depth == 0 {
+        return Err(GpuError::InvalidInput("max_depth must be ≥ 1".into()));
+    }
+    let pixels = u64::from(w) * u64::from(h);
+    let accum_bytes = pixels * 16;
+    let limits = ctx.device.limits();
+    let limit = limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size);
+    if accum_bytes > limit {
+        return Err(GpuError::TooLarge {
+            what: "the accumulation buffer",
+            needed: accum_bytes,
+            limit,
+        });
+    }
+    let max_groups = limits.max_compute_workgroups_per_dimension;
+    if w.div_ceil(WORKGROUP) > max_groups {
+        return Err(GpuError::InvalidInput(format!(
+            "image width {w} exceeds {} pixels",
+            max_groups * WORKGROUP
+        )));
+    }
+    Ok(Params {
+        width: w,
+        height: h,
+        seed: settings.seed,
+        max_depth: settings.max_depth,
+        rr_depth: settings.rr_depth.max(1),
+        cam_pos: cam.position.to_array(),
+        tan_half_fov: (0.5 * cam.yfov).tan(),
+        cam_forward: cam.forward.to_array(),
+        aspect: w as f32 / h as f32,
+        cam_right: cam.right().to_array(),
+        cam_up: cam.up.to_array(),
+        flags: if settings.nee { 0 } else { PT_FLAG_NO_NEE }
+            | if settings.independent {
+                PT_FLAG_INDEPENDENT
+            } else {
+                0
+            }
+            | if settings.light_only {
+                PT_FLAG_LIGHT_ONLY
+            } else {
+                0
+            },
+        ..Params::default()
+    })
 }
 
 #[cfg(test)]

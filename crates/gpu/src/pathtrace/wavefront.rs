@@ -1,0 +1,328 @@
+//! The wavefront variant of the path tracer (`shaders/pathtrace_wavefront.wgsl`; Laine, Karras
+//! & Aila 2013): the megakernel's integrator split into kernels over a pool of path states and
+//! three queues (extension rays, vertices to shade, shadow rays), each kernel dispatched
+//! indirectly over its queue's length so every lane runs the same job.
+//!
+//! ## Schedule
+//! One path slot per pixel of a tile of whole rows (at most [`POOL_PATHS`] slots). A *sample
+//! pass* takes one sample of every pixel of the tile: `wf_begin`, then `max_depth` rounds of
+//! (extend, shade, shadow), then `wf_finish` adds each pixel's sample to its accumulator. Passes
+//! run in sample order over every tile, so each pixel receives samples 0, 1, 2, … in order with
+//! the megakernel's random numbers: the image equals the megakernel's bit for bit (test
+//! `wavefront_matches_megakernel`), which makes the two directly comparable in speed.
+//!
+//! Which of the two is faster per device is measured by `specula render --kernel wavefront` and
+//! recorded in docs/PERFORMANCE-render.md.
+
+use super::gpu_scene::{GpuScene, KernelSpec, SCENE_BINDINGS};
+use super::image::RenderImage;
+use super::renderer::{
+    Budget, NonFinite, Progress, RecordFetch, RenderSettings, RenderStats, frame_params,
+};
+use crate::buffer::{
+    read_buffer, storage_buffer, uniform_buffer, wait, zeroed_buffer_with, zeroed_storage_buffer,
+};
+use crate::device::GpuContext;
+use crate::error::GpuError;
+use crate::pipeline::{BindingDecl, ComputeKernel, pop_scope};
+use crate::shader::{PATHTRACE_WAVEFRONT, PATHTRACE_WAVEFRONT_NARROW};
+use crate::textures::{TEXTURE_BINDINGS, TextureUsage};
+use std::time::{Duration, Instant};
+
+/// The wavefront kernels' own bindings, group 1 (`shaders/pathtrace_wavefront.wgsl`; 0–2 are
+/// the megakernel's, from `shaders/integrator/path.wgsl`).
+pub const WAVEFRONT_BINDINGS: [BindingDecl; 8] = [
+    BindingDecl::uniform("params", 1, 0),
+    BindingDecl::storage_rw("accum", 1, 1),
+    BindingDecl::storage_rw("nonfinite", 1, 2),
+    BindingDecl::storage_rw("paths", 1, 3),
+    BindingDecl::storage_rw("shadow_rays", 1, 4),
+    BindingDecl::storage_rw("hits", 1, 5),
+    BindingDecl::storage_rw("queues", 1, 6),
+    BindingDecl::storage_rw("counters", 1, 7),
+];
+
+/// The indirect dispatch arguments, group 3: bound only by the `wf_args_*` kernels that write
+/// them, as a buffer cannot be a dispatch's storage and its indirect arguments at once.
+pub const WAVEFRONT_ARGS: [BindingDecl; 1] = [BindingDecl::storage_rw("args", 3, 0)];
+
+/// The wavefront kernels' bind groups: the megakernel's (scene, own, textures), then the
+/// dispatch arguments.
+pub const WAVEFRONT_GROUPS: [&[BindingDecl]; 4] = [
+    &SCENE_BINDINGS,
+    &WAVEFRONT_BINDINGS,
+    &TEXTURE_BINDINGS,
+    &WAVEFRONT_ARGS,
+];
+
+/// The entry points, one pipeline each, in this order, with the bind groups each binds.
+pub const WAVEFRONT_ENTRIES: [(&str, usize); 8] = [
+    ("wf_begin", 3),
+    ("wf_args_ext", 4),
+    ("wf_extend", 3),
+    ("wf_args_shade", 4),
+    ("wf_shade", 3),
+    ("wf_args_shadow", 4),
+    ("wf_shadow", 3),
+    ("wf_finish", 3),
+];
+const BEGIN: usize = 0;
+const FINISH: usize = 7;
+/// (args entry, consumer entry, byte offset of its indirect arguments) per queue round.
+const ROUND: [(usize, usize, u64); 3] = [(1, 2, 0), (3, 4, 12), (5, 6, 24)];
+
+/// Invocations per workgroup (`WF_GROUP`).
+pub const WF_GROUP: u32 = 64;
+
+/// Most path slots of the pool: 2^18 paths (42 MiB of state, queues and hits).
+pub const POOL_PATHS: u64 = 1 << 18;
+
+/// Bytes per slot: `StoredPath` 96, `ShadowRay` 48, a hit 16, three queue entries 12.
+const PATH_BYTES: u64 = 96;
+const SHADOW_BYTES: u64 = 48;
+const HIT_BYTES: u64 = 16;
+const QUEUE_BYTES: u64 = 12;
+
+/// The compiled wavefront kernels (specialised like [`super::PathTracer`]).
+pub struct WavefrontTracer {
+    kernel: ComputeKernel,
+    spec: KernelSpec,
+    usage: TextureUsage,
+}
+
+impl WavefrontTracer {
+    /// The kernels for `scene` (its [`GpuScene::spec`] and texture usage, the device's
+    /// [`RecordFetch`]).
+    pub fn for_scene(ctx: &GpuContext, scene: &GpuScene) -> Result<Self, GpuError> {
+        let shader = match RecordFetch::for_device(ctx) {
+            RecordFetch::Wide => &PATHTRACE_WAVEFRONT,
+            RecordFetch::Narrow => &PATHTRACE_WAVEFRONT_NARROW,
+        };
+        let mut constants = scene.spec.constants();
+        constants.extend(scene.textures.usage.constants());
+        let kernel = ComputeKernel::with_entries(
+            ctx,
+            "pathtrace wavefront",
+            shader,
+            &WAVEFRONT_ENTRIES,
+            &WAVEFRONT_GROUPS,
+            &constants,
+        )?;
+        Ok(Self {
+            kernel,
+            spec: scene.spec,
+            usage: scene.textures.usage,
+        })
+    }
+
+    /// Renders `scene` as [`super::PathTracer::render`] does (the same image); `progress` is
+    /// called after every sample pass of every tile.
+    pub fn render(
+        &self,
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        settings: &RenderSettings,
+        progress: impl FnMut(&Progress),
+    ) -> Result<(RenderImage, RenderStats), GpuError> {
+        self.render_pooled(ctx, scene, settings, POOL_PATHS, progress)
+    }
+
+    /// [`Self::render`] with a pool of at most `pool_paths` slots (whole rows, at least one):
+    /// smaller pools render in more tiles (the tests use it to cover the tiling).
+    pub fn render_pooled(
+        &self,
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        settings: &RenderSettings,
+        pool_paths: u64,
+        mut progress: impl FnMut(&Progress),
+    ) -> Result<(RenderImage, RenderStats), GpuError> {
+        let spp_target = match settings.budget {
+            Budget::Samples(0) => return Err(GpuError::InvalidInput("spp must be ≥ 1".into())),
+            Budget::Samples(n) => Some(n),
+            Budget::Time(_) => None,
+        };
+        let mut params = frame_params(self.spec, self.usage, ctx, scene, settings, &scene.camera)?;
+        let (w, h) = (settings.width, settings.height);
+        let pixels = u64::from(w) * u64::from(h);
+        let rows = (pool_paths / u64::from(w)).clamp(1, u64::from(h)) as u32;
+        let pool = u64::from(w) * u64::from(rows);
+        let limits = ctx.device.limits();
+        let limit = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        if pool * PATH_BYTES > limit {
+            return Err(GpuError::TooLarge {
+                what: "the wavefront path pool",
+                needed: pool * PATH_BYTES,
+                limit,
+            });
+        }
+        if pool.div_ceil(u64::from(WF_GROUP))
+            > u64::from(limits.max_compute_workgroups_per_dimension)
+        {
+            return Err(GpuError::InvalidInput(format!(
+                "image width {w} exceeds the wavefront pool"
+            )));
+        }
+        let zeroed =
+            |label, bytes| zeroed_storage_buffer(ctx, label, "allocating the wavefront", bytes);
+        let accum = zeroed("accumulator", pixels * 16)?;
+        let paths = zeroed("wavefront paths", pool * PATH_BYTES)?;
+        let shadow_rays = zeroed("wavefront shadow rays", pool * SHADOW_BYTES)?;
+        let hits = zeroed("wavefront hits", pool * HIT_BYTES)?;
+        let queues = zeroed("wavefront queues", pool * QUEUE_BYTES)?;
+        let counters = zeroed("wavefront counters", 32)?;
+        let args = zeroed_buffer_with(
+            ctx,
+            "wavefront dispatch arguments",
+            "allocating the wavefront",
+            36,
+            wgpu::BufferUsages::INDIRECT,
+        )?;
+        let uniform = uniform_buffer(ctx, "pathtrace params", &params);
+        let nonfinite = storage_buffer(ctx, "non-finite samples", &[0u32; 4], true);
+        let groups = [
+            self.kernel.bind_group(ctx, 0, &scene.bindings())?,
+            self.kernel.bind_group(
+                ctx,
+                1,
+                &[
+                    ("params", &uniform),
+                    ("accum", &accum),
+                    ("nonfinite", &nonfinite),
+                    ("paths", &paths),
+                    ("shadow_rays", &shadow_rays),
+                    ("hits", &hits),
+                    ("queues", &queues),
+                    ("counters", &counters),
+                ],
+            )?,
+            self.kernel.bind_group(ctx, 2, &scene.textures.entries())?,
+            self.kernel.bind_group(ctx, 3, &[("args", &args)])?,
+        ];
+        let gpu_bytes = scene.bytes
+            + [
+                &accum,
+                &paths,
+                &shadow_rays,
+                &hits,
+                &queues,
+                &counters,
+                &args,
+                &uniform,
+                &nonfinite,
+            ]
+            .iter()
+            .map(|b| b.size())
+            .sum::<u64>();
+        let groups = [&groups[0], &groups[1], &groups[2], &groups[3]];
+
+        // Every pipeline once over an empty tile (lavapipe compiles at the first dispatch),
+        // so the compile is not counted as sampling time.
+        params.tile_rows = 0;
+        ctx.queue
+            .write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
+        self.submit(ctx, &groups, &args, None, params.max_depth)?;
+        wait(ctx)?;
+
+        let start = Instant::now();
+        let mut spp_done = 0u32;
+        let mut dispatches = 0u32;
+        let mut longest = Duration::ZERO;
+        loop {
+            let more = match settings.budget {
+                Budget::Samples(n) => spp_done < n,
+                Budget::Time(t) => spp_done == 0 || start.elapsed() < t,
+            };
+            if !more || spp_done == u32::MAX {
+                break;
+            }
+            let mut y = 0u32;
+            while y < h {
+                params.tile_y0 = y;
+                params.tile_rows = rows.min(h - y);
+                params.sample0 = spp_done;
+                params.samples = 1;
+                ctx.queue
+                    .write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
+                let t0 = Instant::now();
+                self.submit(ctx, &groups, &args, Some(pool as u32), params.max_depth)?;
+                wait(ctx)?;
+                longest = longest.max(t0.elapsed());
+                dispatches += 1;
+                y += params.tile_rows;
+                progress(&Progress {
+                    done: u64::from(spp_done) * pixels + u64::from(y) * u64::from(w),
+                    total: spp_target.map(|n| u64::from(n) * pixels),
+                    spp: spp_done,
+                    elapsed: start.elapsed(),
+                });
+            }
+            spp_done += 1;
+        }
+        let elapsed = start.elapsed();
+        let sum = read_buffer::<[f32; 4]>(ctx, &accum, pixels as usize)?;
+        let nonfinite = NonFinite::read(ctx, &nonfinite, w)?;
+        Ok((
+            RenderImage {
+                width: w,
+                height: h,
+                spp: spp_done,
+                sum,
+            },
+            RenderStats {
+                elapsed,
+                dispatches,
+                longest_dispatch: longest,
+                gpu_bytes,
+                nonfinite,
+            },
+        ))
+    }
+
+    /// Encodes and submits one sample pass of the tile in the uniform: `slots` paths (`None`:
+    /// one workgroup of every kernel, the warm-up over an empty tile).
+    fn submit(
+        &self,
+        ctx: &GpuContext,
+        groups: &[&wgpu::BindGroup],
+        args: &wgpu::Buffer,
+        slots: Option<u32>,
+        max_depth: u32,
+    ) -> Result<(), GpuError> {
+        let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some(self.kernel.label()),
+            });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(self.kernel.label()),
+                timestamp_writes: None,
+            });
+            let direct = slots.map_or(1, |n| n.div_ceil(WF_GROUP));
+            self.kernel.encode(&mut pass, BEGIN, groups);
+            pass.dispatch_workgroups(direct, 1, 1);
+            let rounds = if slots.is_some() { max_depth } else { 1 };
+            for _ in 0..rounds {
+                for (make_args, consume, offset) in ROUND {
+                    self.kernel.encode(&mut pass, make_args, groups);
+                    pass.dispatch_workgroups(1, 1, 1);
+                    self.kernel.encode(&mut pass, consume, groups);
+                    if slots.is_some() {
+                        pass.dispatch_workgroups_indirect(args, offset);
+                    } else {
+                        pass.dispatch_workgroups(1, 1, 1);
+                    }
+                }
+            }
+            self.kernel.encode(&mut pass, FINISH, groups);
+            pass.dispatch_workgroups(direct, 1, 1);
+        }
+        pop_scope(guard, "encoding the wavefront")?;
+        ctx.queue.submit([enc.finish()]);
+        Ok(())
+    }
+}
