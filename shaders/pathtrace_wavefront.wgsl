@@ -5,24 +5,32 @@
 // rays traced together, without the megakernel's lanes idling through the other phase.
 // Driven by crates/gpu/src/pathtrace/wavefront.rs, which encodes per sample pass
 //
-//   wf_begin · (wf_args_ext · wf_extend · wf_args_shade · wf_shade · wf_args_shadow ·
+//   wf_begin · (wf_args_ext · wf_extend · wf_args_shade · wf_shade[queue] … · wf_args_shadow ·
 //   wf_shadow) × max_depth · wf_finish
 //
 // `wf_args_*` turn a queue's push counter into the next kernel's indirect dispatch (an empty
-// queue dispatches no workgroup). One slot is one pixel of the tile (slot = row · width + x),
-// and a pass takes sample `params.sample0` of every pixel of the tile, so each pixel adds its
-// samples in sample order and the random numbers are the megakernel's: the image is the
-// megakernel's bit for bit (test `wavefront_matches_megakernel`).
+// queue dispatches no workgroup). wf_extend sorts the vertices it found by BSDF kind, one shade
+// queue per kind and one for rays that left the scene; each shade queue has its own wf_shade
+// pipeline (WF_SHADE_QUEUE), specialised to its one kind (BSDF_KINDS; none for the misses),
+// so a shading SIMD group runs one model's code on all its lanes. A pass takes samples sample0 … sample0 + samples − 1 of every
+// pixel of the tile, one slot each (slot = j · tile pixels + row · width + x for sample
+// sample0 + j), and wf_finish adds each pixel's samples in sample order: with the megakernel's
+// random numbers the image is the megakernel's bit for bit (test `wavefront_matches_megakernel`).
 
 #import integrator/path
 #import scene/bvh
 
-// Queue numbers: extension rays, vertices to shade, shadow rays.
+// Queue numbers: extension rays, shadow rays, the vertices to shade of BSDF kind k
+// (WF_SHADE_KIND0 + k, brdf/bsdf.wgsl KIND_*), the rays that found no surface (WF_SHADE_MISS).
 const WF_EXT: u32 = 0u;
-const WF_SHADE: u32 = 1u;
-const WF_SHADOW: u32 = 2u;
+const WF_SHADOW: u32 = 1u;
+const WF_SHADE_KIND0: u32 = 2u;
+const WF_SHADE_MISS: u32 = 7u;
+const WF_QUEUES: u32 = 8u;
 // counters[WF_FROZEN + q]: the length of queue q as its consumer reads it.
-const WF_FROZEN: u32 = 3u;
+const WF_FROZEN: u32 = 8u;
+// The queue this wf_shade pipeline consumes (Rust: wavefront.rs, one pipeline per queue).
+override WF_SHADE_QUEUE: u32 = WF_SHADE_MISS;
 // Invocations per workgroup of every kernel but wf_args_* (Rust: wavefront.rs WF_GROUP).
 const WF_GROUP: u32 = 64u;
 // hits[slot].y when the ray found nothing.
@@ -61,11 +69,11 @@ struct ShadowRay {
 @group(1) @binding(5) var<storage, read_write> hits: array<vec4<u32>>;
 // Queue q holds pool slots at [q · pool, q · pool + length).
 @group(1) @binding(6) var<storage, read_write> queues: array<u32>;
-// Push counters of the three queues, then their frozen lengths (WF_FROZEN).
-@group(1) @binding(7) var<storage, read_write> counters: array<atomic<u32>, 8>;
-// Three indirect dispatches (x, y, z), one per queue: group 3, bound only by wf_args_*, as a
-// buffer cannot be a dispatch's storage and its indirect arguments at once.
-@group(3) @binding(0) var<storage, read_write> args: array<u32, 9>;
+// Push counters of the queues, then their frozen lengths (WF_FROZEN).
+@group(1) @binding(7) var<storage, read_write> counters: array<atomic<u32>, 16>;
+// One indirect dispatch (x, y, z) per queue: group 3, bound only by wf_args_*, as a buffer
+// cannot be a dispatch's storage and its indirect arguments at once.
+@group(3) @binding(0) var<storage, read_write> args: array<u32, 24>;
 
 fn wf_pool() -> u32 {
     return arrayLength(&paths);
@@ -112,19 +120,25 @@ fn queued(q: u32, i: u32) -> u32 {
     return queues[q * wf_pool() + i];
 }
 
-// Tile pixels this pass covers.
-fn wf_slots() -> u32 {
+// Pixels of the tile this pass covers.
+fn wf_pixels() -> u32 {
     return params.tile_rows * params.width;
 }
 
-// Sample params.sample0 of every pixel of the tile: its camera ray, queued for extension.
+// Slots this pass uses: every pixel of the tile, `samples` times.
+fn wf_slots() -> u32 {
+    return wf_pixels() * params.samples;
+}
+
+// The pass's samples of every pixel of the tile: their camera rays, queued for extension.
 @compute @workgroup_size(64)
 fn wf_begin(@builtin(global_invocation_id) gid: vec3<u32>) {
     let slot = gid.x;
     if slot >= wf_slots() {
         return;
     }
-    store_path(slot, path_begin(slot % params.width, params.tile_y0 + slot / params.width, params.sample0));
+    let pixel = slot % wf_pixels();
+    store_path(slot, path_begin(pixel % params.width, params.tile_y0 + pixel / params.width, params.sample0 + slot / wf_pixels()));
     queues[WF_EXT * wf_pool() + slot] = slot;
     if slot == 0u {
         atomicStore(&counters[WF_EXT], wf_slots());
@@ -149,7 +163,9 @@ fn wf_args_ext() {
 
 @compute @workgroup_size(1)
 fn wf_args_shade() {
-    wf_args(WF_SHADE);
+    for (var q = WF_SHADE_KIND0; q <= WF_SHADE_MISS; q++) {
+        wf_args(q);
+    }
 }
 
 @compute @workgroup_size(1)
@@ -157,7 +173,8 @@ fn wf_args_shadow() {
     wf_args(WF_SHADOW);
 }
 
-// Traces each queued extension ray to its nearest hit and queues the vertex for shading.
+// Traces each queued extension ray to its nearest hit and queues the vertex for shading by the
+// kind of its material (a miss to WF_SHADE_MISS).
 @compute @workgroup_size(64)
 fn wf_extend(@builtin(global_invocation_id) gid: vec3<u32>) {
     let slot = queued(WF_EXT, gid.x);
@@ -166,14 +183,18 @@ fn wf_extend(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let h = trace(paths[slot].o, paths[slot].d, PT_INF, false);
     hits[slot] = vec4<u32>(bitcast<u32>(h.t), select(WF_NO_HIT, h.triangle, h.found), bitcast<u32>(h.b1), bitcast<u32>(h.b2));
-    push(WF_SHADE, slot);
+    var q = WF_SHADE_MISS;
+    if h.found {
+        q = WF_SHADE_KIND0 + min(materials[MATERIAL_ROWS * triangle_record(h.triangle).w].x, WF_SHADE_MISS - WF_SHADE_KIND0 - 1u);
+    }
+    push(q, slot);
 }
 
-// Shades each queued vertex (integrator/path.wgsl path_shade): queues its shadow ray, and its
-// next segment while the path lives.
+// Shades each vertex of queue WF_SHADE_QUEUE (integrator/path.wgsl path_shade): queues its
+// shadow ray, and its next segment while the path lives.
 @compute @workgroup_size(64)
 fn wf_shade(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let slot = queued(WF_SHADE, gid.x);
+    let slot = queued(WF_SHADE_QUEUE, gid.x);
     if slot == WF_NO_HIT {
         return;
     }
@@ -205,21 +226,25 @@ fn wf_shadow(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
-// Adds each pixel's finished sample to its accumulator (a non-finite one is dropped and
-// counted, as in pathtrace_main).
+// Adds each pixel's finished samples to its accumulator in sample order (a non-finite one is
+// dropped and counted, as in pathtrace_main).
 @compute @workgroup_size(64)
 fn wf_finish(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let slot = gid.x;
-    if slot >= wf_slots() {
+    let pixel = gid.x;
+    if pixel >= wf_pixels() {
         return;
     }
-    let index = params.tile_y0 * params.width + slot;
-    let r = path_result(load_path(slot));
-    var c = r.l;
-    if r.bad_material != PT_FINITE {
-        record_nonfinite(index, r.bad_material);
-        c = vec3<f32>(0.0);
+    let index = params.tile_y0 * params.width + pixel;
+    var acc = accum[index];
+    for (var j = 0u; j < params.samples; j++) {
+        let r = path_result(load_path(j * wf_pixels() + pixel));
+        var c = r.l;
+        if r.bad_material != PT_FINITE {
+            record_nonfinite(index, r.bad_material);
+            c = vec3<f32>(0.0);
+        }
+        let y = luminance(c);
+        acc += vec4<f32>(c, y * y);
     }
-    let y = luminance(c);
-    accum[index] += vec4<f32>(c, y * y);
+    accum[index] = acc;
 }

@@ -129,23 +129,23 @@ impl ComputeKernel {
             ctx,
             label,
             shader,
-            &[(entry, groups.len())],
+            &[(entry, groups.len(), constants)],
             groups,
-            constants,
         )
     }
 
     /// [`Self::new`] for several entry points of `shader`, one pipeline each, sharing the
     /// module, the bind-group layouts and so the bind groups ([`Self::encode`] picks one).
-    /// Entry (name, n) binds groups 0..n: a dispatch's usage scope holds only its pipeline's
-    /// groups, so a buffer one entry writes in group n can be another's indirect arguments.
+    /// Entry (name, n, constants) binds groups 0..n and is compiled with its override
+    /// constants (one entry point can be several pipelines). A dispatch's usage scope holds only
+    /// its pipeline's groups, so a buffer one entry writes in group n can be another's indirect
+    /// arguments.
     pub fn with_entries(
         ctx: &GpuContext,
         label: &'static str,
         shader: &ComposedShader,
-        entries: &[(&str, usize)],
+        entries: &[(&str, usize, &[(&str, f64)])],
         groups: &[&[BindingDecl]],
-        constants: &[(&str, f64)],
     ) -> Result<Self, GpuError> {
         let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = ctx
@@ -178,7 +178,7 @@ impl ComputeKernel {
             .collect();
         let pipelines = entries
             .iter()
-            .map(|&(entry, n)| {
+            .map(|&(entry, n, constants)| {
                 let pipeline_layout = &pipeline_layouts[n.min(layouts.len())];
                 ctx.device
                     .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

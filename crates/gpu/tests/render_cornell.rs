@@ -142,7 +142,8 @@ fn wide_and_narrow_record_fetch_render_the_same_bits() {
 /// on the same random numbers, adding each pixel's samples in the same order, so the two images
 /// are bit-identical: on the Cornell box (area light, conductor, dielectric) and the showcase
 /// (environment, textures), with a pool of 5 rows so the 16 rows render in 4 tiles (the last
-/// one partial), and with the whole image in one pool.
+/// one partial), the whole image in one pass per sample, and 3 samples per pass (4 spp: a
+/// partial last pass).
 #[test]
 fn wavefront_matches_megakernel() {
     use specula_gpu::pathtrace::{GpuScene, PathTracer, WavefrontTracer};
@@ -163,7 +164,7 @@ fn wavefront_matches_megakernel() {
             "{name}: a black image"
         );
         let wave = WavefrontTracer::for_scene(&ctx, &gpu).expect("wavefront pipelines");
-        for pool in [24 * 5, 24 * 16] {
+        for pool in [24 * 5, 24 * 16, 24 * 16 * 3] {
             let (img, stats) = wave
                 .render_pooled(&ctx, &gpu, &s, pool, |_| {})
                 .expect("wavefront render");

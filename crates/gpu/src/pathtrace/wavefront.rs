@@ -4,12 +4,14 @@
 //! indirectly over its queue's length so every lane runs the same job.
 //!
 //! ## Schedule
-//! One path slot per pixel of a tile of whole rows (at most [`POOL_PATHS`] slots). A *sample
-//! pass* takes one sample of every pixel of the tile: `wf_begin`, then `max_depth` rounds of
-//! (extend, shade, shadow), then `wf_finish` adds each pixel's sample to its accumulator. Passes
-//! run in sample order over every tile, so each pixel receives samples 0, 1, 2, … in order with
-//! the megakernel's random numbers: the image equals the megakernel's bit for bit (test
-//! `wavefront_matches_megakernel`), which makes the two directly comparable in speed.
+//! A pool of at most [`POOL_PATHS`] path slots. A *pass* takes `k` samples of every pixel of a
+//! tile of whole rows, one slot each: the whole image with `k` = pool / pixels when it fits (a
+//! small image still fills the pool), else `k` = 1 and tiles of pool / width rows. A pass is
+//! `wf_begin`, `max_depth` rounds of (extend, shade, shadow), and `wf_finish`, which adds each
+//! pixel's samples to its accumulator in sample order; passes run in sample order over every
+//! tile. So each pixel receives samples 0, 1, 2, … in order with the megakernel's random
+//! numbers: the image equals the megakernel's bit for bit (test `wavefront_matches_megakernel`),
+//! which makes the two directly comparable in speed.
 //!
 //! Which of the two is faster per device is measured by `specula render --kernel wavefront` and
 //! recorded in docs/PERFORMANCE-render.md.
@@ -55,21 +57,36 @@ pub const WAVEFRONT_GROUPS: [&[BindingDecl]; 4] = [
     &WAVEFRONT_ARGS,
 ];
 
-/// The entry points, one pipeline each, in this order, with the bind groups each binds.
+/// The entry points but `wf_shade`, one pipeline each, in this order, with the bind groups
+/// each binds; the `wf_shade` pipelines follow, one per shade queue ([`WavefrontTracer`]).
 pub const WAVEFRONT_ENTRIES: [(&str, usize); 8] = [
     ("wf_begin", 3),
     ("wf_args_ext", 4),
     ("wf_extend", 3),
     ("wf_args_shade", 4),
-    ("wf_shade", 3),
     ("wf_args_shadow", 4),
     ("wf_shadow", 3),
     ("wf_finish", 3),
+    ("wf_shade", 3),
 ];
 const BEGIN: usize = 0;
-const FINISH: usize = 7;
-/// (args entry, consumer entry, byte offset of its indirect arguments) per queue round.
-const ROUND: [(usize, usize, u64); 3] = [(1, 2, 0), (3, 4, 12), (5, 6, 24)];
+const ARGS_EXT: usize = 1;
+const EXTEND: usize = 2;
+const ARGS_SHADE: usize = 3;
+const ARGS_SHADOW: usize = 4;
+const SHADOW: usize = 5;
+const FINISH: usize = 6;
+/// The first `wf_shade` pipeline.
+const SHADE0: usize = 7;
+
+/// Queue numbers (`WF_EXT`, `WF_SHADOW`, `WF_SHADE_KIND0` + kind, `WF_SHADE_MISS`).
+const Q_EXT: u64 = 0;
+const Q_SHADOW: u64 = 1;
+const Q_SHADE_KIND0: u32 = 2;
+const Q_SHADE_MISS: u32 = 7;
+/// Queues, and bytes of one indirect dispatch's arguments.
+const QUEUES: u64 = 8;
+const ARGS_BYTES: u64 = 12;
 
 /// Invocations per workgroup (`WF_GROUP`).
 pub const WF_GROUP: u32 = 64;
@@ -77,17 +94,19 @@ pub const WF_GROUP: u32 = 64;
 /// Most path slots of the pool: 2^18 paths (42 MiB of state, queues and hits).
 pub const POOL_PATHS: u64 = 1 << 18;
 
-/// Bytes per slot: `StoredPath` 96, `ShadowRay` 48, a hit 16, three queue entries 12.
+/// Bytes per slot: `StoredPath` 96, `ShadowRay` 48, a hit 16, one entry in every queue.
 const PATH_BYTES: u64 = 96;
 const SHADOW_BYTES: u64 = 48;
 const HIT_BYTES: u64 = 16;
-const QUEUE_BYTES: u64 = 12;
+const QUEUE_BYTES: u64 = 4 * QUEUES;
 
 /// The compiled wavefront kernels (specialised like [`super::PathTracer`]).
 pub struct WavefrontTracer {
     kernel: ComputeKernel,
     spec: KernelSpec,
     usage: TextureUsage,
+    /// The queue of each `wf_shade` pipeline, from [`SHADE0`] on.
+    shade_queues: Vec<u32>,
 }
 
 impl WavefrontTracer {
@@ -98,20 +117,57 @@ impl WavefrontTracer {
             RecordFetch::Wide => &PATHTRACE_WAVEFRONT,
             RecordFetch::Narrow => &PATHTRACE_WAVEFRONT_NARROW,
         };
-        let mut constants = scene.spec.constants();
-        constants.extend(scene.textures.usage.constants());
+        let with_usage = |spec: KernelSpec| {
+            let mut c = spec.constants();
+            c.extend(scene.textures.usage.constants());
+            c
+        };
+        let constants = with_usage(scene.spec);
+        // One shade pipeline per kind the scene has, compiled with that kind alone, and one
+        // for the misses with none.
+        let mut shade_queues: Vec<u32> = (0..Q_SHADE_MISS - Q_SHADE_KIND0)
+            .filter(|k| scene.spec.kinds & (1 << k) != 0)
+            .map(|k| Q_SHADE_KIND0 + k)
+            .collect();
+        shade_queues.push(Q_SHADE_MISS);
+        let shade_constants: Vec<Vec<(&str, f64)>> = shade_queues
+            .iter()
+            .map(|&q| {
+                let kinds = if q == Q_SHADE_MISS {
+                    0
+                } else {
+                    1 << (q - Q_SHADE_KIND0)
+                };
+                let mut c = with_usage(KernelSpec {
+                    kinds,
+                    ..scene.spec
+                });
+                c.push(("WF_SHADE_QUEUE", f64::from(q)));
+                c
+            })
+            .collect();
+        let mut entries: Vec<(&str, usize, &[(&str, f64)])> = WAVEFRONT_ENTRIES[..SHADE0]
+            .iter()
+            .map(|&(e, n)| (e, n, constants.as_slice()))
+            .collect();
+        let (shade, groups) = WAVEFRONT_ENTRIES[SHADE0];
+        entries.extend(
+            shade_constants
+                .iter()
+                .map(|c| (shade, groups, c.as_slice())),
+        );
         let kernel = ComputeKernel::with_entries(
             ctx,
             "pathtrace wavefront",
             shader,
-            &WAVEFRONT_ENTRIES,
+            &entries,
             &WAVEFRONT_GROUPS,
-            &constants,
         )?;
         Ok(Self {
             kernel,
             spec: scene.spec,
             usage: scene.textures.usage,
+            shade_queues,
         })
     }
 
@@ -146,7 +202,13 @@ impl WavefrontTracer {
         let (w, h) = (settings.width, settings.height);
         let pixels = u64::from(w) * u64::from(h);
         let rows = (pool_paths / u64::from(w)).clamp(1, u64::from(h)) as u32;
-        let pool = u64::from(w) * u64::from(rows);
+        // Samples per pass: as many as the pool holds for the whole image, else one per tile.
+        let per_pass = if rows == h {
+            (pool_paths / pixels).clamp(1, 1 << 16) as u32
+        } else {
+            1
+        };
+        let pool = u64::from(w) * u64::from(rows) * u64::from(per_pass);
         let limits = ctx.device.limits();
         let limit = limits
             .max_storage_buffer_binding_size
@@ -172,12 +234,12 @@ impl WavefrontTracer {
         let shadow_rays = zeroed("wavefront shadow rays", pool * SHADOW_BYTES)?;
         let hits = zeroed("wavefront hits", pool * HIT_BYTES)?;
         let queues = zeroed("wavefront queues", pool * QUEUE_BYTES)?;
-        let counters = zeroed("wavefront counters", 32)?;
+        let counters = zeroed("wavefront counters", 8 * QUEUES)?;
         let args = zeroed_buffer_with(
             ctx,
             "wavefront dispatch arguments",
             "allocating the wavefront",
-            36,
+            ARGS_BYTES * QUEUES,
             wgpu::BufferUsages::INDIRECT,
         )?;
         let uniform = uniform_buffer(ctx, "pathtrace params", &params);
@@ -231,11 +293,14 @@ impl WavefrontTracer {
         let mut dispatches = 0u32;
         let mut longest = Duration::ZERO;
         loop {
-            let more = match settings.budget {
-                Budget::Samples(n) => spp_done < n,
-                Budget::Time(t) => spp_done == 0 || start.elapsed() < t,
+            let k = match settings.budget {
+                Budget::Samples(n) => per_pass.min(n - spp_done),
+                Budget::Time(t) if spp_done == 0 || start.elapsed() < t => {
+                    per_pass.min(u32::MAX - spp_done)
+                }
+                Budget::Time(_) => 0,
             };
-            if !more || spp_done == u32::MAX {
+            if k == 0 {
                 break;
             }
             let mut y = 0u32;
@@ -243,23 +308,24 @@ impl WavefrontTracer {
                 params.tile_y0 = y;
                 params.tile_rows = rows.min(h - y);
                 params.sample0 = spp_done;
-                params.samples = 1;
+                params.samples = k;
                 ctx.queue
                     .write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
                 let t0 = Instant::now();
-                self.submit(ctx, &groups, &args, Some(pool as u32), params.max_depth)?;
+                let slots = params.tile_rows * w * k;
+                self.submit(ctx, &groups, &args, Some(slots), params.max_depth)?;
                 wait(ctx)?;
                 longest = longest.max(t0.elapsed());
                 dispatches += 1;
                 y += params.tile_rows;
                 progress(&Progress {
-                    done: u64::from(spp_done) * pixels + u64::from(y) * u64::from(w),
+                    done: u64::from(spp_done) * pixels + u64::from(y) * u64::from(w) * u64::from(k),
                     total: spp_target.map(|n| u64::from(n) * pixels),
                     spp: spp_done,
                     elapsed: start.elapsed(),
                 });
             }
-            spp_done += 1;
+            spp_done += k;
         }
         let elapsed = start.elapsed();
         let sum = read_buffer::<[f32; 4]>(ctx, &accum, pixels as usize)?;
@@ -306,17 +372,27 @@ impl WavefrontTracer {
             self.kernel.encode(&mut pass, BEGIN, groups);
             pass.dispatch_workgroups(direct, 1, 1);
             let rounds = if slots.is_some() { max_depth } else { 1 };
-            for _ in 0..rounds {
-                for (make_args, consume, offset) in ROUND {
-                    self.kernel.encode(&mut pass, make_args, groups);
+            // A consumer: indirect over its queue, or one workgroup for the warm-up.
+            let consume = |pass: &mut wgpu::ComputePass<'_>, entry: usize, queue: u64| {
+                self.kernel.encode(pass, entry, groups);
+                if slots.is_some() {
+                    pass.dispatch_workgroups_indirect(args, ARGS_BYTES * queue);
+                } else {
                     pass.dispatch_workgroups(1, 1, 1);
-                    self.kernel.encode(&mut pass, consume, groups);
-                    if slots.is_some() {
-                        pass.dispatch_workgroups_indirect(args, offset);
-                    } else {
-                        pass.dispatch_workgroups(1, 1, 1);
-                    }
                 }
+            };
+            for _ in 0..rounds {
+                self.kernel.encode(&mut pass, ARGS_EXT, groups);
+                pass.dispatch_workgroups(1, 1, 1);
+                consume(&mut pass, EXTEND, Q_EXT);
+                self.kernel.encode(&mut pass, ARGS_SHADE, groups);
+                pass.dispatch_workgroups(1, 1, 1);
+                for (i, &q) in self.shade_queues.iter().enumerate() {
+                    consume(&mut pass, SHADE0 + i, u64::from(q));
+                }
+                self.kernel.encode(&mut pass, ARGS_SHADOW, groups);
+                pass.dispatch_workgroups(1, 1, 1);
+                consume(&mut pass, SHADOW, Q_SHADOW);
             }
             self.kernel.encode(&mut pass, FINISH, groups);
             pass.dispatch_workgroups(direct, 1, 1);
