@@ -141,9 +141,15 @@ def render_mitsuba(builder, workdir, spp, seed, w, h):
     return ms.render_mitsuba(spp, seed, w, h, make=lambda w, h, n, s: builder(workdir, w, h, n, s))
 
 
+# `specula render --kernel` (mega or wavefront); None leaves the binary's default.
+KERNEL = None
+
+
 def run_specula(binary, gltf, spp, seed, out, w, h):
     cmd = [binary, "render", os.path.join(REPO, gltf), "--spp", str(spp), "--seed", str(seed),
            "--width", str(w), "--height", str(h), "--max-depth", str(MAX_DEPTH), "--out", out]
+    if KERNEL:
+        cmd += ["--kernel", KERNEL]
     r = subprocess.run(cmd, capture_output=True, text=True, check=True)
     line = r.stdout.strip().splitlines()[-1]
     # "W×H, N spp, S s (first sample after T s), …": S is the sampling time.
@@ -262,6 +268,8 @@ def chart(results, path):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--specula", default=os.path.join(REPO, "target", "release", "specula"))
+    ap.add_argument("--kernel", choices=["mega", "wavefront"],
+                    help="Specula's path-tracer variant (specula render --kernel)")
     ap.add_argument("--workdir", default="/tmp/mitsuba-compare")
     ap.add_argument("--scenes", default="showcase,cornell")
     ap.add_argument("--specula-ref-spp", type=int, default=128)
@@ -271,6 +279,8 @@ def main():
     ap.add_argument("--rounds", type=int, default=3, help="interleaved timing renders per renderer")
     ap.add_argument("--chart", default=os.path.join(REPO, "docs", "render-rmse-time.svg"))
     a = ap.parse_args()
+    global KERNEL
+    KERNEL = a.kernel
     a.specula_levels = [int(x) for x in a.specula_levels.split(",")]
     a.mitsuba_levels = [int(x) for x in a.mitsuba_levels.split(",")]
     results = {s: bench_scene(a, s) for s in a.scenes.split(",")}

@@ -1,8 +1,11 @@
 // Megakernel path tracer: one invocation per pixel of a tile, looping over a batch of samples
-// and, per sample, over the path's segments. The integrator only: the scene (geometry, BVH,
-// environment, emitters, textures), the textured material and the one BSDF dispatch are
-// imported modules. Driven by crates/gpu/src/pathtrace/ (Params and the bindings are declared
-// there and checked against this file through naga by the crate's tests).
+// and, per sample, over the path's segments. The schedule only: the integrator (a path's state,
+// its camera ray, the shading of a vertex; shared with the wavefront kernels of
+// pathtrace_wavefront.wgsl) is integrator/path.wgsl, and the scene (geometry, BVH, environment,
+// emitters, textures), the textured material and the one BSDF dispatch are its imports. The
+// header below documents the estimator both variants compute. Driven by
+// crates/gpu/src/pathtrace/ (Params and the bindings are declared there and checked against
+// this file through naga by the crate's tests).
 //
 // ## Estimator (Veach 1997, ch. 9; pbrt-v4 PathIntegrator)
 // Unidirectional path tracing. At every non-delta vertex, next-event estimation picks the

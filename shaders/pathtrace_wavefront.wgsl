@@ -112,7 +112,8 @@ fn push(q: u32, slot: u32) {
     queues[q * wf_pool() + i] = slot;
 }
 
-// Invocation `i` of a queue's consumer: its slot, or WF_NO_HIT past the queue's length.
+// Invocation `i` of a queue's consumer: its slot, or WF_NO_HIT past the queue's length or at
+// a padding entry.
 fn queued(q: u32, i: u32) -> u32 {
     if i >= atomicLoad(&counters[WF_FROZEN + q]) {
         return WF_NO_HIT;
@@ -131,17 +132,27 @@ fn wf_slots() -> u32 {
 }
 
 // The pass's samples of every pixel of the tile: their camera rays, queued for extension.
+// Lavapipe hands each of its threads one contiguous block of a dispatch's workgroups, so the
+// first extension queue lists the slots' 64-blocks in the Weyl order of pathtrace_main
+// (block b at position (b · s) mod blocks, s = params.group_stride.x coprime to blocks): every
+// thread's share spreads over the image instead of one taking the sky and the other the
+// geometry. The queue is padded to whole blocks; a padding entry past the slots is WF_NO_HIT.
 @compute @workgroup_size(64)
 fn wf_begin(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let slot = gid.x;
-    if slot >= wf_slots() {
+    let i = gid.x;
+    let n = wf_slots();
+    let blocks = (n + WF_GROUP - 1u) / WF_GROUP;
+    if i >= blocks * WF_GROUP {
         return;
     }
-    let pixel = slot % wf_pixels();
-    store_path(slot, path_begin(pixel % params.width, params.tile_y0 + pixel / params.width, params.sample0 + slot / wf_pixels()));
-    queues[WF_EXT * wf_pool() + slot] = slot;
-    if slot == 0u {
-        atomicStore(&counters[WF_EXT], wf_slots());
+    if i < n {
+        let pixel = i % wf_pixels();
+        store_path(i, path_begin(pixel % params.width, params.tile_y0 + pixel / params.width, params.sample0 + i / wf_pixels()));
+    }
+    let slot = (i / WF_GROUP * params.group_stride.x) % blocks * WF_GROUP + i % WF_GROUP;
+    queues[WF_EXT * wf_pool() + i] = select(slot, WF_NO_HIT, slot >= n);
+    if i == 0u {
+        atomicStore(&counters[WF_EXT], blocks * WF_GROUP);
     }
 }
 

@@ -101,6 +101,28 @@ pub fn pop_scope(guard: wgpu::ErrorScopeGuard, operation: &'static str) -> Resul
     }
 }
 
+/// The runtime checks of every compute module: wgpu's defaults (bounds checks where the driver
+/// lacks its own) but without naga's forced loop bounding, a counter naga adds to every loop
+/// so that a loop cannot run forever. On lavapipe that counter and its test run on every
+/// iteration of the traversal loop: without it the Cornell box's kernel executes 6.1 % fewer
+/// instructions (`bench/kernel_ir.sh`, docs/PERFORMANCE-render.md, session 12), with
+/// bit-identical images. The price is a proof obligation, met by each loop of the compute
+/// shaders:
+/// - `trace` (`scene/bvh.wgsl`) visits each node of a tree at most once per ray: every child
+///   reference follows its parent (`bvh_pack` refuses a BVH where one does not), so no
+///   reference leads back, and the stack holds at most the depth the host allows;
+/// - leaf, Sobol, microfacet, energy-table, conformance and queue loops run over constant or
+///   record-given counts (at most 8 triangles per leaf; fixed bit and iteration counts);
+/// - the binary searches (`find_interval`, `emitter_pmf`) shrink their interval every
+///   iteration, whatever the comparisons give (NaN included);
+/// - the megakernel's path loop ends each sample within 2 · max_depth + 2 iterations (a path
+///   traces at most max_depth segments, each followed by at most one shadow ray), and stops
+///   after `samples` samples.
+pub const SHADER_CHECKS: wgpu::ShaderRuntimeChecks = wgpu::ShaderRuntimeChecks {
+    force_loop_bounding: false,
+    ..wgpu::ShaderRuntimeChecks::checked()
+};
+
 /// A compiled compute pipeline with its bind-group layouts (or several entry points of one
 /// shader sharing them: [`Self::with_entries`]).
 pub struct ComputeKernel {
@@ -148,12 +170,18 @@ impl ComputeKernel {
         groups: &[&[BindingDecl]],
     ) -> Result<Self, GpuError> {
         let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = ctx
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(label),
-                source: wgpu::ShaderSource::Wgsl(shader.text.into()),
-            });
+        let desc = wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(shader.text.into()),
+        };
+        // SAFETY: the one obligation of a module without loop bounding is that no loop of the
+        // shader runs forever (see `SHADER_CHECKS`), which every compute shader of this crate
+        // meets by construction.
+        #[expect(
+            unsafe_code,
+            reason = "naga's forced loop bounds cost 6 % of the path tracer's kernel instructions on lavapipe; every loop here is bounded by construction"
+        )]
+        let module = unsafe { ctx.device.create_shader_module_trusted(desc, SHADER_CHECKS) };
         let layouts: Vec<wgpu::BindGroupLayout> = groups
             .iter()
             .map(|decls| {

@@ -157,7 +157,9 @@ pub enum PackError {
     LeafSize { count: u32 },
     #[error("triangle index {first} exceeds the GPU BVH layout's 2^28 triangles")]
     TriangleIndex { first: u32 },
-    #[error("BVH node {node} refers to child {child}, past the {len} nodes")]
+    #[error(
+        "BVH node {node} refers to child {child}: children must follow their parent within the {len} nodes"
+    )]
     Child {
         node: usize,
         child: usize,
@@ -204,8 +206,10 @@ pub fn pack_bvh(bvh: &Bvh) -> Result<PackedBvh, PackError> {
     let mut count = 0u32;
     for (i, n) in bvh.nodes.iter().enumerate() {
         if !n.is_leaf() {
+            // Children after their parent: no reference leads back, so the traversal's loop
+            // ends by construction (`pipeline::SHADER_CHECKS`).
             let child = n.left_or_first as usize;
-            if child + 1 >= len {
+            if child <= i || child + 1 >= len {
                 return Err(PackError::Child {
                     node: i,
                     child,
@@ -345,6 +349,19 @@ mod tests {
             stats: Default::default(),
         };
         assert!(matches!(pack_bvh(&bad), Err(PackError::Child { .. })));
+        // A child at or before its parent would let the traversal loop forever.
+        let cycle = Bvh {
+            nodes: vec![leaf(1, 0), leaf(0, 0), leaf(0, 1)],
+            stats: Default::default(),
+        };
+        assert_eq!(
+            pack_bvh(&cycle),
+            Err(PackError::Child {
+                node: 1,
+                child: 0,
+                len: 3
+            })
+        );
         let single = Bvh {
             nodes: vec![leaf(0, 3)],
             stats: Default::default(),

@@ -16,7 +16,7 @@
 //! Which of the two is faster per device is measured by `specula render --kernel wavefront` and
 //! recorded in docs/PERFORMANCE-render.md.
 
-use super::gpu_scene::{GpuScene, KernelSpec, SCENE_BINDINGS};
+use super::gpu_scene::{GpuScene, KernelSpec, SCENE_BINDINGS, group_stride};
 use super::image::RenderImage;
 use super::renderer::{
     Budget, NonFinite, Progress, RecordFetch, RenderSettings, RenderStats, frame_params,
@@ -208,7 +208,9 @@ impl WavefrontTracer {
         } else {
             1
         };
-        let pool = u64::from(w) * u64::from(rows) * u64::from(per_pass);
+        // Whole workgroups: the first extension queue is padded to them (`wf_begin`).
+        let pool = (u64::from(w) * u64::from(rows) * u64::from(per_pass))
+            .next_multiple_of(u64::from(WF_GROUP));
         let limits = ctx.device.limits();
         let limit = limits
             .max_storage_buffer_binding_size
@@ -309,10 +311,11 @@ impl WavefrontTracer {
                 params.tile_rows = rows.min(h - y);
                 params.sample0 = spp_done;
                 params.samples = k;
+                let slots = params.tile_rows * w * k;
+                params.group_stride = [group_stride(slots.div_ceil(WF_GROUP)), 0];
                 ctx.queue
                     .write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
                 let t0 = Instant::now();
-                let slots = params.tile_rows * w * k;
                 self.submit(ctx, &groups, &args, Some(slots), params.max_depth)?;
                 wait(ctx)?;
                 longest = longest.max(t0.elapsed());
