@@ -123,6 +123,10 @@ pub const SHADER_CHECKS: wgpu::ShaderRuntimeChecks = wgpu::ShaderRuntimeChecks {
     ..wgpu::ShaderRuntimeChecks::checked()
 };
 
+/// One pipeline of [`ComputeKernel::with_entries`]: (entry point, bind groups 0..n it binds,
+/// its override constants).
+pub type KernelEntry<'a> = (&'a str, usize, &'a [(&'a str, f64)]);
+
 /// A compiled compute pipeline with its bind-group layouts (or several entry points of one
 /// shader sharing them: [`Self::with_entries`]).
 pub struct ComputeKernel {
@@ -166,7 +170,7 @@ impl ComputeKernel {
         ctx: &GpuContext,
         label: &'static str,
         shader: &ComposedShader,
-        entries: &[(&str, usize, &[(&str, f64)])],
+        entries: &[KernelEntry<'_>],
         groups: &[&[BindingDecl]],
     ) -> Result<Self, GpuError> {
         let guard = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);

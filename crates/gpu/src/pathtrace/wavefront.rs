@@ -26,7 +26,7 @@ use crate::buffer::{
 };
 use crate::device::GpuContext;
 use crate::error::GpuError;
-use crate::pipeline::{BindingDecl, ComputeKernel, pop_scope};
+use crate::pipeline::{BindingDecl, ComputeKernel, KernelEntry, pop_scope};
 use crate::shader::{PATHTRACE_WAVEFRONT, PATHTRACE_WAVEFRONT_NARROW};
 use crate::textures::{TEXTURE_BINDINGS, TextureUsage};
 use std::time::{Duration, Instant};
@@ -146,7 +146,7 @@ impl WavefrontTracer {
                 c
             })
             .collect();
-        let mut entries: Vec<(&str, usize, &[(&str, f64)])> = WAVEFRONT_ENTRIES[..SHADE0]
+        let mut entries: Vec<KernelEntry<'_>> = WAVEFRONT_ENTRIES[..SHADE0]
             .iter()
             .map(|&(e, n)| (e, n, constants.as_slice()))
             .collect();
