@@ -110,15 +110,7 @@ fn pathtrace_main(@builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups)
             let ended = path_step(&p, shadow_phase);
             shadow_phase = !shadow_phase;
             if ended {
-                let r = path_result(p);
-                var c = r.l;
-                // A non-finite sample (a numerical failure upstream) is dropped and counted.
-                if r.bad_material != PT_FINITE {
-                    record_nonfinite(index, r.bad_material);
-                    c = vec3<f32>(0.0);
-                }
-                let y = luminance(c);
-                acc += vec4<f32>(c, y * y);
+                acc = accumulate(acc, p, index);
                 s += 1u;
                 if s >= params.samples {
                     break;

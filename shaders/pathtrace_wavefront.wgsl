@@ -248,14 +248,7 @@ fn wf_finish(@builtin(global_invocation_id) gid: vec3<u32>) {
     let index = params.tile_y0 * params.width + pixel;
     var acc = accum[index];
     for (var j = 0u; j < params.samples; j++) {
-        let r = path_result(load_path(j * wf_pixels() + pixel));
-        var c = r.l;
-        if r.bad_material != PT_FINITE {
-            record_nonfinite(index, r.bad_material);
-            c = vec3<f32>(0.0);
-        }
-        let y = luminance(c);
-        acc += vec4<f32>(c, y * y);
+        acc = accumulate(acc, load_path(j * wf_pixels() + pixel), index);
     }
     accum[index] = acc;
 }

@@ -305,6 +305,19 @@ fn bsdf_continue(p: ptr<function, PathState>, mat: GpuMaterial, frame: Frame, wo
     return max3(beta) > 0.0;
 }
 
+// The accumulator `acc` of pixel `index` with the ended path p's sample added (Σ rgb,
+// Σ luminance²); a non-finite sample (a numerical failure upstream) is dropped and counted.
+fn accumulate(acc: vec4<f32>, p: PathState, index: u32) -> vec4<f32> {
+    let r = path_result(p);
+    var c = r.l;
+    if r.bad_material != PT_FINITE {
+        record_nonfinite(index, r.bad_material);
+        c = vec3<f32>(0.0);
+    }
+    let y = luminance(c);
+    return acc + vec4<f32>(c, y * y);
+}
+
 // Counts a non-finite sample; the first one recorded also leaves its pixel and material.
 fn record_nonfinite(index: u32, material: u32) {
     if atomicAdd(&nonfinite[0], 1u) == 0u {

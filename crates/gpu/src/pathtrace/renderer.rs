@@ -453,25 +453,40 @@ impl PathTracer {
             }
             spp_done += k;
         }
-        let elapsed = start.elapsed();
-        let sum = read_buffer::<[f32; 4]>(ctx, &bound.accum, pixels as usize)?;
-        let nonfinite = NonFinite::read(ctx, &bound.nonfinite, w)?;
-        Ok((
-            RenderImage {
-                width: w,
-                height: h,
-                spp: spp_done,
-                sum,
-            },
-            RenderStats {
-                elapsed,
-                dispatches,
-                longest_dispatch: longest,
-                gpu_bytes,
-                nonfinite,
-            },
-        ))
+        let stats = RenderStats {
+            elapsed: start.elapsed(),
+            dispatches,
+            longest_dispatch: longest,
+            gpu_bytes,
+            nonfinite: NonFinite::default(),
+        };
+        read_render(ctx, &bound.accum, &bound.nonfinite, w, h, spp_done, stats)
     }
+}
+
+/// The image of a finished render (`accum`, w × h pixels, `spp` samples each) and `stats` with
+/// the kernel's non-finite counter read in.
+pub(crate) fn read_render(
+    ctx: &GpuContext,
+    accum: &wgpu::Buffer,
+    nonfinite: &wgpu::Buffer,
+    w: u32,
+    h: u32,
+    spp: u32,
+    stats: RenderStats,
+) -> Result<(RenderImage, RenderStats), GpuError> {
+    let pixels = u64::from(w) * u64::from(h);
+    let sum = read_buffer::<[f32; 4]>(ctx, accum, pixels as usize)?;
+    let nonfinite = NonFinite::read(ctx, nonfinite, w)?;
+    Ok((
+        RenderImage {
+            width: w,
+            height: h,
+            spp,
+            sum,
+        },
+        RenderStats { nonfinite, ..stats },
+    ))
 }
 
 /// Checks that a pipeline compiled for `spec` and `usage` serves `scene` and that `settings`

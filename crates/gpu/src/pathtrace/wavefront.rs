@@ -20,9 +20,10 @@ use super::gpu_scene::{GpuScene, KernelSpec, SCENE_BINDINGS, group_stride};
 use super::image::RenderImage;
 use super::renderer::{
     Budget, NonFinite, Progress, RecordFetch, RenderSettings, RenderStats, frame_params,
+    read_render,
 };
 use crate::buffer::{
-    read_buffer, storage_buffer, uniform_buffer, wait, zeroed_buffer_with, zeroed_storage_buffer,
+    storage_buffer, uniform_buffer, wait, zeroed_buffer_with, zeroed_storage_buffer,
 };
 use crate::device::GpuContext;
 use crate::error::GpuError;
@@ -330,24 +331,14 @@ impl WavefrontTracer {
             }
             spp_done += k;
         }
-        let elapsed = start.elapsed();
-        let sum = read_buffer::<[f32; 4]>(ctx, &accum, pixels as usize)?;
-        let nonfinite = NonFinite::read(ctx, &nonfinite, w)?;
-        Ok((
-            RenderImage {
-                width: w,
-                height: h,
-                spp: spp_done,
-                sum,
-            },
-            RenderStats {
-                elapsed,
-                dispatches,
-                longest_dispatch: longest,
-                gpu_bytes,
-                nonfinite,
-            },
-        ))
+        let stats = RenderStats {
+            elapsed: start.elapsed(),
+            dispatches,
+            longest_dispatch: longest,
+            gpu_bytes,
+            nonfinite: NonFinite::default(),
+        };
+        read_render(ctx, &accum, &nonfinite, w, h, spp_done, stats)
     }
 
     /// Encodes and submits one sample pass of the tile in the uniform: `slots` paths (`None`:
