@@ -58,8 +58,9 @@ pub const WAVEFRONT_GROUPS: [&[BindingDecl]; 4] = [
     &WAVEFRONT_ARGS,
 ];
 
-/// The entry points but `wf_shade`, one pipeline each, in this order, with the bind groups
-/// each binds; the `wf_shade` pipelines follow, one per shade queue ([`WavefrontTracer`]).
+/// The entry points with the bind groups each binds: one pipeline each in this order, except
+/// the last, `wf_shade`, compiled once per shade queue (pipelines 7, 8, …; see
+/// [`WavefrontTracer::for_scene`]).
 pub const WAVEFRONT_ENTRIES: [(&str, usize); 8] = [
     ("wf_begin", 3),
     ("wf_args_ext", 4),
