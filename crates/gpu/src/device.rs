@@ -32,7 +32,7 @@ static ANNOUNCE: Once = Once::new();
 /// Environment a headless process sets before its first Vulkan instance: disables Mesa's
 /// implicit `VK_LAYER_MESA_device_select` layer (its `disable_environment`), which connects to
 /// the Wayland and X servers to find the display's GPU — printing `error: XDG_RUNTIME_DIR is
-/// invalid or not set` twice when there is none. Adapter choice does not need it: [`rank`] and
+/// invalid or not set` twice when there is none. Adapter choice does not need it: `rank` and
 /// `SPECULA_ADAPTER` decide. Not applied when the user already set `NODEVICE_SELECT` or chose
 /// a device with `MESA_VK_DEVICE_SELECT`. Setting the environment is the caller's job (it is
 /// only sound before other threads exist), see `crates/cli/src/main.rs`.

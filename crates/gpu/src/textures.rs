@@ -5,7 +5,7 @@
 //! | binding | buffer        | layout                                                        |
 //! |--------:|---------------|---------------------------------------------------------------|
 //! | 0       | texture_info  | [`TextureInfo`] (16 B: texture count, 0 when nothing samples)  |
-//! | 1       | textures      | [`TextureHeader`] per texture (16 B), then the texels (u32s)   |
+//! | 1       | textures      | [`TextureHeader`](crate::pathtrace::gpu_scene::TextureHeader) per texture (16 B), then the texels (u32s)   |
 //! | 2       | texture_slots | [`MaterialTextureSlots`] per scene material (128 B)            |
 //!
 //! Each texture slot of a material (base colour, metallic-roughness, normal, emissive) carries

@@ -44,7 +44,7 @@
 //! tolerances; records of a kind it does not compile in must return f = 0, pdf = 0 and no
 //! sample. The result buffer starts filled with `0xffffffff`, so a record never written fails.
 //!
-//! The module is split by job: [`cases`] (materials and records), [`compare`] (the metric and
+//! The module is split by job: [`cases`] (materials and records), [`compare`](mod@compare) (the metric and
 //! the rules), [`report`] (statistics and the table).
 
 pub mod cases;

@@ -20,10 +20,10 @@
 //!
 //! ## Quantisation (conservative: a decoded box contains the exact one)
 //! A coordinate q ∈ [0, 65535] decodes as `lo + f32(q) · step` per axis (f32 multiply, then add;
-//! [`decode`] is that arithmetic). The frame covers the root box with a margin of
+//! [`BvhFrame::decode`] is that arithmetic). The frame covers the root box with a margin of
 //! 2⁻¹² of its extent plus 2⁻²⁰ of its largest magnitude on every side, so q = 0 and q = 65535
 //! lie outside every node. A minimum is encoded one step below the floor of its exact position
-//! and a maximum one step above its ceiling, then moved further out while [`decode`] of it is
+//! and a maximum one step above its ceiling, then moved further out while [`BvhFrame::decode`] of it is
 //! not outside the exact bound — the extra step keeps the bound conservative whether the device
 //! rounds the decode's multiply-add once (fused) or twice. Boxes grow by at most two steps
 //! (2 · extent / 65535) per side, which only adds traversal steps, never removes a hit.

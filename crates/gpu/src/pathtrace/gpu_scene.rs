@@ -603,7 +603,7 @@ impl GpuScene {
 
     /// Replaces material `index` on the device (one buffer write; nothing is recompiled).
     /// Fails, changing nothing, when `index` is out of range or `tracer` cannot render the
-    /// scene with the new material ([`PathTracer::serves`]).
+    /// scene with the new material ([`super::PathTracer::serves`]).
     pub fn set_material(
         &mut self,
         ctx: &GpuContext,

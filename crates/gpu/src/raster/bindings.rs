@@ -1,7 +1,7 @@
 //! Bind-group layouts of the rasterizer's shaders (one declaration each; the pipelines use them
 //! explicitly) and the main bind group.
 //!
-//! `shaders/raster.wgsl` group 0, binding i = entry i of [`MAIN_BINDINGS`]: 0 the frame
+//! `shaders/raster.wgsl` group 0, binding i = entry i of `MAIN_BINDINGS`: 0 the frame
 //! uniform, 1 materials, 2 punctual lights, 3 area triangles, 4 shadow matrices, 5 the
 //! prefiltered environment, 6 the DFG table, 7 the background, 8 the linear sampler, 9 the
 //! shadow maps, 10 the comparison sampler, 11 per-material emission, 12 per-material IBL

@@ -42,7 +42,7 @@ impl PassTimer {
         self.labels.clear();
     }
 
-    /// The `timestamp_writes` of the next pass, `label`; `None` once [`MAX_PASSES`] are used.
+    /// The `timestamp_writes` of the next pass, `label`; `None` once `MAX_PASSES` are used.
     pub fn pass(&mut self, label: &'static str) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
         let i = self.labels.len() as u32;
         if i >= MAX_PASSES {
