@@ -13,6 +13,14 @@ Mitsuba and the efficiency ratio 1 / (MSE x seconds), Specula's over Mitsuba's, 
 (docs/render-rmse-time.svg) and the figures as JSON. The driver Specula ran on is named
 (Specula's summary line).
 
+The sigma model assumes RMSE ∝ 1/sqrt(spp), which a low-discrepancy sampler beats, so the
+script also prints each renderer's RMSE at one time T (Specula's time for its last level, at its
+median rate), read off the log-log line through the renderer's measured levels, and the
+efficiency ratio there. Mitsuba's sampler is `independent` unless --mitsuba-sampler names
+another (ldsampler, multijitter, ...; Mitsuba renders in passes of 16 spp, so a stratified
+sampler's sets have 16 samples). Specula always uses its Owen-scrambled Sobol points: compare
+against Mitsuba's low-discrepancy samplers too, not only its independent one.
+
     python3 -m venv /tmp/mitsuba-venv && /tmp/mitsuba-venv/bin/pip install mitsuba numpy
     (mkdir -p /tmp/llvm19 && cd /tmp/llvm19 && apt-get download libllvm19 && dpkg-deb -x libllvm19_*.deb root)
     export DRJIT_LIBLLVM_PATH=/tmp/llvm19/root/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1
@@ -110,7 +118,7 @@ def cornell_dict(workdir, width, height, spp, seed):
         "sensor": {
             "type": "perspective", "fov_axis": "y", "fov": 39.3077, "near_clip": 0.01,
             "to_world": ms.T().look_at(origin=[0, 1, 3.9], target=[0, 1, 0], up=[0, 1, 0]),
-            "sampler": {"type": "independent", "sample_count": spp, "seed": seed},
+            "sampler": {"type": ms.SAMPLER, "sample_count": spp, "seed": seed},
             "film": {"type": "hdrfilm", "width": width, "height": height,
                      "rfilter": {"type": "box"}, "pixel_format": "rgb"},
         },
@@ -162,6 +170,16 @@ def sigma(rmse, n, n_ref):
     """Per-sample luminance sigma from the RMSE of an n-spp image against an n_ref-spp
     reference of the same renderer (independent: E[rmse^2] = sigma^2 (1/n + 1/n_ref))."""
     return math.sqrt(rmse * rmse / (1.0 / n + 1.0 / n_ref))
+
+
+def rmse_at(points, secs_per_spp, t):
+    """Noise-corrected RMSE at time t on the log-log line through the two points (spp,
+    rmse_corrected) whose times spp * secs_per_spp bracket t, or the nearest two."""
+    pts = sorted((p["spp"] * secs_per_spp, p["rmse_corrected"]) for p in points)
+    k = min(max(1, sum(1 for ti, _ in pts if ti < t)), len(pts) - 1)
+    (t0, e0), (t1, e1) = pts[k - 1], pts[k]
+    slope = math.log(e1 / e0) / math.log(t1 / t0)
+    return e0 * math.exp(slope * math.log(t / t0))
 
 
 def bench_scene(a, name):
@@ -219,6 +237,17 @@ def bench_scene(a, name):
     ratio = (s["sigma_per_sample"] / m["sigma_per_sample"]) * math.sqrt(m["msamples_s"] / s["msamples_s"])
     r["equal_time_rmse_ratio_specula_over_mitsuba"] = ratio
     r["efficiency_ratio_specula_over_mitsuba"] = 1.0 / (ratio * ratio)
+    # The sigma model above assumes RMSE ∝ 1/sqrt(spp), which a low-discrepancy sampler beats
+    # (Specula's Sobol points always; Mitsuba's with --mitsuba-sampler other than independent),
+    # so its ratio depends on which levels it averages. Model-free beside it: each renderer's
+    # RMSE at one time T (Specula's 16-spp time at its median rate), from the log-log line
+    # through its two levels that bracket T (or the nearest two), the times being spp / rate.
+    t_eq = w * h * a.specula_levels[-1] / (s["msamples_s"] * 1e6)
+    e_s = rmse_at(s["points"], w * h / (s["msamples_s"] * 1e6), t_eq)
+    e_m = rmse_at(m["points"], w * h / (m["msamples_s"] * 1e6), t_eq)
+    r["equal_time_seconds"] = t_eq
+    r["equal_time_rmse"] = {"specula": e_s, "mitsuba": e_m}
+    r["efficiency_ratio_at_equal_time"] = (e_m / e_s) ** 2
     r["mean_lum_specula_ref"] = float(np.mean(s_ref @ LUM))
     r["mean_lum_mitsuba_ref"] = float(np.mean(m_ref @ LUM))
     # Cross-check of the two references (same scene for the Cornell box): per-channel means.
@@ -270,6 +299,10 @@ def main():
     ap.add_argument("--specula", default=os.path.join(REPO, "target", "release", "specula"))
     ap.add_argument("--kernel", choices=["mega", "wavefront"],
                     help="Specula's path-tracer variant (specula render --kernel)")
+    ap.add_argument("--mitsuba-sampler", default="independent",
+                    choices=["independent", "stratified", "multijitter", "orthogonal", "ldsampler"],
+                    help="Mitsuba's sampler (Specula always uses its Owen-scrambled Sobol points); "
+                         "Mitsuba renders in passes of 16 spp, so a stratified sampler's sets have 16 samples")
     ap.add_argument("--workdir", default="/tmp/mitsuba-compare")
     ap.add_argument("--scenes", default="showcase,cornell")
     ap.add_argument("--specula-ref-spp", type=int, default=128)
@@ -281,15 +314,20 @@ def main():
     a = ap.parse_args()
     global KERNEL
     KERNEL = a.kernel
+    ms.SAMPLER = a.mitsuba_sampler
     a.specula_levels = [int(x) for x in a.specula_levels.split(",")]
     a.mitsuba_levels = [int(x) for x in a.mitsuba_levels.split(",")]
     results = {s: bench_scene(a, s) for s in a.scenes.split(",")}
-    print(f"mitsuba {mi.__version__} {mi.variant()}; specula driver {next(iter(results.values()))['driver']}")
-    print(f"{'scene':9} {'renderer':8} {'Msamples/s':>10} {'(level)':>8} {'sigma/sample':>12}  equal-time RMSE ratio S/M  efficiency S/M")
+    for r in results.values():
+        r["mitsuba_sampler"] = ms.SAMPLER
+    print(f"mitsuba {mi.__version__} {mi.variant()} sampler {ms.SAMPLER}; specula driver {next(iter(results.values()))['driver']}")
+    print(f"{'scene':9} {'renderer':8} {'Msamples/s':>10} {'(level)':>8} {'sigma/sample':>12}  equal-time RMSE ratio S/M  efficiency S/M  RMSE at T  efficiency S/M at T")
+    print("T = Specula's time for its last level; RMSE at T from each renderer's measured RMSE-time curve")
     for s, r in results.items():
         for k in ("specula", "mitsuba"):
             tail = (f"  {r['equal_time_rmse_ratio_specula_over_mitsuba']:8.2f}  {r['efficiency_ratio_specula_over_mitsuba']:14.3f}"
                     if k == "specula" else "")
+            tail += f"  {r['equal_time_rmse'][k]:.5f}" + (f"  {r['efficiency_ratio_at_equal_time']:.3f}" if k == "specula" else "")
             print(f"{s:9} {k:8} {r[k]['msamples_s']:10.3f} {r[k]['msamples_s_last_level']:8.3f} {r[k]['sigma_per_sample']:12.4f}{tail}")
     with open(os.path.join(a.workdir, "results.json"), "w") as fh:
         json.dump(results, fh, indent=2)

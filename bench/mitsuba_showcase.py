@@ -57,6 +57,9 @@ MAX_DEPTH = 8
 # (crates/scene/src/environment.rs `uv_to_dir`). Mitsuba's envmap puts u = 0 at -Z and
 # u = 0.25 at +X, +Y up: the same map turned by 180 deg about Y.
 ENV_ROTATE_Y = 180.0
+# Mitsuba's sampler plugin (independent, stratified, multijitter, orthogonal, ldsampler); the
+# comparison script sets it from --mitsuba-sampler.
+SAMPLER = "independent"
 LUM = np.array([0.2126, 0.7152, 0.0722])
 
 T = mi.ScalarTransform4f
@@ -75,7 +78,7 @@ def scene_dict(width=WIDTH, height=HEIGHT, spp=16, seed=0):
             "fov": math.degrees(0.7),
             "near_clip": 0.01,
             "to_world": T().look_at(origin=[0, 1.8, 7.5], target=[0, 0.5, 0], up=[0, 1, 0]),
-            "sampler": {"type": "independent", "sample_count": spp, "seed": seed},
+            "sampler": {"type": SAMPLER, "sample_count": spp, "seed": seed},
             "film": {
                 "type": "hdrfilm",
                 "width": width,

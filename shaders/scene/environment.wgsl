@@ -60,11 +60,18 @@ fn env_pdf(d: vec3<f32>) -> f32 {
     }
 }
 
-// pbrt's FindInterval over env_data[base .. base + n + 1]: the largest i < n with cdf[i] ≤ u.
-fn find_interval(base: u32, n: u32, u: f32) -> u32 {
-    var lo = 0u;
-    var hi = n + 1u;
-    // Invariant: cdf[lo] ≤ u (cdf[0] = 0), and every index ≥ hi has cdf > u.
+// pbrt's FindInterval over env_data[base .. base + n + 1]: the largest i < n with cdf[i] ≤ u,
+// u ∈ [0, 1). The bisection runs only between two consecutive entries of the table's guide
+// (2^bits + 1 entries at `guide`, u32 bits; crates/scene distribution.rs guide_table and
+// find_interval_guided, whose test holds it to the full search): cell j = ⌊u 2^bits⌋ (exact,
+// a power of two) has cdf[guide[j]] ≤ u, and every index above guide[j + 1] has cdf > u.
+// On lavapipe each step is a per-lane load; the guide cuts ~7 + 8 of them to ~2 + 2 per
+// environment sample on a 128 × 64 map.
+fn find_interval(base: u32, n: u32, guide: u32, bits: u32, u: f32) -> u32 {
+    let j = u32(u * f32(1u << bits));
+    var lo = bitcast<u32>(env_data[guide + j]);
+    var hi = bitcast<u32>(env_data[guide + j + 1u]) + 1u;
+    // Invariant: cdf[lo] ≤ u, and every index ≥ hi has cdf > u.
     while hi - lo > 1u {
         let mid = (lo + hi) / 2u;
         if env_data[base + mid] <= u {
@@ -82,9 +89,9 @@ struct Sample1D {
 }
 
 // crates/scene distribution.rs sample_1d (the CDF inversion within the bin).
-fn sample_1d(cdf_base: u32, n: u32, u_in: f32) -> Sample1D {
+fn sample_1d(cdf_base: u32, n: u32, guide: u32, bits: u32, u_in: f32) -> Sample1D {
     let u = clamp(u_in, 0.0, 0.99999994);
-    let i = find_interval(cdf_base, n, u);
+    let i = find_interval(cdf_base, n, guide, bits, u);
     let c0 = env_data[cdf_base + i];
     let width = env_data[cdf_base + i + 1u] - c0;
     var du = 0.0;
@@ -109,8 +116,10 @@ fn env_sample(u: vec2<f32>) -> EnvSample {
     }
     let w = scene_info.env_width;
     let h = scene_info.env_height;
-    let vs = sample_1d(scene_info.off_marg, h, u.y);
-    let us = sample_1d(scene_info.off_cond + vs.bin * (w + 1u), w, u.x);
+    let bits_w = scene_info.env_guide_bits & 0xffu;
+    let bits_h = scene_info.env_guide_bits >> 8u;
+    let vs = sample_1d(scene_info.off_marg, h, scene_info.off_guide_marg, bits_h, u.y);
+    let us = sample_1d(scene_info.off_cond + vs.bin * (w + 1u), w, scene_info.off_guide_cond + vs.bin * ((1u << bits_w) + 1u), bits_w, u.x);
     let texel = vs.bin * w + us.bin;
     let pdf_uv = env_data[scene_info.off_func + texel] / scene_info.env_integral;
     let theta = PI * vs.x;

@@ -19,9 +19,11 @@ struct SceneInfo {
     vertex_count: u32,
     texture_count: u32,
     flags: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
+    // The environment's guide tables in env_data (scene/environment.wgsl find_interval) and
+    // their sizes, bits_w | bits_h << 8.
+    off_guide_marg: u32,
+    off_guide_cond: u32,
+    env_guide_bits: u32,
     // The BVH's quantisation frame: a child coordinate q of GpuBvhNode decodes as
     // bvh_lo + f32(q) * bvh_step; the root box is q = 0 … 65535.
     bvh_lo: vec3<f32>,

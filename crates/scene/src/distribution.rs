@@ -16,6 +16,47 @@ pub fn find_interval(cdf: &[f32], u: f32) -> usize {
         .min(n - 1)
 }
 
+/// A guide table for [`find_interval`] over `cdf` (the cutpoint method of Chen & Asau 1974,
+/// Devroye 1986 §III.2.4): `2^bits + 1` entries, entry `j` the largest `i ≤ n` with
+/// `cdf[i] ≤ j / 2^bits`, `bits` the smallest with `2^bits ≥ n / 2` (so a cell spans about two
+/// bins where the function is flat). [`find_interval_guided`] searches only between two
+/// consecutive entries and returns what [`find_interval`] returns. `j / 2^bits` is exact in
+/// f32, so the GPU (`shaders/scene/environment.wgsl` `find_interval`) computes the same cell.
+pub fn guide_table(cdf: &[f32]) -> (u32, Vec<u32>) {
+    let n = cdf.len().saturating_sub(1).max(1);
+    let bits = (n.div_ceil(2)).next_power_of_two().trailing_zeros();
+    let g = 1usize << bits;
+    let guide = (0..=g)
+        .map(|j| {
+            let x = j as f32 / g as f32;
+            cdf.partition_point(|&c| c <= x).saturating_sub(1) as u32
+        })
+        .collect();
+    (bits, guide)
+}
+
+/// [`find_interval`] narrowed by a [`guide_table`] `(bits, guide)` of the same `cdf`: the
+/// GPU's algorithm, which the test `guided_search_finds_the_same_bin` holds to the plain one.
+/// With `u ∈ [0, 1)` in cell `j = ⌊u 2^bits⌋`: `cdf[guide[j]] ≤ j / 2^bits ≤ u`, and every index
+/// above `guide[j + 1]` has `cdf > (j + 1) / 2^bits > u`, so the bisection between them ends at
+/// the largest `i` with `cdf[i] ≤ u`, as the full one does.
+pub fn find_interval_guided(cdf: &[f32], bits: u32, guide: &[u32], u: f32) -> usize {
+    let n = cdf.len().saturating_sub(1).max(1);
+    let u = u.clamp(0.0, ONE_MINUS_EPSILON);
+    let j = (u * (1u32 << bits) as f32) as usize;
+    let mut lo = guide[j] as usize;
+    let mut hi = guide[j + 1] as usize + 1;
+    while hi - lo > 1 {
+        let mid = (lo + hi) / 2;
+        if cdf[mid] <= u {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo.min(n - 1)
+}
+
 /// Builds the normalized CDF (`n + 1` entries) of non-negative `func` over [0, 1); returns the
 /// integral `Σ func / n`. Computed in f64 so the last entry is exactly 1 and the table is monotone.
 fn build_cdf(func: &[f32], cdf: &mut Vec<f32>) -> f32 {
@@ -213,6 +254,74 @@ mod tests {
         assert!((x - (2.0 + 1.0 / 3.0) / 3.0).abs() < 1e-6);
         assert_eq!(d.sample(0.25).2, 2, "zero-width bin is skipped");
         assert!((d.pdf(x) - pdf).abs() < 1e-6);
+    }
+
+    /// Exhaustive over the cells' edges and their neighbouring floats, and random u, on
+    /// functions with zero runs, one dominant bin (a sun) and 1 to 300 bins: the guided
+    /// search must give the plain search's bin exactly (the GPU then renders the same bits).
+    #[test]
+    fn guided_search_finds_the_same_bin() {
+        let mut state = 0x2545f491u32;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state
+        };
+        for n in (1usize..40).chain([63, 64, 65, 127, 128, 129, 300]) {
+            for shape in 0..4 {
+                let func: Vec<f32> = (0..n)
+                    .map(|i| match shape {
+                        0 => 1.0,
+                        1 => (next() % 4) as f32,
+                        2 => {
+                            if i == n / 3 {
+                                1e6
+                            } else {
+                                (next() % 3) as f32 * 1e-3
+                            }
+                        }
+                        _ => {
+                            if i % 5 == 0 {
+                                0.0
+                            } else {
+                                (next() % 1000) as f32
+                            }
+                        }
+                    })
+                    .collect();
+                let d = Distribution1D::new(&func);
+                let (bits, guide) = guide_table(&d.cdf);
+                assert_eq!(guide.len(), (1 << bits) + 1);
+                assert!(1usize << bits >= n.div_ceil(2), "n {n}: 2^{bits} cells");
+                let g = (1u32 << bits) as f32;
+                let mut us: Vec<f32> = (0..=(1u32 << bits))
+                    .flat_map(|j| {
+                        let x = j as f32 / g;
+                        [
+                            x,
+                            f32::from_bits(x.to_bits().saturating_sub(1)),
+                            f32::from_bits(x.to_bits() + 1),
+                        ]
+                    })
+                    .chain(
+                        d.cdf
+                            .iter()
+                            .flat_map(|&c| [c, f32::from_bits(c.to_bits() + 1)]),
+                    )
+                    .collect();
+                us.extend((0..2000).map(|_| (next() >> 8) as f32 / (1u32 << 24) as f32));
+                us.extend([0.0, ONE_MINUS_EPSILON, 1.0]);
+                for u in us {
+                    let uc = u.clamp(0.0, ONE_MINUS_EPSILON);
+                    assert_eq!(
+                        find_interval_guided(&d.cdf, bits, &guide, u),
+                        find_interval(&d.cdf, uc),
+                        "n {n}, shape {shape}, u {u:e}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

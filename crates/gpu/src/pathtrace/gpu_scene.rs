@@ -11,7 +11,7 @@
 //! | 4       | triangles     | per triangle 64 B, leaf order: its 3 corners (9 f32), 0, `[i0, i1, i2, material]`, 0, 0 |
 //! | 5       | nodes         | [`super::bvh_pack::GpuBvhNode`] per interior BVH node (32 B: children's references and bounds, 16-bit) |
 //! | 6       | lights        | [`LightRecord`] per emissive triangle (16 B)                   |
-//! | 7       | env_data      | texels (3 f32), then the `Distribution2D` tables               |
+//! | 7       | env_data      | texels (3 f32), the `Distribution2D` tables, their guide tables |
 //! | 8       | vertex_extra  | COLOR_0 (4 f32 per vertex), then TEXCOORD_1 (2 f32 per vertex) |
 //!
 //! The textures are bind group 2, shared with the rasterizer ([`crate::textures`]).
@@ -46,6 +46,7 @@ use crate::shader::Specialization;
 use bytemuck::{Pod, Zeroable};
 use specula_brdf::gpu_layout::GpuMaterial;
 use specula_brdf::gpu_layout::GpuMaterialTextures;
+use specula_scene::distribution::guide_table;
 use specula_scene::{EnvironmentKind, Scene};
 
 /// Deepest BVH the kernel's traversal stack (64 entries, `PT_STACK`) can hold: the
@@ -156,9 +157,12 @@ pub struct SceneInfo {
     pub texture_count: u32,
     /// [`FLAG_TEXTURES`], [`FLAG_TANGENTS`].
     pub flags: u32,
-    pub pad0: u32,
-    pub pad1: u32,
-    pub pad2: u32,
+    /// Offsets in `env_data` of the guide tables ([`specula_scene::distribution::guide_table`])
+    /// of the marginal CDF and of the conditional CDFs (`env_height` tables, one per row).
+    pub off_guide_marg: u32,
+    pub off_guide_cond: u32,
+    /// The guide tables' sizes: `bits_w | bits_h << 8` (2^bits + 1 entries each).
+    pub env_guide_bits: u32,
     /// The BVH's quantisation frame ([`super::bvh_pack::BvhFrame`]): a node's child
     /// coordinate q decodes as `bvh_lo + q · bvh_step`; the root box is q = 0 … 65535.
     pub bvh_lo: [f32; 3],
@@ -384,7 +388,8 @@ fn pack_environment(scene: &Scene, p: &mut SceneInfo) -> Result<Vec<f32>, GpuErr
                     + d.func.len()
                     + d.conditional_cdf.len()
                     + d.row_integral.len()
-                    + d.marginal_cdf.len(),
+                    + d.marginal_cdf.len()
+                    + (d.width + 2) * (d.height + 1),
             );
             v.extend(m.texels.iter().flatten());
             let off = |v: &Vec<f32>| u32::try_from(v.len()).map_err(|_| too_big(v.len()));
@@ -396,6 +401,19 @@ fn pack_environment(scene: &Scene, p: &mut SceneInfo) -> Result<Vec<f32>, GpuErr
             v.extend_from_slice(&d.row_integral);
             p.off_marg = off(&v)?;
             v.extend_from_slice(&d.marginal_cdf);
+            // Guide tables (u32 indices stored as f32 bits): the environment's binary
+            // searches become a few steps (docs/PERFORMANCE-render.md, session 13).
+            let (bits_h, guide) = guide_table(&d.marginal_cdf);
+            p.off_guide_marg = off(&v)?;
+            v.extend(guide.into_iter().map(f32::from_bits));
+            p.off_guide_cond = off(&v)?;
+            let mut bits_w = 0;
+            for row in d.conditional_cdf.chunks_exact(d.width + 1) {
+                let (bits, guide) = guide_table(row);
+                bits_w = bits;
+                v.extend(guide.into_iter().map(f32::from_bits));
+            }
+            p.env_guide_bits = bits_w | bits_h << 8;
             off(&v)?;
             p.env_kind = ENV_MAP;
             p.env_width = d.width as u32;
