@@ -268,7 +268,7 @@ def chart(results, path):
     Y = lambda e: H - B - (math.log10(max(e, 1e-6)) - y0) / max(y1 - y0, 1) * (H - B - 30)
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12">',
            f'<rect width="{W}" height="{H}" fill="white"/>',
-           f'<text x="{W/2}" y="18" text-anchor="middle">luminance RMSE against sampling time (log-log)</text>']
+           f'<text x="{W/2}" y="18" text-anchor="middle">luminance RMSE against sampling time (log-log); Mitsuba sampler: {next(iter(results.values())).get("mitsuba_sampler", "independent")}</text>']
     for d in range(x0, x1 + 1):
         out.append(f'<line x1="{X(10**d)}" y1="30" x2="{X(10**d)}" y2="{H-B}" stroke="#ddd"/>'
                    f'<text x="{X(10**d)}" y="{H-B+16}" text-anchor="middle">{10**d:g} s</text>')
