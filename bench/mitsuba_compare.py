@@ -16,10 +16,11 @@ Mitsuba and the efficiency ratio 1 / (MSE x seconds), Specula's over Mitsuba's, 
 The sigma model assumes RMSE ∝ 1/sqrt(spp), which a low-discrepancy sampler beats, so the
 script also prints each renderer's RMSE at one time T (Specula's time for its last level, at its
 median rate), read off the log-log line through the renderer's measured levels, and the
-efficiency ratio there. Mitsuba's sampler is `independent` unless --mitsuba-sampler names
-another (ldsampler, multijitter, ...; Mitsuba renders in passes of 16 spp, so a stratified
-sampler's sets have 16 samples). Specula always uses its Owen-scrambled Sobol points: compare
-against Mitsuba's low-discrepancy samplers too, not only its independent one.
+efficiency ratio there. Specula always uses its Owen-scrambled Sobol points, so each scene is
+compared with Mitsuba under each of --mitsuba-samplers (default: its independent sampler and
+its low-discrepancy `ldsampler`, the fair peer; Mitsuba renders in passes of 16 spp, so a
+stratified sampler's sets have 16 samples). Each comparison has its own renders and its own
+interleaved timing rounds.
 
     python3 -m venv /tmp/mitsuba-venv && /tmp/mitsuba-venv/bin/pip install mitsuba numpy
     (mkdir -p /tmp/llvm19 && cd /tmp/llvm19 && apt-get download libllvm19 && dpkg-deb -x libllvm19_*.deb root)
@@ -182,11 +183,12 @@ def rmse_at(points, secs_per_spp, t):
     return e0 * math.exp(slope * math.log(t / t0))
 
 
-def bench_scene(a, name):
+def bench_scene(a, name, sampler):
     gltf, w, h, builder = SCENES[name]
-    wd = os.path.join(a.workdir, name)
+    ms.SAMPLER = sampler
+    wd = os.path.join(a.workdir, name, sampler)
     os.makedirs(wd, exist_ok=True)
-    r = {"width": w, "height": h}
+    r = {"scene": name, "mitsuba_sampler": sampler, "width": w, "height": h}
     # Specula: reference, then the levels (each its own render; sampling time as it reports).
     ref_path = os.path.join(wd, "specula_ref.exr")
     r["specula_ref_s"], driver = run_specula(a.specula, gltf, a.specula_ref_spp, 7, ref_path, w, h)
@@ -238,7 +240,7 @@ def bench_scene(a, name):
     r["equal_time_rmse_ratio_specula_over_mitsuba"] = ratio
     r["efficiency_ratio_specula_over_mitsuba"] = 1.0 / (ratio * ratio)
     # The sigma model above assumes RMSE ∝ 1/sqrt(spp), which a low-discrepancy sampler beats
-    # (Specula's Sobol points always; Mitsuba's with --mitsuba-sampler other than independent),
+    # (Specula's Sobol points always; Mitsuba's with a sampler other than independent),
     # so its ratio depends on which levels it averages. Model-free beside it: each renderer's
     # RMSE at one time T (Specula's 16-spp time at its median rate), from the log-log line
     # through its two levels that bracket T (or the nearest two), the times being spp / rate.
@@ -268,24 +270,34 @@ def chart(results, path):
     Y = lambda e: H - B - (math.log10(max(e, 1e-6)) - y0) / max(y1 - y0, 1) * (H - B - 30)
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12">',
            f'<rect width="{W}" height="{H}" fill="white"/>',
-           f'<text x="{W/2}" y="18" text-anchor="middle">luminance RMSE against sampling time (log-log); Mitsuba sampler: {next(iter(results.values())).get("mitsuba_sampler", "independent")}</text>']
+           f'<text x="{W/2}" y="18" text-anchor="middle">luminance RMSE against sampling time (log-log)</text>']
     for d in range(x0, x1 + 1):
         out.append(f'<line x1="{X(10**d)}" y1="30" x2="{X(10**d)}" y2="{H-B}" stroke="#ddd"/>'
                    f'<text x="{X(10**d)}" y="{H-B+16}" text-anchor="middle">{10**d:g} s</text>')
     for d in range(y0, y1 + 1):
         out.append(f'<line x1="{L}" y1="{Y(10**d)}" x2="{W-20}" y2="{Y(10**d)}" stroke="#ddd"/>'
                    f'<text x="{L-6}" y="{Y(10**d)+4}" text-anchor="end">{10**d:g}</text>')
-    colours = {"specula": "#d62728", "mitsuba": "#1f77b4"}
+    # Specula's curve once per scene (its renders do not depend on Mitsuba's sampler), then
+    # Mitsuba's per sampler.
+    palette = ["#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2"]
+    samplers = list(dict.fromkeys(r["mitsuba_sampler"] for r in results.values()))
+    colours = {"specula": "#d62728", **{f"mitsuba {m}": palette[i % len(palette)] for i, m in enumerate(samplers)}}
     dashes = {"showcase": "", "cornell": ' stroke-dasharray="6,4"'}
     ly = 40
-    for scene, r in results.items():
-        for k in ("specula", "mitsuba"):
-            p = r[k]["points"]
+    seen = set()
+    for r in results.values():
+        scene = r["scene"]
+        curves = [("mitsuba " + r["mitsuba_sampler"], r["mitsuba"])]
+        if scene not in seen:
+            seen.add(scene)
+            curves.insert(0, ("specula", r["specula"]))
+        for k, c in curves:
+            p = c["points"]
             d = " ".join(f"{X(q['seconds']):.1f},{Y(q['rmse_corrected']):.1f}" for q in p)
             out.append(f'<polyline points="{d}" fill="none" stroke="{colours[k]}" stroke-width="2"{dashes[scene]}/>')
             out += [f'<circle cx="{X(q["seconds"]):.1f}" cy="{Y(q["rmse_corrected"]):.1f}" r="3" fill="{colours[k]}"/>' for q in p]
-            out.append(f'<line x1="{W-210}" y1="{ly}" x2="{W-180}" y2="{ly}" stroke="{colours[k]}" stroke-width="2"{dashes[scene]}/>'
-                       f'<text x="{W-175}" y="{ly+4}">{k} {scene}</text>')
+            out.append(f'<line x1="{W-250}" y1="{ly}" x2="{W-220}" y2="{ly}" stroke="{colours[k]}" stroke-width="2"{dashes[scene]}/>'
+                       f'<text x="{W-215}" y="{ly+4}">{k} {scene}</text>')
             ly += 16
     out.append(f'<text x="{W/2}" y="{H-10}" text-anchor="middle">seconds of sampling ({next(iter(results.values()))["driver"]} vs Mitsuba llvm_ad_rgb)</text>')
     out.append("</svg>")
@@ -299,10 +311,11 @@ def main():
     ap.add_argument("--specula", default=os.path.join(REPO, "target", "release", "specula"))
     ap.add_argument("--kernel", choices=["mega", "wavefront"],
                     help="Specula's path-tracer variant (specula render --kernel)")
-    ap.add_argument("--mitsuba-sampler", default="independent",
-                    choices=["independent", "stratified", "multijitter", "orthogonal", "ldsampler"],
-                    help="Mitsuba's sampler (Specula always uses its Owen-scrambled Sobol points); "
-                         "Mitsuba renders in passes of 16 spp, so a stratified sampler's sets have 16 samples")
+    ap.add_argument("--mitsuba-samplers", "--mitsuba-sampler", default="independent,ldsampler",
+                    help="Mitsuba's samplers, comma-separated (independent, stratified, multijitter, "
+                         "orthogonal, ldsampler): one comparison per sampler. Specula always uses its "
+                         "Owen-scrambled Sobol points; Mitsuba renders in passes of 16 spp, so a "
+                         "stratified sampler's sets have 16 samples")
     ap.add_argument("--workdir", default="/tmp/mitsuba-compare")
     ap.add_argument("--scenes", default="showcase,cornell")
     ap.add_argument("--specula-ref-spp", type=int, default=128)
@@ -314,21 +327,22 @@ def main():
     a = ap.parse_args()
     global KERNEL
     KERNEL = a.kernel
-    ms.SAMPLER = a.mitsuba_sampler
+    samplers = a.mitsuba_samplers.split(",")
+    known = {"independent", "stratified", "multijitter", "orthogonal", "ldsampler"}
+    if not set(samplers) <= known:
+        ap.error(f"--mitsuba-samplers: {a.mitsuba_samplers!r}; allowed: {', '.join(sorted(known))}")
     a.specula_levels = [int(x) for x in a.specula_levels.split(",")]
     a.mitsuba_levels = [int(x) for x in a.mitsuba_levels.split(",")]
-    results = {s: bench_scene(a, s) for s in a.scenes.split(",")}
-    for r in results.values():
-        r["mitsuba_sampler"] = ms.SAMPLER
-    print(f"mitsuba {mi.__version__} {mi.variant()} sampler {ms.SAMPLER}; specula driver {next(iter(results.values()))['driver']}")
-    print(f"{'scene':9} {'renderer':8} {'Msamples/s':>10} {'(level)':>8} {'sigma/sample':>12}  equal-time RMSE ratio S/M  efficiency S/M  RMSE at T  efficiency S/M at T")
+    results = {f"{s}/{m}": bench_scene(a, s, m) for s in a.scenes.split(",") for m in samplers}
+    print(f"mitsuba {mi.__version__} {mi.variant()} (samplers {', '.join(samplers)}); specula driver {next(iter(results.values()))['driver']}")
+    print(f"{'scene/Mitsuba sampler':23} {'renderer':8} {'Msamples/s':>10} {'(level)':>8} {'sigma/sample':>12}  equal-time RMSE ratio S/M  efficiency S/M  RMSE at T  efficiency S/M at T")
     print("T = Specula's time for its last level; RMSE at T from each renderer's measured RMSE-time curve")
     for s, r in results.items():
         for k in ("specula", "mitsuba"):
             tail = (f"  {r['equal_time_rmse_ratio_specula_over_mitsuba']:8.2f}  {r['efficiency_ratio_specula_over_mitsuba']:14.3f}"
                     if k == "specula" else "")
             tail += f"  {r['equal_time_rmse'][k]:.5f}" + (f"  {r['efficiency_ratio_at_equal_time']:.3f}" if k == "specula" else "")
-            print(f"{s:9} {k:8} {r[k]['msamples_s']:10.3f} {r[k]['msamples_s_last_level']:8.3f} {r[k]['sigma_per_sample']:12.4f}{tail}")
+            print(f"{s:23} {k:8} {r[k]['msamples_s']:10.3f} {r[k]['msamples_s_last_level']:8.3f} {r[k]['sigma_per_sample']:12.4f}{tail}")
     with open(os.path.join(a.workdir, "results.json"), "w") as fh:
         json.dump(results, fh, indent=2)
     chart(results, a.chart)

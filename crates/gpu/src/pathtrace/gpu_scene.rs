@@ -401,8 +401,9 @@ fn pack_environment(scene: &Scene, p: &mut SceneInfo) -> Result<Vec<f32>, GpuErr
             v.extend_from_slice(&d.row_integral);
             p.off_marg = off(&v)?;
             v.extend_from_slice(&d.marginal_cdf);
-            // Guide tables (u32 indices stored as f32 bits): the environment's binary
-            // searches become a few steps (docs/PERFORMANCE-render.md, session 13).
+            // Guide tables (u32 indices stored as f32 bits, i.e. subnormal patterns, which
+            // loads and WGSL's bitcast carry unchanged): the environment's binary searches
+            // become a few steps (docs/PERFORMANCE-render.md, session 13).
             let (bits_h, guide) = guide_table(&d.marginal_cdf);
             p.off_guide_marg = off(&v)?;
             v.extend(guide.into_iter().map(f32::from_bits));
