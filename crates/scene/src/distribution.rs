@@ -23,8 +23,7 @@ pub fn find_interval(cdf: &[f32], u: f32) -> usize {
 /// consecutive entries and returns what [`find_interval`] returns. `j / 2^bits` is exact in
 /// f32, so the GPU (`shaders/scene/environment.wgsl` `find_interval`) computes the same cell.
 pub fn guide_table(cdf: &[f32]) -> (u32, Vec<u32>) {
-    let n = cdf.len().saturating_sub(1).max(1);
-    let bits = (n.div_ceil(2)).next_power_of_two().trailing_zeros();
+    let bits = guide_bits(cdf.len().saturating_sub(1));
     let g = 1usize << bits;
     let guide = (0..=g)
         .map(|j| {
@@ -33,6 +32,12 @@ pub fn guide_table(cdf: &[f32]) -> (u32, Vec<u32>) {
         })
         .collect();
     (bits, guide)
+}
+
+/// The size exponent of [`guide_table`] for a CDF of `n` bins: the smallest `bits` with
+/// `2^bits ≥ n / 2`.
+pub fn guide_bits(n: usize) -> u32 {
+    n.max(1).div_ceil(2).next_power_of_two().trailing_zeros()
 }
 
 /// [`find_interval`] narrowed by a [`guide_table`] `(bits, guide)` of the same `cdf`: the

@@ -46,7 +46,7 @@ use crate::shader::Specialization;
 use bytemuck::{Pod, Zeroable};
 use specula_brdf::gpu_layout::GpuMaterial;
 use specula_brdf::gpu_layout::GpuMaterialTextures;
-use specula_scene::distribution::guide_table;
+use specula_scene::distribution::{guide_bits, guide_table};
 use specula_scene::{EnvironmentKind, Scene};
 
 /// Deepest BVH the kernel's traversal stack (64 entries, `PT_STACK`) can hold: the
@@ -404,17 +404,18 @@ fn pack_environment(scene: &Scene, p: &mut SceneInfo) -> Result<Vec<f32>, GpuErr
             // Guide tables (u32 indices stored as f32 bits, i.e. subnormal patterns, which
             // loads and WGSL's bitcast carry unchanged): the environment's binary searches
             // become a few steps (docs/PERFORMANCE-render.md, session 13).
-            let (bits_h, guide) = guide_table(&d.marginal_cdf);
             p.off_guide_marg = off(&v)?;
-            v.extend(guide.into_iter().map(f32::from_bits));
+            v.extend(
+                guide_table(&d.marginal_cdf)
+                    .1
+                    .into_iter()
+                    .map(f32::from_bits),
+            );
             p.off_guide_cond = off(&v)?;
-            let mut bits_w = 0;
             for row in d.conditional_cdf.chunks_exact(d.width + 1) {
-                let (bits, guide) = guide_table(row);
-                bits_w = bits;
-                v.extend(guide.into_iter().map(f32::from_bits));
+                v.extend(guide_table(row).1.into_iter().map(f32::from_bits));
             }
-            p.env_guide_bits = bits_w | bits_h << 8;
+            p.env_guide_bits = guide_bits(d.width) | guide_bits(d.height) << 8;
             off(&v)?;
             p.env_kind = ENV_MAP;
             p.env_width = d.width as u32;

@@ -173,6 +173,61 @@ impl RenderStats {
     }
 }
 
+/// The sampling loop's clock, shared by both hosts ([`PathTracer::render_pooled`] and the
+/// wavefront's): its start, the dispatches counted and the longest, the progress report of a
+/// finished tile and the final [`RenderStats`].
+pub(crate) struct SamplingClock {
+    pub start: Instant,
+    dispatches: u32,
+    longest: Duration,
+}
+
+impl SamplingClock {
+    pub fn start() -> Self {
+        Self {
+            start: Instant::now(),
+            dispatches: 0,
+            longest: Duration::ZERO,
+        }
+    }
+
+    /// Counts one dispatch that took `dt`.
+    pub fn record(&mut self, dt: Duration) {
+        self.longest = self.longest.max(dt);
+        self.dispatches += 1;
+    }
+
+    /// Progress once rows `0..y` of pass `spp_done .. spp_done + k` are done (`w` pixels a row,
+    /// `pixels` in the image, `spp_target` planned samples per pixel).
+    pub fn progress(
+        &self,
+        spp_done: u32,
+        y: u32,
+        w: u32,
+        k: u32,
+        pixels: u64,
+        spp_target: Option<u32>,
+    ) -> Progress {
+        Progress {
+            done: u64::from(spp_done) * pixels + u64::from(y) * u64::from(w) * u64::from(k),
+            total: spp_target.map(|n| u64::from(n) * pixels),
+            spp: spp_done,
+            elapsed: self.start.elapsed(),
+        }
+    }
+
+    /// The render's figures (the non-finite count is read in by [`read_render`]).
+    pub fn stats(&self, gpu_bytes: u64) -> RenderStats {
+        RenderStats {
+            elapsed: self.start.elapsed(),
+            dispatches: self.dispatches,
+            longest_dispatch: self.longest,
+            gpu_bytes,
+            nonfinite: NonFinite::default(),
+        }
+    }
+}
+
 /// The buffers and bind groups of one accumulation.
 pub(crate) struct Bound {
     pub(crate) accum: wgpu::Buffer,
@@ -398,19 +453,17 @@ impl PathTracer {
         let gpu_bytes =
             scene.bytes + bound.accum.size() + bound.uniform.size() + bound.nonfinite.size();
 
-        let start = Instant::now();
+        let mut clock = SamplingClock::start();
         let target = settings.dispatch_target.as_secs_f64().max(1e-3);
         // Pixel samples per second, from the last dispatch (None before the first).
         let mut rate: Option<f64> = None;
         let budget = |rate: Option<f64>| rate.map_or(16_384.0, |r| (r * target).max(1.0));
         let mut spp_done = 0u32;
-        let mut dispatches = 0u32;
-        let mut longest = Duration::ZERO;
         loop {
             let remaining = match (spp_target, settings.budget) {
                 (Some(n), _) => n - spp_done,
                 (None, Budget::Time(t)) => {
-                    let left = t.saturating_sub(start.elapsed());
+                    let left = t.saturating_sub(clock.start.elapsed());
                     if spp_done > 0 && left.is_zero() {
                         0
                     } else {
@@ -437,30 +490,23 @@ impl PathTracer {
                 params.sample0 = spp_done;
                 params.samples = k;
                 let dt = self.dispatch(ctx, &bound, &params, rows)?;
-                longest = longest.max(dt);
-                dispatches += 1;
+                clock.record(dt);
                 let paths = f64::from(w) * f64::from(rows) * f64::from(k);
                 rate = Some(paths / dt.as_secs_f64().max(1e-6));
                 y += rows;
-                let done =
-                    u64::from(spp_done) * pixels + u64::from(y) * u64::from(w) * u64::from(k);
-                progress(&Progress {
-                    done,
-                    total: spp_target.map(|n| u64::from(n) * pixels),
-                    spp: spp_done,
-                    elapsed: start.elapsed(),
-                });
+                progress(&clock.progress(spp_done, y, w, k, pixels, spp_target));
             }
             spp_done += k;
         }
-        let stats = RenderStats {
-            elapsed: start.elapsed(),
-            dispatches,
-            longest_dispatch: longest,
-            gpu_bytes,
-            nonfinite: NonFinite::default(),
-        };
-        read_render(ctx, &bound.accum, &bound.nonfinite, w, h, spp_done, stats)
+        read_render(
+            ctx,
+            &bound.accum,
+            &bound.nonfinite,
+            w,
+            h,
+            spp_done,
+            clock.stats(gpu_bytes),
+        )
     }
 }
 

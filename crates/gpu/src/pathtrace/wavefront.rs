@@ -19,7 +19,7 @@
 use super::gpu_scene::{GpuScene, KernelSpec, SCENE_BINDINGS, group_stride};
 use super::image::RenderImage;
 use super::renderer::{
-    Budget, NonFinite, Progress, RecordFetch, RenderSettings, RenderStats, frame_params,
+    Budget, Progress, RecordFetch, RenderSettings, RenderStats, SamplingClock, frame_params,
     read_render,
 };
 use crate::buffer::{
@@ -30,7 +30,7 @@ use crate::error::GpuError;
 use crate::pipeline::{BindingDecl, ComputeKernel, KernelEntry, pop_scope};
 use crate::shader::{PATHTRACE_WAVEFRONT, PATHTRACE_WAVEFRONT_NARROW};
 use crate::textures::{TEXTURE_BINDINGS, TextureUsage};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// The wavefront kernels' own bindings, group 1 (`shaders/pathtrace_wavefront.wgsl`; 0–2 are
 /// the megakernel's, from `shaders/integrator/path.wgsl`).
@@ -292,14 +292,12 @@ impl WavefrontTracer {
         self.submit(ctx, &groups, &args, None, params.max_depth)?;
         wait(ctx)?;
 
-        let start = Instant::now();
+        let mut clock = SamplingClock::start();
         let mut spp_done = 0u32;
-        let mut dispatches = 0u32;
-        let mut longest = Duration::ZERO;
         loop {
             let k = match settings.budget {
                 Budget::Samples(n) => per_pass.min(n - spp_done),
-                Budget::Time(t) if spp_done == 0 || start.elapsed() < t => {
+                Budget::Time(t) if spp_done == 0 || clock.start.elapsed() < t => {
                     per_pass.min(u32::MAX - spp_done)
                 }
                 Budget::Time(_) => 0,
@@ -320,26 +318,21 @@ impl WavefrontTracer {
                 let t0 = Instant::now();
                 self.submit(ctx, &groups, &args, Some(slots), params.max_depth)?;
                 wait(ctx)?;
-                longest = longest.max(t0.elapsed());
-                dispatches += 1;
+                clock.record(t0.elapsed());
                 y += params.tile_rows;
-                progress(&Progress {
-                    done: u64::from(spp_done) * pixels + u64::from(y) * u64::from(w) * u64::from(k),
-                    total: spp_target.map(|n| u64::from(n) * pixels),
-                    spp: spp_done,
-                    elapsed: start.elapsed(),
-                });
+                progress(&clock.progress(spp_done, y, w, k, pixels, spp_target));
             }
             spp_done += k;
         }
-        let stats = RenderStats {
-            elapsed: start.elapsed(),
-            dispatches,
-            longest_dispatch: longest,
-            gpu_bytes,
-            nonfinite: NonFinite::default(),
-        };
-        read_render(ctx, &accum, &nonfinite, w, h, spp_done, stats)
+        read_render(
+            ctx,
+            &accum,
+            &nonfinite,
+            w,
+            h,
+            spp_done,
+            clock.stats(gpu_bytes),
+        )
     }
 
     /// Encodes and submits one sample pass of the tile in the uniform: `slots` paths (`None`:
