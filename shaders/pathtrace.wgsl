@@ -21,7 +21,9 @@
 // ## Depth
 // `max_depth` counts path segments (Mitsuba 3's max_depth): 1 = emitters seen directly,
 // 2 = direct lighting. Russian roulette starts after `rr_depth` segments with survival
-// probability min(max component of the throughput, 0.95).
+// probability min(max component of β · Π η², 0.95): the η² of each transmission undoes the
+// 1/η² of radiance mode (pbrt-v4's etaScale, Mitsuba 3's rr_prob), so a path inside glass is not
+// cut for a drop in β that its exit gives back.
 //
 // ## Shading frame and light leaks
 // ng is the winding normal (p1 − p0) × (p2 − p0), turned to the side of the interpolated

@@ -50,7 +50,8 @@ struct StoredPath {
     segment: u32,
     // Bit 0: prev_delta; bit 1: alive.
     flags: u32,
-    pad: vec2<u32>,
+    eta_scale: f32,
+    pad: u32,
 }
 
 // A shadow ray left pending by next-event estimation and its unoccluded contribution.
@@ -81,7 +82,7 @@ fn wf_pool() -> u32 {
 
 fn store_path(slot: u32, p: PathState) {
     let flags = select(0u, 1u, p.prev_delta) | select(0u, 2u, p.alive);
-    paths[slot] = StoredPath(p.rng.key, p.o, p.rng.dim, p.d, p.prev_pdf, p.l, p.cur_mat, p.beta, p.bad, p.segment, flags, vec2<u32>(0u));
+    paths[slot] = StoredPath(p.rng.key, p.o, p.rng.dim, p.d, p.prev_pdf, p.l, p.cur_mat, p.beta, p.bad, p.segment, flags, p.eta_scale, 0u);
 }
 
 // The slot's path, with no shadow ray pending (wf_shadow has traced it).
@@ -93,6 +94,7 @@ fn load_path(slot: u32) -> PathState {
     p.d = s.d;
     p.l = s.l;
     p.beta = s.beta;
+    p.eta_scale = s.eta_scale;
     p.prev_pdf = s.prev_pdf;
     p.prev_delta = (s.flags & 1u) != 0u;
     p.cur_mat = s.cur_mat;

@@ -93,6 +93,10 @@ struct PathState {
     // Radiance so far and path throughput.
     l: vec3<f32>,
     beta: vec3<f32>,
+    // Π η² over the path's transmissions (pbrt-v4's etaScale; Mitsuba 3 keeps η and squares
+    // it): a radiance-mode transmission scales β by 1/η² (η = η(wi side)/η(wo side)), which
+    // says nothing about the path's importance, so Russian roulette reads β · eta_scale.
+    eta_scale: f32,
     // Solid-angle pdf of the BSDF sample that produced d, and whether it was a delta lobe
     // (the camera ray counts as delta: emitters it sees get weight 1).
     prev_pdf: f32,
@@ -126,6 +130,7 @@ fn path_begin(px: u32, py: u32, sample: u32) -> PathState {
     p.o = params.cam_pos;
     p.l = vec3<f32>(0.0);
     p.beta = vec3<f32>(1.0);
+    p.eta_scale = 1.0;
     p.prev_pdf = 0.0;
     p.prev_delta = true;
     p.cur_mat = PT_NO_MATERIAL;
@@ -285,12 +290,17 @@ fn bsdf_continue(p: ptr<function, PathState>, mat: GpuMaterial, frame: Frame, wo
         return false;
     }
     var beta = (*p).beta * s.weight;
+    if (s.flags & FLAG_TRANSMISSION) != 0u {
+        // wo outside (z > 0): η = mat.eta; inside: 1 / mat.eta (as the dielectric's refract).
+        let eta = select(1.0 / mat.eta, mat.eta, wo_l.z > 0.0);
+        (*p).eta_scale *= eta * eta;
+    }
     (*p).prev_delta = (s.flags & FLAG_DELTA) != 0u;
     (*p).prev_pdf = s.pdf;
     (*p).o = offset_origin(pos, ng, wi);
     (*p).d = normalize3(wi);
     if (*p).segment >= params.rr_depth {
-        let q = min(max3(beta), 0.95);
+        let q = min(max3(beta) * (*p).eta_scale, 0.95);
         if !(ub.w < q) {
             (*p).beta = beta;
             return false;

@@ -55,6 +55,10 @@ pub struct RenderArgs {
     /// Path segments, as Mitsuba's max_depth: 1 = emitters seen directly, 2 = direct lighting.
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub max_depth: u32,
+    /// Path segments before Russian roulette starts, as Mitsuba's rr_depth (survival
+    /// probability min(max throughput component, 0.95)); ≥ --max-depth disables it.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
+    pub rr_depth: u32,
     /// Environment: an .exr/.hdr equirectangular map, a constant `r,g,b`, `studio` (the
     /// bundled neutral studio, the default for a scene with no light) or `black` (overrides the
     /// scene's).
@@ -72,6 +76,10 @@ pub struct RenderArgs {
     /// Disable next-event estimation (BSDF sampling only; for comparisons).
     #[arg(long)]
     pub no_nee: bool,
+    /// Independent random numbers (plain Monte Carlo) instead of the Owen-scrambled Sobol
+    /// points, as Mitsuba's `independent` sampler (for comparisons).
+    #[arg(long)]
+    pub independent: bool,
     /// PNG display curve after the exposure.
     #[arg(long, value_enum, default_value_t = TonemapArg::Filmic)]
     pub tonemap: TonemapArg,
@@ -328,8 +336,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<bool> {
         height,
         budget,
         max_depth: args.max_depth,
+        rr_depth: args.rr_depth,
         seed: args.seed,
         nee: !args.no_nee,
+        independent: args.independent,
         ..RenderSettings::default()
     };
     let ctx = GpuContext::new().context("creating the GPU device")?;

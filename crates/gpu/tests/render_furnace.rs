@@ -73,3 +73,59 @@ fn conductor_furnace() {
         f64::from(bias),
     );
 }
+
+/// A smooth, non-absorbing glass sphere (exact Fresnel, η 1.5) in the furnace, with Russian
+/// roulette at every vertex (`rr_depth` 1): the case where the roulette must look at β · Π η²
+/// (pbrt-v4's etaScale) and not at β alone.
+///
+/// Why the values are known: a smooth dielectric picks reflection or transmission by Fresnel, so
+/// a sample's weight is 1 for a reflection and 1/η² for a transmission (radiance mode, η =
+/// η(wi side)/η(wo side)); a path that leaves the sphere has crossed it in and out, so its β is
+/// 1 again, and every pixel sees L (the depth limit of 16 segments cuts paths with ≥ 14 inner
+/// reflections, each ≤ 1 in 10 or so, so no measurable bias).
+///
+/// Why the variance bound: β · Π η² is 1 at every vertex, so the roulette survives with
+/// q = 0.95 each time, and a sample is L / 0.95^k with probability 0.95^k, else 0 (k = the
+/// vertices of its path). So its variance is L² (E[0.95^−k] − 1); a path through the sphere has
+/// k = 2 (in, out), one reflected off it k = 1, and inner reflections (≈ 4 % at normal
+/// incidence) add a vertex each, so the mean over the sphere's pixels stays well below the
+/// bound L² (0.95^−4 − 1) ≈ 0.23 L² (two extra vertices on every path). A roulette on β alone
+/// survives inside the glass with q = 1/η² ≈ 0.44 instead, a variance above 1.3 L².
+#[test]
+fn dielectric_furnace_roulette_sees_through_radiance_scaling() {
+    let Some(ctx) = context() else { return };
+    let scene = furnace_scene(r#"{"bsdf":"dielectric","alpha":0,"int_ior":1.5}"#, L);
+    let cover = coverage(&scene, W, H);
+    let r = Renderer::new(ctx, &scene);
+    let img = r.render(&specula_gpu::pathtrace::RenderSettings {
+        rr_depth: 1,
+        ..settings(W, H, SPP, 16, 5)
+    });
+    let exp: Vec<Option<f32>> = cover.iter().map(|c| c.map(|_| L)).collect();
+    assert_check(
+        "smooth glass, roulette at every vertex",
+        &check(&img, &exp, 0.0),
+        0.0,
+    );
+
+    let var = img.luminance_variance();
+    let inside: Vec<f64> = cover
+        .iter()
+        .zip(&var)
+        .filter(|(c, _)| **c == Some(true))
+        .map(|(_, v)| f64::from(*v))
+        .collect();
+    assert!(inside.len() > 500, "{} sphere pixels", inside.len());
+    let mean_var = inside.iter().sum::<f64>() / inside.len() as f64;
+    let l2 = f64::from(L) * f64::from(L);
+    let bound = l2 * (0.95f64.powi(-4) - 1.0);
+    println!(
+        "sphere pixels' sample variance {:.4} L² (bound {:.4} L²)",
+        mean_var / l2,
+        bound / l2
+    );
+    assert!(
+        mean_var <= bound,
+        "sample variance {mean_var} above {bound}: the roulette is cutting paths inside the glass"
+    );
+}
