@@ -81,8 +81,9 @@ fn conductor_furnace() {
 /// Why the values are known: a smooth dielectric picks reflection or transmission by Fresnel, so
 /// a sample's weight is 1 for a reflection and 1/η² for a transmission (radiance mode, η =
 /// η(wi side)/η(wo side)); a path that leaves the sphere has crossed it in and out, so its β is
-/// 1 again, and every pixel sees L (the depth limit of 16 segments cuts paths with ≥ 14 inner
-/// reflections, each ≤ 1 in 10 or so, so no measurable bias).
+/// 1 again, and every pixel sees L. The depth limit of 16 segments cuts only paths with ≥ 14
+/// inner reflections (each ≈ 4–10 % likely away from grazing), too few to move the image mean,
+/// which is checked to 5 standard errors like every pixel.
 ///
 /// Why the variance bound: β · Π η² is 1 at every vertex, so the roulette survives with
 /// q = 0.95 each time, and a sample is L / 0.95^k with probability 0.95^k, else 0 (k = the
