@@ -44,6 +44,15 @@ fn dielectric_fresnel(b: Dielectric, cos_i: f32) -> f32 {
 }
 
 // The generalized half vector of (wo, wi), upper hemisphere, and η'.
+// η' = η(wi side)/η(wo side) of the pair (cos θo, cos θi): 1 on the same side, η when wo is
+// outside (cos θo > 0), else 1/η. Rust: `dielectric::etap`.
+fn dielectric_etap(eta: f32, co: f32, ci: f32) -> f32 {
+    if same_side(co, ci) {
+        return 1.0;
+    }
+    return select(1.0 / eta, eta, co > 0.0);
+}
+
 fn dielectric_half_vector(b: Dielectric, wo: vec3<f32>, wi: vec3<f32>) -> HalfVector {
     let none = HalfVector(vec3<f32>(0.0), 1.0, false, false);
     let co = wo.z;
@@ -53,14 +62,7 @@ fn dielectric_half_vector(b: Dielectric, wo: vec3<f32>, wi: vec3<f32>) -> HalfVe
     }
     // Same side by the signs: the product underflows to 0 below |cos| ~ 1e-19.
     let refl = same_side(co, ci);
-    var etap = 1.0;
-    if !refl {
-        if co > 0.0 {
-            etap = b.eta;
-        } else {
-            etap = 1.0 / b.eta;
-        }
-    }
+    let etap = dielectric_etap(b.eta, co, ci);
     let h = wi * etap + wo;
     let len2 = length_squared3(h);
     if len2 == 0.0 {

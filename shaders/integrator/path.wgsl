@@ -291,8 +291,7 @@ fn bsdf_continue(p: ptr<function, PathState>, mat: GpuMaterial, frame: Frame, wo
     }
     var beta = (*p).beta * s.weight;
     if (s.flags & FLAG_TRANSMISSION) != 0u {
-        // wo outside (z > 0): η = mat.eta; inside: 1 / mat.eta (as the dielectric's refract).
-        let eta = select(1.0 / mat.eta, mat.eta, wo_l.z > 0.0);
+        let eta = dielectric_etap(mat.eta, wo_l.z, s.wi.z);
         (*p).eta_scale *= eta * eta;
     }
     (*p).prev_delta = (s.flags & FLAG_DELTA) != 0u;

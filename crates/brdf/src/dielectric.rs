@@ -42,6 +42,19 @@ pub struct Dielectric {
     pub eta: f32,
 }
 
+/// η' = η(wi side)/η(wo side) of the pair (cos θo, cos θi): 1 on the same side, η when wo is
+/// outside (cos θo > 0), else 1/η (the radiance-mode transmission scales by 1/η'²). Twin:
+/// `shaders/brdf/dielectric.wgsl` `dielectric_etap`, which the path integrator also calls.
+pub fn etap(eta: f32, co: f32, ci: f32) -> f32 {
+    if same_side(co, ci) {
+        1.0
+    } else if co > 0.0 {
+        eta
+    } else {
+        1.0 / eta
+    }
+}
+
 impl Dielectric {
     /// Delta behaviour: smooth or index-matched.
     #[inline]
@@ -67,13 +80,7 @@ impl Dielectric {
         // Same side by the signs: the product co·ci underflows to 0 below |cos| ≈ 1e-19 and
         // would send a same-side pair down the transmission branch.
         let reflect = same_side(co, ci);
-        let etap = if reflect {
-            1.0
-        } else if co > 0.0 {
-            self.eta
-        } else {
-            1.0 / self.eta
-        };
+        let etap = etap(self.eta, co, ci);
         let h = wi * etap + wo;
         let len2 = h.length_squared();
         if len2 == 0.0 {

@@ -56,7 +56,7 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub max_depth: u32,
     /// Path segments before Russian roulette starts, as Mitsuba's rr_depth (survival
-    /// probability min(max throughput component, 0.95)); ≥ --max-depth disables it.
+    /// probability min(max component of β · Π η², 0.95)); ≥ --max-depth disables it.
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
     pub rr_depth: u32,
     /// Environment: an .exr/.hdr equirectangular map, a constant `r,g,b`, `studio` (the
